@@ -1,0 +1,42 @@
+# usv_drake: the two commands of the README, and a few helpers.
+#   make run    set up .venv if needed, simulate the paper scenario into out/paper/
+#   make test   set up .venv if needed, run the test suite
+SHELL := /bin/bash
+PYTHON ?= $(shell command -v python3.12 2>/dev/null || echo python3)
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed-stamp
+SCENARIO ?= scenarios/paper_reference.yaml
+
+.PHONY: run test lint format diagrams bench clean
+
+$(STAMP): pyproject.toml
+	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	@$(BIN)/python -c 'import sys; assert sys.version_info[:2] == (3, 12), \
+		"usv_drake needs Python 3.12, .venv has " + sys.version.split()[0]'
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test]'
+	@touch $(STAMP)
+
+run: $(STAMP)
+	$(BIN)/usv-drake run $(SCENARIO) --out out/paper --force
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -q
+
+lint: $(STAMP)
+	$(BIN)/ruff check usv_drake tests
+	$(BIN)/ruff format --check usv_drake tests
+
+format: $(STAMP)
+	$(BIN)/ruff format usv_drake tests
+	$(BIN)/ruff check --fix usv_drake tests
+
+# Regenerates the committed diagram graphs in diagrams/ (a test fails when they are stale).
+diagrams: $(STAMP)
+	$(BIN)/usv-drake diagrams --out diagrams
+
+bench: $(STAMP)
+	$(BIN)/usv-drake bench speed
+
+clean:
+	rm -rf out .pytest_cache .ruff_cache

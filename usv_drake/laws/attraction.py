@@ -1,0 +1,52 @@
+"""Goal attraction (paper Eq. 14-15) in the saturated velocity form of the reference program."""
+
+import numpy as np
+
+
+def goal_attraction(
+    position: np.ndarray, goal: np.ndarray, gain: float, max_length: float
+) -> np.ndarray:
+    """Attraction toward the goal: ``gain * min(ρ_g, max_length) * unit(g - p)``.
+
+    Within ``max_length`` of the goal this is the paper's ``η (g - p)``; farther away its
+    magnitude is held at ``gain * max_length`` so a distant goal does not demand a huge speed.
+
+    Args:
+        position: Vessel position(s), shape ``(..., 2)``.
+        goal: Goal position, shape ``(2,)`` or broadcastable.
+        gain: ``K_N`` (``η``), 1/s.
+        max_length: Saturation length ``d_max`` (m).
+
+    Returns:
+        The attraction, same shape as ``position``; zero at the goal.
+    """
+    to_goal = np.asarray(goal, dtype=float) - position
+    distance = np.linalg.norm(to_goal, axis=-1, keepdims=True)
+    heading = np.arctan2(to_goal[..., 1:2], to_goal[..., 0:1])
+    magnitude = gain * np.minimum(distance, max_length)
+    # The reference program goes through the angle (cos, sin of atan2); so do we, to stay
+    # bit-compatible with it.
+    return np.concatenate([magnitude * np.cos(heading), magnitude * np.sin(heading)], axis=-1)
+
+
+def goal_attraction_potential(
+    position: np.ndarray, goal: np.ndarray, gain: float, max_length: float
+) -> np.ndarray:
+    """Potential whose negative gradient is :func:`goal_attraction`.
+
+    ``½ K ρ²`` inside ``max_length`` (Eq. 14) and the cone ``K d (ρ - d/2)`` beyond it, which
+    joins it with a continuous gradient.
+
+    Args:
+        position: Vessel position(s), shape ``(..., 2)``.
+        goal: Goal position.
+        gain: ``K_N``.
+        max_length: Saturation length ``d_max``.
+
+    Returns:
+        The potential, shape ``(...)``.
+    """
+    distance = np.linalg.norm(np.asarray(goal, dtype=float) - position, axis=-1)
+    inside = 0.5 * gain * distance**2
+    outside = gain * max_length * (distance - 0.5 * max_length)
+    return np.where(distance <= max_length, inside, outside)

@@ -1,0 +1,61 @@
+"""The first-order consensus term that keeps a follower in its formation slot."""
+
+import numpy as np
+
+
+def edge_weight(error: np.ndarray) -> np.ndarray:
+    """Weight of one consensus edge: ``2 - exp(-|e|²)``.
+
+    It grows from 1 (slot error zero) to 2 (large error), so far-off neighbours pull harder.
+
+    Args:
+        error: Formation errors, shape ``(..., 2)``.
+
+    Returns:
+        The weights, shape ``(...)``.
+    """
+    return 2.0 - np.exp(-np.sum(error * error, axis=-1))
+
+
+def saturate(vector: np.ndarray, max_length: float) -> np.ndarray:
+    """Scales a vector down to at most ``max_length`` (zero stays zero).
+
+    Args:
+        vector: Vectors, shape ``(..., 2)``.
+        max_length: Largest allowed length.
+
+    Returns:
+        ``min(|s|, max_length) * s / |s|``, same shape.
+    """
+    length = np.linalg.norm(vector, axis=-1, keepdims=True)
+    scale = np.divide(
+        np.minimum(length, max_length), length, out=np.ones_like(length), where=length > 0
+    )
+    return vector * scale
+
+
+def consensus_term(
+    position: np.ndarray,
+    offset: np.ndarray,
+    neighbour_positions: np.ndarray,
+    neighbour_offsets: np.ndarray,
+    weights: np.ndarray,
+) -> np.ndarray:
+    """Consensus term ``s_i = Σ_j a_ij w_ij e_ij`` of one follower (no normalisation).
+
+    ``e_ij = (p_j - p_i) - (δ_j - δ_i)`` is the error of the slot relative to neighbour
+    ``j``; it is zero when both vessels sit in their formation slots.
+
+    Args:
+        position: The follower's position ``p_i``, shape ``(2,)``.
+        offset: The follower's formation offset ``δ_i``, shape ``(2,)``.
+        neighbour_positions: Positions ``p_j`` as received, shape ``(M, 2)``.
+        neighbour_offsets: Offsets ``δ_j``, shape ``(M, 2)``.
+        weights: Adjacency weights ``a_ij``, shape ``(M,)``.
+
+    Returns:
+        The consensus term, shape ``(2,)``.
+    """
+    errors = (neighbour_positions - position) - (neighbour_offsets - offset)
+    gains = weights * edge_weight(errors)
+    return gains @ errors

@@ -1,0 +1,30 @@
+"""Speed and acceleration limits of the kinematic vessel."""
+
+import numpy as np
+
+
+def confine(
+    velocity: np.ndarray,
+    command: np.ndarray,
+    max_speed: float,
+    max_acceleration: float,
+    time_step: float,
+) -> np.ndarray:
+    """Limits a velocity command per axis, as the reference program does.
+
+    Each axis is first held within ``max_acceleration * time_step`` of the current velocity,
+    then within ``±max_speed``. It is a box limit, not a norm limit.
+
+    Args:
+        velocity: Current velocity, shape ``(..., 2)``.
+        command: Requested velocity, same shape.
+        max_speed: Speed limit per axis (m/s).
+        max_acceleration: Acceleration limit per axis (m/s²).
+        time_step: Control period (s).
+
+    Returns:
+        The confined velocity, same shape as ``command``.
+    """
+    step = max_acceleration * time_step
+    limited = np.clip(command, velocity - step, velocity + step)
+    return np.clip(limited, -max_speed, max_speed)

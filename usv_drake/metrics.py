@@ -1,0 +1,138 @@
+"""Figures of merit of a run, computed from its arrays (no Drake)."""
+
+import numpy as np
+
+
+def formation_errors(positions: np.ndarray, offsets: np.ndarray, leader: int) -> np.ndarray:
+    """Each vessel's formation error ``e_i = p_L + δ_i - p_i`` (paper, Figure 10).
+
+    Args:
+        positions: Shape ``(T, N, 2)``.
+        offsets: Formation offsets, shape ``(N, 2)``.
+        leader: Index of the leader (its error is zero by definition).
+
+    Returns:
+        The errors, shape ``(T, N, 2)``.
+    """
+    return positions[:, leader : leader + 1, :] + offsets[None, :, :] - positions
+
+
+def min_separation(positions: np.ndarray) -> np.ndarray:
+    """Smallest centre-to-centre distance between any two vessels at each step.
+
+    Args:
+        positions: Shape ``(T, N, 2)``.
+
+    Returns:
+        Shape ``(T,)``; infinite for a fleet of one.
+    """
+    count = positions.shape[1]
+    if count < 2:
+        return np.full(positions.shape[0], np.inf)
+    rows, cols = np.triu_indices(count, k=1)
+    gaps = positions[:, rows, :] - positions[:, cols, :]
+    return np.sqrt(np.sum(gaps * gaps, axis=-1)).min(axis=1)
+
+
+def min_clearance(positions: np.ndarray, obstacles: np.ndarray) -> np.ndarray:
+    """Smallest distance from any vessel's centre to any obstacle's surface at each step.
+
+    Args:
+        positions: Shape ``(T, N, 2)``.
+        obstacles: Rows ``(x, y, radius)``, shape ``(M, 3)``.
+
+    Returns:
+        Shape ``(T,)``; infinite when there are no obstacles.
+    """
+    if len(obstacles) == 0:
+        return np.full(positions.shape[0], np.inf)
+    gaps = positions[:, :, None, :] - obstacles[None, None, :, :2]
+    surface = np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[None, None, :, 2]
+    return surface.min(axis=(1, 2))
+
+
+def path_lengths(positions: np.ndarray) -> np.ndarray:
+    """Distance sailed by each vessel.
+
+    Args:
+        positions: Shape ``(T, N, 2)``.
+
+    Returns:
+        Shape ``(N,)``.
+    """
+    steps = np.diff(positions, axis=0)
+    return np.sqrt(np.sum(steps * steps, axis=-1)).sum(axis=0)
+
+
+def arrival_step(leader_positions: np.ndarray, goal: np.ndarray, tolerance: float) -> int | None:
+    """First step at which the leader is closer to the goal than ``tolerance``.
+
+    Args:
+        leader_positions: Shape ``(T, 2)``.
+        goal: Shape ``(2,)``.
+        tolerance: The goal tolerance (m).
+
+    Returns:
+        The step index, or ``None`` when it never arrives.
+    """
+    distance = np.linalg.norm(leader_positions - goal, axis=1)
+    hits = np.flatnonzero(distance < tolerance)
+    return int(hits[0]) if hits.size else None
+
+
+def summarize(
+    t: np.ndarray,
+    names: list[str],
+    states: np.ndarray,
+    offsets: np.ndarray,
+    leader: int,
+    goal: np.ndarray,
+    goal_tolerance: float,
+    obstacles: np.ndarray,
+    escape_steps: list[int],
+) -> dict:
+    """The metrics of a run, as plain data ready for JSON.
+
+    Args:
+        t: Times, shape ``(T,)``.
+        names: Vessel names.
+        states: Shape ``(T, N, 5)``.
+        offsets: Formation offsets, shape ``(N, 2)``.
+        leader: Leader index.
+        goal: Goal position.
+        goal_tolerance: Arrival tolerance (m).
+        obstacles: Rows ``(x, y, radius)``.
+        escape_steps: Steps whose computation used the escape.
+
+    Returns:
+        A dictionary of metrics (see the README for their meaning).
+    """
+    positions = states[:, :, :2]
+    errors = np.linalg.norm(formation_errors(positions, offsets, leader), axis=-1)
+    followers = [i for i in range(len(names)) if i != leader]
+    arrived = arrival_step(positions[:, leader], np.asarray(goal), goal_tolerance)
+    separation = min_separation(positions)
+    clearance = min_clearance(positions, obstacles)
+    return {
+        "steps": int(len(t) - 1),
+        "duration": float(t[-1]),
+        "arrived": arrived is not None,
+        "arrival_step": arrived,
+        "arrival_time": None if arrived is None else float(t[arrived]),
+        "leader": names[leader],
+        "final_leader_position": [float(v) for v in positions[-1, leader]],
+        "final_formation_error": {names[i]: float(errors[-1, i]) for i in followers},
+        "max_formation_error": {names[i]: float(errors[:, i].max()) for i in followers},
+        "rms_formation_error": {
+            names[i]: float(np.sqrt(np.mean(errors[:, i] ** 2))) for i in followers
+        },
+        "min_separation": _finite_or_none(separation.min()),
+        "min_clearance": _finite_or_none(clearance.min()),
+        "path_length": {names[i]: float(v) for i, v in enumerate(path_lengths(positions))},
+        "escape_steps": [int(k) for k in escape_steps],
+    }
+
+
+def _finite_or_none(value: float) -> float | None:
+    """JSON has no infinity: an absent minimum (no obstacles, one vessel) is ``None``."""
+    return float(value) if np.isfinite(value) else None

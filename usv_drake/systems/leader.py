@@ -1,0 +1,108 @@
+"""The leader's controller: goal attraction, obstacle repulsion, and the trap escape."""
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from usv_drake.laws import goal_attraction, random_kick, should_escape, traditional_repulsion
+from usv_drake.laws.escape import uniform_draws
+from usv_drake.systems.plant import STATE_SIZE
+from usv_drake.systems.sensor import unpack_detections
+
+
+@dataclass(frozen=True)
+class LeaderParams:
+    """What the leader's law needs (ALGORITHM.md §2, step 1).
+
+    Attributes:
+        goal: Goal position (m).
+        goal_gain: ``K_N``.
+        saturation_length: ``d_max`` (m).
+        repulsion_weight: ``β``.
+        repulsion_gain: ``k`` of the avoidance law.
+        influence_range: ``ρ₀`` (m).
+        escape: ``none`` or ``random_kick``.
+        stall_speed: Per-axis stall threshold of the escape (m/s).
+        min_goal_distance: Saturated goal distance above which a stall is a trap (m).
+        seed: Seed of the escape's draws.
+    """
+
+    goal: tuple[float, float]
+    goal_gain: float
+    saturation_length: float
+    repulsion_weight: float
+    repulsion_gain: float
+    influence_range: float
+    escape: str
+    stall_speed: float
+    min_goal_distance: float
+    seed: int
+
+
+class LeaderController(LeafSystem):
+    """Steers the leader to the goal around what its sensor reports.
+
+    ``u = K_N · min(ρ_g, d_max) · unit(g - p) + β · F_rep(p)``. With the ``random_kick``
+    escape, a stalled command (see :func:`usv_drake.laws.should_escape`) is replaced by a
+    random one; the draws come from a seeded stream whose position, the number of draws
+    taken, is this system's discrete state, so the output stays a pure function of the
+    context and runs are reproducible.
+
+    Ports:
+        state (input, 5): the leader's state.
+        obstacles (input): its sensor's reading.
+        velocity_command (output, 2).
+        draws_taken (output, 1): how many random draws the escape has used so far.
+
+    Args:
+        params: The law's parameters.
+        sensor_size: Size of the sensor's output vector.
+        time_step: Control period (s); the draw counter advances on this period.
+    """
+
+    def __init__(self, params: LeaderParams, sensor_size: int, time_step: float):
+        super().__init__()
+        self._params = params
+        self._goal = np.array(params.goal, dtype=float)
+        self.state_port = self.DeclareVectorInputPort("state", STATE_SIZE)
+        self.obstacles_port = self.DeclareVectorInputPort("obstacles", sensor_size)
+        draws_index = self.DeclareDiscreteState(BasicVector([0.0]))
+        self.command_port = self.DeclareVectorOutputPort(
+            "velocity_command",
+            2,
+            self._calc_command,
+            prerequisites_of_calc={
+                self.state_port.ticket(),
+                self.obstacles_port.ticket(),
+                self.discrete_state_ticket(draws_index),
+            },
+        )
+        self.draws_port = self.DeclareStateOutputPort("draws_taken", draws_index)
+        if params.escape == "random_kick":
+            self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._count_draws)
+
+    def compute(self, context) -> tuple[np.ndarray, bool]:
+        """The command and whether the escape replaced it, from the context."""
+        p = self._params
+        position = self.state_port.Eval(context)[:2]
+        obstacles = unpack_detections(self.obstacles_port.Eval(context))
+        attraction = goal_attraction(position, self._goal, p.goal_gain, p.saturation_length)
+        command = attraction + p.repulsion_weight * traditional_repulsion(
+            position, obstacles, p.repulsion_gain, p.influence_range
+        )
+        if p.escape != "random_kick":
+            return command, False
+        length = min(float(np.linalg.norm(self._goal - position)), p.saturation_length)
+        if not should_escape(command, length, p.min_goal_distance, p.stall_speed):
+            return command, False
+        taken = int(context.get_discrete_state(0).GetAtIndex(0))
+        return random_kick(uniform_draws(p.seed, taken, 2)), True
+
+    def _calc_command(self, context, output) -> None:
+        output.SetFromVector(self.compute(context)[0])
+
+    def _count_draws(self, context, discrete_state) -> None:
+        if self.compute(context)[1]:
+            taken = context.get_discrete_state(0).GetAtIndex(0)
+            discrete_state.get_mutable_vector(0).SetAtIndex(0, taken + 2)

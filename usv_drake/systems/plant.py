@@ -1,0 +1,59 @@
+"""The kinematic USV of the paper: a point whose velocity follows the command within limits."""
+
+import math
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from usv_drake.laws import confine
+
+#: The state of every vessel plant: ``[x, y, θ, vx, vy]``.
+STATE_SIZE = 5
+
+
+class UsvPlant(LeafSystem):
+    """Kinematic vessel with a periodic discrete update.
+
+    Every ``time_step`` the velocity becomes ``confine(v, u)`` (per-axis acceleration and
+    speed limits), the position advances by ``Δt · v`` and the heading is the direction of
+    the new velocity (it has no dynamics of its own).
+
+    Ports:
+        velocity_command (input, 2): the requested velocity ``u``.
+        state (output, 5): ``[x, y, θ, vx, vy]``; it is the discrete state itself, so it has
+            no direct feedthrough and controller → plant → controller loops are legal.
+
+    Args:
+        initial_pose: ``[x, y, θ]`` at rest.
+        max_speed: Per-axis speed limit (m/s).
+        max_acceleration: Per-axis acceleration limit (m/s²).
+        time_step: Update period (s).
+    """
+
+    def __init__(
+        self,
+        initial_pose: np.ndarray,
+        max_speed: float,
+        max_acceleration: float,
+        time_step: float,
+    ):
+        super().__init__()
+        self._max_speed = max_speed
+        self._max_acceleration = max_acceleration
+        self._time_step = time_step
+        x, y, theta = (float(v) for v in initial_pose)
+        state_index = self.DeclareDiscreteState(BasicVector([x, y, theta, 0.0, 0.0]))
+        self.command_port = self.DeclareVectorInputPort("velocity_command", 2)
+        self.state_port = self.DeclareStateOutputPort("state", state_index)
+        self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
+
+    def _update(self, context, discrete_state) -> None:
+        state = context.get_discrete_state_vector().get_value()
+        command = self.command_port.Eval(context)
+        velocity = confine(
+            state[3:5], command, self._max_speed, self._max_acceleration, self._time_step
+        )
+        x = state[0] + self._time_step * velocity[0]
+        y = state[1] + self._time_step * velocity[1]
+        theta = math.atan2(velocity[1], velocity[0])
+        discrete_state.get_mutable_vector().SetFromVector([x, y, theta, velocity[0], velocity[1]])

@@ -1,0 +1,94 @@
+"""The obstacle sensor: what lies within a vessel's detection range."""
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from usv_drake.systems.plant import STATE_SIZE
+
+#: Values per detection in the sensor's output: ``x, y, radius``.
+DETECTION_SIZE = 3
+
+
+def unpack_detections(reading: np.ndarray) -> np.ndarray:
+    """Turns a sensor output into rows ``(x, y, radius)``, one per detection.
+
+    Args:
+        reading: The ``obstacles`` output: ``[count, x₁, y₁, r₁, x₂, …]`` padded with zeros.
+
+    Returns:
+        The detections, shape ``(count, 3)``, in the sensor's order.
+    """
+    count = int(reading[0])
+    return reading[1 : 1 + DETECTION_SIZE * count].reshape(count, DETECTION_SIZE)
+
+
+class ObstacleSensor(LeafSystem):
+    """Reports the obstacles (and, optionally, the other vessels) within detection range.
+
+    An obstacle is detected when the distance from the vessel to its surface is at most
+    ``detection_range``. Other vessels are reported as points (radius 0) before the fixed
+    obstacles, in fleet order, which is the order in which the reference program sums them.
+
+    Ports:
+        state (input, 5): this vessel's state.
+        fleet_state (input, 5N): every vessel's state (only when ``sees_vessels``).
+        obstacles (output, 1 + 3·capacity): ``[count, x₁, y₁, r₁, …]``, zero-padded; the
+            capacity is every obstacle plus every other vessel, so nothing is ever dropped.
+
+    Args:
+        obstacles: Fixed obstacles as rows ``(x, y, radius)``.
+        detection_range: ``R`` (m).
+        own_index: This vessel's index in the fleet.
+        fleet_size: ``N``.
+        sees_vessels: Report the other vessels too.
+    """
+
+    def __init__(
+        self,
+        obstacles: np.ndarray,
+        detection_range: float,
+        own_index: int,
+        fleet_size: int,
+        sees_vessels: bool,
+    ):
+        super().__init__()
+        self._obstacles = np.asarray(obstacles, dtype=float).reshape(-1, 3)
+        self._range = detection_range
+        self._own_index = own_index
+        self._sees_vessels = sees_vessels
+        others = [i for i in range(fleet_size) if i != own_index] if sees_vessels else []
+        self._others = np.array(others, dtype=int)
+        self.capacity = len(self._obstacles) + len(others)
+        self.state_port = self.DeclareVectorInputPort("state", STATE_SIZE)
+        prerequisites = {self.state_port.ticket()}
+        if sees_vessels:
+            self.fleet_state_port = self.DeclareVectorInputPort(
+                "fleet_state", STATE_SIZE * fleet_size
+            )
+            prerequisites.add(self.fleet_state_port.ticket())
+        self.obstacles_port = self.DeclareVectorOutputPort(
+            "obstacles",
+            1 + DETECTION_SIZE * self.capacity,
+            self._calc_obstacles,
+            prerequisites_of_calc=prerequisites,
+        )
+
+    def candidates(self, context) -> np.ndarray:
+        """Everything this sensor could report, as rows ``(x, y, radius)``, in order."""
+        if not self._sees_vessels:
+            return self._obstacles
+        fleet = self.fleet_state_port.Eval(context).reshape(-1, STATE_SIZE)
+        vessels = np.zeros((len(self._others), 3))
+        vessels[:, :2] = fleet[self._others, :2]
+        return np.vstack([vessels, self._obstacles])
+
+    def _calc_obstacles(self, context, output) -> None:
+        position = self.state_port.Eval(context)[:2]
+        candidates = self.candidates(context)
+        delta = candidates[:, :2] - position
+        surface = np.sqrt(np.sum(delta * delta, axis=1)) - candidates[:, 2]
+        detected = candidates[surface <= self._range]
+        reading = np.zeros(1 + DETECTION_SIZE * self.capacity)
+        reading[0] = len(detected)
+        reading[1 : 1 + detected.size] = detected.ravel()
+        output.SetFromVector(reading)
