@@ -10,7 +10,7 @@ Typical use::
 from usv_drake.errors import InputError, Problem
 from usv_drake.fleet import Fleet, build_fleet
 from usv_drake.scenario import Scenario, load_scenario, scenario_from_yaml
-from usv_drake.simulation import SimulationDiverged, SimulationResult, simulate
+from usv_drake.simulation import SimulationDivergedError, SimulationResult, simulate
 from usv_drake.topology import Topology, TopologyError, make_topology
 
 __all__ = [
@@ -18,7 +18,7 @@ __all__ = [
     "InputError",
     "Problem",
     "Scenario",
-    "SimulationDiverged",
+    "SimulationDivergedError",
     "SimulationResult",
     "Topology",
     "TopologyError",

@@ -146,9 +146,12 @@ def build_fleet(scenario: Scenario) -> Fleet:
             )
             builder.Connect(plants[leader].state_port, controller.leader_state_port)
             for j, port in zip(neighbours, controller.neighbour_ports, strict=True):
-                initial = [*poses[j], 0.0, 0.0]
                 link = CommLink(
-                    initial, scenario.communication.delay_steps, dt, scenario.communication.range
+                    [*poses[j], 0.0, 0.0],
+                    [*poses[i], 0.0, 0.0],
+                    scenario.communication.delay_steps,
+                    dt,
+                    scenario.communication.range,
                 )
                 link = builder.AddNamedSystem(f"link_{tags[j]}_to_{tags[i]}", link)
                 builder.Connect(plants[j].state_port, link.sender_port)

@@ -11,7 +11,6 @@ import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Optional
 
 import numpy as np
 import yaml
@@ -111,7 +110,7 @@ class Avoidance:
 
     law: str = "traditional"
     gain: float = 1.0
-    influence_range: Optional[float] = None
+    influence_range: float | None = None
 
 
 @dataclass
@@ -141,7 +140,7 @@ class Communication:
     """
 
     delay_steps: int = 1
-    range: Optional[float] = None
+    range: float | None = None
 
 
 @dataclass
@@ -174,7 +173,7 @@ class Scenario:
     description: str = ""
     vessels: list[VesselConfig] = field(default_factory=list)
     adjacency: list[list[float]] = field(default_factory=list)
-    leader: Optional[str] = None
+    leader: str | None = None
     goal: list[float] = field(default_factory=lambda: [0.0, 0.0])
     goal_tolerance: float = 0.5
     obstacles: list[ObstacleConfig] = field(default_factory=list)
@@ -357,7 +356,9 @@ def validate(scenario: Scenario) -> list[Problem]:
     for i, name in enumerate(scenario.names):
         if name in seen:
             problems.append(
-                Problem(f"vessels[{i}].name", f"{name!r} is already the name of vessels[{seen[name]}]")
+                Problem(
+                    f"vessels[{i}].name", f"{name!r} is already the name of vessels[{seen[name]}]"
+                )
             )
         seen.setdefault(name, i)
     check(len(scenario.goal) == 2, "goal", "must be [x, y]")

@@ -12,7 +12,7 @@ from usv_drake.scenario import Scenario
 from usv_drake.systems import STATE_SIZE
 
 
-class SimulationDiverged(RuntimeError):
+class SimulationDivergedError(RuntimeError):
     """A vessel's state became non-finite or left the sane bound during a run."""
 
 
@@ -79,7 +79,7 @@ def simulate(
         The result: every vessel's state at every step, and the metrics.
 
     Raises:
-        SimulationDiverged: When a state becomes non-finite or implausibly large; the message
+        SimulationDivergedError: When a state becomes non-finite or implausibly large; the message
             names the vessel, the step and the value.
     """
     steps = scenario.steps if steps is None else int(steps)
@@ -139,12 +139,12 @@ def simulate(
 
 
 def _raise_diverged(states: np.ndarray, names: list[str], time: float, dt: float) -> None:
-    """Raises :class:`SimulationDiverged` naming the first bad vessel, step and value."""
+    """Raises :class:`SimulationDivergedError` naming the first bad vessel, step and value."""
     bad = np.argwhere(~(np.abs(states) < SANE_BOUND))[0]
     vessel, component = int(bad[0]), int(bad[1])
     label = ("x", "y", "theta", "vx", "vy")[component]
     step = round(time / dt)
-    raise SimulationDiverged(
+    raise SimulationDivergedError(
         f"{names[vessel]}.{label} = {states[vessel, component]!r} at step {step} "
         f"(t = {time:.3f} s): the state is non-finite or beyond ±{SANE_BOUND:g}"
     )

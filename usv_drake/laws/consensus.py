@@ -14,7 +14,7 @@ def edge_weight(error: np.ndarray) -> np.ndarray:
     Returns:
         The weights, shape ``(...)``.
     """
-    return 2.0 - np.exp(-np.sum(error * error, axis=-1))
+    return 2.0 - np.exp(-(error[..., 0] ** 2 + error[..., 1] ** 2))
 
 
 def saturate(vector: np.ndarray, max_length: float) -> np.ndarray:
@@ -27,18 +27,16 @@ def saturate(vector: np.ndarray, max_length: float) -> np.ndarray:
     Returns:
         ``min(|s|, max_length) * s / |s|``, same shape.
     """
-    length = np.linalg.norm(vector, axis=-1, keepdims=True)
-    scale = np.divide(
-        np.minimum(length, max_length), length, out=np.ones_like(length), where=length > 0
-    )
+    length = np.hypot(vector[..., 0:1], vector[..., 1:2])
+    # Vectors already short enough (zero among them) are returned unscaled.
+    scale = max_length / np.maximum(length, max_length)
     return vector * scale
 
 
 def consensus_term(
     position: np.ndarray,
-    offset: np.ndarray,
     neighbour_positions: np.ndarray,
-    neighbour_offsets: np.ndarray,
+    relative_offsets: np.ndarray,
     weights: np.ndarray,
 ) -> np.ndarray:
     """Consensus term ``s_i = Σ_j a_ij w_ij e_ij`` of one follower (no normalisation).
@@ -48,14 +46,12 @@ def consensus_term(
 
     Args:
         position: The follower's position ``p_i``, shape ``(2,)``.
-        offset: The follower's formation offset ``δ_i``, shape ``(2,)``.
         neighbour_positions: Positions ``p_j`` as received, shape ``(M, 2)``.
-        neighbour_offsets: Offsets ``δ_j``, shape ``(M, 2)``.
+        relative_offsets: ``δ_j - δ_i`` for each neighbour, shape ``(M, 2)``.
         weights: Adjacency weights ``a_ij``, shape ``(M,)``.
 
     Returns:
         The consensus term, shape ``(2,)``.
     """
-    errors = (neighbour_positions - position) - (neighbour_offsets - offset)
-    gains = weights * edge_weight(errors)
-    return gains @ errors
+    errors = (neighbour_positions - position) - relative_offsets
+    return (weights * edge_weight(errors)) @ errors

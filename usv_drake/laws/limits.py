@@ -26,5 +26,7 @@ def confine(
         The confined velocity, same shape as ``command``.
     """
     step = max_acceleration * time_step
-    limited = np.clip(command, velocity - step, velocity + step)
-    return np.clip(limited, -max_speed, max_speed)
+    # minimum(maximum(...)) is np.clip without its Python overhead (this runs per vessel per
+    # step in the per-vessel diagram).
+    limited = np.minimum(np.maximum(command, velocity - step), velocity + step)
+    return np.minimum(np.maximum(limited, -max_speed), max_speed)

@@ -7,9 +7,7 @@ import numpy as np
 MIN_DISTANCE = 1e-6
 
 
-def _surface_geometry(
-    position: np.ndarray, obstacles: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
+def _surface_geometry(position: np.ndarray, obstacles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Distances to the obstacles' surfaces and unit vectors pointing away from them.
 
     Args:
@@ -21,7 +19,7 @@ def _surface_geometry(
         an obstacle's centre, ``away`` is ``(1, 0)`` so the push stays well defined.
     """
     delta = position - obstacles[:, :2]
-    centre_distance = np.sqrt(np.sum(delta * delta, axis=-1))
+    centre_distance = np.hypot(delta[:, 0], delta[:, 1])
     safe = np.where(centre_distance > 0.0, centre_distance, 1.0)
     away = np.where(centre_distance[:, None] > 0.0, delta / safe[:, None], [1.0, 0.0])
     return centre_distance - obstacles[:, 2], away

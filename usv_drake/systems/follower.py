@@ -68,8 +68,9 @@ class FollowerController(LeafSystem):
     def __init__(self, params: FollowerParams, sensor_size: int):
         super().__init__()
         self._params = params
-        self._offset = np.array(params.offset, dtype=float)
-        self._neighbour_offsets = np.array(params.neighbour_offsets, dtype=float).reshape(-1, 2)
+        offset = np.array(params.offset, dtype=float)
+        neighbour_offsets = np.array(params.neighbour_offsets, dtype=float).reshape(-1, 2)
+        self._relative_offsets = neighbour_offsets - offset
         self._weights = np.array(params.neighbour_weights, dtype=float)
         self.state_port = self.DeclareVectorInputPort("state", STATE_SIZE)
         self.leader_state_port = self.DeclareVectorInputPort("leader_state", STATE_SIZE)
@@ -77,6 +78,7 @@ class FollowerController(LeafSystem):
         self.neighbour_ports = [
             self.DeclareVectorInputPort(name, MESSAGE_SIZE) for name in params.neighbour_names
         ]
+        self._messages_buffer = np.zeros((len(self.neighbour_ports), MESSAGE_SIZE))
         inputs = [self.state_port, self.leader_state_port, self.obstacles_port]
         self.command_port = self.DeclareVectorOutputPort(
             "velocity_command",
@@ -90,17 +92,19 @@ class FollowerController(LeafSystem):
         p = self._params
         state = self.state_port.Eval(context)
         position, velocity = state[:2], state[3:5]
-        messages = np.array([port.Eval(context) for port in self.neighbour_ports]).reshape(
-            -1, MESSAGE_SIZE
-        )
+        messages = self._messages_buffer  # scratch, refilled on every evaluation
+        for row, port in enumerate(self.neighbour_ports):
+            messages[row] = port.Eval(context)
         delivered = messages[:, STATE_SIZE] > 0.5
-        s = consensus_term(
-            position,
-            self._offset,
-            messages[delivered, :2],
-            self._neighbour_offsets[delivered],
-            self._weights[delivered],
-        )
+        if delivered.all():  # the usual case: skip the copies of boolean indexing
+            s = consensus_term(position, messages[:, :2], self._relative_offsets, self._weights)
+        else:
+            s = consensus_term(
+                position,
+                messages[delivered, :2],
+                self._relative_offsets[delivered],
+                self._weights[delivered],
+            )
         leader_velocity = self.leader_state_port.Eval(context)[3:5]
         ideal = p.leader_feedforward * leader_velocity + p.consensus_gain * saturate(
             s, p.saturation_length
@@ -111,4 +115,4 @@ class FollowerController(LeafSystem):
         return limited + p.repulsion_weight * repulsion
 
     def _calc_command(self, context, output) -> None:
-        output.SetFromVector(self.compute(context))
+        output.set_value(self.compute(context))

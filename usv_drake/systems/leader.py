@@ -100,7 +100,7 @@ class LeaderController(LeafSystem):
         return random_kick(uniform_draws(p.seed, taken, 2)), True
 
     def _calc_command(self, context, output) -> None:
-        output.SetFromVector(self.compute(context)[0])
+        output.set_value(self.compute(context)[0])
 
     def _count_draws(self, context, discrete_state) -> None:
         if self.compute(context)[1]:

@@ -53,7 +53,8 @@ class UsvPlant(LeafSystem):
         velocity = confine(
             state[3:5], command, self._max_speed, self._max_acceleration, self._time_step
         )
-        x = state[0] + self._time_step * velocity[0]
-        y = state[1] + self._time_step * velocity[1]
-        theta = math.atan2(velocity[1], velocity[0])
-        discrete_state.get_mutable_vector().SetFromVector([x, y, theta, velocity[0], velocity[1]])
+        new_state = np.empty(STATE_SIZE)
+        new_state[:2] = state[:2] + self._time_step * velocity
+        new_state[2] = math.atan2(velocity[1], velocity[0])
+        new_state[3:5] = velocity
+        discrete_state.get_mutable_vector().set_value(new_state)

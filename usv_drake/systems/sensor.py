@@ -59,6 +59,8 @@ class ObstacleSensor(LeafSystem):
         others = [i for i in range(fleet_size) if i != own_index] if sees_vessels else []
         self._others = np.array(others, dtype=int)
         self.capacity = len(self._obstacles) + len(others)
+        # Rows of other vessels (radius 0, positions filled per evaluation), then obstacles.
+        self._candidates_buffer = np.vstack([np.zeros((len(others), 3)), self._obstacles])
         self.state_port = self.DeclareVectorInputPort("state", STATE_SIZE)
         prerequisites = {self.state_port.ticket()}
         if sees_vessels:
@@ -78,17 +80,21 @@ class ObstacleSensor(LeafSystem):
         if not self._sees_vessels:
             return self._obstacles
         fleet = self.fleet_state_port.Eval(context).reshape(-1, STATE_SIZE)
-        vessels = np.zeros((len(self._others), 3))
-        vessels[:, :2] = fleet[self._others, :2]
-        return np.vstack([vessels, self._obstacles])
+        # A scratch buffer, refilled on every evaluation: the result depends only on the
+        # context, and Drake copies the output value it is given.
+        candidates = self._candidates_buffer
+        candidates[: len(self._others), :2] = fleet[self._others, :2]
+        return candidates
 
     def _calc_obstacles(self, context, output) -> None:
         position = self.state_port.Eval(context)[:2]
         candidates = self.candidates(context)
-        delta = candidates[:, :2] - position
-        surface = np.sqrt(np.sum(delta * delta, axis=1)) - candidates[:, 2]
+        surface = (
+            np.hypot(candidates[:, 0] - position[0], candidates[:, 1] - position[1])
+            - candidates[:, 2]
+        )
         detected = candidates[surface <= self._range]
         reading = np.zeros(1 + DETECTION_SIZE * self.capacity)
         reading[0] = len(detected)
         reading[1 : 1 + detected.size] = detected.ravel()
-        output.SetFromVector(reading)
+        output.set_value(reading)
