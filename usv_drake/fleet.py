@@ -7,6 +7,7 @@ vessel 3), ``fleet_state`` (every plant's state side by side) and ``fleet_log``.
 
 from dataclasses import dataclass, field
 
+import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput, Multiplexer, VectorLogSink
 
@@ -106,6 +107,7 @@ def build_fleet(scenario: Scenario) -> Fleet:
     controllers: list[LeafSystem] = []
     links: dict[tuple[int, int], CommLink] = {}
     gains = scenario.gains
+    repulsion_params = scenario.repulsion_params
     for i in range(size):
         sensor_size = sensors[i].obstacles_port.size()
         if i == leader:
@@ -114,8 +116,8 @@ def build_fleet(scenario: Scenario) -> Fleet:
                 goal_gain=gains.goal,
                 saturation_length=gains.saturation_length,
                 repulsion_weight=gains.repulsion,
-                repulsion_gain=scenario.avoidance.gain,
-                influence_range=scenario.influence_range,
+                law=scenario.avoidance.law,
+                repulsion=repulsion_params,
                 escape=scenario.escape.strategy,
                 stall_speed=scenario.escape.stall_speed,
                 min_goal_distance=scenario.escape.min_goal_distance,
@@ -135,8 +137,9 @@ def build_fleet(scenario: Scenario) -> Fleet:
                 leader_feedforward=gains.leader_feedforward,
                 saturation_length=gains.saturation_length,
                 repulsion_weight=gains.repulsion,
-                repulsion_gain=scenario.avoidance.gain,
-                influence_range=scenario.influence_range,
+                law=scenario.avoidance.law,
+                repulsion=repulsion_params,
+                goal=tuple(np.asarray(scenario.goal, dtype=float) + offsets[i]),
                 max_speed=scenario.limits.max_speed,
                 max_acceleration=scenario.limits.max_acceleration,
                 time_step=dt,

@@ -17,6 +17,7 @@ import yaml
 from pydrake.common.yaml import yaml_load_typed
 
 from usv_drake.errors import InputError, Problem
+from usv_drake.laws import LAWS, RepulsionParams
 from usv_drake.topology import Topology, TopologyError, make_topology
 
 
@@ -229,8 +230,13 @@ class Scenario:
             return self.sensing.detection_range
         return self.avoidance.influence_range
 
+    @property
+    def repulsion_params(self) -> RepulsionParams:
+        """The parameters of the repulsion law, as ``laws/`` takes them."""
+        return RepulsionParams(gain=self.avoidance.gain, influence_range=self.influence_range)
 
-AVOIDANCE_LAWS = ("traditional",)
+
+AVOIDANCE_LAWS = tuple(LAWS)
 ESCAPE_STRATEGIES = ("none", "random_kick")
 
 

@@ -10,17 +10,23 @@ from usv_drake.laws.consensus import consensus_term, edge_weight, saturate
 from usv_drake.laws.escape import random_kick, should_escape
 from usv_drake.laws.limits import confine
 from usv_drake.laws.repulsion import (
+    LAWS,
+    RepulsionParams,
+    repulsion,
     traditional_repulsion,
     traditional_repulsion_potential,
 )
 
 __all__ = [
+    "LAWS",
+    "RepulsionParams",
     "confine",
     "consensus_term",
     "edge_weight",
     "goal_attraction",
     "goal_attraction_potential",
     "random_kick",
+    "repulsion",
     "saturate",
     "should_escape",
     "traditional_repulsion",

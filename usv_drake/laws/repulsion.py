@@ -1,5 +1,9 @@
 """Obstacle repulsion laws and their potentials (paper Eq. 16-17)."""
 
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import NamedTuple
+
 import numpy as np
 
 # Below this surface distance (m) the repulsion is evaluated as if at this distance, so that
@@ -70,3 +74,65 @@ def traditional_repulsion_potential(
     distance, _ = _surface_geometry(position, obstacles)
     rho = np.maximum(distance[distance <= influence_range], MIN_DISTANCE)
     return float(np.sum(0.5 * gain * (1.0 / rho - 1.0 / influence_range) ** 2))
+
+
+@dataclass(frozen=True)
+class RepulsionParams:
+    """Parameters shared by the repulsion laws (each law reads the ones it needs).
+
+    Attributes:
+        gain: ``k``.
+        influence_range: ``ρ₀`` (m): no force beyond this surface distance.
+    """
+
+    gain: float = 1.0
+    influence_range: float = 1.0
+
+
+class RepulsionLaw(NamedTuple):
+    """A repulsion law: its force and the potential whose negative gradient it is.
+
+    Both are called as ``f(position, obstacles, goal, params)`` with ``position`` and
+    ``goal`` of shape ``(2,)``, ``obstacles`` rows ``(x, y, radius)`` and
+    :class:`RepulsionParams`; the force returns shape ``(2,)``, the potential a float.
+    """
+
+    force: Callable[[np.ndarray, np.ndarray, np.ndarray, RepulsionParams], np.ndarray]
+    potential: Callable[[np.ndarray, np.ndarray, np.ndarray, RepulsionParams], float]
+
+
+#: Every selectable repulsion law, by the name scenarios use (``avoidance.law``).
+LAWS: dict[str, RepulsionLaw] = {
+    "traditional": RepulsionLaw(
+        force=lambda p, obstacles, goal, prm: traditional_repulsion(
+            p, obstacles, prm.gain, prm.influence_range
+        ),
+        potential=lambda p, obstacles, goal, prm: traditional_repulsion_potential(
+            p, obstacles, prm.gain, prm.influence_range
+        ),
+    ),
+}
+
+
+def repulsion(
+    law: str,
+    position: np.ndarray,
+    obstacles: np.ndarray,
+    goal: np.ndarray,
+    params: RepulsionParams,
+) -> np.ndarray:
+    """The force of the named law (see :data:`LAWS`).
+
+    Args:
+        law: A key of :data:`LAWS`.
+        position: The vessel's position, shape ``(2,)``.
+        obstacles: Rows ``(x, y, radius)``, shape ``(M, 3)``.
+        goal: The vessel's own goal (a follower's is its slot at the goal), shape ``(2,)``.
+        params: The law's parameters.
+
+    Returns:
+        The repulsive force, shape ``(2,)``.
+    """
+    if len(obstacles) == 0:
+        return np.zeros(2)
+    return LAWS[law].force(position, obstacles, goal, params)

@@ -5,7 +5,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from usv_drake.laws import confine, consensus_term, saturate, traditional_repulsion
+from usv_drake.laws import RepulsionParams, confine, consensus_term, repulsion, saturate
 from usv_drake.systems.comm_link import MESSAGE_SIZE
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.sensor import unpack_detections
@@ -24,8 +24,9 @@ class FollowerParams:
         leader_feedforward: ``K_0``.
         saturation_length: ``d_max`` (m).
         repulsion_weight: ``β``.
-        repulsion_gain: ``k``.
-        influence_range: ``ρ₀`` (m).
+        law: The repulsion law's name (a key of ``usv_drake.laws.LAWS``).
+        repulsion: The law's parameters.
+        goal: This follower's own goal: its formation slot at the leader's goal (m).
         max_speed: Per-axis speed limit (m/s).
         max_acceleration: Per-axis acceleration limit (m/s²).
         time_step: Control period (s).
@@ -39,8 +40,9 @@ class FollowerParams:
     leader_feedforward: float
     saturation_length: float
     repulsion_weight: float
-    repulsion_gain: float
-    influence_range: float
+    law: str
+    repulsion: RepulsionParams
+    goal: tuple[float, float]
     max_speed: float
     max_acceleration: float
     time_step: float
@@ -72,6 +74,7 @@ class FollowerController(LeafSystem):
         neighbour_offsets = np.array(params.neighbour_offsets, dtype=float).reshape(-1, 2)
         self._relative_offsets = neighbour_offsets - offset
         self._weights = np.array(params.neighbour_weights, dtype=float)
+        self._goal = np.array(params.goal, dtype=float)
         self.state_port = self.DeclareVectorInputPort("state", STATE_SIZE)
         self.leader_state_port = self.DeclareVectorInputPort("leader_state", STATE_SIZE)
         self.obstacles_port = self.DeclareVectorInputPort("obstacles", sensor_size)
@@ -110,9 +113,9 @@ class FollowerController(LeafSystem):
             s, p.saturation_length
         )
         obstacles = unpack_detections(self.obstacles_port.Eval(context))
-        repulsion = traditional_repulsion(position, obstacles, p.repulsion_gain, p.influence_range)
+        push = repulsion(p.law, position, obstacles, self._goal, p.repulsion)
         limited = confine(velocity, ideal, p.max_speed, p.max_acceleration, p.time_step)
-        return limited + p.repulsion_weight * repulsion
+        return limited + p.repulsion_weight * push
 
     def _calc_command(self, context, output) -> None:
         output.set_value(self.compute(context))

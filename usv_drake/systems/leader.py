@@ -5,7 +5,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from usv_drake.laws import goal_attraction, random_kick, should_escape, traditional_repulsion
+from usv_drake.laws import RepulsionParams, goal_attraction, random_kick, repulsion, should_escape
 from usv_drake.laws.escape import uniform_draws
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.sensor import unpack_detections
@@ -20,8 +20,8 @@ class LeaderParams:
         goal_gain: ``K_N``.
         saturation_length: ``d_max`` (m).
         repulsion_weight: ``β``.
-        repulsion_gain: ``k`` of the avoidance law.
-        influence_range: ``ρ₀`` (m).
+        law: The repulsion law's name (a key of ``usv_drake.laws.LAWS``).
+        repulsion: The law's parameters.
         escape: ``none`` or ``random_kick``.
         stall_speed: Per-axis stall threshold of the escape (m/s).
         min_goal_distance: Saturated goal distance above which a stall is a trap (m).
@@ -32,8 +32,8 @@ class LeaderParams:
     goal_gain: float
     saturation_length: float
     repulsion_weight: float
-    repulsion_gain: float
-    influence_range: float
+    law: str
+    repulsion: RepulsionParams
     escape: str
     stall_speed: float
     min_goal_distance: float
@@ -88,8 +88,8 @@ class LeaderController(LeafSystem):
         position = self.state_port.Eval(context)[:2]
         obstacles = unpack_detections(self.obstacles_port.Eval(context))
         attraction = goal_attraction(position, self._goal, p.goal_gain, p.saturation_length)
-        command = attraction + p.repulsion_weight * traditional_repulsion(
-            position, obstacles, p.repulsion_gain, p.influence_range
+        command = attraction + p.repulsion_weight * repulsion(
+            p.law, position, obstacles, self._goal, p.repulsion
         )
         if p.escape != "random_kick":
             return command, False
