@@ -120,3 +120,18 @@ def test_uniform_draws_follow_the_seeded_stream():
     np.testing.assert_array_equal(uniform_draws(5489, 2, 2), stream[2:4])
     # MT19937 seeded 5489: the first double of the original program.
     assert uniform_draws(5489, 0, 1)[0] == pytest.approx(0.8147236863931789, abs=1e-16)
+
+
+def test_repulsion_broadcasts_over_a_fleet_with_padding_masks():
+    positions = np.array([[0.4, 0.3], [5.0, 5.2]])
+    obstacles = np.array([[[0.0, 0.0, 0.0], [9.0, 9.0, 0.0]], [[5.0, 5.0, 0.1], [0.0, 0.0, 0.0]]])
+    mask = np.array([[True, False], [True, False]])
+    fleet = traditional_repulsion(positions, obstacles, 1.0, 1.0, mask)
+    for i in range(2):
+        one = traditional_repulsion(positions[i], obstacles[i, :1], 1.0, 1.0)
+        np.testing.assert_allclose(fleet[i], one, rtol=1e-15)
+    potentials = traditional_repulsion_potential(positions, obstacles, 1.0, 1.0, mask)
+    assert potentials.shape == (2,)
+    np.testing.assert_allclose(
+        potentials[1], traditional_repulsion_potential(positions[1], obstacles[1, :1], 1.0, 1.0)
+    )

@@ -15,22 +15,33 @@ def _surface_geometry(position: np.ndarray, obstacles: np.ndarray) -> tuple[np.n
     """Distances to the obstacles' surfaces and unit vectors pointing away from them.
 
     Args:
-        position: One position, shape ``(2,)``.
-        obstacles: Rows ``(x, y, radius)``, shape ``(M, 3)``.
+        position: Positions, shape ``(..., 2)``.
+        obstacles: Rows ``(x, y, radius)``, shape ``(..., M, 3)``.
 
     Returns:
-        ``(distance, away)``: shapes ``(M,)`` and ``(M, 2)``. Where the position is exactly on
-        an obstacle's centre, ``away`` is ``(1, 0)`` so the push stays well defined.
+        ``(distance, away)``: shapes ``(..., M)`` and ``(..., M, 2)``. Where a position is
+        exactly on an obstacle's centre, ``away`` is ``(1, 0)`` so the push stays defined.
     """
-    delta = position - obstacles[:, :2]
-    centre_distance = np.hypot(delta[:, 0], delta[:, 1])
-    safe = np.where(centre_distance > 0.0, centre_distance, 1.0)
-    away = np.where(centre_distance[:, None] > 0.0, delta / safe[:, None], [1.0, 0.0])
-    return centre_distance - obstacles[:, 2], away
+    delta = position[..., None, :] - obstacles[..., :2]
+    centre_distance = np.hypot(delta[..., 0], delta[..., 1])
+    on_centre = centre_distance == 0.0
+    safe = np.where(on_centre, 1.0, centre_distance)
+    away = np.where(on_centre[..., None], [1.0, 0.0], delta / safe[..., None])
+    return centre_distance - obstacles[..., 2], away
+
+
+def _active(distance: np.ndarray, influence_range: float, mask: np.ndarray | None) -> np.ndarray:
+    """Which obstacles act: within the influence range, and present (``mask``)."""
+    inside = distance <= influence_range
+    return inside if mask is None else inside & mask
 
 
 def traditional_repulsion(
-    position: np.ndarray, obstacles: np.ndarray, gain: float, influence_range: float
+    position: np.ndarray,
+    obstacles: np.ndarray,
+    gain: float,
+    influence_range: float,
+    mask: np.ndarray | None = None,
 ) -> np.ndarray:
     """Traditional APF repulsion ``Σ k (1/ρ - 1/ρ₀) / ρ² · unit(p - q)`` over ``ρ ≤ ρ₀``.
 
@@ -38,42 +49,45 @@ def traditional_repulsion(
     ``k = 1`` and ``ρ₀ = R`` this is the reference program's ``compute_repulsion``.
 
     Args:
-        position: The vessel's position, shape ``(2,)``.
-        obstacles: Rows ``(x, y, radius)``, shape ``(M, 3)``; may be empty.
+        position: Position(s), shape ``(..., 2)``: one vessel, or a fleet.
+        obstacles: Rows ``(x, y, radius)``, shape ``(..., M, 3)``; ``M`` may be 0.
         gain: ``k``.
         influence_range: ``ρ₀`` (m).
+        mask: Optional, shape ``(..., M)``: which rows are real (padding rows are False).
 
     Returns:
-        The repulsive force, shape ``(2,)``; zero beyond ``ρ₀``.
+        The repulsive force, shape ``(..., 2)``; zero beyond ``ρ₀``.
     """
-    if len(obstacles) == 0:
-        return np.zeros(2)
     distance, away = _surface_geometry(position, obstacles)
-    inside = distance <= influence_range
-    rho = np.maximum(distance[inside], MIN_DISTANCE)
+    rho = np.maximum(distance, MIN_DISTANCE)
     magnitude = gain * (1.0 / rho - 1.0 / influence_range) / rho**2
-    return magnitude @ away[inside]
+    magnitude = np.where(_active(distance, influence_range, mask), magnitude, 0.0)
+    return np.matmul(magnitude[..., None, :], away)[..., 0, :]
 
 
 def traditional_repulsion_potential(
-    position: np.ndarray, obstacles: np.ndarray, gain: float, influence_range: float
-) -> float:
+    position: np.ndarray,
+    obstacles: np.ndarray,
+    gain: float,
+    influence_range: float,
+    mask: np.ndarray | None = None,
+) -> np.ndarray:
     """Potential of :func:`traditional_repulsion`: ``Σ ½ k (1/ρ - 1/ρ₀)²`` over ``ρ ≤ ρ₀``.
 
     Args:
-        position: The vessel's position, shape ``(2,)``.
-        obstacles: Rows ``(x, y, radius)``, shape ``(M, 3)``.
+        position: Position(s), shape ``(..., 2)``.
+        obstacles: Rows ``(x, y, radius)``, shape ``(..., M, 3)``.
         gain: ``k``.
         influence_range: ``ρ₀`` (m).
+        mask: Optional, shape ``(..., M)``: which rows are real.
 
     Returns:
-        The potential (a float).
+        The potential, shape ``(...)``.
     """
-    if len(obstacles) == 0:
-        return 0.0
     distance, _ = _surface_geometry(position, obstacles)
-    rho = np.maximum(distance[distance <= influence_range], MIN_DISTANCE)
-    return float(np.sum(0.5 * gain * (1.0 / rho - 1.0 / influence_range) ** 2))
+    rho = np.maximum(distance, MIN_DISTANCE)
+    terms = 0.5 * gain * (1.0 / rho - 1.0 / influence_range) ** 2
+    return np.where(_active(distance, influence_range, mask), terms, 0.0).sum(axis=-1)
 
 
 @dataclass(frozen=True)
@@ -92,23 +106,30 @@ class RepulsionParams:
 class RepulsionLaw(NamedTuple):
     """A repulsion law: its force and the potential whose negative gradient it is.
 
-    Both are called as ``f(position, obstacles, goal, params)`` with ``position`` and
-    ``goal`` of shape ``(2,)``, ``obstacles`` rows ``(x, y, radius)`` and
-    :class:`RepulsionParams`; the force returns shape ``(2,)``, the potential a float.
+    Both are called as ``f(position, obstacles, goal, params, mask=None)`` and broadcast
+    over leading axes, so one call serves one vessel or a whole fleet:
+
+    - ``position``: shape ``(..., 2)``;
+    - ``obstacles``: rows ``(x, y, radius)``, shape ``(..., M, 3)``;
+    - ``goal``: the vessel's own goal, shape ``(..., 2)``;
+    - ``params``: :class:`RepulsionParams`;
+    - ``mask``: optional, shape ``(..., M)``, False for padding rows.
+
+    The force returns shape ``(..., 2)``, the potential shape ``(...)``.
     """
 
-    force: Callable[[np.ndarray, np.ndarray, np.ndarray, RepulsionParams], np.ndarray]
-    potential: Callable[[np.ndarray, np.ndarray, np.ndarray, RepulsionParams], float]
+    force: Callable[..., np.ndarray]
+    potential: Callable[..., np.ndarray]
 
 
 #: Every selectable repulsion law, by the name scenarios use (``avoidance.law``).
 LAWS: dict[str, RepulsionLaw] = {
     "traditional": RepulsionLaw(
-        force=lambda p, obstacles, goal, prm: traditional_repulsion(
-            p, obstacles, prm.gain, prm.influence_range
+        force=lambda p, obstacles, goal, prm, mask=None: traditional_repulsion(
+            p, obstacles, prm.gain, prm.influence_range, mask
         ),
-        potential=lambda p, obstacles, goal, prm: traditional_repulsion_potential(
-            p, obstacles, prm.gain, prm.influence_range
+        potential=lambda p, obstacles, goal, prm, mask=None: traditional_repulsion_potential(
+            p, obstacles, prm.gain, prm.influence_range, mask
         ),
     ),
 }
@@ -121,7 +142,7 @@ def repulsion(
     goal: np.ndarray,
     params: RepulsionParams,
 ) -> np.ndarray:
-    """The force of the named law (see :data:`LAWS`).
+    """The force of the named law on one vessel (see :data:`LAWS` for fleets).
 
     Args:
         law: A key of :data:`LAWS`.
@@ -133,6 +154,6 @@ def repulsion(
     Returns:
         The repulsive force, shape ``(2,)``.
     """
-    if len(obstacles) == 0:
+    if len(obstacles) == 0:  # the usual case: nothing in range, skip the arithmetic
         return np.zeros(2)
     return LAWS[law].force(position, obstacles, goal, params)
