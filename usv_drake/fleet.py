@@ -20,8 +20,12 @@ from usv_drake.systems import (
     ObstacleSensor,
     UsvPlant,
 )
+from usv_drake.systems.autopilot import OtterAutopilot
+from usv_drake.systems.environment import Environment
 from usv_drake.systems.follower import FollowerParams
 from usv_drake.systems.leader import LeaderParams
+from usv_drake.systems.otter_plant import OtterPlant
+from usv_drake.vessel_models import autopilot_params, environment_params, otter_model
 
 
 def vessel_tag(name: str) -> str:
@@ -42,6 +46,8 @@ class Fleet:
         links: Communication links, keyed by ``(sender index, receiver index)``.
         fleet_log: Logger of every vessel's state at every control step.
         draws_log: Logger of the leader's count of escape draws.
+        autopilots: One autopilot per vessel (``plant: otter`` only).
+        environment: The current and wind (``plant: otter`` only).
     """
 
     diagram: Diagram
@@ -52,6 +58,8 @@ class Fleet:
     links: dict[tuple[int, int], CommLink] = field(default_factory=dict)
     fleet_log: VectorLogSink | None = None
     draws_log: VectorLogSink | None = None
+    autopilots: list[OtterAutopilot] = field(default_factory=list)
+    environment: Environment | None = None
 
     @property
     def leader(self) -> int:
@@ -82,9 +90,15 @@ def build_fleet(scenario: Scenario) -> Fleet:
     dt = scenario.time_step
     builder = DiagramBuilder()
     plants: list[UsvPlant] = []
-    for i in range(size):
-        plant = UsvPlant(poses[i], scenario.limits.max_speed, scenario.limits.max_acceleration, dt)
-        plants.append(builder.AddNamedSystem(f"usv_{tags[i]}", plant))
+    if scenario.plant == "otter":
+        plants, autopilots, environment = _add_otter_plants(builder, scenario, tags)
+    else:
+        autopilots, environment = [], None
+        for i in range(size):
+            plant = UsvPlant(
+                poses[i], scenario.limits.max_speed, scenario.limits.max_acceleration, dt
+            )
+            plants.append(builder.AddNamedSystem(f"usv_{tags[i]}", plant))
 
     fleet_state = builder.AddNamedSystem("fleet_state", Multiplexer([STATE_SIZE] * size))
     for i, plant in enumerate(plants):
@@ -163,7 +177,10 @@ def build_fleet(scenario: Scenario) -> Fleet:
                 links[(j, i)] = link
         builder.Connect(plants[i].state_port, controller.state_port)
         builder.Connect(sensors[i].obstacles_port, controller.obstacles_port)
-        builder.Connect(controller.command_port, plants[i].command_port)
+        if autopilots:
+            builder.Connect(controller.command_port, autopilots[i].velocity_command_port)
+        else:
+            builder.Connect(controller.command_port, plants[i].command_port)
         controllers.append(controller)
 
     fleet_log = LogVectorOutput(fleet_state.get_output_port(), builder, publish_period=dt)
@@ -181,4 +198,43 @@ def build_fleet(scenario: Scenario) -> Fleet:
         links=links,
         fleet_log=fleet_log,
         draws_log=draws_log,
+        autopilots=autopilots,
+        environment=environment,
     )
+
+
+def _add_otter_plants(
+    builder: DiagramBuilder, scenario: Scenario, tags: list[str]
+) -> tuple[list[OtterPlant], list[OtterAutopilot], Environment]:
+    """Adds one Otter plant and autopilot per vessel, and the environment they share.
+
+    Each autopilot (``autopilot_3``) reads its plant's state and body velocities and the
+    environment and drives the plant's propellers; its velocity command input is left for
+    the vessel's formation controller.
+
+    Args:
+        builder: The diagram builder.
+        scenario: A validated scenario with ``plant: otter``.
+        tags: The vessels' tags (see :func:`vessel_tag`).
+
+    Returns:
+        The plants, the autopilots and the environment, in fleet order.
+    """
+    model = otter_model(scenario)
+    pilot = autopilot_params(scenario)
+    environment = builder.AddNamedSystem("environment", Environment(environment_params(scenario)))
+    plants, autopilots = [], []
+    for i, tag in enumerate(tags):
+        plant = OtterPlant(
+            scenario.initial_poses[i], model, scenario.time_step, scenario.otter.substeps
+        )
+        plant = builder.AddNamedSystem(f"usv_{tag}", plant)
+        autopilot = builder.AddNamedSystem(f"autopilot_{tag}", OtterAutopilot(model, pilot))
+        builder.Connect(environment.environment_port, plant.environment_port)
+        builder.Connect(environment.environment_port, autopilot.environment_port)
+        builder.Connect(plant.state_port, autopilot.state_port)
+        builder.Connect(plant.body_velocity_port, autopilot.body_velocity_port)
+        builder.Connect(autopilot.propeller_command_port, plant.command_port)
+        plants.append(plant)
+        autopilots.append(autopilot)
+    return plants, autopilots, environment

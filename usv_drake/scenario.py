@@ -18,6 +18,7 @@ from pydrake.common.yaml import yaml_load_typed
 
 from usv_drake.errors import InputError, Problem
 from usv_drake.laws import LAWS, RepulsionParams
+from usv_drake.laws.otter_dynamics import KNOT, OtterParams
 from usv_drake.topology import Topology, TopologyError, make_topology
 
 
@@ -144,6 +145,100 @@ class Communication:
     range: float | None = None
 
 
+# --- Realistic vessels (issue 7): the Otter plant, its autopilot and the environment. ---
+
+
+@dataclass
+class OtterConfig:
+    """The Otter USV's adjustable parameters (the rest are Fossen's published values).
+
+    Attributes:
+        payload_mass: Payload on top of the 55 kg hull (kg).
+        propeller_time_constant: ``T_n`` of the propellers' first-order lag (s).
+        substeps: Fixed RK4 steps inside each control period.
+    """
+
+    payload_mass: float = 25.0
+    propeller_time_constant: float = 1.0
+    substeps: int = 5
+
+
+@dataclass
+class AutopilotConfig:
+    """The Otter's autopilot (see ``usv_drake.laws.otter_autopilot``).
+
+    Attributes:
+        heading_gain: Desired turn rate per radian of heading error (1/s).
+        max_turn_rate: Turn-rate limit (rad/s).
+        yaw_rate_bandwidth: Bandwidth of the yaw-rate loop (1/s).
+        surge_bandwidth: Bandwidth of the surge-speed loop (1/s).
+        max_speed: Largest surge speed asked for (m/s); at most the Otter's 3.09 m/s.
+        min_speed: Commands slower than this hold the heading and stop (m/s).
+        current_compensation: Subtract the (known) current from the command.
+    """
+
+    heading_gain: float = 1.0
+    max_turn_rate: float = 0.35
+    yaw_rate_bandwidth: float = 2.0
+    surge_bandwidth: float = 1.0
+    max_speed: float = 2.5
+    min_speed: float = 0.05
+    current_compensation: bool = True
+
+
+@dataclass
+class CurrentConfig:
+    """An ocean current, constant or varying slowly (sinusoidally) in speed and direction.
+
+    Attributes:
+        speed: Mean speed (m/s).
+        direction: Mean direction it flows toward (rad, counter-clockwise from +x).
+        speed_amplitude: Amplitude of the speed's oscillation (m/s).
+        direction_amplitude: Amplitude of the direction's oscillation (rad).
+        period: Period of the oscillation (s).
+    """
+
+    speed: float = 0.0
+    direction: float = 0.0
+    speed_amplitude: float = 0.0
+    direction_amplitude: float = 0.0
+    period: float = 600.0
+
+
+@dataclass
+class WindConfig:
+    """A constant wind.
+
+    Attributes:
+        speed: Speed (m/s).
+        direction: Direction it blows toward (rad, counter-clockwise from +x).
+    """
+
+    speed: float = 0.0
+    direction: float = 0.0
+
+
+@dataclass
+class EnvironmentConfig:
+    """What the water and the air do (acts on the Otter plant only).
+
+    Attributes:
+        current: The ocean current.
+        wind: The wind.
+    """
+
+    current: CurrentConfig = field(default_factory=CurrentConfig)
+    wind: WindConfig = field(default_factory=WindConfig)
+
+    def is_calm(self) -> bool:
+        """No current and no wind."""
+        c = self.current
+        return c.speed == 0 and c.speed_amplitude == 0 and self.wind.speed == 0
+
+
+PLANTS = ("kinematic", "otter")
+
+
 @dataclass
 class Scenario:
     """Everything a run needs. Defaults are the reference program's values.
@@ -168,6 +263,11 @@ class Scenario:
         steps: Number of control steps to simulate at most.
         stop_at_goal: End the run when the leader arrives.
         seed: Seed of the escape's random generator.
+        plant: The vessel model: ``kinematic`` (the paper's point vessel) or ``otter``
+            (Fossen's 3-DOF Otter USV driven by an autopilot).
+        otter: Otter parameters (``plant: otter``).
+        autopilot: The Otter's autopilot (``plant: otter``).
+        environment: Current and wind (``plant: otter``).
     """
 
     name: str = ""
@@ -189,6 +289,10 @@ class Scenario:
     steps: int = 1000
     stop_at_goal: bool = True
     seed: int = 5489
+    plant: str = "kinematic"
+    otter: OtterConfig = field(default_factory=OtterConfig)
+    autopilot: AutopilotConfig = field(default_factory=AutopilotConfig)
+    environment: EnvironmentConfig = field(default_factory=EnvironmentConfig)
 
     # Derived views, computed from the fields (not part of the file format).
 
@@ -389,6 +493,7 @@ def validate(scenario: Scenario) -> list[Problem]:
         "escape.strategy",
         f"must be one of {', '.join(ESCAPE_STRATEGIES)}, got {scenario.escape.strategy!r}",
     )
+    problems.extend(validate_vessel_model(scenario))
     if scenario.vessels and not problems:
         try:
             scenario.topology  # noqa: B018 (validation by construction)
@@ -418,3 +523,85 @@ def _positive_numbers(scenario: Scenario) -> list[tuple[str, float]]:
 def scenario_to_dict(scenario: Scenario) -> dict:
     """The scenario as plain data (for metrics files and worker processes)."""
     return dataclasses.asdict(scenario)
+
+
+def validate_vessel_model(scenario: Scenario) -> list[Problem]:
+    """Problems with the plant choice, the Otter, its autopilot and the environment.
+
+    Args:
+        scenario: A type-checked scenario.
+
+    Returns:
+        The problems found.
+    """
+    problems: list[Problem] = []
+    if scenario.plant not in PLANTS:
+        problems.append(
+            Problem("plant", f"must be one of {', '.join(PLANTS)}, got {scenario.plant!r}")
+        )
+        return problems
+    if scenario.plant == "kinematic":
+        if not scenario.environment.is_calm():
+            problems.append(
+                Problem(
+                    "environment",
+                    "current and wind act on the otter plant only; set plant: otter",
+                )
+            )
+        return problems
+    otter, pilot = scenario.otter, scenario.autopilot
+    current, wind = scenario.environment.current, scenario.environment.wind
+    positive = [
+        ("otter.propeller_time_constant", otter.propeller_time_constant),
+        ("autopilot.heading_gain", pilot.heading_gain),
+        ("autopilot.max_turn_rate", pilot.max_turn_rate),
+        ("autopilot.yaw_rate_bandwidth", pilot.yaw_rate_bandwidth),
+        ("autopilot.surge_bandwidth", pilot.surge_bandwidth),
+        ("autopilot.max_speed", pilot.max_speed),
+        ("environment.current.period", current.period),
+    ]
+    not_negative = [
+        ("otter.payload_mass", otter.payload_mass),
+        ("autopilot.min_speed", pilot.min_speed),
+        ("environment.current.speed", current.speed),
+        ("environment.current.speed_amplitude", current.speed_amplitude),
+        ("environment.wind.speed", wind.speed),
+    ]
+    finite = [
+        ("environment.current.direction", current.direction),
+        ("environment.current.direction_amplitude", current.direction_amplitude),
+        ("environment.wind.direction", wind.direction),
+    ]
+    for key, value in positive:
+        if not (math.isfinite(value) and value > 0):
+            problems.append(Problem(key, f"must be a positive number, got {value}"))
+    for key, value in not_negative:
+        if not (math.isfinite(value) and value >= 0):
+            problems.append(Problem(key, f"must be a number ≥ 0, got {value}"))
+    for key, value in finite:
+        if not math.isfinite(value):
+            problems.append(Problem(key, f"must be a finite number, got {value}"))
+    if otter.substeps < 1:
+        problems.append(Problem("otter.substeps", f"must be at least 1, got {otter.substeps}"))
+    if current.speed_amplitude > current.speed:
+        problems.append(
+            Problem(
+                "environment.current.speed_amplitude",
+                f"must not exceed the mean speed {current.speed} (the speed would turn "
+                "negative)",
+            )
+        )
+    top_speed = OTTER_MAX_SPEED
+    if math.isfinite(pilot.max_speed) and pilot.max_speed > top_speed:
+        problems.append(
+            Problem(
+                "autopilot.max_speed",
+                f"must not exceed the Otter's top speed {top_speed:.3f} m/s, got "
+                f"{pilot.max_speed}",
+            )
+        )
+    return problems
+
+
+#: The Otter's top speed (6 knots), the most its autopilot may ask for.
+OTTER_MAX_SPEED = OtterParams().max_speed_knots * KNOT
