@@ -160,7 +160,7 @@ class OtterConfig:
 
     payload_mass: float = 25.0
     propeller_time_constant: float = 1.0
-    substeps: int = 5
+    substeps: int = 2
 
 
 @dataclass

@@ -309,19 +309,15 @@ def wind_load(relative_wind: np.ndarray, model: OtterModel) -> np.ndarray:
     u, v = relative_wind[..., 0], relative_wind[..., 1]
     speed_squared = u * u + v * v
     q = 0.5 * p.air_density * speed_squared
-    # cos a = u/V and sin a = v/V; written without atan2 so that a calm is exactly zero.
-    with np.errstate(invalid="ignore", divide="ignore"):
-        speed = np.sqrt(speed_squared)
-        cos_a = np.where(speed > 0, u / np.where(speed > 0, speed, 1.0), 0.0)
-        sin_a = np.where(speed > 0, v / np.where(speed > 0, speed, 1.0), 0.0)
-    return np.stack(
-        [
-            c_x * q * p.frontal_wind_area * cos_a,
-            c_y * q * p.lateral_wind_area * sin_a,
-            c_n * q * p.lateral_wind_area * p.length * 2.0 * sin_a * cos_a,
-        ],
-        axis=-1,
-    )
+    # cos a = u/V and sin a = v/V, written without atan2 so that no wind gives exactly zero.
+    speed = np.sqrt(speed_squared)
+    safe_speed = np.where(speed > 0, speed, 1.0)
+    cos_a, sin_a = u / safe_speed, v / safe_speed
+    load = np.empty(relative_wind.shape[:-1] + (3,))
+    load[..., 0] = c_x * q * p.frontal_wind_area * cos_a
+    load[..., 1] = c_y * q * p.lateral_wind_area * sin_a
+    load[..., 2] = c_n * q * p.lateral_wind_area * p.length * 2.0 * sin_a * cos_a
+    return load
 
 
 def crossflow_drag(relative_sway: np.ndarray, yaw_rate: np.ndarray, model: OtterModel):
@@ -367,21 +363,21 @@ def otter_derivative(
         The derivative, shape ``(..., 8)``.
     """
     p = model.params
+    shape = np.broadcast_shapes(
+        state.shape[:-1], propeller_command.shape[:-1], current.shape[:-1], wind.shape[:-1]
+    )
     heading = state[..., PSI]
+    cos_psi, sin_psi = np.cos(heading), np.sin(heading)
     u, v, r = state[..., SURGE], state[..., SWAY], state[..., YAW_RATE]
-    current_body = world_to_body(current, heading)
-    u_c, v_c = current_body[..., 0], current_body[..., 1]
+    # The current in the body frame, R(ψ)ᵀ V_c, and the velocity through the water.
+    u_c = cos_psi * current[..., 0] + sin_psi * current[..., 1]
+    v_c = -sin_psi * current[..., 0] + cos_psi * current[..., 1]
     u_r, v_r = u - u_c, v - v_c
     m, x_g = model.mass, model.cg_x
     a_u, a_v, _ = model.added_mass
 
     thrust = propeller_thrust(state[..., N_LEFT : N_RIGHT + 1], model)
     left, right = thrust[..., 0], thrust[..., 1]
-    # The air load acts on the wind relative to the hull; in calm air (no wind at all) it is
-    # left out, as Fossen's model has no air drag (it would be 0.1 % of the water drag).
-    wind_body = world_to_body(wind, heading) - np.stack([u, v], axis=-1)
-    calm = (wind[..., 0] == 0.0) & (wind[..., 1] == 0.0)
-    wind_force = np.where(calm[..., None], 0.0, wind_load(wind_body, model))
     crossflow_y, crossflow_n = crossflow_drag(v_r, r, model)
 
     # Rigid-body and added-mass Coriolis-centripetal forces, C(ν_r) ν_r, with the added
@@ -389,25 +385,37 @@ def otter_derivative(
     # yaw damping to balance it).
     coriolis_x = -m * (x_g * r + v_r) * r - a_v * v_r * r
     coriolis_y = (m + a_u) * u_r * r
-    coriolis_n = m * (x_g * r + v_r) * u_r - m * u_r * v_r
-    force_x = left + right + wind_force[..., 0] - model.surge_damping * u_r - coriolis_x
-    force_y = wind_force[..., 1] + crossflow_y - coriolis_y
+    coriolis_n = m * x_g * r * u_r
+    force_x = left + right - model.surge_damping * u_r - coriolis_x
+    force_y = crossflow_y - coriolis_y
     force_n = (
         p.pontoon_offset * (right - left)
-        + wind_force[..., 2]
         + crossflow_n
         - model.yaw_damping * (1.0 + p.yaw_quadratic_factor * np.abs(r)) * r
         - coriolis_n
     )
-    forces = np.stack([force_x, force_y, force_n], axis=-1)
-    relative_acceleration = forces @ model.inverse_mass_matrix.T
+    # The air load acts on the wind relative to the hull. In calm air (no wind at all) it
+    # is left out, as Fossen's model has no air drag (about 0.1 % of the water drag).
+    if np.any(wind):
+        relative_wind = np.empty(shape + (2,))
+        relative_wind[..., 0] = cos_psi * wind[..., 0] + sin_psi * wind[..., 1] - u
+        relative_wind[..., 1] = -sin_psi * wind[..., 0] + cos_psi * wind[..., 1] - v
+        load = wind_load(relative_wind, model)
+        calm = (wind[..., 0] == 0.0) & (wind[..., 1] == 0.0)
+        force_x = force_x + np.where(calm, 0.0, load[..., 0])
+        force_y = force_y + np.where(calm, 0.0, load[..., 1])
+        force_n = force_n + np.where(calm, 0.0, load[..., 2])
+    inverse = model.inverse_mass_matrix  # [[a, 0, 0], [0, b, c], [0, c, d]]
 
-    derivative = np.empty_like(state)
-    derivative[..., :2] = body_to_world(state[..., SURGE : SWAY + 1], heading)
+    derivative = np.empty(shape + (OTTER_STATE_SIZE,))
+    derivative[..., X] = cos_psi * u - sin_psi * v
+    derivative[..., Y] = sin_psi * u + cos_psi * v
     derivative[..., PSI] = r
-    derivative[..., SURGE] = relative_acceleration[..., 0] + r * v_c
-    derivative[..., SWAY] = relative_acceleration[..., 1] - r * u_c
-    derivative[..., YAW_RATE] = relative_acceleration[..., 2]
+    # ν̇ = ν̇_r + ν̇_c, and a constant world current seen from a hull turning at r changes
+    # in the body frame by (r v_c, −r u_c).
+    derivative[..., SURGE] = inverse[0, 0] * force_x + r * v_c
+    derivative[..., SWAY] = inverse[1, 1] * force_y + inverse[1, 2] * force_n - r * u_c
+    derivative[..., YAW_RATE] = inverse[2, 1] * force_y + inverse[2, 2] * force_n
     target = np.clip(propeller_command, model.n_min, model.n_max)
     derivative[..., N_LEFT : N_RIGHT + 1] = (
         target - state[..., N_LEFT : N_RIGHT + 1]
