@@ -587,8 +587,7 @@ def validate_vessel_model(scenario: Scenario) -> list[Problem]:
         problems.append(
             Problem(
                 "environment.current.speed_amplitude",
-                f"must not exceed the mean speed {current.speed} (the speed would turn "
-                "negative)",
+                f"must not exceed the mean speed {current.speed} (the speed would turn negative)",
             )
         )
     top_speed = OTTER_MAX_SPEED
@@ -596,8 +595,7 @@ def validate_vessel_model(scenario: Scenario) -> list[Problem]:
         problems.append(
             Problem(
                 "autopilot.max_speed",
-                f"must not exceed the Otter's top speed {top_speed:.3f} m/s, got "
-                f"{pilot.max_speed}",
+                f"must not exceed the Otter's top speed {top_speed:.3f} m/s, got {pilot.max_speed}",
             )
         )
     return problems

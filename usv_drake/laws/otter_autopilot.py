@@ -108,9 +108,7 @@ def autopilot_command(
     moving = speed >= params.min_speed
     desired_heading = np.arctan2(wanted[..., 1], wanted[..., 0])
     error = np.where(moving, wrap_angle(desired_heading - heading), 0.0)
-    desired_rate = np.clip(
-        params.heading_gain * error, -params.max_turn_rate, params.max_turn_rate
-    )
+    desired_rate = np.clip(params.heading_gain * error, -params.max_turn_rate, params.max_turn_rate)
     desired_surge = np.where(
         moving, np.minimum(speed, params.max_speed) * np.maximum(np.cos(error), 0.0), 0.0
     )
@@ -119,9 +117,9 @@ def autopilot_command(
     relative_surge = surge - world_to_body(current, heading)[..., 0]
     mass = model.mass_matrix
     quadratic = model.params.yaw_quadratic_factor
-    yaw_moment = model.yaw_damping * (
-        1.0 + quadratic * np.abs(desired_rate)
-    ) * desired_rate + mass[2, 2] * params.yaw_rate_bandwidth * (desired_rate - yaw_rate)
+    yaw_moment = model.yaw_damping * (1.0 + quadratic * np.abs(desired_rate)) * desired_rate + mass[
+        2, 2
+    ] * params.yaw_rate_bandwidth * (desired_rate - yaw_rate)
     surge_force = model.surge_damping * desired_surge + mass[0, 0] * params.surge_bandwidth * (
         desired_surge - relative_surge
     )

@@ -235,9 +235,7 @@ def propeller_thrust(speed: np.ndarray, model: OtterModel) -> np.ndarray:
     """
     n = np.clip(speed, model.n_min, model.n_max)
     p = model.params
-    coefficient = np.where(
-        n > 0, p.thrust_coefficient_forward, p.thrust_coefficient_reverse
-    )
+    coefficient = np.where(n > 0, p.thrust_coefficient_forward, p.thrust_coefficient_reverse)
     return coefficient * n * np.abs(n)
 
 
@@ -253,9 +251,7 @@ def propeller_speed_for_thrust(thrust: np.ndarray, model: OtterModel) -> np.ndar
     """
     p = model.params
     thrust = np.clip(thrust, -p.max_reverse_thrust, p.max_forward_thrust)
-    coefficient = np.where(
-        thrust > 0, p.thrust_coefficient_forward, p.thrust_coefficient_reverse
-    )
+    coefficient = np.where(thrust > 0, p.thrust_coefficient_forward, p.thrust_coefficient_reverse)
     return np.sign(thrust) * np.sqrt(np.abs(thrust) / coefficient)
 
 

@@ -12,8 +12,10 @@ ENVIRONMENT_SIZE = 4
 
 @dataclass(frozen=True)
 class EnvironmentParams:
-    """Current and wind. Directions are where the flow goes *toward*, in radians
-    counter-clockwise from the world ``+x`` axis (the convention of the vessels' headings).
+    """Current and wind.
+
+    Directions are where the flow goes *toward*, in radians counter-clockwise from the
+    world ``+x`` axis (the convention of the vessels' headings).
 
     The current may vary slowly: its speed and direction oscillate sinusoidally with
     ``period`` around their mean values (a tidal-like variation); with zero amplitudes it

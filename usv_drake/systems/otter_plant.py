@@ -35,7 +35,9 @@ class OtterPlant(LeafSystem):
         substeps: RK4 steps per update (≥ 1).
     """
 
-    def __init__(self, initial_pose: np.ndarray, model: OtterModel, time_step: float, substeps: int):
+    def __init__(
+        self, initial_pose: np.ndarray, model: OtterModel, time_step: float, substeps: int
+    ):
         super().__init__()
         if substeps < 1:
             raise ValueError(f"substeps must be at least 1, got {substeps}")
