@@ -146,3 +146,40 @@ def test_bad_otter_keys_name_their_path():
 def test_unknown_otter_key_is_refused():
     found = problems_of(BASE + "plant: otter\notter: {mass: 3}\n")
     assert any("mass" in message for _, message in found)
+
+
+def test_compare_plants_command(tmp_path):
+    import json
+
+    from usv_drake.cli import main
+
+    figure, summary = tmp_path / "plants.png", tmp_path / "plants.json"
+    status = main(
+        [
+            "compare-plants",
+            str(OTTER),
+            "--set",
+            "steps=60",
+            "--figure",
+            str(figure),
+            "--json",
+            str(summary),
+        ]
+    )
+    assert status == 0
+    assert figure.read_bytes().startswith(b"\x89PNG")
+    runs = json.loads(summary.read_text())
+    assert list(runs) == ["kinematic", "otter"]
+    assert runs["kinematic"]["steps"] == runs["otter"]["steps"] == 60
+    # Same start, different vessels: the paths differ.
+    assert runs["kinematic"]["path_length"] != runs["otter"]["path_length"]
+
+
+def test_compare_plants_refuses_a_current_for_the_kinematic_plant(capsys):
+    from usv_drake.cli import main
+
+    status = main(
+        ["compare-plants", str(OTTER), "--set", "environment.current.speed=0.2", "--set", "steps=5"]
+    )
+    assert status == 2
+    assert "environment: current and wind act on the otter plant only" in capsys.readouterr().err

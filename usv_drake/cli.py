@@ -68,6 +68,8 @@ def _make_parser() -> argparse.ArgumentParser:
     _add_scenario_arguments(validate)
     validate.set_defaults(handler=_validate)
 
+    _add_compare_plants_command(commands)
+
     bench = commands.add_parser("bench", help="benchmarks that print figures")
     benches = bench.add_subparsers(dest="bench", required=True)
     speed = benches.add_parser("speed", help="wall time per 1000 steps")
@@ -76,6 +78,47 @@ def _make_parser() -> argparse.ArgumentParser:
     speed.add_argument("--repeats", type=int, default=7)
     speed.set_defaults(handler=_bench_speed)
     return parser
+
+
+def _add_compare_plants_command(commands) -> None:
+    """``compare-plants``: one scenario, several vessel models (issue 7)."""
+    compare = commands.add_parser(
+        "compare-plants", help="sail one scenario with several vessel models and compare"
+    )
+    _add_scenario_arguments(compare)
+    compare.add_argument(
+        "--plant",
+        dest="plants",
+        action="append",
+        choices=("kinematic", "otter"),
+        help="a vessel model to run (repeatable; default: kinematic and otter)",
+    )
+    compare.add_argument("--figure", type=Path, help="write paths and formation errors (PNG)")
+    compare.add_argument("--json", type=Path, help="write every run's metrics as JSON")
+    compare.set_defaults(handler=_compare_plants)
+
+
+def _compare_plants(args: argparse.Namespace) -> int:
+    import json
+
+    from usv_drake.export import write_atomically
+    from usv_drake.plant_comparison import (
+        compare_plants,
+        comparison_summary,
+        comparison_table,
+        write_comparison_figure,
+    )
+
+    plants = args.plants or ["kinematic", "otter"]
+    runs = compare_plants(args.scenario, plants, args.overrides)
+    print(comparison_table(runs))
+    if args.json:
+        write_atomically(args.json, json.dumps(comparison_summary(runs), indent=2) + "\n")
+        print(f"wrote {args.json}")
+    if args.figure:
+        write_comparison_figure(runs, args.figure)
+        print(f"wrote {args.figure}")
+    return EXIT_OK
 
 
 def _add_scenario_arguments(parser: argparse.ArgumentParser) -> None:

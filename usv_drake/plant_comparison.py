@@ -1,0 +1,153 @@
+"""The same scenario sailed by different vessel models (``usv-drake compare-plants``).
+
+Each run loads the scenario with ``plant`` overridden, so everything else (geometry, gains,
+limits, seed) is the same; the figures of merit are those of ``metrics.py``.
+"""
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from usv_drake.scenario import PLANTS, load_scenario
+from usv_drake.simulation import SimulationResult, simulate
+
+
+@dataclass
+class PlantRun:
+    """One vessel model's run of the scenario.
+
+    Attributes:
+        plant: ``kinematic`` or ``otter``.
+        result: The simulation result.
+        wall_time: Wall time of the simulation (s).
+    """
+
+    plant: str
+    result: SimulationResult
+    wall_time: float
+
+    def formation_error_norms(self) -> np.ndarray:
+        """``‖p_L + δ_i − p_i‖`` of every follower and step, shape ``(T, N − 1)``."""
+        errors = np.linalg.norm(self.result.formation_errors(), axis=-1)
+        followers = [i for i in range(len(self.result.names)) if i != self.result.leader]
+        return errors[:, followers]
+
+
+def compare_plants(
+    path: str | Path, plants: list[str], overrides: list[str] | tuple[str, ...] = ()
+) -> list[PlantRun]:
+    """Simulates a scenario once per vessel model.
+
+    Args:
+        path: The scenario file.
+        plants: Vessel models, e.g. ``["kinematic", "otter"]``.
+        overrides: ``key.path=value`` settings applied to every run (before ``plant``).
+
+    Returns:
+        One run per plant, in the order given.
+
+    Raises:
+        InputError: When the scenario is invalid for one of the plants (for instance a
+            current with the kinematic plant), or a plant is unknown.
+    """
+    runs = []
+    for plant in plants:
+        scenario = load_scenario(path, overrides=[*overrides, f"plant={plant}"])
+        start = time.perf_counter()
+        result = simulate(scenario)
+        runs.append(PlantRun(plant, result, time.perf_counter() - start))
+    return runs
+
+
+def comparison_table(runs: list[PlantRun]) -> str:
+    """A plain-text table of the runs' figures of merit (errors in m, worst follower).
+
+    Args:
+        runs: The runs.
+
+    Returns:
+        Printable lines.
+    """
+    header = (
+        f"{'plant':<10} {'arrival':>8} {'time s':>7} {'final err':>9} {'RMS err':>8} "
+        f"{'max err':>8} {'min sep':>8} {'min clear':>9} {'wall s':>7}"
+    )
+    lines = [header]
+    for run in runs:
+        m = run.result.metrics
+        arrival = str(m["arrival_step"]) if m["arrived"] else "never"
+        arrival_time = f"{m['arrival_time']:.1f}" if m["arrived"] else "-"
+        lines.append(
+            f"{run.plant:<10} {arrival:>8} {arrival_time:>7} "
+            f"{_worst(m['final_formation_error']):>9.3f} {_worst(m['rms_formation_error']):>8.3f} "
+            f"{_worst(m['max_formation_error']):>8.3f} {_number(m['min_separation']):>8} "
+            f"{_number(m['min_clearance']):>9} {run.wall_time:>7.2f}"
+        )
+    return "\n".join(lines)
+
+
+def comparison_summary(runs: list[PlantRun]) -> dict:
+    """The runs' metrics as plain data, keyed by plant (for JSON)."""
+    return {run.plant: {**run.result.metrics, "wall_time": run.wall_time} for run in runs}
+
+
+def write_comparison_figure(runs: list[PlantRun], path: Path) -> None:
+    """Plots each plant's paths and its followers' formation errors over time.
+
+    Args:
+        runs: The runs (one column of panels each).
+        path: The image file (PNG or SVG by suffix).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figure, axes = plt.subplots(2, len(runs), figsize=(5.5 * len(runs), 9), squeeze=False)
+    worst = max(float(run.formation_error_norms().max()) for run in runs)
+    for column, run in enumerate(runs):
+        result = run.result
+        paths, errors = axes[0, column], axes[1, column]
+        for i, name in enumerate(result.names):
+            paths.plot(result.positions[:, i, 0], result.positions[:, i, 1], lw=1.2, label=name)
+        if len(result.obstacles):
+            paths.plot(result.obstacles[:, 0], result.obstacles[:, 1], "kx", label="obstacle")
+        paths.plot(*result.goal, "r*", ms=12, label="goal")
+        paths.set_aspect("equal")
+        paths.set_title(f"{result.scenario.name}: {run.plant} plant")
+        paths.set_xlabel("x (m)")
+        paths.set_ylabel("y (m)")
+        paths.legend(fontsize=7, loc="lower right")
+        norms = run.formation_error_norms()
+        followers = [n for i, n in enumerate(result.names) if i != result.leader]
+        for k, name in enumerate(followers):
+            errors.plot(result.t, norms[:, k], lw=1.2, label=name)
+        errors.set_ylim(0, worst * 1.05)
+        errors.set_xlabel("t (s)")
+        errors.set_ylabel("formation error ‖p_L + δ_i − p_i‖ (m)")
+        errors.grid(alpha=0.3)
+        errors.legend(fontsize=7)
+    figure.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, dpi=90)
+    plt.close(figure)
+
+
+def _worst(per_follower: dict) -> float:
+    return max(per_follower.values(), default=0.0)
+
+
+def _number(value: float | None) -> str:
+    return "-" if value is None else f"{value:.3f}"
+
+
+__all__ = [
+    "PLANTS",
+    "PlantRun",
+    "compare_plants",
+    "comparison_summary",
+    "comparison_table",
+    "write_comparison_figure",
+]
