@@ -10,6 +10,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import example, given, settings
+from hypothesis import strategies as st
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
@@ -326,3 +328,31 @@ def test_payload_changes_the_mass_but_not_the_top_speed():
     assert light.max_speed == pytest.approx(MODEL.max_speed)
     with pytest.raises(ValueError, match="hull_mass"):
         otter_model(OtterParams(hull_mass=0.0))
+
+
+finite = st.floats(min_value=-1e3, max_value=1e3, allow_nan=False)
+
+
+@settings(max_examples=200, deadline=None)
+@example(command=(0.0, 0.0), heading=0.0, body=(0.0, 0.0, 0.0), current=(0.0, 0.0))
+@given(
+    command=st.tuples(finite, finite),
+    heading=st.floats(min_value=-10, max_value=10, allow_nan=False),
+    body=st.tuples(
+        st.floats(-5, 5, allow_nan=False),
+        st.floats(-5, 5, allow_nan=False),
+        st.floats(-2, 2, allow_nan=False),
+    ),
+    current=st.tuples(st.floats(-2, 2, allow_nan=False), st.floats(-2, 2, allow_nan=False)),
+)
+def test_autopilot_commands_are_finite_and_within_the_propeller_limits(
+    command, heading, body, current
+):
+    n = autopilot_command(
+        np.array(command), heading, np.array(body), np.array(current), MODEL, AutopilotParams()
+    )
+    assert np.all(np.isfinite(n))
+    assert np.all(n <= MODEL.n_max + 1e-9) and np.all(n >= MODEL.n_min - 1e-9)
+    # At rest in still water, a zero command leaves the propellers stopped.
+    if command == (0.0, 0.0) and current == (0.0, 0.0) and body == (0.0, 0.0, 0.0):
+        np.testing.assert_array_equal(n, [0.0, 0.0])
