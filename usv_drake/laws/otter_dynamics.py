@@ -13,8 +13,8 @@ The state is ``[x, y, ψ, u, v, r, n₁, n₂]``: world position and heading, bo
 over ground (surge, sway, yaw rate) and the left and right propeller shaft speeds (rad/s).
 
 The equations of motion are written in the velocity relative to the water,
-``ν_r = ν − ν_c`` with ``ν_c`` the current in the body frame (Fossen 2021, §10.3, which
-holds for an irrotational current constant over the integration step)::
+``ν_r = ν − ν_c`` with ``ν_c`` the current in the body frame (Fossen 2021, on currents;
+it holds for an irrotational current, constant over the integration step)::
 
     M ν̇_r + C_RB(ν_r) ν_r + C_A(ν_r) ν_r + D ν_r + d(ν_r) = τ_propellers + τ_wind
     ν̇ = ν̇_r + [r v_c, −r u_c, 0]          (the current seen from a turning hull)
@@ -73,8 +73,8 @@ class OtterParams:
         air_density: ``ρ_air`` (kg/m³).
         frontal_wind_area: Projected frontal area above water (m²), an estimate.
         lateral_wind_area: Projected lateral area above water (m²), an estimate.
-        wind_coefficients: ``(c_x, c_y, c_n)`` of the wind load (Fossen 2021, §10.1: at the
-            low end of the ranges 0.5-0.9, 0.7-0.95, 0.05-0.2 for ships).
+        wind_coefficients: ``(c_x, c_y, c_n)`` of the wind load: at the low end of the ranges
+            given for ships (0.5-0.9, 0.7-0.95, 0.05-0.2; Fossen 2021).
     """
 
     hull_mass: float = 55.0
@@ -286,7 +286,7 @@ def body_to_world(vector: np.ndarray, heading: np.ndarray) -> np.ndarray:
 
 
 def wind_load(relative_wind: np.ndarray, model: OtterModel) -> np.ndarray:
-    """Wind force and moment on the hull (Fossen 2021, §10.1, with constant coefficients).
+    """Wind force and moment on the hull (Fossen 2021, on wind loads; constant coefficients).
 
     With ``q = ½ ρ_air V_rw²`` and ``a`` the direction in which the relative wind blows, in
     the body frame: ``X = c_x q A_F cos a``, ``Y = c_y q A_L sin a``,
