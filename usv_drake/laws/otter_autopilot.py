@@ -73,12 +73,12 @@ def allocate_thrust(surge_force: np.ndarray, yaw_moment: np.ndarray, model: Otte
     p = model.params
     lever = p.pontoon_offset
     half_range = 0.5 * (p.max_forward_thrust + p.max_reverse_thrust)
-    difference = np.clip(yaw_moment / lever, -2.0 * half_range, 2.0 * half_range)
+    difference = np.minimum(np.maximum(yaw_moment / lever, -2.0 * half_range), 2.0 * half_range)
     # T_l = τ_X/2 − Δ/2, T_r = τ_X/2 + Δ/2 must both lie in [−T_rev, T_fwd].
     half_difference = 0.5 * np.abs(difference)
     low = -p.max_reverse_thrust + half_difference
     high = p.max_forward_thrust - half_difference
-    half_surge = np.clip(0.5 * surge_force, low, high)
+    half_surge = np.minimum(np.maximum(0.5 * surge_force, low), high)
     return half_surge - 0.5 * difference, half_surge + 0.5 * difference
 
 
@@ -108,7 +108,9 @@ def autopilot_command(
     moving = speed >= params.min_speed
     desired_heading = np.arctan2(wanted[..., 1], wanted[..., 0])
     error = np.where(moving, wrap_angle(desired_heading - heading), 0.0)
-    desired_rate = np.clip(params.heading_gain * error, -params.max_turn_rate, params.max_turn_rate)
+    desired_rate = np.minimum(
+        np.maximum(params.heading_gain * error, -params.max_turn_rate), params.max_turn_rate
+    )
     desired_surge = np.where(
         moving, np.minimum(speed, params.max_speed) * np.maximum(np.cos(error), 0.0), 0.0
     )

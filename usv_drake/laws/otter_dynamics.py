@@ -233,7 +233,7 @@ def propeller_thrust(speed: np.ndarray, model: OtterModel) -> np.ndarray:
     Returns:
         Thrusts (N), same shape; forward and reverse use their own coefficients.
     """
-    n = np.clip(speed, model.n_min, model.n_max)
+    n = np.minimum(np.maximum(speed, model.n_min), model.n_max)
     p = model.params
     coefficient = np.where(n > 0, p.thrust_coefficient_forward, p.thrust_coefficient_reverse)
     return coefficient * n * np.abs(n)
@@ -250,7 +250,7 @@ def propeller_speed_for_thrust(thrust: np.ndarray, model: OtterModel) -> np.ndar
         Shaft speeds within ``[n_min, n_max]``, same shape.
     """
     p = model.params
-    thrust = np.clip(thrust, -p.max_reverse_thrust, p.max_forward_thrust)
+    thrust = np.minimum(np.maximum(thrust, -p.max_reverse_thrust), p.max_forward_thrust)
     coefficient = np.where(thrust > 0, p.thrust_coefficient_forward, p.thrust_coefficient_reverse)
     return np.sign(thrust) * np.sqrt(np.abs(thrust) / coefficient)
 
@@ -412,7 +412,7 @@ def otter_derivative(
     derivative[..., SURGE] = inverse[0, 0] * force_x + r * v_c
     derivative[..., SWAY] = inverse[1, 1] * force_y + inverse[1, 2] * force_n - r * u_c
     derivative[..., YAW_RATE] = inverse[2, 1] * force_y + inverse[2, 2] * force_n
-    target = np.clip(propeller_command, model.n_min, model.n_max)
+    target = np.minimum(np.maximum(propeller_command, model.n_min), model.n_max)
     derivative[..., N_LEFT : N_RIGHT + 1] = (
         target - state[..., N_LEFT : N_RIGHT + 1]
     ) / p.propeller_time_constant
