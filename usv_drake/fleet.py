@@ -8,6 +8,7 @@ vessel 3), ``fleet_state`` (every plant's state side by side) and ``fleet_log``.
 from dataclasses import dataclass, field
 
 import numpy as np
+from pydrake.geometry import Meshcat
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput, Multiplexer, VectorLogSink
 
@@ -22,6 +23,7 @@ from usv_drake.systems import (
 )
 from usv_drake.systems.follower import FollowerParams
 from usv_drake.systems.leader import LeaderParams
+from usv_drake.systems.visualizer import FleetVisualizer, SceneSpec, VisualizerOptions
 
 
 def vessel_tag(name: str) -> str:
@@ -42,6 +44,7 @@ class Fleet:
         links: Communication links, keyed by ``(sender index, receiver index)``.
         fleet_log: Logger of every vessel's state at every control step.
         draws_log: Logger of the leader's count of escape draws.
+        visualizer: The Meshcat visualiser, when the fleet was built with one.
     """
 
     diagram: Diagram
@@ -52,6 +55,7 @@ class Fleet:
     links: dict[tuple[int, int], CommLink] = field(default_factory=dict)
     fleet_log: VectorLogSink | None = None
     draws_log: VectorLogSink | None = None
+    visualizer: FleetVisualizer | None = None
 
     @property
     def leader(self) -> int:
@@ -59,7 +63,11 @@ class Fleet:
         return self.scenario.leader_index
 
 
-def build_fleet(scenario: Scenario) -> Fleet:
+def build_fleet(
+    scenario: Scenario,
+    meshcat: Meshcat | None = None,
+    visualizer_options: VisualizerOptions | None = None,
+) -> Fleet:
     """Builds the diagram of a scenario: plants, sensors, controllers and links.
 
     Followers are wired to their neighbours exactly as the adjacency matrix says: one link
@@ -67,6 +75,9 @@ def build_fleet(scenario: Scenario) -> Fleet:
 
     Args:
         scenario: A validated scenario.
+        meshcat: When given, a ``visualizer`` system draws the fleet there every control
+            period (it only reads the fleet's state: results do not change).
+        visualizer_options: How the visualiser draws (top-down by default).
 
     Returns:
         The fleet, with its diagram and handles.
@@ -170,6 +181,13 @@ def build_fleet(scenario: Scenario) -> Fleet:
     fleet_log.set_name("fleet_log")
     draws_log = LogVectorOutput(controllers[leader].draws_port, builder, publish_period=dt)
     draws_log.set_name("escape_log")
+    visualizer = None
+    if meshcat is not None:
+        visualizer = builder.AddNamedSystem(
+            "visualizer",
+            FleetVisualizer(meshcat, scene_spec(scenario, links), visualizer_options),
+        )
+        builder.Connect(fleet_state.get_output_port(), visualizer.fleet_state_port)
     diagram = builder.Build()
     diagram.set_name(scenario.name or "fleet")
     return Fleet(
@@ -181,4 +199,22 @@ def build_fleet(scenario: Scenario) -> Fleet:
         links=links,
         fleet_log=fleet_log,
         draws_log=draws_log,
+        visualizer=visualizer,
+    )
+
+
+def scene_spec(scenario: Scenario, links: dict[tuple[int, int], CommLink]) -> SceneSpec:
+    """What the visualiser draws for a scenario whose links are ``links``."""
+    return SceneSpec(
+        names=scenario.names,
+        leader=scenario.leader_index,
+        obstacles=scenario.obstacle_array,
+        goal=np.asarray(scenario.goal, dtype=float),
+        goal_tolerance=scenario.goal_tolerance,
+        hull_radius=scenario.hull_radius,
+        detection_range=scenario.sensing.detection_range,
+        edges=sorted(links),
+        communication_range=scenario.communication.range,
+        initial_positions=scenario.initial_poses[:, :2],
+        time_step=scenario.time_step,
     )

@@ -3,11 +3,13 @@
 from dataclasses import dataclass
 
 import numpy as np
+from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
 from usv_drake.fleet import Fleet, build_fleet
 from usv_drake.metrics import formation_errors, summarize
+from usv_drake.progress import ProgressBar
 from usv_drake.scenario import Scenario
 from usv_drake.systems import STATE_SIZE
 
@@ -64,7 +66,10 @@ def simulate(
     *,
     steps: int | None = None,
     stop_at_goal: bool | None = None,
+    meshcat: Meshcat | None = None,
     fleet: Fleet | None = None,
+    progress: bool | ProgressBar | None = None,
+    realtime_rate: float = 0.0,
 ) -> SimulationResult:
     """Simulates a scenario.
 
@@ -73,7 +78,15 @@ def simulate(
         steps: Number of control steps at most; ``None`` takes the scenario's.
         stop_at_goal: End when the leader is within the goal tolerance; ``None`` takes the
             scenario's.
-        fleet: A fleet already built from ``scenario`` (built here when ``None``).
+        meshcat: When given, the fleet is drawn there live and the run is recorded as
+            Meshcat's animation (``StaticHtml()`` afterwards gives the offline replay).
+        fleet: A fleet already built from ``scenario`` (built here when ``None``; with
+            ``meshcat`` it must have been built with that same ``meshcat``).
+        progress: A progress bar on stderr: ``None`` shows one when stderr is a terminal
+            and the run takes more than a few seconds, ``False`` never, ``True`` always
+            (after the same delay), or a :class:`ProgressBar` to draw on.
+        realtime_rate: Run no faster than this multiple of real time (0: as fast as
+            possible), for watching live.
 
     Returns:
         The result: every vessel's state at every step, and the metrics.
@@ -84,7 +97,12 @@ def simulate(
     """
     steps = scenario.steps if steps is None else int(steps)
     stop_at_goal = scenario.stop_at_goal if stop_at_goal is None else bool(stop_at_goal)
-    fleet = build_fleet(scenario) if fleet is None else fleet
+    if fleet is None:
+        fleet = build_fleet(scenario, meshcat=meshcat)
+    elif meshcat is not None and (
+        fleet.visualizer is None or fleet.visualizer.meshcat is not meshcat
+    ):
+        raise ValueError("simulate(meshcat=…) needs a fleet built with build_fleet(…, meshcat)")
     diagram = fleet.diagram
     dt = scenario.time_step
     goal = np.asarray(scenario.goal, dtype=float)
@@ -93,10 +111,17 @@ def simulate(
     fleet_state = diagram.GetSubsystemByName("fleet_state").get_output_port()
 
     simulator = Simulator(diagram)
+    simulator.set_target_realtime_rate(realtime_rate)
     root = simulator.get_mutable_context()
     fleet_state_context = diagram.GetSubsystemByName("fleet_state").GetMyContextFromRoot(root)
 
+    if isinstance(progress, ProgressBar):
+        bar = progress
+    else:
+        bar = ProgressBar(steps, enabled=None if progress is None else bool(progress))
+
     def monitor(context) -> EventStatus:
+        bar.update(round(context.get_time() / dt))
         states = fleet_state.Eval(fleet_state_context).reshape(-1, STATE_SIZE)
         if not np.all(np.abs(states) < SANE_BOUND):  # also false for NaN
             _raise_diverged(states, names, context.get_time(), dt)
@@ -105,8 +130,17 @@ def simulate(
         return EventStatus.Succeeded()
 
     simulator.set_monitor(monitor)
-    simulator.Initialize()
-    simulator.AdvanceTo(steps * dt)
+    if meshcat is not None:
+        # One animation frame per control step: frame k is the state after k steps.
+        meshcat.StartRecording(frames_per_second=1.0 / dt)
+    try:
+        simulator.Initialize()
+        simulator.AdvanceTo(steps * dt)
+    finally:
+        bar.close()
+        if meshcat is not None:
+            meshcat.StopRecording()
+            meshcat.PublishRecording()
 
     log = fleet.fleet_log.FindLog(root)
     t = log.sample_times().copy()
