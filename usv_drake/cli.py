@@ -49,6 +49,7 @@ def _make_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", type=Path, help="output folder (default out/<scenario name>)")
     run.add_argument("--steps", type=int, help="control steps at most (default: the scenario's)")
     run.add_argument("--force", action="store_true", help="replace an existing output folder")
+    _add_view_arguments(run)
     run.set_defaults(handler=_run)
 
     diagram = commands.add_parser("diagram", help="export the scenario's diagram graph")
@@ -114,9 +115,13 @@ def _run(args: argparse.Namespace) -> int:
     if args.steps is not None and args.steps < 1:
         raise InputError("--steps", [Problem("", f"must be at least 1, got {args.steps}")])
     out = args.out or Path("out") / (scenario.name or args.scenario.stem)
+    meshcat = _open_meshcat(args)  # checks --realtime before anything is written
     _prepare_output(out, args.force)
-    fleet = build_fleet(scenario)
-    result = simulate(scenario, steps=args.steps, fleet=fleet)
+    fleet = build_fleet(scenario, meshcat=meshcat, visualizer_options=_view_options(args))
+    _wait_for_viewer(meshcat, args)
+    result = simulate(
+        scenario, steps=args.steps, fleet=fleet, meshcat=meshcat, realtime_rate=args.realtime
+    )
     written = [out / "trajectory.csv", out / "metrics.json", out / "diagram.dot"]
     write_trajectory(result, written[0])
     write_metrics(result, written[1])
@@ -125,10 +130,104 @@ def _run(args: argparse.Namespace) -> int:
         written.append(out / "diagram.svg")
     else:
         print(f"note: no diagram.svg: {why_not_svg}", file=sys.stderr)
+    written += _write_views(result, meshcat, out)
     print(_run_summary(result))
     for path in written:
         print(f"wrote {path}")
+    _keep_serving(meshcat, args)
     return EXIT_OK
+
+
+# --- views of a run: Meshcat live and replay, figures (issue 4) --------------------------
+
+
+def _add_view_arguments(run: argparse.ArgumentParser) -> None:
+    run.add_argument(
+        "--meshcat",
+        action="store_true",
+        help="serve a live 3D view on localhost, print its URL and wait for a browser",
+    )
+    run.add_argument(
+        "--realtime",
+        type=float,
+        default=0.0,
+        metavar="RATE",
+        help="run no faster than RATE times real time (e.g. 1 to watch live; default: flat out)",
+    )
+    run.add_argument(
+        "--no-wait",
+        action="store_true",
+        help="with --meshcat: start at once and exit when done, without waiting for a browser",
+    )
+    run.add_argument(
+        "--view-3d", action="store_true", help="perspective 3D view instead of top-down"
+    )
+
+
+def _open_meshcat(args: argparse.Namespace):
+    """A Meshcat for this run: served for the user with --meshcat, a quiet recorder otherwise.
+
+    Every run records its animation to write ``replay.html``, so every run needs one.
+    """
+    import logging
+
+    from pydrake.geometry import Meshcat, MeshcatParams
+
+    if args.realtime < 0 or args.realtime != args.realtime:
+        raise InputError("--realtime", [Problem("", f"must be ≥ 0, got {args.realtime}")])
+    if args.meshcat:
+        meshcat = Meshcat(MeshcatParams(host="localhost"))
+    else:
+        # Only the recording is wanted: an unannounced server on a free local port.
+        drake_log = logging.getLogger("drake")
+        level = drake_log.level
+        drake_log.setLevel(logging.WARNING)
+        try:
+            meshcat = Meshcat(MeshcatParams(host="localhost", port=0))
+        finally:
+            drake_log.setLevel(level)
+    return meshcat
+
+
+def _view_options(args: argparse.Namespace):
+    from usv_drake.systems.visualizer import VisualizerOptions
+
+    return VisualizerOptions(top_down=not args.view_3d)
+
+
+def _wait_for_viewer(meshcat, args: argparse.Namespace) -> None:
+    """With --meshcat: prints the URL and waits until a browser has it open."""
+    import time
+
+    if not args.meshcat:
+        return
+    print(f"Meshcat: open {meshcat.web_url()} in a browser", flush=True)
+    if args.no_wait:
+        return
+    print("waiting for a browser to connect (Ctrl+C to stop; --no-wait to skip)", flush=True)
+    while meshcat.GetNumActiveConnections() == 0:
+        time.sleep(0.1)
+    time.sleep(1.0)  # let the page draw the scene before the fleet starts moving
+
+
+def _keep_serving(meshcat, args: argparse.Namespace) -> None:
+    """With --meshcat (and waiting): keeps the live view up until the user presses Enter."""
+    if not args.meshcat or args.no_wait or not sys.stdin.isatty():
+        return
+    try:
+        input(f"the run is done; {meshcat.web_url()} still shows it. Press Enter to quit. ")
+    except EOFError:
+        pass
+
+
+def _write_views(result, meshcat, out: Path) -> list[Path]:
+    """Writes ``replay.html`` (self-contained, plays offline) and the figures."""
+    from usv_drake.export import write_atomically
+    from usv_drake.plots import write_figures
+
+    replay = out / "replay.html"
+    write_atomically(replay, meshcat.StaticHtml())
+    return [replay, *write_figures(result, out)]
 
 
 def _run_summary(result) -> str:

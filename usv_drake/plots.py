@@ -142,9 +142,7 @@ def figure_arrival(result: SimulationResult) -> Figure:
         x, y, theta = states[i, :3]
         rotation = np.array([[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]])
         corners = outline @ rotation.T + [x, y]
-        axes.add_patch(
-            Polygon(corners, closed=True, color=colors[i], zorder=5, gid=f"hull:{name}")
-        )
+        axes.add_patch(Polygon(corners, closed=True, color=colors[i], zorder=5, gid=f"hull:{name}"))
         axes.plot(x, y, ".", color="white", markersize=2, zorder=6, gid=f"at:{name}")
         axes.plot(
             [], [], "p", color=colors[i], markersize=9, linestyle="none", label=_label(result, i)
