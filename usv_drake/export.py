@@ -79,7 +79,7 @@ def diagram_dot(diagram: Diagram, max_depth: int = 1) -> str:
     Returns:
         The ``dot`` text.
     """
-    return canonical_ids(diagram.GetGraphvizString(max_depth=max_depth))
+    return group_by_vessel(canonical_ids(diagram.GetGraphvizString(max_depth=max_depth)))
 
 
 def canonical_ids(dot_text: str) -> str:
@@ -92,6 +92,109 @@ def canonical_ids(dot_text: str) -> str:
 
     renumbered = re.sub(r"(\bs|\bcluster|digraph _)(\d+)", renumber, dot_text)
     return _sort_edge_runs(renumbered)
+
+
+# --- readable graphs: one box per vessel, the communication visible (issue 4) -------------
+
+#: Systems that belong to one vessel: ``usv_3``, ``leader_6``, ``follower_3``, ``sensor_3``.
+_VESSEL_SYSTEM = re.compile(r"^(usv|leader|follower|sensor)_(.+)$")
+#: A communication link system: ``link_1_to_3``.
+_LINK_SYSTEM = re.compile(r"^link_.+_to_.+$")
+_NODE_START = re.compile(r"^(s\d+) \[")
+_NODE_NAME = re.compile(r"^name=(.*)$", re.MULTILINE)
+_NODE_PORT = re.compile(r'<TD PORT="(u\d+)"[^>]*>([^<]*)</TD>')
+_EDGE = re.compile(r"^(s\d+):(y\d+):e -> (s\d+):(u\d+):w$")
+_CLASS_LINE = re.compile(r"<B>usv_drake\.systems\.[a-z_]+\.(\w+)</B>")
+
+#: How communication shows in the graph: links and what they carry, in the edge colour.
+LINK_EDGE_STYLE = '[color="#3b5b92", fontcolor="#3b5b92", penwidth=2.0]'
+#: The leader's state broadcast to every follower (velocity feed-forward).
+BROADCAST_EDGE_STYLE = '[color="#d62728", style=dashed, penwidth=1.5]'
+
+
+def group_by_vessel(dot_text: str) -> str:
+    """Makes a fleet's graph readable: one box per vessel, communication drawn in colour.
+
+    The top level's systems are regrouped into clusters: ``vessel usv_3`` holds ``usv_3``,
+    its controller and ``sensor_3``; ``communication links`` holds every ``link_*``. Edges
+    into and out of links are drawn blue and thick; the leader's state going to the
+    followers' ``leader_state`` ports is dashed red. ``usv_drake.systems.<module>.`` is
+    dropped from class names. Nested diagrams (``--depth``) are left as Drake draws them.
+    The result depends only on the input text, so it is as deterministic as it is.
+
+    Args:
+        dot_text: Graphviz source from :func:`canonical_ids`.
+
+    Returns:
+        The regrouped source.
+    """
+    lines = dot_text.split("\n")
+    depth = 0
+    head: list[str] = []
+    nodes: list[tuple[str, str | None, list[str]]] = []  # (id, system name, lines)
+    tail: list[str] = []
+    index = 0
+    while index < len(lines):
+        line = lines[index]
+        start = _NODE_START.match(line)
+        if depth == 3 and start and not tail:
+            block = [line]
+            while not lines[index].endswith(">];"):
+                index += 1
+                block.append(lines[index])
+            name = _NODE_NAME.search("\n".join(block))
+            nodes.append((start.group(1), name.group(1) if name else None, block))
+        elif nodes and depth == 3:
+            tail.append(line)
+        else:
+            (tail if nodes else head).append(line)
+        depth += line.count("{") - line.count("}") if not line.startswith("<") else 0
+        index += 1
+    if not nodes:
+        return dot_text
+    names = {node_id: name for node_id, name, _ in nodes}
+    ports = {node_id: dict(_NODE_PORT.findall("\n".join(block))) for node_id, _, block in nodes}
+    groups: dict[str, list[list[str]]] = {}
+    loose: list[list[str]] = []
+    for _, name, block in nodes:
+        block = [_CLASS_LINE.sub(r"<B>\1</B>", text) for text in block]
+        vessel = _VESSEL_SYSTEM.match(name or "")
+        if vessel:
+            groups.setdefault(f"vessel {vessel.group(2)}", []).append(block)
+        elif _LINK_SYSTEM.match(name or ""):
+            groups.setdefault("communication links", []).append(block)
+        else:
+            loose.append(block)
+    leaders = {n[len("leader_") :] for n in names.values() if n and n.startswith("leader_")}
+    body: list[str] = []
+    for block in loose:
+        body.extend(block)
+    for number, (label, blocks) in enumerate(groups.items(), start=1):
+        tag = label.removeprefix("vessel ")
+        # Named after the vessel's plant (usv_<tag>), which is the vessel's own name.
+        title = f"vessel usv_{tag}" + (" (leader)" if tag in leaders else "")
+        links = label == "communication links"
+        body.append(f"subgraph cluster_group{number} {{")
+        body.append(f'label="{label if links else title}"')
+        body.append('style="rounded,dashed"' if links else 'style="rounded"')
+        body.append(f"color={'"#3b5b92"' if links else 'gray40'}")
+        for block in blocks:
+            body.extend(block)
+        body.append("}")
+    return "\n".join(head + body + [_style_edge(t, names, ports) for t in tail])
+
+
+def _style_edge(line: str, names: dict, ports: dict) -> str:
+    """Colours an edge that carries communication; other lines pass through."""
+    edge = _EDGE.match(line)
+    if not edge:
+        return line
+    source, _, target, target_port = edge.groups()
+    if _LINK_SYSTEM.match(names.get(source) or "") or _LINK_SYSTEM.match(names.get(target) or ""):
+        return f"{line} {LINK_EDGE_STYLE}"
+    if ports.get(target, {}).get(target_port) == "leader_state":
+        return f"{line} {BROADCAST_EDGE_STYLE}"
+    return line
 
 
 def _sort_edge_runs(dot_text: str) -> str:
