@@ -203,16 +203,26 @@ class FleetVisualizer(LeafSystem):
             )
         if self.options.top_down:
             self._frame_top_down()
+        else:
+            # Perspective: from behind and above the fleet's start, looking toward the goal.
+            start = np.mean(self.spec.initial_positions, axis=0)
+            ahead = np.asarray(self.spec.goal, dtype=float) - start
+            ahead = ahead / max(float(np.hypot(*ahead)), 1e-9)
+            camera = [*(start - 7.0 * ahead), 5.0]
+            meshcat.SetCameraPose(camera, [*(start + 4.0 * ahead), 0.0])
 
-    def _frame_top_down(self) -> None:
-        """Top-down orthographic camera over the start, the goal and the obstacles."""
+    def _area(self) -> tuple[np.ndarray, np.ndarray]:
+        """Corners of the area to show: start, goal and obstacles, with a margin."""
         spec = self.spec
         points = np.vstack(
             [spec.initial_positions, np.asarray(spec.goal, dtype=float)[None, :]]
             + ([spec.obstacles[:, :2]] if len(spec.obstacles) else [])
         )
-        low = points.min(axis=0) - 2.0
-        high = points.max(axis=0) + 2.0
+        return points.min(axis=0) - 2.0, points.max(axis=0) + 2.0
+
+    def _frame_top_down(self) -> None:
+        """Top-down orthographic camera over the start, the goal and the obstacles."""
+        low, high = self._area()
         centre = 0.5 * (low + high)
         half = 0.5 * (high - low)
         # Meshcat's 2D mode draws the world's x-z plane seen along +y, its camera aimed at
