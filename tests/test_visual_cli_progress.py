@@ -1,9 +1,12 @@
 """What `usv-drake run` writes for the eye, and the progress bar."""
 
 import io
+import re
+import time
 
 import pytest
 
+from usv_drake import simulate
 from usv_drake.cli import main
 from usv_drake.plots import FIGURES
 from usv_drake.progress import ProgressBar, render_bar
@@ -72,3 +75,23 @@ def test_progress_bar_is_off_when_the_stream_is_not_a_terminal():
     bar.update(5)
     bar.close()
     assert not bar.enabled and stream.getvalue() == ""
+
+
+def test_meshcat_no_wait_prints_the_live_url_and_runs_at_once(tmp_path, capsys):
+    out = tmp_path / "live"
+    argv = ["run", str(REFERENCE), "--out", str(out), "--steps", "5", "--meshcat", "--no-wait"]
+    assert main(argv) == 0
+    printed = capsys.readouterr().out
+    assert re.search(r"^Meshcat: open http://localhost:\d+ in a browser$", printed, re.M)
+    assert "waiting for a browser" not in printed
+    assert (out / "replay.html").exists()
+
+
+def test_realtime_rate_paces_the_run(reference_scenario):
+    start = time.perf_counter()
+    result = simulate(reference_scenario, steps=20, realtime_rate=8.0, progress=False)
+    elapsed = time.perf_counter() - start
+    assert len(result.t) == 21
+    # 2 s of simulated time at 8 times real time; Drake paces the start of each step, so the
+    # last step (1.9 s to 2.0 s) begins at 1.9 / 8 s of wall time.
+    assert elapsed >= 1.9 / 8.0

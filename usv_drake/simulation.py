@@ -132,6 +132,7 @@ def simulate(
     simulator.set_monitor(monitor)
     if meshcat is not None:
         # One animation frame per control step: frame k is the state after k steps.
+        meshcat.DeleteRecording()  # a fresh animation, not this run over the last one
         meshcat.StartRecording(frames_per_second=1.0 / dt)
     try:
         simulator.Initialize()

@@ -247,8 +247,8 @@ class FleetVisualizer(LeafSystem):
 
     def _publish(self, context) -> EventStatus:
         states = self.fleet_state_port.Eval(context).reshape(self._count, STATE_SIZE)
-        time = context.get_time()
-        step = round(time / self.spec.time_step)
+        step = round(context.get_time() / self.spec.time_step)
+        time = self._recording_time(step)
         meshcat = self.meshcat
         for i, name in enumerate(self.spec.names):
             x, y, theta = states[i, :3]
@@ -262,6 +262,14 @@ class FleetVisualizer(LeafSystem):
         if self.options.trails:
             self._publish_trails(step, states[:, :2], time)
         return EventStatus.Succeeded()
+
+    def _recording_time(self, step: int) -> float:
+        """When step ``step`` goes into the animation (one frame per step).
+
+        Meshcat puts a time into frame ``floor(time · fps)``; ``k · Δt · (1 / Δt)`` can land
+        just below ``k``, so times carry a quarter frame's margin to stay in frame ``k``.
+        """
+        return (step + 0.25) * self.spec.time_step
 
     def _publish_edge(
         self, sender: int, receiver: int, start: np.ndarray, end: np.ndarray, time: float
@@ -320,5 +328,4 @@ class FleetVisualizer(LeafSystem):
                 # In a replay the piece appears once it has been sailed; live it shows now.
                 self._shown_chunks.add((i, index))
                 self.meshcat.SetProperty(path, "visible", False, 0.0)
-                end_time = (first + chunk) * self.spec.time_step
-                self.meshcat.SetProperty(path, "visible", True, end_time)
+                self.meshcat.SetProperty(path, "visible", True, self._recording_time(first + chunk))
