@@ -157,3 +157,20 @@ def test_separation_and_clearance_curves_with_contact_thresholds(reference_resul
         if line.get_linestyle() == "--"
     )
     assert thresholds == [radius, 2 * radius]
+
+
+def test_a_lone_vessel_without_obstacles_still_gets_every_figure(tmp_path):
+    import warnings
+
+    from usv_drake import scenario_from_yaml, simulate
+
+    scenario = scenario_from_yaml(
+        "name: solo\nvessels: [{name: usv_1}]\nadjacency: [[0]]\ngoal: [3, 3]\nsteps: 30\n"
+    )
+    result = simulate(scenario, progress=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no "no artists" or "inf" complaints from matplotlib
+        written = plots.write_figures(result, tmp_path, formats=("png",))
+    assert len(written) == len(plots.FIGURES) and all(p.stat().st_size > 5000 for p in written)
+    trajectory = lines_by_gid(plots.figure_trajectories(result))["trajectory:usv_1"]
+    np.testing.assert_array_equal(trajectory.get_xdata(), result.states[:, 0, 0])

@@ -217,7 +217,10 @@ def figure_formation_error(result: SimulationResult) -> Figure:
         panels[0].plot([], [], color="0.6", linestyle=":", label="leader escape")
     panels[0].set_title("Formation error e = p_L + δ_i − p_i of each follower")
     panels[-1].set_xlabel("time (s)")
-    panels[0].legend(loc="upper right", fontsize="small", ncols=min(len(followers), 5))
+    if followers:
+        panels[0].legend(loc="upper right", fontsize="small", ncols=min(len(followers), 5))
+    else:
+        panels[0].text(0.5, 0.5, "no followers", transform=panels[0].transAxes, ha="center")
     return figure
 
 
@@ -309,7 +312,10 @@ def figure_separation(result: SimulationResult) -> Figure:
     clearance = min_clearance(result.positions, result.obstacles)
     figure = Figure(figsize=(8.0, 5.5), layout="constrained")
     top, bottom = figure.subplots(2, 1, sharex=True)
-    top.plot(result.t, separation, color="black", label="min separation", gid="min_separation")
+    if len(result.names) > 1:
+        top.plot(result.t, separation, color="black", label="min separation", gid="min_separation")
+    else:
+        top.text(0.5, 0.5, "one vessel", transform=top.transAxes, ha="center")
     top.axhline(
         2 * radius, color="red", linestyle="--", label=f"hulls touch (2r = {2 * radius:g} m)"
     )
