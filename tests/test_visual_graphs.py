@@ -96,3 +96,15 @@ def test_a_fleet_too_large_for_graphviz_gets_only_dot_and_a_reason(tmp_path):
     why = render_svg("digraph { a -> b }", path, MAX_RENDERED_SYSTEMS + 1)
     assert why is not None and "more than Graphviz can lay out" in why
     assert not path.exists()
+
+
+def test_a_fleet_nested_in_a_larger_diagram_is_grouped_when_expanded(reference_scenario):
+    from pydrake.systems.framework import DiagramBuilder
+
+    builder = DiagramBuilder()
+    builder.AddSystem(build_fleet(reference_scenario).diagram)
+    outer = builder.Build()
+    assert "cluster_group" not in diagram_dot(outer, 1)  # the fleet is one box at depth 1
+    groups = clusters(diagram_dot(outer, 2))
+    assert sorted(groups["vessel usv_6 (leader)"]) == ["leader_6", "sensor_6", "usv_6"]
+    assert len(groups["communication links"]) == 5

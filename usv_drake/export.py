@@ -115,12 +115,12 @@ BROADCAST_EDGE_STYLE = '[color="#d62728", style=dashed, penwidth=1.5]'
 def group_by_vessel(dot_text: str) -> str:
     """Makes a fleet's graph readable: one box per vessel, communication drawn in colour.
 
-    The top level's systems are regrouped into clusters: ``vessel usv_3`` holds ``usv_3``,
-    its controller and ``sensor_3``; ``communication links`` holds every ``link_*``. Edges
-    into and out of links are drawn blue and thick; the leader's state going to the
-    followers' ``leader_state`` ports is dashed red. ``usv_drake.systems.<module>.`` is
-    dropped from class names. Nested diagrams (``--depth``) are left as Drake draws them.
-    The result depends only on the input text, so it is as deterministic as it is.
+    In every diagram of the graph (the top level, and nested ones when ``--depth`` expands
+    them), the systems are regrouped into clusters: ``vessel usv_3`` holds ``usv_3``, its
+    controller and ``sensor_3``; ``communication links`` holds every ``link_*``. Edges into
+    and out of links are drawn blue and thick; the leader's state going to the followers'
+    ``leader_state`` ports is dashed red. ``usv_drake.systems.<module>.`` is dropped from
+    class names. The result depends only on the input text, so it is as deterministic as it.
 
     Args:
         dot_text: Graphviz source from :func:`canonical_ids`.
@@ -129,59 +129,93 @@ def group_by_vessel(dot_text: str) -> str:
         The regrouped source.
     """
     lines = dot_text.split("\n")
-    depth = 0
-    head: list[str] = []
-    nodes: list[tuple[str, str | None, list[str]]] = []  # (id, system name, lines)
-    tail: list[str] = []
-    index = 0
+    items, _ = _parse_graph(lines, 0)
+    nodes = list(_node_items(items))
+    names = {node_id: name for node_id, name, _ in nodes}
+    ports = {node_id: dict(_NODE_PORT.findall("\n".join(block))) for node_id, _, block in nodes}
+    leaders = {n[len("leader_") :] for n in names.values() if n and n.startswith("leader_")}
+    out: list[str] = []
+    _emit(items, out, names, ports, leaders, [0])
+    return "\n".join(out)
+
+
+def _parse_graph(lines: list[str], index: int) -> tuple[list, int]:
+    """Splits dot lines into plain lines, ``("node", id, name, lines)`` and subgraphs.
+
+    A subgraph is ``("sub", header line, items, closing line)``. Parsing stops after the
+    ``}`` that closes the current level (or at the end).
+    """
+    items: list = []
     while index < len(lines):
         line = lines[index]
         start = _NODE_START.match(line)
-        if depth == 3 and start and not tail:
+        if start:
             block = [line]
-            while not lines[index].endswith(">];"):
+            while not lines[index].endswith(">];") and index + 1 < len(lines):
                 index += 1
                 block.append(lines[index])
             name = _NODE_NAME.search("\n".join(block))
-            nodes.append((start.group(1), name.group(1) if name else None, block))
-        elif nodes and depth == 3:
-            tail.append(line)
+            items.append(("node", start.group(1), name.group(1) if name else None, block))
+        elif line.endswith("{"):
+            inner, index = _parse_graph(lines, index + 1)
+            closing = lines[index] if index < len(lines) else ""
+            items.append(("sub", line, inner, closing))
+        elif line == "}":
+            return items, index
         else:
-            (tail if nodes else head).append(line)
-        depth += line.count("{") - line.count("}") if not line.startswith("<") else 0
+            items.append(line)
         index += 1
-    if not nodes:
-        return dot_text
-    names = {node_id: name for node_id, name, _ in nodes}
-    ports = {node_id: dict(_NODE_PORT.findall("\n".join(block))) for node_id, _, block in nodes}
+    return items, index
+
+
+def _node_items(items: list):
+    """Every ``(id, name, lines)`` node, at any depth."""
+    for item in items:
+        if isinstance(item, tuple) and item[0] == "node":
+            yield item[1:]
+        elif isinstance(item, tuple):
+            yield from _node_items(item[2])
+
+
+def _emit(items: list, out: list[str], names: dict, ports: dict, leaders: set, count: list) -> None:
+    """Writes ``items`` back, this level's systems grouped where the first one stood."""
     groups: dict[str, list[list[str]]] = {}
     loose: list[list[str]] = []
-    for _, name, block in nodes:
-        block = [_CLASS_LINE.sub(r"<B>\1</B>", text) for text in block]
-        vessel = _VESSEL_SYSTEM.match(name or "")
-        if vessel:
-            groups.setdefault(f"vessel {vessel.group(2)}", []).append(block)
-        elif _LINK_SYSTEM.match(name or ""):
-            groups.setdefault("communication links", []).append(block)
-        else:
-            loose.append(block)
-    leaders = {n[len("leader_") :] for n in names.values() if n and n.startswith("leader_")}
-    body: list[str] = []
-    for block in loose:
-        body.extend(block)
-    for number, (label, blocks) in enumerate(groups.items(), start=1):
-        tag = label.removeprefix("vessel ")
-        # Named after the vessel's plant (usv_<tag>), which is the vessel's own name.
-        title = f"vessel usv_{tag}" + (" (leader)" if tag in leaders else "")
-        links = label == "communication links"
-        body.append(f"subgraph cluster_group{number} {{")
-        body.append(f'label="{label if links else title}"')
-        body.append('style="rounded,dashed"' if links else 'style="rounded"')
-        body.append(f"color={'"#3b5b92"' if links else 'gray40'}")
-        for block in blocks:
-            body.extend(block)
-        body.append("}")
-    return "\n".join(head + body + [_style_edge(t, names, ports) for t in tail])
+    for item in items:
+        if isinstance(item, tuple) and item[0] == "node":
+            block = [_CLASS_LINE.sub(r"<B>\1</B>", text) for text in item[3]]
+            vessel = _VESSEL_SYSTEM.match(item[2] or "")
+            if vessel:
+                groups.setdefault(vessel.group(2), []).append(block)
+            elif _LINK_SYSTEM.match(item[2] or ""):
+                groups.setdefault("", []).append(block)  # "" is the links' group
+            else:
+                loose.append(block)
+    placed = False
+    for item in items:
+        if isinstance(item, str):
+            out.append(_style_edge(item, names, ports))
+        elif item[0] == "sub":
+            out.append(item[1])
+            _emit(item[2], out, names, ports, leaders, count)
+            out.append(item[3])
+        elif not placed:
+            placed = True
+            for block in loose:
+                out.extend(block)
+            for tag, blocks in groups.items():
+                count[0] += 1
+                out.append(f"subgraph cluster_group{count[0]} {{")
+                if tag == "":
+                    out += ['label="communication links"', 'style="rounded,dashed"']
+                    out.append('color="#3b5b92"')
+                else:
+                    # Named after the vessel's plant (usv_<tag>), which is the vessel's name.
+                    title = f"vessel usv_{tag}" + (" (leader)" if tag in leaders else "")
+                    out += [f'label="{title}"', 'style="rounded"', "color=gray40"]
+                for block in blocks:
+                    out.extend(block)
+                out.append("}")
 
 
 def _style_edge(line: str, names: dict, ports: dict) -> str:
