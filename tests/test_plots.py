@@ -61,6 +61,9 @@ def test_trajectories_plot_every_state_with_start_and_end(reference_result):
     obstacles = patches_by_gid(figure)
     for k, row in enumerate(reference_result.obstacles):
         np.testing.assert_array_equal(obstacles[f"obstacle:{k}"].center, row[:2])
+        reach = obstacles[f"influence:{k}"]
+        np.testing.assert_array_equal(reach.center, row[:2])
+        assert reach.radius == row[2] + reference_result.scenario.influence_range
 
 
 def test_formation_error_panels_are_the_errors_of_each_follower(reference_result):

@@ -43,6 +43,7 @@ def test_drawing_in_meshcat_leaves_the_run_bit_identical(reference_scenario, ref
         assert meshcat.HasPath(f"{ROOT}/trails/{name}/0")
     for k in range(len(reference_scenario.obstacles)):
         assert meshcat.HasPath(f"{ROOT}/obstacles/{k}")
+        assert meshcat.HasPath(f"{ROOT}/obstacles/{k}_influence")
     for sender, receiver in (("usv_6", "usv_1"), ("usv_1", "usv_3"), ("usv_4", "usv_5")):
         assert meshcat.HasPath(f"{ROOT}/edges/{sender}_to_{receiver}/head")
     assert meshcat.HasPath(f"{ROOT}/goal/area")

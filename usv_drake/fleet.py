@@ -217,4 +217,5 @@ def scene_spec(scenario: Scenario, links: dict[tuple[int, int], CommLink]) -> Sc
         communication_range=scenario.communication.range,
         initial_positions=scenario.initial_poses[:, :2],
         time_step=scenario.time_step,
+        influence_range=scenario.influence_range,
     )

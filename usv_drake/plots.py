@@ -54,6 +54,19 @@ def _draw_obstacles(axes, result: SimulationResult, label: bool = True) -> None:
             gid=f"obstacle:{k}",
         )
         axes.add_patch(disc)
+        # Where its repulsion acts (ρ₀ beyond the surface).
+        reach = Circle(
+            (x, y),
+            radius + result.scenario.influence_range,
+            fill=False,
+            linestyle=":",
+            linewidth=0.8,
+            color=OBSTACLE_COLOR,
+            zorder=2,
+            label="repulsion range" if label and k == 0 else None,
+            gid=f"influence:{k}",
+        )
+        axes.add_patch(reach)
     tolerance = result.scenario.goal_tolerance
     axes.add_patch(
         Circle(result.goal, tolerance, color=GOAL_COLOR, alpha=0.25, zorder=1, gid="goal_area")

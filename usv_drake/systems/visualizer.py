@@ -65,6 +65,8 @@ class SceneSpec:
             is unlimited.
         initial_positions: Start positions, shape ``(N, 2)`` (frame the top-down view).
         time_step: Control period (s): the publishing period.
+        influence_range: Range of the obstacles' repulsion beyond their surface (m), drawn
+            as a faint disc around each; ``None`` draws none.
     """
 
     names: list[str]
@@ -78,6 +80,7 @@ class SceneSpec:
     communication_range: float | None
     initial_positions: np.ndarray
     time_step: float
+    influence_range: float | None = None
 
 
 def hull_outline(hull_radius: float) -> np.ndarray:
@@ -174,6 +177,13 @@ class FleetVisualizer(LeafSystem):
             path = f"{ROOT}/obstacles/{k}"
             meshcat.SetObject(path, Cylinder(shown, 0.4), _rgba(OBSTACLE_COLOR))
             meshcat.SetTransform(path, RigidTransform([x, y, 0.2]))
+            if spec.influence_range:
+                meshcat.SetObject(
+                    f"{ROOT}/obstacles/{k}_influence",
+                    Cylinder(radius + spec.influence_range, 0.005),
+                    _rgba(OBSTACLE_COLOR, 0.06),
+                )
+                meshcat.SetTransform(f"{ROOT}/obstacles/{k}_influence", RigidTransform([x, y, 0.0]))
         goal = np.asarray(spec.goal, dtype=float)
         meshcat.SetObject(
             f"{ROOT}/goal/area", Cylinder(spec.goal_tolerance, 0.01), _rgba(GOAL_COLOR, 0.35)
