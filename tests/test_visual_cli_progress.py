@@ -95,3 +95,11 @@ def test_realtime_rate_paces_the_run(reference_scenario):
     # 2 s of simulated time at 8 times real time; Drake paces the start of each step, so the
     # last step (1.9 s to 2.0 s) begins at 1.9 / 8 s of wall time.
     assert elapsed >= 1.9 / 8.0
+
+
+def test_no_replay_skips_the_recording_but_not_the_figures(tmp_path, capsys):
+    out = tmp_path / "quick"
+    assert main(["run", str(REFERENCE), "--out", str(out), "--steps", "5", "--no-replay"]) == 0
+    assert not (out / "replay.html").exists()
+    assert (out / "fig9_trajectories.png").exists()
+    assert "replay.html" not in capsys.readouterr().out

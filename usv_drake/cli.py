@@ -162,12 +162,18 @@ def _add_view_arguments(run: argparse.ArgumentParser) -> None:
     run.add_argument(
         "--view-3d", action="store_true", help="perspective 3D view instead of top-down"
     )
+    run.add_argument(
+        "--no-replay",
+        action="store_true",
+        help="do not record replay.html (drawing costs about 0.3 ms per vessel per step)",
+    )
 
 
 def _open_meshcat(args: argparse.Namespace):
     """A Meshcat for this run: served for the user with --meshcat, a quiet recorder otherwise.
 
-    Every run records its animation to write ``replay.html``, so every run needs one.
+    Every run records its animation to write ``replay.html``, so every run needs one, unless
+    ``--no-replay`` says not to (``None`` then).
     """
     import logging
 
@@ -177,6 +183,8 @@ def _open_meshcat(args: argparse.Namespace):
         raise InputError("--realtime", [Problem("", f"must be ≥ 0, got {args.realtime}")])
     if args.meshcat:
         meshcat = Meshcat(MeshcatParams(host="localhost"))
+    elif args.no_replay:
+        return None
     else:
         # Only the recording is wanted: an unannounced server on a free local port.
         drake_log = logging.getLogger("drake")
@@ -225,9 +233,12 @@ def _write_views(result, meshcat, out: Path) -> list[Path]:
     from usv_drake.export import write_atomically
     from usv_drake.plots import write_figures
 
+    figures = write_figures(result, out)
+    if meshcat is None:  # --no-replay
+        return figures
     replay = out / "replay.html"
     write_atomically(replay, meshcat.StaticHtml())
-    return [replay, *write_figures(result, out)]
+    return [replay, *figures]
 
 
 def _run_summary(result) -> str:
