@@ -93,3 +93,45 @@ def test_replay_html_plays_offline_in_headless_chromium(tmp_path, reference_scen
     row_1, col_1 = leader_pixels(first).mean(axis=0)
     row_2, col_2 = leader_pixels(second).mean(axis=0)
     assert col_2 - col_1 > 3 and row_1 - row_2 > 3, (row_1, col_1, row_2, col_2)
+
+
+@pytest.mark.skipif(
+    chromium_path() is None, reason="chromium is not installed (.ci/run installs it)"
+)
+def test_live_meshcat_waits_for_a_browser_then_runs(tmp_path):
+    import subprocess
+    import sys
+
+    from .conftest import ROOT, SCENARIOS
+
+    command = [
+        sys.executable,
+        "-m",
+        "usv_drake.cli",
+        "run",
+        str(SCENARIOS / "paper_reference.yaml"),
+    ]
+    command += ["--out", str(tmp_path / "live"), "--meshcat", "--steps", "20", "--no-replay"]
+    cli = subprocess.Popen(
+        command,
+        cwd=ROOT,
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+    )
+    try:
+        url = re.search(r"open (http://localhost:\d+) in a browser", cli.stdout.readline()).group(1)
+        assert "waiting for a browser" in cli.stdout.readline()
+        time.sleep(1.0)
+        assert cli.poll() is None  # still waiting: nobody has opened the page
+        assert not (tmp_path / "live" / "trajectory.csv").exists()
+        with Browser() as browser:
+            browser.call("Target.createTarget", {"url": url}, session=False)
+            assert cli.wait(timeout=120) == 0
+        assert "did not arrive within 20 steps" in cli.stdout.read()
+        assert (tmp_path / "live" / "trajectory.csv").exists()
+    finally:
+        if cli.poll() is None:
+            cli.kill()
+            cli.wait()
