@@ -94,6 +94,7 @@ def simulate(
     Raises:
         SimulationDivergedError: When a state becomes non-finite or implausibly large; the message
             names the vessel, the step and the value.
+        ValueError: When ``meshcat`` is given with a ``fleet`` not built with it.
     """
     steps = scenario.steps if steps is None else int(steps)
     stop_at_goal = scenario.stop_at_goal if stop_at_goal is None else bool(stop_at_goal)

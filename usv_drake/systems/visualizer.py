@@ -162,6 +162,7 @@ class FleetVisualizer(LeafSystem):
         self._colors = vessel_colors(self._count, spec.leader)
         self._trail: dict[int, np.ndarray] = {}
         self._shown_chunks: set[tuple[int, int]] = set()
+        self._edge_visible: dict[tuple[int, int], bool] = {}
         self.fleet_state_port = self.DeclareVectorInputPort("fleet_state", STATE_SIZE * self._count)
         self.DeclarePeriodicPublishEvent(spec.time_step, 0.0, self._publish)
         self.DeclareForcedPublishEvent(self._publish)
@@ -270,7 +271,7 @@ class FleetVisualizer(LeafSystem):
         for j, i in self.spec.edges:
             self._publish_edge(j, i, states[j, :2], states[i, :2], time)
         if self.options.trails:
-            self._publish_trails(step, states[:, :2], time)
+            self._publish_trails(step, states[:, :2])
         return EventStatus.Succeeded()
 
     def _recording_time(self, step: int) -> float:
@@ -296,7 +297,10 @@ class FleetVisualizer(LeafSystem):
             self.spec.communication_range is not None and distance > self.spec.communication_range
         )
         visible = shaft > 1e-3 and not out_of_range
-        meshcat.SetProperty(path, "visible", visible, time)
+        if time < self.spec.time_step or self._edge_visible.get((sender, receiver)) != visible:
+            # Only changes go out (a property holds until the next keyframe), and step 0.
+            self._edge_visible[(sender, receiver)] = visible
+            meshcat.SetProperty(path, "visible", visible, time)
         if not visible:
             return
         heading = math.atan2(gap[1], gap[0])
@@ -317,7 +321,7 @@ class FleetVisualizer(LeafSystem):
         # Drake's cylinder is centred on its origin along z: it starts one hull radius out.
         return RigidTransform([0.0, 0.0, radius + 0.5 * shaft])
 
-    def _publish_trails(self, step: int, positions: np.ndarray, time: float) -> None:
+    def _publish_trails(self, step: int, positions: np.ndarray) -> None:
         if step == 0:
             self._trail.clear()
             self._shown_chunks.clear()
