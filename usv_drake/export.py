@@ -79,7 +79,7 @@ def diagram_dot(diagram: Diagram, max_depth: int = 1) -> str:
     Returns:
         The ``dot`` text.
     """
-    return canonical_ids(diagram.GetGraphvizString(max_depth=max_depth))
+    return group_by_vessel(canonical_ids(diagram.GetGraphvizString(max_depth=max_depth)))
 
 
 def canonical_ids(dot_text: str) -> str:
@@ -92,6 +92,143 @@ def canonical_ids(dot_text: str) -> str:
 
     renumbered = re.sub(r"(\bs|\bcluster|digraph _)(\d+)", renumber, dot_text)
     return _sort_edge_runs(renumbered)
+
+
+# --- readable graphs: one box per vessel, the communication visible (issue 4) -------------
+
+#: Systems that belong to one vessel: ``usv_3``, ``leader_6``, ``follower_3``, ``sensor_3``.
+_VESSEL_SYSTEM = re.compile(r"^(usv|leader|follower|sensor)_(.+)$")
+#: A communication link system: ``link_1_to_3``.
+_LINK_SYSTEM = re.compile(r"^link_.+_to_.+$")
+_NODE_START = re.compile(r"^(s\d+) \[")
+_NODE_NAME = re.compile(r"^name=(.*)$", re.MULTILINE)
+_NODE_PORT = re.compile(r'<TD PORT="(u\d+)"[^>]*>([^<]*)</TD>')
+_EDGE = re.compile(r"^(s\d+):(y\d+):e -> (s\d+):(u\d+):w$")
+_CLASS_LINE = re.compile(r"<B>usv_drake\.systems\.[a-z_]+\.(\w+)</B>")
+
+#: How communication shows in the graph: links and what they carry, in the edge colour.
+LINK_EDGE_STYLE = '[color="#3b5b92", fontcolor="#3b5b92", penwidth=2.0]'
+#: The leader's state broadcast to every follower (velocity feed-forward).
+BROADCAST_EDGE_STYLE = '[color="#d62728", style=dashed, penwidth=1.5]'
+
+
+def group_by_vessel(dot_text: str) -> str:
+    """Makes a fleet's graph readable: one box per vessel, communication drawn in colour.
+
+    In every diagram of the graph (the top level, and nested ones when ``--depth`` expands
+    them), the systems are regrouped into clusters: ``vessel usv_3`` holds ``usv_3``, its
+    controller and ``sensor_3``; ``communication links`` holds every ``link_*``. Edges into
+    and out of links are drawn blue and thick; the leader's state going to the followers'
+    ``leader_state`` ports is dashed red. ``usv_drake.systems.<module>.`` is dropped from
+    class names. The result depends only on the input text, so it is as deterministic as it.
+
+    Args:
+        dot_text: Graphviz source from :func:`canonical_ids`.
+
+    Returns:
+        The regrouped source.
+    """
+    lines = dot_text.split("\n")
+    items, _ = _parse_graph(lines, 0)
+    nodes = list(_node_items(items))
+    names = {node_id: name for node_id, name, _ in nodes}
+    ports = {node_id: dict(_NODE_PORT.findall("\n".join(block))) for node_id, _, block in nodes}
+    leaders = {n[len("leader_") :] for n in names.values() if n and n.startswith("leader_")}
+    out: list[str] = []
+    _emit(items, out, names, ports, leaders, [0])
+    return "\n".join(out)
+
+
+def _parse_graph(lines: list[str], index: int) -> tuple[list, int]:
+    """Splits dot lines into plain lines, ``("node", id, name, lines)`` and subgraphs.
+
+    A subgraph is ``("sub", header line, items, closing line)``. Parsing stops after the
+    ``}`` that closes the current level (or at the end).
+    """
+    items: list = []
+    while index < len(lines):
+        line = lines[index]
+        start = _NODE_START.match(line)
+        if start:
+            block = [line]
+            while not lines[index].endswith(">];") and index + 1 < len(lines):
+                index += 1
+                block.append(lines[index])
+            name = _NODE_NAME.search("\n".join(block))
+            items.append(("node", start.group(1), name.group(1) if name else None, block))
+        elif line.endswith("{"):
+            inner, index = _parse_graph(lines, index + 1)
+            closing = lines[index] if index < len(lines) else ""
+            items.append(("sub", line, inner, closing))
+        elif line == "}":
+            return items, index
+        else:
+            items.append(line)
+        index += 1
+    return items, index
+
+
+def _node_items(items: list):
+    """Every ``(id, name, lines)`` node, at any depth."""
+    for item in items:
+        if isinstance(item, tuple) and item[0] == "node":
+            yield item[1:]
+        elif isinstance(item, tuple):
+            yield from _node_items(item[2])
+
+
+def _emit(items: list, out: list[str], names: dict, ports: dict, leaders: set, count: list) -> None:
+    """Writes ``items`` back, this level's systems grouped where the first one stood."""
+    groups: dict[str, list[list[str]]] = {}
+    loose: list[list[str]] = []
+    for item in items:
+        if isinstance(item, tuple) and item[0] == "node":
+            block = [_CLASS_LINE.sub(r"<B>\1</B>", text) for text in item[3]]
+            vessel = _VESSEL_SYSTEM.match(item[2] or "")
+            if vessel:
+                groups.setdefault(vessel.group(2), []).append(block)
+            elif _LINK_SYSTEM.match(item[2] or ""):
+                groups.setdefault("", []).append(block)  # "" is the links' group
+            else:
+                loose.append(block)
+    placed = False
+    for item in items:
+        if isinstance(item, str):
+            out.append(_style_edge(item, names, ports))
+        elif item[0] == "sub":
+            out.append(item[1])
+            _emit(item[2], out, names, ports, leaders, count)
+            out.append(item[3])
+        elif not placed:
+            placed = True
+            for block in loose:
+                out.extend(block)
+            for tag, blocks in groups.items():
+                count[0] += 1
+                out.append(f"subgraph cluster_group{count[0]} {{")
+                if tag == "":
+                    out += ['label="communication links"', 'style="rounded,dashed"']
+                    out.append('color="#3b5b92"')
+                else:
+                    # Named after the vessel's plant (usv_<tag>), which is the vessel's name.
+                    title = f"vessel usv_{tag}" + (" (leader)" if tag in leaders else "")
+                    out += [f'label="{title}"', 'style="rounded"', "color=gray40"]
+                for block in blocks:
+                    out.extend(block)
+                out.append("}")
+
+
+def _style_edge(line: str, names: dict, ports: dict) -> str:
+    """Colours an edge that carries communication; other lines pass through."""
+    edge = _EDGE.match(line)
+    if not edge:
+        return line
+    source, _, target, target_port = edge.groups()
+    if _LINK_SYSTEM.match(names.get(source) or "") or _LINK_SYSTEM.match(names.get(target) or ""):
+        return f"{line} {LINK_EDGE_STYLE}"
+    if ports.get(target, {}).get(target_port) == "leader_state":
+        return f"{line} {BROADCAST_EDGE_STYLE}"
+    return line
 
 
 def _sort_edge_runs(dot_text: str) -> str:
