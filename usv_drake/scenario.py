@@ -7,6 +7,7 @@ Every field has the reference program's value as its default (ALGORITHM.md §2).
 
 # No ``from __future__ import annotations`` here: yaml_load_typed reads the real types.
 import dataclasses
+import difflib
 import math
 import re
 from dataclasses import dataclass, field
@@ -18,7 +19,8 @@ from pydrake.common.yaml import yaml_load_typed
 
 from usv_drake.errors import InputError, Problem
 from usv_drake.laws import LAWS, RepulsionParams
-from usv_drake.topology import Topology, TopologyError, make_topology
+from usv_drake.topology import Topology, TopologyError, make_topology, unreachable
+from usv_drake.yaml_schema import FixedLength, check_document
 
 
 @dataclass
@@ -239,6 +241,24 @@ class Scenario:
 AVOIDANCE_LAWS = tuple(LAWS)
 ESCAPE_STRATEGIES = ("none", "random_kick")
 
+#: Any coordinate beyond this (m, or m/s) is implausible: validation refuses such inputs and
+#: the simulation monitor stops a run whose state leaves it.
+SANE_BOUND = 1e6
+
+#: Largest seed of the escape's MT19937 generator (``numpy.random.RandomState`` takes 32 bits).
+MAX_SEED = 2**32 - 1
+
+#: Lists whose length is fixed, and how a user writes them.
+FIXED_LENGTHS = {
+    (VesselConfig, "pose"): FixedLength(3, "[x, y, theta]"),
+    (VesselConfig, "offset"): FixedLength(2, "[dx, dy]"),
+    (ObstacleConfig, "position"): FixedLength(2, "[x, y]"),
+    (Scenario, "goal"): FixedLength(2, "[x, y]"),
+}
+
+#: Scenario files larger than this are refused before parsing (a YAML bomb, not a fleet).
+MAX_FILE_BYTES = 20_000_000
+
 
 def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Scenario:
     """Loads and validates a scenario file.
@@ -255,9 +275,15 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ())
     """
     source = str(path)
     try:
+        if Path(path).stat().st_size > MAX_FILE_BYTES:
+            raise InputError(source, [Problem("", f"is larger than {MAX_FILE_BYTES} bytes")])
         text = Path(path).read_text(encoding="utf-8")
     except OSError as error:
         raise InputError(source, [Problem("", f"cannot be read ({error.strerror})")]) from None
+    except UnicodeDecodeError as error:
+        raise InputError(
+            source, [Problem("", f"is not UTF-8 text (byte {error.start} cannot be decoded)")]
+        ) from None
     return scenario_from_yaml(text, source=source, overrides=overrides)
 
 
@@ -265,6 +291,10 @@ def scenario_from_yaml(
     text: str, source: str = "<string>", overrides: list[str] | tuple[str, ...] = ()
 ) -> Scenario:
     """Parses, overrides, type-checks and validates scenario YAML.
+
+    The document is checked against the dataclasses first (unknown keys, types, lengths,
+    non-finite numbers, each with its key path), then loaded with ``yaml_load_typed``, then
+    validated as a whole (:func:`validate`). Every problem of a stage is reported together.
 
     Args:
         text: The YAML document.
@@ -277,21 +307,23 @@ def scenario_from_yaml(
     Raises:
         InputError: For every problem found.
     """
-    try:
-        document = yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        where = f" at line {mark.line + 1}" if mark is not None else ""
-        raise InputError(source, [Problem("", f"is not valid YAML{where}")]) from None
+    document = _parse_yaml(text, source)
     if document is None:
         document = {}
     if not isinstance(document, dict):
         raise InputError(source, [Problem("", "must be a mapping of scenario keys")])
     for override in overrides:
         _apply_override(document, override)
+    problems = check_document(document, Scenario, FIXED_LENGTHS)
+    if problems:
+        raise InputError(source, problems)
+    # Root keys starting with "_" hold anchors and templates; yaml_load_typed drops them.
+    public = {k: v for k, v in document.items() if not k.startswith("_")}
     try:
-        scenario = yaml_load_typed(schema=Scenario, data=yaml.safe_dump(document))
-    except RuntimeError as error:
+        scenario = yaml_load_typed(schema=Scenario, data=yaml.safe_dump(public))
+    except (RuntimeError, ValueError, TypeError) as error:
+        # The document check above should have caught it; this keeps an odd case an
+        # input error rather than a traceback.
         raise InputError(source, [_problem_from_yaml_error(str(error))]) from None
     _fill_default_names(scenario)
     problems = validate(scenario)
@@ -300,23 +332,51 @@ def scenario_from_yaml(
     return scenario
 
 
+def _parse_yaml(text: str, source: str) -> object:
+    """``yaml.safe_load`` with every failure turned into an :class:`InputError`."""
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = getattr(error, "problem", None)
+        why = f": {problem}" if problem else ""
+        raise InputError(source, [Problem("", f"is not valid YAML{where}{why}")]) from None
+    except RecursionError:
+        raise InputError(source, [Problem("", "is nested too deeply to be a scenario")]) from None
+    except ValueError as error:  # e.g. an integer longer than Python converts
+        raise InputError(source, [Problem("", f"is not valid YAML ({error})")]) from None
+
+
 def _apply_override(document: dict, override: str) -> None:
     """Sets ``key.path=value`` (``vessels[2].offset=[1, 0]`` works too) in a YAML mapping."""
     key, sep, value = override.partition("=")
     if not sep or not key:
         raise InputError("--set", [Problem(override, "must look like key.path=value")])
     parts = [p for p in re.split(r"\.|\[(\d+)\]", key) if p]
+    if not parts:
+        raise InputError("--set", [Problem(override, "must look like key.path=value")])
+    try:
+        parsed = yaml.safe_load(value)
+    except yaml.YAMLError:
+        raise InputError(
+            "--set", [Problem(key, f"the value {value!r} is not valid YAML")]
+        ) from None
     node = document
     for i, part in enumerate(parts):
         last = i == len(parts) - 1
         index = int(part) if part.isdigit() else part
         if isinstance(index, int):
-            if not isinstance(node, list) or index >= len(node):
-                raise InputError("--set", [Problem(key, "indexes past the end of a list")])
+            if not isinstance(node, list):
+                raise InputError("--set", [Problem(key, f"[{index}] indexes something not a list")])
+            if index >= len(node):
+                raise InputError(
+                    "--set", [Problem(key, f"[{index}] is past the end of a list of {len(node)}")]
+                )
         elif not isinstance(node, dict):
             raise InputError("--set", [Problem(key, f"{part!r} is not inside a mapping")])
         if last:
-            node[index] = yaml.safe_load(value)
+            node[index] = parsed
         else:
             if isinstance(node, dict) and index not in node:
                 node[index] = {}
@@ -328,7 +388,7 @@ def _problem_from_yaml_error(message: str) -> Problem:
     # Drake says e.g. "YAML node of type Mapping (with size 3 and keys {a, b}) has
     # invalid key 'foo' ..." or "... while accessing key 'x' ...".
     first = message.strip().splitlines()[0] if message.strip() else message
-    key_match = re.search(r"key '([^']+)'", first)
+    key_match = re.search(r"key '([^']+)'", first) or re.search(r"for '([^']+)'", first)
     return Problem(key_match.group(1) if key_match else "", first)
 
 
@@ -337,6 +397,14 @@ def _fill_default_names(scenario: Scenario) -> None:
     for index, vessel in enumerate(scenario.vessels):
         if not vessel.name:
             vessel.name = f"usv_{index + 1}"
+
+
+# --- Validation ---------------------------------------------------------------------------
+#
+# Each checker takes a type-checked scenario and returns the problems it finds, with key
+# paths. STRUCTURE_CHECKS look at single values; RELATION_CHECKS relate several (graph,
+# geometry) and run only when the structure is sound, so one defect gives one message.
+# To validate a new field, add a checker function to the right tuple.
 
 
 def validate(scenario: Scenario) -> list[Problem]:
@@ -348,53 +416,317 @@ def validate(scenario: Scenario) -> list[Problem]:
     Returns:
         The problems found (empty when the scenario can run).
     """
-    problems: list[Problem] = []
+    problems = [p for check in STRUCTURE_CHECKS for p in check(scenario)]
+    if problems:
+        return problems
+    return [p for check in RELATION_CHECKS for p in check(scenario)]
 
-    def check(condition: bool, key: str, message: str) -> None:
-        if not condition:
-            problems.append(Problem(key, message))
 
-    check(len(scenario.vessels) >= 1, "vessels", "must list at least one vessel")
+def _check_vessels(scenario: Scenario) -> list[Problem]:
+    """At least one vessel; poses ``[x, y, θ]`` and offsets ``[dx, dy]`` of sane numbers."""
+    if not scenario.vessels:
+        return [Problem("vessels", "must list at least one vessel")]
+    problems = []
     for i, vessel in enumerate(scenario.vessels):
-        check(len(vessel.pose) == 3, f"vessels[{i}].pose", "must be [x, y, theta]")
-        check(len(vessel.offset) == 2, f"vessels[{i}].offset", "must be [dx, dy]")
+        problems += _sane_vector(f"vessels[{i}].pose", vessel.pose, 3, "[x, y, theta]")
+        problems += _sane_vector(f"vessels[{i}].offset", vessel.offset, 2, "[dx, dy]")
+    return problems
+
+
+#: Vessel names appear in system names, CSV columns (``usv_3.x``) and messages.
+_NAME = re.compile(r"^[A-Za-z0-9_\-]+$")
+
+
+def _check_names(scenario: Scenario) -> list[Problem]:
+    """Names are unique, plain, and give distinct system names (``usv_3`` and ``3`` clash)."""
+    from usv_drake.fleet import vessel_tag  # fleet imports this module
+
+    problems = []
     seen: dict[str, int] = {}
+    tags: dict[str, int] = {}
     for i, name in enumerate(scenario.names):
-        if name in seen:
+        key = f"vessels[{i}].name"
+        if not _NAME.match(name):
+            problems.append(Problem(key, f"{name!r} may hold only letters, digits, '_' and '-'"))
+        elif name in seen:
+            problems.append(Problem(key, f"{name!r} is already the name of vessels[{seen[name]}]"))
+        elif vessel_tag(name) in tags:
+            other = tags[vessel_tag(name)]
             problems.append(
                 Problem(
-                    f"vessels[{i}].name", f"{name!r} is already the name of vessels[{seen[name]}]"
+                    key,
+                    f"{name!r} and {scenario.names[other]!r} (vessels[{other}]) would give "
+                    f"their systems the same names (usv_{vessel_tag(name)}); rename one",
                 )
             )
         seen.setdefault(name, i)
-    check(len(scenario.goal) == 2, "goal", "must be [x, y]")
-    for i, obstacle in enumerate(scenario.obstacles):
-        check(len(obstacle.position) == 2, f"obstacles[{i}].position", "must be [x, y]")
-        check(obstacle.radius >= 0, f"obstacles[{i}].radius", "must be ≥ 0")
-    for key, value in _positive_numbers(scenario):
-        check(math.isfinite(value) and value > 0, key, f"must be a positive number, got {value}")
-    check(scenario.steps >= 1, "steps", f"must be at least 1, got {scenario.steps}")
-    check(
-        scenario.communication.delay_steps >= 1,
-        "communication.delay_steps",
-        f"must be at least 1, got {scenario.communication.delay_steps}",
-    )
-    check(
-        scenario.avoidance.law in AVOIDANCE_LAWS,
-        "avoidance.law",
-        f"must be one of {', '.join(AVOIDANCE_LAWS)}, got {scenario.avoidance.law!r}",
-    )
-    check(
-        scenario.escape.strategy in ESCAPE_STRATEGIES,
-        "escape.strategy",
-        f"must be one of {', '.join(ESCAPE_STRATEGIES)}, got {scenario.escape.strategy!r}",
-    )
-    if scenario.vessels and not problems:
-        try:
-            scenario.topology  # noqa: B018 (validation by construction)
-        except TopologyError as error:
-            problems.append(Problem("adjacency", str(error)))
+        tags.setdefault(vessel_tag(name), i)
     return problems
+
+
+def _check_goal_and_obstacles(scenario: Scenario) -> list[Problem]:
+    """The goal and the obstacle centres are sane points; radii are finite and ≥ 0."""
+    problems = _sane_vector("goal", scenario.goal, 2, "[x, y]")
+    for i, obstacle in enumerate(scenario.obstacles):
+        problems += _sane_vector(f"obstacles[{i}].position", obstacle.position, 2, "[x, y]")
+        radius = obstacle.radius
+        if not (math.isfinite(radius) and 0 <= radius < SANE_BOUND):
+            problems.append(
+                Problem(f"obstacles[{i}].radius", f"must be a number ≥ 0 (m), got {radius}")
+            )
+    return problems
+
+
+def _check_positive_numbers(scenario: Scenario) -> list[Problem]:
+    """Ranges, limits, tolerances and the time step are finite and > 0."""
+    return [
+        Problem(key, f"must be a positive number, got {value}")
+        for key, value in _positive_numbers(scenario)
+        if not (math.isfinite(value) and value > 0)
+    ]
+
+
+def _check_gains(scenario: Scenario) -> list[Problem]:
+    """Gains and escape thresholds are finite and ≥ 0 (a negative gain reverses its law)."""
+    pairs = [
+        ("gains.goal", scenario.gains.goal),
+        ("gains.consensus", scenario.gains.consensus),
+        ("gains.leader_feedforward", scenario.gains.leader_feedforward),
+        ("gains.repulsion", scenario.gains.repulsion),
+        ("avoidance.gain", scenario.avoidance.gain),
+        ("escape.stall_speed", scenario.escape.stall_speed),
+        ("escape.min_goal_distance", scenario.escape.min_goal_distance),
+    ]
+    return [
+        Problem(key, f"must be a number ≥ 0, got {value}")
+        for key, value in pairs
+        if not (math.isfinite(value) and value >= 0)
+    ]
+
+
+def _check_counts(scenario: Scenario) -> list[Problem]:
+    """Step count, link delay and seed are in range."""
+    problems = []
+    if scenario.steps < 1:
+        problems.append(Problem("steps", f"must be at least 1, got {scenario.steps}"))
+    if scenario.communication.delay_steps < 1:
+        problems.append(
+            Problem(
+                "communication.delay_steps",
+                f"must be at least 1, got {scenario.communication.delay_steps}",
+            )
+        )
+    if not 0 <= scenario.seed <= MAX_SEED:
+        problems.append(Problem("seed", f"must be from 0 to {MAX_SEED}, got {scenario.seed}"))
+    return problems
+
+
+def _check_choices(scenario: Scenario) -> list[Problem]:
+    """Named choices (repulsion law, escape strategy) are known."""
+    return _choice("avoidance.law", scenario.avoidance.law, AVOIDANCE_LAWS) + _choice(
+        "escape.strategy", scenario.escape.strategy, ESCAPE_STRATEGIES
+    )
+
+
+def _check_topology(scenario: Scenario) -> list[Problem]:
+    """The adjacency matrix is N×N, non-negative, loop-free, and reaches every vessel."""
+    names = scenario.names
+    size = len(names)
+    rows = scenario.adjacency
+    if not rows:
+        return [
+            Problem(
+                "adjacency",
+                f"is missing: give the {size}×{size} matrix of links "
+                "(row i lists the vessels that vessel i listens to)",
+            )
+        ]
+    if len(rows) != size:
+        widths = {len(row) for row in rows}
+        shape = f"{len(rows)}×{widths.pop()}" if len(widths) == 1 else f"{len(rows)} rows"
+        return [
+            Problem(
+                "adjacency", f"must be {size}×{size} (one row and column per vessel), got {shape}"
+            )
+        ]
+    problems = [
+        Problem(f"adjacency[{i}]", f"has {len(row)} entries; it needs {size}, one per vessel")
+        for i, row in enumerate(rows)
+        if len(row) != size
+    ]
+    if problems:
+        return problems
+    matrix = np.array(rows, dtype=float)
+    for i, j in np.argwhere(~np.isfinite(matrix) | (matrix < 0)):
+        problems.append(
+            Problem(f"adjacency[{i}][{j}]", f"must be a link weight ≥ 0, got {matrix[i, j]}")
+        )
+    for i in np.flatnonzero(np.diag(matrix) != 0):
+        problems.append(
+            Problem(
+                f"adjacency[{i}][{i}]", f"{names[i]} cannot listen to itself; the diagonal is 0"
+            )
+        )
+    if problems:
+        return problems
+
+    if scenario.leader is not None:
+        if scenario.leader not in names:
+            close = difflib.get_close_matches(scenario.leader, names, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else f"; vessels: {', '.join(names)}"
+            return [Problem("leader", f"{scenario.leader!r} is not a vessel{hint}")]
+        leader = names.index(scenario.leader)
+    else:
+        roots = [i for i in range(size) if matrix[i].sum() == 0]
+        if not roots:
+            return [
+                Problem(
+                    "adjacency",
+                    "every vessel listens to another, so none is the leader (the vessel with "
+                    "no incoming links): name the leader with the 'leader' key, or clear its row",
+                )
+            ]
+        if len(roots) > 1:
+            listed = ", ".join(names[i] for i in roots)
+            return [
+                Problem(
+                    "adjacency",
+                    f"{listed} listen to no one; only the leader may (a follower needs a link), "
+                    "or name the leader with the 'leader' key",
+                )
+            ]
+        leader = roots[0]
+    missing = unreachable(matrix, leader)
+    if missing:
+        listed = ", ".join(names[i] for i in missing)
+        return [
+            Problem(
+                "adjacency",
+                f"has no directed spanning tree rooted at the leader {names[leader]}: it cannot "
+                f"reach {listed} (no chain of links carries the leader's state to them)",
+            )
+        ]
+    try:  # the topology the fleet is built from must agree with the checks above
+        make_topology(scenario.adjacency, names, scenario.leader)
+    except TopologyError as error:
+        return [Problem("adjacency", str(error))]
+    return []
+
+
+def _check_formation(scenario: Scenario) -> list[Problem]:
+    """The leader's offset is zero and no two formation slots overlap."""
+    if _check_topology(scenario):  # without a valid graph there is no leader to speak of
+        return []
+    problems = []
+    leader = scenario.leader_index
+    offsets = scenario.offsets
+    names = scenario.names
+    if np.any(offsets[leader] != 0):
+        problems.append(
+            Problem(
+                f"vessels[{leader}].offset",
+                f"{names[leader]} is the leader, so its offset must be [0, 0] (offsets are "
+                f"measured from the leader), got {_point(offsets[leader])}",
+            )
+        )
+    problems += _overlaps(
+        offsets,
+        2 * scenario.hull_radius,
+        lambda i, j, gap: Problem(
+            f"vessels[{i}].offset",
+            f"{names[i]}'s formation slot is {gap:.3g} m from {names[j]}'s (vessels[{j}]); "
+            f"hulls of radius {scenario.hull_radius:g} m need {2 * scenario.hull_radius:g} m",
+        ),
+    )
+    return problems
+
+
+def _check_start_and_goal(scenario: Scenario) -> list[Problem]:
+    """No vessel starts inside an obstacle or another vessel; the goal is clear."""
+    hull = scenario.hull_radius
+    names = scenario.names
+    positions = scenario.initial_poses[:, :2]
+    obstacles = scenario.obstacle_array
+    problems = _overlaps(
+        positions,
+        2 * hull,
+        lambda i, j, gap: Problem(
+            f"vessels[{i}].pose",
+            f"{names[i]} starts overlapping {names[j]} (vessels[{j}]): centres {gap:.3g} m "
+            f"apart, hulls of radius {hull:g} m need {2 * hull:g} m",
+        ),
+    )
+    for i, k, depth in _inside_obstacles(positions, obstacles, hull):
+        problems.append(
+            Problem(
+                f"vessels[{i}].pose",
+                f"{names[i]} starts inside obstacles[{k}] (its hull of radius {hull:g} m "
+                f"overlaps it by {depth:.3g} m)",
+            )
+        )
+    goal = np.asarray(scenario.goal, dtype=float)[None, :]
+    for _, k, _depth in _inside_obstacles(goal, obstacles, hull):
+        problems.append(
+            Problem(
+                "goal",
+                f"{_point(goal[0])} is inside obstacles[{k}] (centre "
+                f"{_point(obstacles[k, :2])}, radius {obstacles[k, 2]:g} m, plus the hull "
+                f"{hull:g} m): the leader can never stop there",
+            )
+        )
+    return problems
+
+
+STRUCTURE_CHECKS = (
+    _check_vessels,
+    _check_names,
+    _check_goal_and_obstacles,
+    _check_positive_numbers,
+    _check_gains,
+    _check_counts,
+    _check_choices,
+)
+RELATION_CHECKS = (_check_topology, _check_formation, _check_start_and_goal)
+
+
+def _sane_vector(key: str, values: list[float], length: int, reads: str) -> list[Problem]:
+    """``values`` has ``length`` finite numbers within ±:data:`SANE_BOUND`."""
+    if len(values) != length:
+        return [Problem(key, f"must be {reads} ({length} numbers), got {len(values)}")]
+    for value in values:
+        if not math.isfinite(value):
+            return [Problem(key, f"must hold finite numbers, got {list(values)}")]
+        if abs(value) > SANE_BOUND:
+            return [Problem(key, f"{value:g} is beyond the sane bound ±{SANE_BOUND:g}")]
+    return []
+
+
+def _choice(key: str, value: str, choices: tuple[str, ...]) -> list[Problem]:
+    if value in choices:
+        return []
+    close = difflib.get_close_matches(value, choices, n=1)
+    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    return [Problem(key, f"must be one of {', '.join(choices)}, got {value!r}{hint}")]
+
+
+def _overlaps(points: np.ndarray, spacing: float, problem) -> list[Problem]:
+    """``problem(i, j, gap)`` for each pair ``j < i`` of points closer than ``spacing``."""
+    gaps = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=-1)
+    close = np.argwhere(np.tril(gaps < spacing, k=-1))
+    return [problem(int(i), int(j), float(gaps[i, j])) for i, j in close]
+
+
+def _inside_obstacles(points: np.ndarray, obstacles: np.ndarray, hull: float) -> list:
+    """``(point index, obstacle index, depth)`` for each hull that overlaps an obstacle."""
+    if len(obstacles) == 0:
+        return []
+    gaps = np.linalg.norm(points[:, None, :] - obstacles[None, :, :2], axis=-1)
+    depth = obstacles[None, :, 2] + hull - gaps
+    return [(int(i), int(k), float(depth[i, k])) for i, k in np.argwhere(depth > 0)]
+
+
+def _point(values) -> str:
+    return "(" + ", ".join(f"{float(v):g}" for v in values) + ")"
 
 
 def _positive_numbers(scenario: Scenario) -> list[tuple[str, float]]:
