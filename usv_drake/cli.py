@@ -16,9 +16,21 @@ EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT = 0, 1, 2
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Runs the command line; returns the exit status."""
+    """Runs the command line; returns the exit status.
+
+    Every command loads (and so validates) its scenario before it builds or writes
+    anything. Bad input prints one ``error: file: key: problem`` line per problem and
+    returns 2; a diverged run prints its vessel, step and value and returns 1; any other
+    exception is an internal error (1), with the traceback under ``--debug``.
+    """
+    argv = list(sys.argv[1:] if argv is None else argv)
+    # --debug is accepted anywhere on the line (before or after the command), so it works
+    # for every subcommand without each declaring it.
+    debug = "--debug" in argv
+    argv = [a for a in argv if a != "--debug"]
     parser = _make_parser()
     args = parser.parse_args(argv)
+    args.debug = debug
     try:
         return args.handler(args)
     except InputError as error:
@@ -26,22 +38,40 @@ def main(argv: list[str] | None = None) -> int:
             print(f"error: {problem.describe(error.source)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
+        print("interrupted: nothing was written", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # e.g. `usv-drake validate x.yaml | head -1`
+        return EXIT_OK
     except Exception as error:  # noqa: BLE001 (the last line of defence)
-        if args.debug:
-            traceback.print_exc()
+        return _report_failure(error, args)
+
+
+def _report_failure(error: Exception, args: argparse.Namespace) -> int:
+    """Prints a run failure (diverged, cannot write, internal error) and returns 1."""
+    from usv_drake.simulation import SimulationDivergedError
+
+    if args.debug:
+        traceback.print_exc()
+    source = getattr(args, "scenario", None)
+    where = f"{source}: " if source else ""
+    if isinstance(error, SimulationDivergedError):
+        print(f"error: {where}{error}", file=sys.stderr)
+    elif isinstance(error, OSError) and error.filename:
+        print(f"error: cannot write {error.filename}: {error.strerror}", file=sys.stderr)
+    else:
         print(f"internal error: {type(error).__name__}: {error}", file=sys.stderr)
         if not args.debug:
             print("(run again with --debug for the traceback)", file=sys.stderr)
-        return EXIT_INTERNAL
+    return EXIT_INTERNAL
 
 
 def _make_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="usv-drake", description="Simulate leader-follower USV fleets on Drake."
     )
-    parser.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
+    parser.add_argument(
+        "--debug", action="store_true", help="show tracebacks of internal errors (anywhere)"
+    )
     commands = parser.add_subparsers(dest="command", required=True)
 
     run = commands.add_parser("run", help="simulate a scenario and write its results")
@@ -94,40 +124,36 @@ def _load(args: argparse.Namespace) -> Scenario:
     return load_scenario(args.scenario, overrides=args.overrides)
 
 
-def _prepare_output(folder: Path, force: bool) -> None:
-    """Refuses to write into a non-empty folder unless ``--force`` says so."""
-    if folder.exists() and not folder.is_dir():
-        raise InputError("--out", [Problem(str(folder), "exists and is not a folder")])
-    if folder.exists() and any(folder.iterdir()) and not force:
-        raise InputError(
-            "--out", [Problem(str(folder), "already has files; use --force to replace them")]
-        )
-    folder.mkdir(parents=True, exist_ok=True)
+def _check_at_least(option: str, value: int | None, least: int = 1) -> None:
+    """Refuses a numeric option below ``least`` (``--steps 0``)."""
+    if value is not None and value < least:
+        raise InputError(option, [Problem("", f"must be at least {least}, got {value}")])
 
 
 def _run(args: argparse.Namespace) -> int:
-    from usv_drake.export import write_diagram, write_metrics, write_trajectory
+    from usv_drake.export import output_folder, write_diagram, write_metrics, write_trajectory
     from usv_drake.fleet import build_fleet
     from usv_drake.simulation import simulate
 
     scenario = _load(args)
-    if args.steps is not None and args.steps < 1:
-        raise InputError("--steps", [Problem("", f"must be at least 1, got {args.steps}")])
+    _check_at_least("--steps", args.steps)
     out = args.out or Path("out") / (scenario.name or args.scenario.stem)
-    _prepare_output(out, args.force)
-    fleet = build_fleet(scenario)
-    result = simulate(scenario, steps=args.steps, fleet=fleet)
-    written = [out / "trajectory.csv", out / "metrics.json", out / "diagram.dot"]
-    write_trajectory(result, written[0])
-    write_metrics(result, written[1])
-    why_not_svg = write_diagram(fleet.diagram, written[2])
-    if why_not_svg is None:
-        written.append(out / "diagram.svg")
-    else:
-        print(f"note: no diagram.svg: {why_not_svg}", file=sys.stderr)
+    # Results are staged and moved into `out` only when all are written: an interrupted or
+    # failed run leaves `out` as it was.
+    with output_folder(out, args.force) as staging:
+        fleet = build_fleet(scenario)
+        result = simulate(scenario, steps=args.steps, fleet=fleet)
+        written = ["trajectory.csv", "metrics.json", "diagram.dot"]
+        write_trajectory(result, staging / "trajectory.csv")
+        write_metrics(result, staging / "metrics.json")
+        why_not_svg = write_diagram(fleet.diagram, staging / "diagram.dot")
+        if why_not_svg is None:
+            written.append("diagram.svg")
+        else:
+            print(f"note: no diagram.svg: {why_not_svg}", file=sys.stderr)
     print(_run_summary(result))
-    for path in written:
-        print(f"wrote {path}")
+    for name in written:
+        print(f"wrote {out / name}")
     return EXIT_OK
 
 
@@ -150,8 +176,7 @@ def _diagram(args: argparse.Namespace) -> int:
     from usv_drake.fleet import build_fleet
 
     scenario = _load(args)
-    if args.depth < 1:
-        raise InputError("--depth", [Problem("", f"must be at least 1, got {args.depth}")])
+    _check_at_least("--depth", args.depth)
     out = args.out or Path(f"{scenario.name or args.scenario.stem}.dot")
     why_not_svg = write_diagram(build_fleet(scenario).diagram, out, args.depth)
     print(f"wrote {out}")
@@ -201,7 +226,10 @@ def _bench_speed(args: argparse.Namespace) -> int:
     from usv_drake.bench import speed_report
 
     path = args.scenario or _shipped_scenario("paper_reference.yaml")
-    print(speed_report(load_scenario(path), steps=args.steps, repeats=args.repeats))
+    scenario = load_scenario(path)
+    _check_at_least("--steps", args.steps)
+    _check_at_least("--repeats", args.repeats)
+    print(speed_report(scenario, steps=args.steps, repeats=args.repeats))
     return EXIT_OK
 
 

@@ -8,10 +8,13 @@ import re
 import shutil
 import subprocess
 import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from pydrake.systems.framework import Diagram
 
+from usv_drake.errors import InputError, Problem
 from usv_drake.simulation import SimulationResult
 
 #: Graphviz does not finish laying out diagrams much larger than this many systems.
@@ -38,6 +41,83 @@ def write_atomically(path: Path, text: str) -> None:
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise
+
+
+#: Lists the files a run wrote into its output folder, so that a later ``--force`` run
+#: removes exactly those (a stale ``diagram.svg`` must not pass for the new run's) and never
+#: touches other files the user keeps there.
+MANIFEST = ".usv-drake-files"
+
+
+@contextmanager
+def output_folder(folder: Path, force: bool = False) -> Iterator[Path]:
+    """A staging folder whose files move into ``folder`` only when the block succeeds.
+
+    Everything is written into a hidden folder beside ``folder`` (same file system, so the
+    moves are renames). If the block raises, or the run is interrupted, the staging folder
+    is deleted and ``folder`` is left exactly as it was: no half-written results, and the
+    previous run's results intact. A folder that already holds files is refused unless
+    ``force`` is set; then the files of the previous run (as its manifest lists them) are
+    replaced and any other files are left alone.
+
+    Args:
+        folder: The output folder.
+        force: Replace the results of an earlier run in ``folder``.
+
+    Yields:
+        The staging folder to write into.
+
+    Raises:
+        InputError: ``folder`` is a file, or holds files and ``force`` is not set, or cannot
+            be created.
+    """
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise InputError("--out", [Problem(str(folder), "exists and is not a folder")])
+    if folder.is_dir() and any(folder.iterdir()) and not force:
+        raise InputError(
+            "--out", [Problem(str(folder), "already has files; use --force to replace them")]
+        )
+    try:
+        folder.parent.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}.partial-"))
+    except OSError as error:
+        raise InputError(
+            "--out", [Problem(str(folder), f"cannot be created ({error.strerror})")]
+        ) from None
+    try:
+        yield staging
+        _publish(staging, folder)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+def _publish(staging: Path, folder: Path) -> None:
+    """Moves the staged files into ``folder``, replacing the previous run's files."""
+    names = sorted(p.name for p in staging.iterdir() if p.name != MANIFEST)
+    (staging / MANIFEST).write_text("".join(f"{n}\n" for n in names), encoding="utf-8")
+    if folder.is_dir() and not any(folder.iterdir()):
+        folder.rmdir()
+    if not folder.exists():
+        os.rename(staging, folder)  # one rename: the folder appears complete or not at all
+        return
+    for name in _previous_outputs(folder):
+        old = folder / name
+        if old.is_dir() and not old.is_symlink():
+            shutil.rmtree(old)  # a folder of outputs (os.replace cannot overwrite it)
+        elif name not in names:
+            old.unlink(missing_ok=True)
+    for name in [*names, MANIFEST]:
+        os.replace(staging / name, folder / name)
+
+
+def _previous_outputs(folder: Path) -> list[str]:
+    """Plain file names listed by ``folder``'s manifest (nothing outside the folder)."""
+    try:
+        listed = (folder / MANIFEST).read_text(encoding="utf-8").splitlines()
+    except OSError:
+        return []
+    return [n for n in listed if n and "/" not in n and "\\" not in n and n not in (".", "..")]
 
 
 def trajectory_csv(result: SimulationResult) -> str:

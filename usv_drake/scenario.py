@@ -20,7 +20,7 @@ from pydrake.common.yaml import yaml_load_typed
 from usv_drake.errors import InputError, Problem
 from usv_drake.laws import LAWS, RepulsionParams
 from usv_drake.topology import Topology, TopologyError, make_topology, unreachable
-from usv_drake.yaml_schema import FixedLength, check_document
+from usv_drake.yaml_schema import FixedLength, check_document, describe_value
 
 
 @dataclass
@@ -311,7 +311,10 @@ def scenario_from_yaml(
     if document is None:
         document = {}
     if not isinstance(document, dict):
-        raise InputError(source, [Problem("", "must be a mapping of scenario keys")])
+        raise InputError(
+            source,
+            [Problem("", f"must be a mapping of scenario keys, got {describe_value(document)}")],
+        )
     for override in overrides:
         _apply_override(document, override)
     problems = check_document(document, Scenario, FIXED_LENGTHS)
@@ -332,10 +335,51 @@ def scenario_from_yaml(
     return scenario
 
 
+class _DuplicateKeyError(Exception):
+    """A mapping key given twice, with the lines of both."""
+
+    def __init__(self, key: object, first_line: int, second_line: int):
+        self.key, self.first_line, self.second_line = key, first_line, second_line
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, refusing a key given twice in one mapping.
+
+    Plain PyYAML keeps the last value of a repeated key without a word, so a scenario that
+    says ``goal`` twice would silently run with one of them.
+    """
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            lines: dict = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue  # `<<: *defaults` merges; keys after it may override
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    if key in lines:
+                        raise _DuplicateKeyError(key, lines[key], key_node.start_mark.line + 1)
+                    lines[key] = key_node.start_mark.line + 1
+                except TypeError:  # an unhashable key: the safe loader reports it below
+                    pass
+        return super().construct_mapping(node, deep=deep)
+
+
 def _parse_yaml(text: str, source: str) -> object:
     """``yaml.safe_load`` with every failure turned into an :class:`InputError`."""
     try:
-        return yaml.safe_load(text)
+        return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader)
+    except _DuplicateKeyError as error:
+        raise InputError(
+            source,
+            [
+                Problem(
+                    str(error.key),
+                    f"is given twice in one mapping (lines {error.first_line} and "
+                    f"{error.second_line}); YAML would silently keep only the last",
+                )
+            ],
+        ) from None
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
@@ -591,8 +635,8 @@ def _check_topology(scenario: Scenario) -> list[Problem]:
             return [
                 Problem(
                     "adjacency",
-                    f"{listed} listen to no one; only the leader may (a follower needs a link), "
-                    "or name the leader with the 'leader' key",
+                    f"{listed} listen to no one, but only the leader may: give each "
+                    "follower among them a link (a row with a non-zero entry)",
                 )
             ]
         leader = roots[0]
@@ -696,7 +740,7 @@ def _sane_vector(key: str, values: list[float], length: int, reads: str) -> list
     for value in values:
         if not math.isfinite(value):
             return [Problem(key, f"must hold finite numbers, got {list(values)}")]
-        if abs(value) > SANE_BOUND:
+        if abs(value) >= SANE_BOUND:
             return [Problem(key, f"{value:g} is beyond the sane bound ±{SANE_BOUND:g}")]
     return []
 

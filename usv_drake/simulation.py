@@ -8,16 +8,27 @@ from pydrake.systems.framework import EventStatus
 
 from usv_drake.fleet import Fleet, build_fleet
 from usv_drake.metrics import formation_errors, summarize
-from usv_drake.scenario import Scenario
+from usv_drake.scenario import SANE_BOUND, Scenario
 from usv_drake.systems import STATE_SIZE
 
 
 class SimulationDivergedError(RuntimeError):
-    """A vessel's state became non-finite or left the sane bound during a run."""
+    """A vessel's state became non-finite or left the sane bound during a run.
 
+    Attributes:
+        vessel: The first bad vessel's name.
+        component: Which state entry went bad (``x``, ``y``, ``theta``, ``vx`` or ``vy``).
+        step: The step after which the state was bad (``t = step · Δt``).
+        value: The bad value.
+    """
 
-#: Any coordinate beyond this (m or m/s) means the simulation has gone wrong.
-SANE_BOUND = 1e6
+    def __init__(self, vessel: str, component: str, step: int, time: float, value: float):
+        self.vessel, self.component, self.step, self.value = vessel, component, step, value
+        what = "is not finite" if not np.isfinite(value) else f"is beyond ±{SANE_BOUND:g}"
+        super().__init__(
+            f"the run diverged: {vessel}.{component} = {value!r} at step {step} "
+            f"(t = {time:.3f} s) {what}; the run was stopped there"
+        )
 
 
 @dataclass
@@ -145,6 +156,5 @@ def _raise_diverged(states: np.ndarray, names: list[str], time: float, dt: float
     label = ("x", "y", "theta", "vx", "vy")[component]
     step = round(time / dt)
     raise SimulationDivergedError(
-        f"{names[vessel]}.{label} = {states[vessel, component]!r} at step {step} "
-        f"(t = {time:.3f} s): the state is non-finite or beyond ±{SANE_BOUND:g}"
+        names[vessel], label, step, time, float(states[vessel, component])
     )

@@ -65,7 +65,7 @@ def check_document(
     """
     checker = _Checker(fixed_lengths or {})
     if not isinstance(document, dict):
-        return [Problem("", f"must be a mapping of scenario keys, got {_kind(document)}")]
+        return [Problem("", f"must be a mapping of scenario keys, got {describe_value(document)}")]
     checker.dataclass_(document, schema, "", root=ignore_private_root_keys)
     return checker.problems
 
@@ -111,18 +111,23 @@ class _Checker:
             return self.number(node, path, integer=True)
         if schema is bool:
             if not isinstance(node, bool):
-                self.add(path, f"must be true or false, got {_kind(node)}")
+                self.add(path, f"must be true or false, got {describe_value(node)}")
             return node
         if schema is str:
             if not isinstance(node, str):
-                self.add(path, f"must be text, got {_kind(node)} (quote it to make it text)")
+                self.add(
+                    path, f"must be text, got {describe_value(node)} (quote it to make it text)"
+                )
             return node
         if schema is np.ndarray:
             return self.array(node, path)
         if dataclasses.is_dataclass(schema):
             if not isinstance(node, dict):
                 fields = [f.name for f in dataclasses.fields(schema)]
-                self.add(path, f"must be a mapping with keys {_listed(fields)}, got {_kind(node)}")
+                self.add(
+                    path,
+                    f"must be a mapping with keys {_listed(fields)}, got {describe_value(node)}",
+                )
             else:
                 self.dataclass_(node, schema, path)
             return node
@@ -131,7 +136,7 @@ class _Checker:
             return self.list_(node, args[0], path, fixed)
         if origin is dict and len(args) == 2 and args[0] is str:
             if not isinstance(node, dict):
-                self.add(path, f"must be a mapping, got {_kind(node)}")
+                self.add(path, f"must be a mapping, got {describe_value(node)}")
                 return node
             for key in list(node):
                 if not isinstance(key, str):
@@ -147,7 +152,7 @@ class _Checker:
             text = node.strip().replace("_", "")
             node = int(text) if re.fullmatch(r"[-+]?[0-9]+", text) else float(text)
         if isinstance(node, bool) or not isinstance(node, int | float):
-            self.add(path, f"must be {wanted}, got {_kind(node)}")
+            self.add(path, f"must be {wanted}, got {describe_value(node)}")
             return node
         if isinstance(node, float) and not math.isfinite(node):
             self.add(path, f"must be a finite number, got {node}")
@@ -156,14 +161,14 @@ class _Checker:
             self.add(path, f"must be {wanted}, got {node!r}")
             return node
         if abs(node) > MAX_INTEGER:  # also keeps float() below from overflowing
-            self.add(path, f"is too large ({_kind(node)}); at most {MAX_INTEGER:.3g}")
+            self.add(path, f"is too large ({describe_value(node)}); at most {MAX_INTEGER:.3g}")
             return node
         return int(node) if integer else float(node)
 
     def list_(self, node: object, item: object, path: str, fixed: FixedLength | None) -> object:
         if not isinstance(node, list):
             reads = f" {fixed.reads}" if fixed else ""
-            self.add(path, f"must be a list{reads}, got {_kind(node)}")
+            self.add(path, f"must be a list{reads}, got {describe_value(node)}")
             return node
         if fixed is not None and len(node) != fixed.length:
             self.add(
@@ -203,8 +208,15 @@ def _listed(names: list[str]) -> str:
     return ", ".join(names)
 
 
-def _kind(node: object) -> str:
-    """How a value reads in a message: the value for scalars, the kind for collections."""
+def describe_value(node: object) -> str:
+    """How a value reads in a message: the value for scalars, the kind for collections.
+
+    Args:
+        node: A value from a YAML document.
+
+    Returns:
+        E.g. ``the text 'abc'``, ``a list of 3``, ``nothing (null)``, ``0.5``.
+    """
     if node is None:
         return "nothing (null)"
     if isinstance(node, dict):
