@@ -30,6 +30,15 @@ def _surface_geometry(position: np.ndarray, obstacles: np.ndarray) -> tuple[np.n
     return centre_distance - obstacles[..., 2], away
 
 
+def _distance_floor(influence_range: float) -> float:
+    """:data:`MIN_DISTANCE`, or half the range when the range is smaller still.
+
+    The floor must stay inside the range: evaluated beyond ``ρ₀``, ``1/ρ - 1/ρ₀`` turns
+    negative and the "repulsion" would pull a vessel onto the obstacle.
+    """
+    return min(MIN_DISTANCE, 0.5 * influence_range)
+
+
 def _active(distance: np.ndarray, influence_range: float, mask: np.ndarray | None) -> np.ndarray:
     """Which obstacles act: within the influence range, and present (``mask``)."""
     inside = distance <= influence_range
@@ -59,7 +68,7 @@ def traditional_repulsion(
         The repulsive force, shape ``(..., 2)``; zero beyond ``ρ₀``.
     """
     distance, away = _surface_geometry(position, obstacles)
-    rho = np.maximum(distance, MIN_DISTANCE)
+    rho = np.maximum(distance, _distance_floor(influence_range))
     magnitude = gain * (1.0 / rho - 1.0 / influence_range) / rho**2
     magnitude = np.where(_active(distance, influence_range, mask), magnitude, 0.0)
     return np.matmul(magnitude[..., None, :], away)[..., 0, :]
@@ -85,7 +94,7 @@ def traditional_repulsion_potential(
         The potential, shape ``(...)``.
     """
     distance, _ = _surface_geometry(position, obstacles)
-    rho = np.maximum(distance, MIN_DISTANCE)
+    rho = np.maximum(distance, _distance_floor(influence_range))
     terms = 0.5 * gain * (1.0 / rho - 1.0 / influence_range) ** 2
     return np.where(_active(distance, influence_range, mask), terms, 0.0).sum(axis=-1)
 
