@@ -9,9 +9,11 @@ that passes validation must run (or stop with the divergence monitor's error).
 
 import dataclasses
 import os
+import time
 import typing
 from pathlib import Path
 
+import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -165,3 +167,15 @@ def test_edited_scenario_text(which, edits):
 def test_the_unmutated_bases_load():
     for text in TEXTS:
         scenario_from_yaml(text)
+
+
+def test_a_yaml_bomb_is_refused_at_once():
+    """Nested aliases (a "billion laughs") expand to 10⁹ numbers if walked blindly."""
+    lines = ["_l0: &l0 [0, 0, 0, 0, 0, 0, 0, 0, 0, 0]"]
+    lines += [f"_l{i}: &l{i} [{', '.join([f'*l{i - 1}'] * 10)}]" for i in range(1, 9)]
+    for target in ("adjacency: *l8", "vessels: *l8", "goal: *l8", "obstacles: [{position: *l8}]"):
+        start = time.perf_counter()
+        with pytest.raises(InputError) as caught:
+            scenario_from_yaml("\n".join([*lines, target]), source="bomb.yaml")
+        assert time.perf_counter() - start < 2.0
+        assert caught.value.problems[0].key.startswith(target.split(":")[0])

@@ -205,21 +205,41 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def describe(scenario: Scenario, source: str) -> str:
-    """A one-paragraph summary of a valid scenario."""
+    """A one-paragraph summary of a valid scenario.
+
+    Args:
+        scenario: A validated scenario.
+        source: Where it came from.
+
+    Returns:
+        The paragraph (one line), starting ``<source>: valid.``.
+    """
     topology = scenario.topology
     names = scenario.names
+    leader = names[topology.leader]
     edges = len(topology.edges())
     comm = scenario.communication
     link_range = "unlimited" if comm.range is None else f"{comm.range:g} m"
+    ignored = len(topology.neighbours(topology.leader))  # the leader listens to no one
+    edges -= ignored
+    ignored_note = f" ({ignored} more into the leader, ignored)" if ignored else ""
     return (
-        f"{source}: valid. Scenario {scenario.name or '(unnamed)'}: {len(names)} vessels led by "
-        f"{names[topology.leader]}, {edges} communication links (delay {comm.delay_steps} "
-        f"step, range {link_range}), goal ({scenario.goal[0]:g}, {scenario.goal[1]:g}) within "
-        f"{scenario.goal_tolerance:g} m, {len(scenario.obstacles)} obstacles, "
-        f"{scenario.avoidance.law} repulsion, escape {scenario.escape.strategy}, "
-        f"{scenario.steps} steps of {scenario.time_step:g} s"
+        f"{source}: valid. Scenario {scenario.name or '(unnamed)'}: "
+        f"{_count(len(names), 'vessel')} led by "
+        f"{leader}, {_count(edges, 'communication link')} (delay "
+        f"{_count(comm.delay_steps, 'step')}, range {link_range}){ignored_note}, goal "
+        f"({scenario.goal[0]:g}, {scenario.goal[1]:g}) within {scenario.goal_tolerance:g} m, "
+        f"{_count(len(scenario.obstacles), 'obstacle')}, hull radius {scenario.hull_radius:g} m, "
+        f"{scenario.avoidance.law} repulsion "
+        f"(range {scenario.influence_range:g} m), escape {scenario.escape.strategy}, "
+        f"{_count(scenario.steps, 'step')} of {scenario.time_step:g} s"
         f"{' (stops at the goal)' if scenario.stop_at_goal else ''}, seed {scenario.seed}."
     )
+
+
+def _count(number: int, noun: str) -> str:
+    """``1 vessel``, ``6 vessels``."""
+    return f"{number} {noun}{'' if number == 1 else 's'}"
 
 
 def _bench_speed(args: argparse.Namespace) -> int:
