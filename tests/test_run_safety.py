@@ -9,7 +9,14 @@ import time
 import numpy as np
 import pytest
 
-from usv_drake import SimulationDivergedError, load_scenario, simulate
+from usv_drake import (
+    InputError,
+    SimulationDivergedError,
+    build_fleet,
+    load_scenario,
+    scenario_from_yaml,
+    simulate,
+)
 from usv_drake.cli import main
 from usv_drake.export import MANIFEST, output_folder
 
@@ -33,13 +40,14 @@ def cli_process(*args, env=None, **kwargs):
 # --- The divergence monitor ------------------------------------------------------------
 
 
-def test_a_non_finite_state_stops_the_run_naming_vessel_step_and_value():
-    # Validation refuses a NaN gain; a scenario built in Python is not validated, which is
-    # exactly the kind of slip the monitor is for.
-    scenario = load_scenario(REFERENCE)
-    scenario.gains.goal = float("nan")
+def test_a_non_finite_state_stops_the_run_naming_vessel_step_and_value(monkeypatch):
+    # Validation keeps NaN out of the inputs; what remains is a law that produces one (a
+    # bug, or a numerical corner), which is what the monitor is for.
+    monkeypatch.setattr(
+        "usv_drake.systems.leader.goal_attraction", lambda *args: np.array([np.nan, 0.0])
+    )
     with pytest.raises(SimulationDivergedError) as caught:
-        simulate(scenario, steps=50)
+        simulate(load_scenario(REFERENCE), steps=50)
     error = caught.value
     assert (error.vessel, error.component, error.step) == ("usv_6", "x", 1)
     assert np.isnan(error.value)
@@ -49,24 +57,43 @@ def test_a_non_finite_state_stops_the_run_naming_vessel_step_and_value():
     )
 
 
+EDGE_OF_THE_WORLD = """
+vessels:
+  - {name: lead, pose: [999990.0, 0.0, 0.0]}
+  - {name: wing, pose: [999992.0, 0.0, 0.0], offset: [20.0, 0.0]}
+adjacency: [[0, 0], [1, 0]]
+goal: [999995.0, 0.0]
+stop_at_goal: false
+escape: {strategy: none}
+steps: 400
+"""
+
+
 def test_a_state_beyond_the_sane_bound_stops_the_run():
-    scenario = load_scenario(REFERENCE)
-    scenario.vessels[5].pose = [999_999.9, -3.0, 0.0]  # the leader, 0.1 m from the bound
-    scenario.goal = [2e6, -3.0]
+    # Every input is within ±1e6, but the wing's formation slot is not: it sails out.
+    scenario = scenario_from_yaml(EDGE_OF_THE_WORLD)
     with pytest.raises(SimulationDivergedError) as caught:
-        simulate(scenario, steps=100)
+        simulate(scenario)
     error = caught.value
-    assert (error.vessel, error.component) == ("usv_6", "x")
-    # From rest at 0.05 m/s² per step: x gains 0.005, 0.010, ... and passes 1e6 at step 6.
-    assert error.step == 6 and 1e6 <= error.value < 1e6 + 0.1
+    assert (error.vessel, error.component) == ("wing", "x")
+    assert 1e6 <= error.value < 1e6 + 0.05  # the first step past the bound (≤ 0.5 m/s)
+    assert 100 < error.step < 400
+    assert str(error).startswith(f"the run diverged: wing.x = {error.value!r} at step ")
     assert "is beyond ±1e+06" in str(error)
 
 
-def test_a_bad_initial_state_is_caught_before_the_first_step():
+def test_a_scenario_changed_in_python_is_validated_before_it_runs():
     scenario = load_scenario(REFERENCE)
-    scenario.vessels[2].pose = [0.0, float("inf"), 0.0]
-    with pytest.raises(SimulationDivergedError, match=r"usv_3\.y = inf at step 0 "):
+    scenario.gains.goal = float("nan")
+    scenario.vessels[5].offset = [1.0, 0.0]
+    with pytest.raises(InputError) as caught:
         simulate(scenario, steps=5)
+    assert (
+        str(caught.value) == "scenario paper_reference: gains.goal: must be a number ≥ 0, got nan"
+    )
+    scenario.gains.goal = 0.2
+    with pytest.raises(InputError, match=r"vessels\[5\]\.offset: usv_6 is the leader"):
+        build_fleet(scenario)
 
 
 def test_the_cli_reports_a_diverged_run_in_one_line_and_writes_nothing(

@@ -11,7 +11,7 @@ import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput, Multiplexer, VectorLogSink
 
-from usv_drake.scenario import Scenario
+from usv_drake.scenario import Scenario, require_valid
 from usv_drake.systems import (
     STATE_SIZE,
     CommLink,
@@ -70,7 +70,11 @@ def build_fleet(scenario: Scenario) -> Fleet:
 
     Returns:
         The fleet, with its diagram and handles.
+
+    Raises:
+        InputError: When the scenario is not valid (see ``usv_drake.scenario.validate``).
     """
+    require_valid(scenario)  # nothing is built from a scenario that would run wrong
     topology = scenario.topology
     names = scenario.names
     tags = [vessel_tag(n) for n in names]

@@ -322,12 +322,18 @@ def scenario_from_yaml(
         raise InputError(source, problems)
     # Root keys starting with "_" hold anchors and templates; yaml_load_typed drops them.
     public = {k: v for k, v in document.items() if not k.startswith("_")}
+    # The adjacency holds N² numbers, and pydrake parses YAML in pure Python (seconds for a
+    # 200-vessel fleet). The check above proved it a list of lists of finite floats, all
+    # that yaml_load_typed would make of it, so it is copied in directly.
+    adjacency = public.pop("adjacency", None)
     try:
-        scenario = yaml_load_typed(schema=Scenario, data=yaml.safe_dump(public))
+        scenario = yaml_load_typed(schema=Scenario, data=yaml.dump(public, Dumper=_SafeDumper))
     except (RuntimeError, ValueError, TypeError) as error:
         # The document check above should have caught it; this keeps an odd case an
         # input error rather than a traceback.
         raise InputError(source, [_problem_from_yaml_error(str(error))]) from None
+    if adjacency is not None:
+        scenario.adjacency = [[float(a) for a in row] for row in adjacency]
     _fill_default_names(scenario)
     problems = validate(scenario)
     if problems:
@@ -342,7 +348,12 @@ class _DuplicateKeyError(Exception):
         self.key, self.first_line, self.second_line = key, first_line, second_line
 
 
-class _StrictLoader(yaml.SafeLoader):
+# libyaml's parser when PyYAML was built with it (about 20 times faster on large fleets).
+_SafeLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+_SafeDumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
+class _StrictLoader(_SafeLoader):
     """PyYAML's safe loader, refusing a key given twice in one mapping.
 
     Plain PyYAML keeps the last value of a repeated key without a word, so a scenario that
@@ -466,6 +477,24 @@ def validate(scenario: Scenario) -> list[Problem]:
     return [p for check in RELATION_CHECKS for p in check(scenario)]
 
 
+def require_valid(scenario: Scenario, source: str | None = None) -> None:
+    """Raises unless :func:`validate` finds nothing: the guard before building or running.
+
+    A scenario loaded from a file was validated already; one built or changed in Python
+    (``scenario.vessels[0].offset = [1, 0]``) is checked here too, so it cannot run wrong.
+
+    Args:
+        scenario: The scenario.
+        source: What to call it in messages (default: its name).
+
+    Raises:
+        InputError: With every problem :func:`validate` finds.
+    """
+    problems = validate(scenario)
+    if problems:
+        raise InputError(source or f"scenario {scenario.name or '(unnamed)'}", problems)
+
+
 def _check_vessels(scenario: Scenario) -> list[Problem]:
     """At least one vessel; poses ``[x, y, θ]`` and offsets ``[dx, dy]`` of sane numbers."""
     if not scenario.vessels:
@@ -490,7 +519,9 @@ def _check_names(scenario: Scenario) -> list[Problem]:
     tags: dict[str, int] = {}
     for i, name in enumerate(scenario.names):
         key = f"vessels[{i}].name"
-        if not _NAME.match(name):
+        if not name:
+            problems.append(Problem(key, "is empty; every vessel needs a name"))
+        elif not _NAME.match(name):
             problems.append(Problem(key, f"{name!r} may hold only letters, digits, '_' and '-'"))
         elif name in seen:
             problems.append(Problem(key, f"{name!r} is already the name of vessels[{seen[name]}]"))
@@ -522,12 +553,14 @@ def _check_goal_and_obstacles(scenario: Scenario) -> list[Problem]:
 
 
 def _check_positive_numbers(scenario: Scenario) -> list[Problem]:
-    """Ranges, limits, tolerances and the time step are finite and > 0."""
-    return [
-        Problem(key, f"must be a positive number, got {value}")
-        for key, value in _positive_numbers(scenario)
-        if not (math.isfinite(value) and value > 0)
-    ]
+    """Ranges, limits, tolerances and the time step are finite, > 0 and below the bound."""
+    problems = []
+    for key, value in _positive_numbers(scenario):
+        if not (math.isfinite(value) and value > 0):
+            problems.append(Problem(key, f"must be a positive number, got {value}"))
+        elif value >= SANE_BOUND:  # a speed limit of 1e7 m/s would trip the monitor
+            problems.append(Problem(key, f"{value:g} is beyond the sane bound {SANE_BOUND:g}"))
+    return problems
 
 
 def _check_gains(scenario: Scenario) -> list[Problem]:

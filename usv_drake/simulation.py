@@ -8,7 +8,7 @@ from pydrake.systems.framework import EventStatus
 
 from usv_drake.fleet import Fleet, build_fleet
 from usv_drake.metrics import formation_errors, summarize
-from usv_drake.scenario import SANE_BOUND, Scenario
+from usv_drake.scenario import SANE_BOUND, Scenario, require_valid
 from usv_drake.systems import STATE_SIZE
 
 
@@ -90,9 +90,11 @@ def simulate(
         The result: every vessel's state at every step, and the metrics.
 
     Raises:
+        InputError: When the scenario is not valid.
         SimulationDivergedError: When a state becomes non-finite or implausibly large; the message
             names the vessel, the step and the value.
     """
+    require_valid(scenario)  # also when it was changed in Python after loading
     steps = scenario.steps if steps is None else int(steps)
     stop_at_goal = scenario.stop_at_goal if stop_at_goal is None else bool(stop_at_goal)
     fleet = build_fleet(scenario) if fleet is None else fleet
