@@ -127,3 +127,19 @@ def test_numbers_written_as_text_are_read_as_numbers(tmp_path):
     path.write_text(text.replace("steps: 300", "steps: 3e2"), encoding="utf-8")
     scenario = load_scenario(path)
     assert scenario.time_step == 0.1 and scenario.steps == 300
+
+
+def test_anchors_templates_and_merge_keys_still_work():
+    from usv_drake import scenario_from_yaml
+
+    # Root keys starting with "_" are free for templates; "<<" merges are not duplicates.
+    scenario = scenario_from_yaml(
+        "_at_rest: &at_rest {pose: [0.0, 0.0, 0.0]}\n"
+        "vessels:\n"
+        "  - {<<: *at_rest, name: lead}\n"
+        "  - {<<: *at_rest, name: wing, pose: [-1.0, 1.0, 0.0], offset: [-1.0, 1.0]}\n"
+        "adjacency: [[0, 0], [1, 0]]\n"
+        "goal: [5.0, 5.0]\n"
+    )
+    assert [v.pose for v in scenario.vessels] == [[0.0, 0.0, 0.0], [-1.0, 1.0, 0.0]]
+    assert scenario.adjacency == [[0.0, 0.0], [1.0, 0.0]]

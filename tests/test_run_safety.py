@@ -228,5 +228,5 @@ def test_an_interrupted_run_leaves_no_half_written_results(tmp_path):
     process.send_signal(signal.SIGINT)
     _, err = process.communicate(timeout=120)
     assert process.returncode == 130, err
-    assert err.strip() == "interrupted: nothing was written"
+    assert err.strip() == "interrupted; no half-written files were left"
     assert list(tmp_path.iterdir()) == []

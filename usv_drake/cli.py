@@ -38,7 +38,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"error: {problem.describe(error.source)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        print("interrupted: nothing was written", file=sys.stderr)
+        print("interrupted; no half-written files were left", file=sys.stderr)
         return 130
     except BrokenPipeError:  # e.g. `usv-drake validate x.yaml | head -1`
         return EXIT_OK
