@@ -179,3 +179,32 @@ def test_a_yaml_bomb_is_refused_at_once():
             scenario_from_yaml("\n".join([*lines, target]), source="bomb.yaml")
         assert time.perf_counter() - start < 2.0
         assert caught.value.problems[0].key.startswith(target.split(":")[0])
+
+
+override_keys = st.lists(
+    st.one_of(
+        st.sampled_from(KEYS), st.integers(0, 7).map(lambda i: f"[{i}]"), st.text(max_size=5)
+    ),
+    min_size=0,
+    max_size=4,
+).map(lambda parts: ".".join(parts).replace(".[", "["))
+
+
+@FUZZ
+@given(
+    which=st.integers(0, len(TEXTS) - 1),
+    overrides=st.lists(
+        st.tuples(override_keys, values).map(
+            lambda kv: f"{kv[0]}={yaml.safe_dump(kv[1], default_flow_style=True).strip()}"
+        )
+        | st.text(max_size=12),
+        max_size=3,
+    ),
+)
+def test_random_overrides(which, overrides):
+    try:
+        scenario = scenario_from_yaml(TEXTS[which], source="fuzz.yaml", overrides=overrides)
+    except InputError as error:
+        assert error.problems and str(error)
+        return
+    build_fleet(scenario)
