@@ -115,9 +115,9 @@ class _Checker:
             return node
         if schema is str:
             if not isinstance(node, str):
-                self.add(
-                    path, f"must be text, got {describe_value(node)} (quote it to make it text)"
-                )
+                scalar = not isinstance(node, list | dict) and node is not None
+                hint = " (quote it to make it text)" if scalar else ""
+                self.add(path, f"must be text, got {describe_value(node)}{hint}")
             return node
         if schema is np.ndarray:
             return self.array(node, path)
