@@ -16,9 +16,21 @@ EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT = 0, 1, 2
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Runs the command line; returns the exit status."""
+    """Runs the command line; returns the exit status.
+
+    Every command loads (and so validates) its scenario before it builds or writes
+    anything. Bad input prints one ``error: file: key: problem`` line per problem and
+    returns 2; a diverged run prints its vessel, step and value and returns 1; any other
+    exception is an internal error (1), with the traceback under ``--debug``.
+    """
+    argv = list(sys.argv[1:] if argv is None else argv)
+    # --debug is accepted anywhere on the line (before or after the command), so it works
+    # for every subcommand without each declaring it.
+    debug = "--debug" in argv
+    argv = [a for a in argv if a != "--debug"]
     parser = _make_parser()
     args = parser.parse_args(argv)
+    args.debug = debug
     try:
         return args.handler(args)
     except InputError as error:
@@ -26,22 +38,40 @@ def main(argv: list[str] | None = None) -> int:
             print(f"error: {problem.describe(error.source)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
+        print("interrupted; no half-written files were left", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # e.g. `usv-drake validate x.yaml | head -1`
+        return EXIT_OK
     except Exception as error:  # noqa: BLE001 (the last line of defence)
-        if args.debug:
-            traceback.print_exc()
+        return _report_failure(error, args)
+
+
+def _report_failure(error: Exception, args: argparse.Namespace) -> int:
+    """Prints a run failure (diverged, cannot write, internal error) and returns 1."""
+    from usv_drake.simulation import SimulationDivergedError
+
+    if args.debug:
+        traceback.print_exc()
+    source = getattr(args, "scenario", None)
+    where = f"{source}: " if source else ""
+    if isinstance(error, SimulationDivergedError):
+        print(f"error: {where}{error}", file=sys.stderr)
+    elif isinstance(error, OSError) and error.filename:
+        print(f"error: cannot write {error.filename}: {error.strerror}", file=sys.stderr)
+    else:
         print(f"internal error: {type(error).__name__}: {error}", file=sys.stderr)
         if not args.debug:
             print("(run again with --debug for the traceback)", file=sys.stderr)
-        return EXIT_INTERNAL
+    return EXIT_INTERNAL
 
 
 def _make_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="usv-drake", description="Simulate leader-follower USV fleets on Drake."
     )
-    parser.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
+    parser.add_argument(
+        "--debug", action="store_true", help="show tracebacks of internal errors (anywhere)"
+    )
     commands = parser.add_subparsers(dest="command", required=True)
 
     run = commands.add_parser("run", help="simulate a scenario and write its results")
@@ -138,45 +168,42 @@ def _load(args: argparse.Namespace) -> Scenario:
     return load_scenario(args.scenario, overrides=args.overrides)
 
 
-def _prepare_output(folder: Path, force: bool) -> None:
-    """Refuses to write into a non-empty folder unless ``--force`` says so."""
-    if folder.exists() and not folder.is_dir():
-        raise InputError("--out", [Problem(str(folder), "exists and is not a folder")])
-    if folder.exists() and any(folder.iterdir()) and not force:
-        raise InputError(
-            "--out", [Problem(str(folder), "already has files; use --force to replace them")]
-        )
-    folder.mkdir(parents=True, exist_ok=True)
+def _check_at_least(option: str, value: int | None, least: int = 1) -> None:
+    """Refuses a numeric option below ``least`` (``--steps 0``)."""
+    if value is not None and value < least:
+        raise InputError(option, [Problem("", f"must be at least {least}, got {value}")])
 
 
 def _run(args: argparse.Namespace) -> int:
-    from usv_drake.export import write_diagram, write_metrics, write_trajectory
+    from usv_drake.export import output_folder, write_diagram, write_metrics, write_trajectory
     from usv_drake.fleet import build_fleet
     from usv_drake.simulation import simulate
 
     scenario = _load(args)
-    if args.steps is not None and args.steps < 1:
-        raise InputError("--steps", [Problem("", f"must be at least 1, got {args.steps}")])
+    _check_at_least("--steps", args.steps)
     out = args.out or Path("out") / (scenario.name or args.scenario.stem)
     meshcat = _open_meshcat(args)  # checks --realtime before anything is written
-    _prepare_output(out, args.force)
-    fleet = build_fleet(scenario, meshcat=meshcat, visualizer_options=_view_options(args))
-    _wait_for_viewer(meshcat, args)
-    result = simulate(
-        scenario, steps=args.steps, fleet=fleet, meshcat=meshcat, realtime_rate=args.realtime
-    )
-    written = [out / "trajectory.csv", out / "metrics.json", out / "diagram.dot"]
-    write_trajectory(result, written[0])
-    write_metrics(result, written[1])
-    why_not_svg = write_diagram(fleet.diagram, written[2])
-    if why_not_svg is None:
-        written.append(out / "diagram.svg")
-    else:
-        print(f"note: no diagram.svg: {why_not_svg}", file=sys.stderr)
-    written += _write_views(result, meshcat, out)
+    # Results are staged and moved into `out` only when all are written: an interrupted or
+    # failed run leaves `out` as it was.
+    with output_folder(out, args.force) as staging:
+        fleet = build_fleet(scenario, meshcat=meshcat, visualizer_options=_view_options(args))
+        _wait_for_viewer(meshcat, args)
+        result = simulate(
+            scenario, steps=args.steps, fleet=fleet, meshcat=meshcat, realtime_rate=args.realtime
+        )
+        written = [staging / "trajectory.csv", staging / "metrics.json", staging / "diagram.dot"]
+        write_trajectory(result, written[0])
+        write_metrics(result, written[1])
+        why_not_svg = write_diagram(fleet.diagram, written[2])
+        if why_not_svg is None:
+            written.append(staging / "diagram.svg")
+        else:
+            print(f"note: no diagram.svg: {why_not_svg}", file=sys.stderr)
+        written += _write_views(result, meshcat, staging)
+        names = [path.relative_to(staging) for path in written]
     print(_run_summary(result))
-    for path in written:
-        print(f"wrote {path}")
+    for name in names:
+        print(f"wrote {out / name}")
     _keep_serving(meshcat, args)
     return EXIT_OK
 
@@ -303,8 +330,7 @@ def _diagram(args: argparse.Namespace) -> int:
     from usv_drake.fleet import build_fleet
 
     scenario = _load(args)
-    if args.depth < 1:
-        raise InputError("--depth", [Problem("", f"must be at least 1, got {args.depth}")])
+    _check_at_least("--depth", args.depth)
     out = args.out or Path(f"{scenario.name or args.scenario.stem}.dot")
     why_not_svg = write_diagram(build_fleet(scenario).diagram, out, args.depth)
     print(f"wrote {out}")
@@ -333,28 +359,51 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def describe(scenario: Scenario, source: str) -> str:
-    """A one-paragraph summary of a valid scenario."""
+    """A one-paragraph summary of a valid scenario.
+
+    Args:
+        scenario: A validated scenario.
+        source: Where it came from.
+
+    Returns:
+        The paragraph (one line), starting ``<source>: valid.``.
+    """
     topology = scenario.topology
     names = scenario.names
+    leader = names[topology.leader]
     edges = len(topology.edges())
     comm = scenario.communication
     link_range = "unlimited" if comm.range is None else f"{comm.range:g} m"
+    ignored = len(topology.neighbours(topology.leader))  # the leader listens to no one
+    edges -= ignored
+    ignored_note = f" ({ignored} more into the leader, ignored)" if ignored else ""
     return (
-        f"{source}: valid. Scenario {scenario.name or '(unnamed)'}: {len(names)} vessels led by "
-        f"{names[topology.leader]}, {edges} communication links (delay {comm.delay_steps} "
-        f"step, range {link_range}), goal ({scenario.goal[0]:g}, {scenario.goal[1]:g}) within "
-        f"{scenario.goal_tolerance:g} m, {len(scenario.obstacles)} obstacles, "
-        f"{scenario.avoidance.law} repulsion, escape {scenario.escape.strategy}, "
-        f"{scenario.steps} steps of {scenario.time_step:g} s"
+        f"{source}: valid. Scenario {scenario.name or '(unnamed)'}: "
+        f"{_count(len(names), 'vessel')} led by "
+        f"{leader}, {_count(edges, 'communication link')} (delay "
+        f"{_count(comm.delay_steps, 'step')}, range {link_range}){ignored_note}, goal "
+        f"({scenario.goal[0]:g}, {scenario.goal[1]:g}) within {scenario.goal_tolerance:g} m, "
+        f"{_count(len(scenario.obstacles), 'obstacle')}, hull radius {scenario.hull_radius:g} m, "
+        f"{scenario.avoidance.law} repulsion "
+        f"(range {scenario.influence_range:g} m), escape {scenario.escape.strategy}, "
+        f"{_count(scenario.steps, 'step')} of {scenario.time_step:g} s"
         f"{' (stops at the goal)' if scenario.stop_at_goal else ''}, seed {scenario.seed}."
     )
+
+
+def _count(number: int, noun: str) -> str:
+    """``1 vessel``, ``6 vessels``."""
+    return f"{number} {noun}{'' if number == 1 else 's'}"
 
 
 def _bench_speed(args: argparse.Namespace) -> int:
     from usv_drake.bench import speed_report
 
     path = args.scenario or _shipped_scenario("paper_reference.yaml")
-    print(speed_report(load_scenario(path), steps=args.steps, repeats=args.repeats))
+    scenario = load_scenario(path)
+    _check_at_least("--steps", args.steps)
+    _check_at_least("--repeats", args.repeats)
+    print(speed_report(scenario, steps=args.steps, repeats=args.repeats))
     return EXIT_OK
 
 
