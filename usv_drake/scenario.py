@@ -144,6 +144,93 @@ class Communication:
     range: float | None = None
 
 
+# --- Generators (issue 5): a compact description of a fleet, expanded at load time. ---
+
+
+@dataclass
+class FormationGenerator:
+    """A formation shape that generates the ``vessels`` (see ``usv_drake.generators``).
+
+    Attributes:
+        shape: ``line``, ``wedge``, ``circle``, ``grid`` or ``explicit``.
+        count: Number of vessels, the leader included (not for ``explicit``).
+        spacing: Distance between neighbouring slots (m).
+        columns: Slots per row of a ``grid`` (0: ``ceil(√count)``).
+        offsets: The ``explicit`` offsets in the formation's frame, the leader's first.
+        start: The leader's initial position ``[x, y]`` (m).
+        heading: Direction of travel (rad) that turns the shape; unset: toward the goal.
+    """
+
+    shape: str = "wedge"
+    count: int = 6
+    spacing: float = 1.5
+    columns: int = 0
+    offsets: list[list[float]] = field(default_factory=list)
+    start: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    heading: float | None = None
+
+
+@dataclass
+class TopologyGenerator:
+    """A communication graph that generates the ``adjacency`` matrix.
+
+    Attributes:
+        kind: ``star``, ``chain``, ``tree``, ``knn`` or ``explicit``.
+        branching: Branching factor of a ``tree``.
+        neighbours: ``k`` of ``knn``: how many vessels ahead each follower listens to.
+        matrix: The ``explicit`` matrix.
+    """
+
+    kind: str = "star"
+    branching: int = 2
+    neighbours: int = 3
+    matrix: list[list[float]] = field(default_factory=list)
+
+
+@dataclass
+class ObstacleFieldGenerator:
+    """A random field of circular obstacles, appended to ``obstacles``.
+
+    Attributes:
+        count: Number of obstacles (give this or ``density``).
+        density: Obstacles per square metre of ``region``.
+        region: ``[x_min, y_min, x_max, y_max]`` (m) over which centres are uniform.
+        radius: ``[r_min, r_max]`` (m); radii are uniform in it.
+        seed: Seed of the field's generator (independent of the escape's ``seed``).
+        clearance: Free surface distance kept around every vessel's start and goal slot (m).
+    """
+
+    count: int | None = None
+    density: float | None = None
+    region: list[float] = field(default_factory=list)
+    radius: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    seed: int = 0
+    clearance: float = 1.5
+
+
+@dataclass
+class Generate:
+    """Generators that fill in parts of a scenario at load time.
+
+    Attributes:
+        formation: Generates ``vessels``.
+        topology: Generates ``adjacency``.
+        obstacles: Appends a random field to ``obstacles``.
+    """
+
+    formation: FormationGenerator | None = None
+    topology: TopologyGenerator | None = None
+    obstacles: ObstacleFieldGenerator | None = None
+
+
+#: How a fleet becomes a diagram: one set of systems per vessel, a few array systems for the
+#: whole fleet, or the faster of the two for the fleet's size.
+FLEET_MODES = ("per_vessel", "vectorized", "auto")
+
+#: ``fleet_mode: auto`` builds the per-vessel diagram up to this many vessels.
+AUTO_PER_VESSEL_MAX = 12
+
+
 @dataclass
 class Scenario:
     """Everything a run needs. Defaults are the reference program's values.
@@ -168,6 +255,8 @@ class Scenario:
         steps: Number of control steps to simulate at most.
         stop_at_goal: End the run when the leader arrives.
         seed: Seed of the escape's random generator.
+        generate: Generators expanded at load time into vessels, adjacency and obstacles.
+        fleet_mode: ``per_vessel``, ``vectorized`` or ``auto`` (per-vessel for small fleets).
     """
 
     name: str = ""
@@ -189,6 +278,8 @@ class Scenario:
     steps: int = 1000
     stop_at_goal: bool = True
     seed: int = 5489
+    generate: Generate | None = None
+    fleet_mode: str = "auto"
 
     # Derived views, computed from the fields (not part of the file format).
 
@@ -293,6 +384,8 @@ def scenario_from_yaml(
         scenario = yaml_load_typed(schema=Scenario, data=yaml.safe_dump(document))
     except RuntimeError as error:
         raise InputError(source, [_problem_from_yaml_error(str(error))]) from None
+    if scenario.generate is not None:
+        _expand_generators(scenario, source)
     _fill_default_names(scenario)
     problems = validate(scenario)
     if problems:
@@ -330,6 +423,19 @@ def _problem_from_yaml_error(message: str) -> Problem:
     first = message.strip().splitlines()[0] if message.strip() else message
     key_match = re.search(r"key '([^']+)'", first)
     return Problem(key_match.group(1) if key_match else "", first)
+
+
+def _expand_generators(scenario: Scenario, source: str) -> None:
+    """Expands the ``generate:`` section in place, or raises InputError naming its keys."""
+    from usv_drake import generators
+
+    problems = generators.generator_problems(
+        scenario.generate, bool(scenario.vessels), bool(scenario.adjacency)
+    )
+    if not problems:
+        problems = generators.expand(scenario)
+    if problems:
+        raise InputError(source, problems)
 
 
 def _fill_default_names(scenario: Scenario) -> None:
@@ -389,6 +495,11 @@ def validate(scenario: Scenario) -> list[Problem]:
         "escape.strategy",
         f"must be one of {', '.join(ESCAPE_STRATEGIES)}, got {scenario.escape.strategy!r}",
     )
+    check(
+        scenario.fleet_mode in FLEET_MODES,
+        "fleet_mode",
+        f"must be one of {', '.join(FLEET_MODES)}, got {scenario.fleet_mode!r}",
+    )
     if scenario.vessels and not problems:
         try:
             scenario.topology  # noqa: B018 (validation by construction)
@@ -413,6 +524,13 @@ def _positive_numbers(scenario: Scenario) -> list[tuple[str, float]]:
     if scenario.communication.range is not None:
         pairs.append(("communication.range", scenario.communication.range))
     return pairs
+
+
+def resolved_fleet_mode(scenario: Scenario) -> str:
+    """``per_vessel`` or ``vectorized``: what ``fleet_mode`` means for this scenario."""
+    if scenario.fleet_mode != "auto":
+        return scenario.fleet_mode
+    return "per_vessel" if len(scenario.vessels) <= AUTO_PER_VESSEL_MAX else "vectorized"
 
 
 def scenario_to_dict(scenario: Scenario) -> dict:

@@ -39,19 +39,23 @@ def consensus_term(
     relative_offsets: np.ndarray,
     weights: np.ndarray,
 ) -> np.ndarray:
-    """Consensus term ``s_i = Σ_j a_ij w_ij e_ij`` of one follower (no normalisation).
+    """Consensus term ``s_i = Σ_j a_ij w_ij e_ij`` (no normalisation).
 
     ``e_ij = (p_j - p_i) - (δ_j - δ_i)`` is the error of the slot relative to neighbour
-    ``j``; it is zero when both vessels sit in their formation slots.
+    ``j``; it is zero when both vessels sit in their formation slots. Leading axes
+    broadcast, so one call serves one follower or a whole fleet (pad missing neighbours
+    with weight 0).
 
     Args:
-        position: The follower's position ``p_i``, shape ``(2,)``.
-        neighbour_positions: Positions ``p_j`` as received, shape ``(M, 2)``.
-        relative_offsets: ``δ_j - δ_i`` for each neighbour, shape ``(M, 2)``.
-        weights: Adjacency weights ``a_ij``, shape ``(M,)``.
+        position: The follower's position ``p_i``, shape ``(..., 2)``.
+        neighbour_positions: Positions ``p_j`` as received, shape ``(..., M, 2)``.
+        relative_offsets: ``δ_j - δ_i`` for each neighbour, shape ``(..., M, 2)``.
+        weights: Adjacency weights ``a_ij``, shape ``(..., M)``.
 
     Returns:
-        The consensus term, shape ``(2,)``.
+        The consensus term, shape ``(..., 2)``.
     """
-    errors = (neighbour_positions - position) - relative_offsets
-    return (weights * edge_weight(errors)) @ errors
+    errors = (neighbour_positions - position[..., None, :]) - relative_offsets
+    coefficients = weights * edge_weight(errors)
+    # (..., 1, M) @ (..., M, 2): for one follower this is the same product as ``c @ errors``.
+    return np.matmul(coefficients[..., None, :], errors)[..., 0, :]
