@@ -11,7 +11,7 @@ import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput, Multiplexer, VectorLogSink
 
-from usv_drake.scenario import Scenario
+from usv_drake.scenario import Scenario, resolved_fleet_mode
 from usv_drake.systems import (
     STATE_SIZE,
     CommLink,
@@ -58,12 +58,36 @@ class Fleet:
         """Index of the leader."""
         return self.scenario.leader_index
 
+    @property
+    def state_system(self) -> LeafSystem:
+        """The system whose one output is every vessel's state side by side (``5N``)."""
+        return self.diagram.GetSubsystemByName("fleet_state")
+
+
+def leader_params(scenario: Scenario) -> LeaderParams:
+    """The leader controller's parameters (shared by both fleet modes)."""
+    gains = scenario.gains
+    return LeaderParams(
+        goal=tuple(scenario.goal),
+        goal_gain=gains.goal,
+        saturation_length=gains.saturation_length,
+        repulsion_weight=gains.repulsion,
+        law=scenario.avoidance.law,
+        repulsion=scenario.repulsion_params,
+        escape=scenario.escape.strategy,
+        stall_speed=scenario.escape.stall_speed,
+        min_goal_distance=scenario.escape.min_goal_distance,
+        seed=scenario.seed,
+    )
+
 
 def build_fleet(scenario: Scenario) -> Fleet:
     """Builds the diagram of a scenario: plants, sensors, controllers and links.
 
     Followers are wired to their neighbours exactly as the adjacency matrix says: one link
-    per non-zero ``a_ij``, into the follower's input port named after vessel ``j``.
+    per non-zero ``a_ij``, into the follower's input port named after vessel ``j``. With
+    ``fleet_mode: vectorized`` (or ``auto`` for a large fleet) the fleet is built from array
+    systems instead (:func:`usv_drake.fleet_vectorized.build_vectorized_fleet`).
 
     Args:
         scenario: A validated scenario.
@@ -71,6 +95,10 @@ def build_fleet(scenario: Scenario) -> Fleet:
     Returns:
         The fleet, with its diagram and handles.
     """
+    if resolved_fleet_mode(scenario) == "vectorized":
+        from usv_drake.fleet_vectorized import build_vectorized_fleet
+
+        return build_vectorized_fleet(scenario)
     topology = scenario.topology
     names = scenario.names
     tags = [vessel_tag(n) for n in names]
@@ -111,18 +139,7 @@ def build_fleet(scenario: Scenario) -> Fleet:
     for i in range(size):
         sensor_size = sensors[i].obstacles_port.size()
         if i == leader:
-            params = LeaderParams(
-                goal=tuple(scenario.goal),
-                goal_gain=gains.goal,
-                saturation_length=gains.saturation_length,
-                repulsion_weight=gains.repulsion,
-                law=scenario.avoidance.law,
-                repulsion=repulsion_params,
-                escape=scenario.escape.strategy,
-                stall_speed=scenario.escape.stall_speed,
-                min_goal_distance=scenario.escape.min_goal_distance,
-                seed=scenario.seed,
-            )
+            params = leader_params(scenario)
             controller = builder.AddNamedSystem(
                 f"leader_{tags[i]}", LeaderController(params, sensor_size, dt)
             )

@@ -17,8 +17,19 @@ def formation_errors(positions: np.ndarray, offsets: np.ndarray, leader: int) ->
     return positions[:, leader : leader + 1, :] + offsets[None, :, :] - positions
 
 
+#: Fleets larger than this find their nearest pairs with a k-d tree instead of all pairs.
+ALL_PAIRS_MAX_VESSELS = 64
+
+#: Largest number of (step, vessel, obstacle) distances held in memory at once.
+CHUNK_ELEMENTS = 4_000_000
+
+
 def min_separation(positions: np.ndarray) -> np.ndarray:
     """Smallest centre-to-centre distance between any two vessels at each step.
+
+    Large fleets find each vessel's nearest neighbour with a k-d tree (``O(N log N)`` a
+    step instead of ``N²``); the distance is then computed with the same formula as for
+    small fleets, so both paths give the same numbers.
 
     Args:
         positions: Shape ``(T, N, 2)``.
@@ -29,6 +40,15 @@ def min_separation(positions: np.ndarray) -> np.ndarray:
     count = positions.shape[1]
     if count < 2:
         return np.full(positions.shape[0], np.inf)
+    if count > ALL_PAIRS_MAX_VESSELS:
+        from scipy.spatial import cKDTree
+
+        result = np.empty(positions.shape[0])
+        for step, points in enumerate(positions):
+            _, nearest = cKDTree(points).query(points, k=2)
+            gaps = points - points[nearest[:, 1]]
+            result[step] = np.sqrt(np.sum(gaps * gaps, axis=-1)).min()
+        return result
     rows, cols = np.triu_indices(count, k=1)
     gaps = positions[:, rows, :] - positions[:, cols, :]
     return np.sqrt(np.sum(gaps * gaps, axis=-1)).min(axis=1)
@@ -36,6 +56,9 @@ def min_separation(positions: np.ndarray) -> np.ndarray:
 
 def min_clearance(positions: np.ndarray, obstacles: np.ndarray) -> np.ndarray:
     """Smallest distance from any vessel's centre to any obstacle's surface at each step.
+
+    Steps are taken in chunks so that a thousand vessels among hundreds of obstacles do not
+    need gigabytes at once.
 
     Args:
         positions: Shape ``(T, N, 2)``.
@@ -46,9 +69,40 @@ def min_clearance(positions: np.ndarray, obstacles: np.ndarray) -> np.ndarray:
     """
     if len(obstacles) == 0:
         return np.full(positions.shape[0], np.inf)
+    if positions.shape[1] * len(obstacles) > CHUNK_ELEMENTS // 100:
+        return _min_clearance_large(positions, obstacles)
     gaps = positions[:, :, None, :] - obstacles[None, None, :, :2]
     surface = np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[None, None, :, 2]
     return surface.min(axis=(1, 2))
+
+
+def _min_clearance_large(positions: np.ndarray, obstacles: np.ndarray) -> np.ndarray:
+    """:func:`min_clearance` for many vessels and obstacles, with the same numbers.
+
+    A k-d tree of obstacle centres gives every (step, vessel) its nearest centre. The
+    surface distance to that obstacle bounds the step's minimum from above; only vessels
+    whose nearest centre minus the largest radius lies below that bound can hold the
+    minimum, and only those are measured against every obstacle, in chunks.
+    """
+    from scipy.spatial import cKDTree
+
+    steps, count = positions.shape[:2]
+    points = positions.reshape(-1, 2)
+    centre_distance, nearest = cKDTree(obstacles[:, :2]).query(points)
+    gaps = points - obstacles[nearest, :2]
+    upper = (np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[nearest, 2]).reshape(steps, count)
+    bound = upper.min(axis=1)
+    lower = (centre_distance - obstacles[:, 2].max()).reshape(steps, count)
+    # A margin covers the tree's own rounding of the centre distance.
+    suspects = np.flatnonzero((lower <= bound[:, None] + 1e-9).ravel())
+    result = np.full(steps, np.inf)
+    chunk = max(1, CHUNK_ELEMENTS // len(obstacles))
+    for start in range(0, len(suspects), chunk):
+        index = suspects[start : start + chunk]
+        gaps = points[index, None, :] - obstacles[None, :, :2]
+        surface = (np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[None, :, 2]).min(axis=1)
+        np.minimum.at(result, index // count, surface)
+    return result
 
 
 def path_lengths(positions: np.ndarray) -> np.ndarray:

@@ -90,11 +90,11 @@ def simulate(
     goal = np.asarray(scenario.goal, dtype=float)
     leader = fleet.leader
     names = scenario.names
-    fleet_state = diagram.GetSubsystemByName("fleet_state").get_output_port()
+    fleet_state = fleet.state_system.get_output_port(0)
 
     simulator = Simulator(diagram)
     root = simulator.get_mutable_context()
-    fleet_state_context = diagram.GetSubsystemByName("fleet_state").GetMyContextFromRoot(root)
+    fleet_state_context = fleet.state_system.GetMyContextFromRoot(root)
 
     def monitor(context) -> EventStatus:
         states = fleet_state.Eval(fleet_state_context).reshape(-1, STATE_SIZE)

@@ -1,0 +1,182 @@
+"""Wiring of the vectorised fleet: a few array systems instead of a few systems per vessel.
+
+The diagram has six systems whatever the fleet's size, with stable names:
+
+- ``usv_fleet``: every vessel's plant (:class:`usv_drake.systems.vectorized_fleet.FleetPlant`);
+- ``fleet_sensors``: every follower's obstacle sensor, with a k-d tree neighbour search;
+- ``fleet_links``: every communication link, as one delay line;
+- ``followers``: every follower's controller;
+- ``leader_<k>`` and ``sensor_<k>``: the leader's own controller and sensor, the very
+  classes of the per-vessel diagram;
+
+plus the loggers ``fleet_log`` and ``escape_log``. :func:`usv_drake.simulation.simulate`
+runs it exactly as it runs the per-vessel diagram.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
+
+from usv_drake.fleet import leader_params, vessel_tag
+from usv_drake.neighbours import NeighbourSearch
+from usv_drake.scenario import Scenario
+from usv_drake.systems import STATE_SIZE, LeaderController, ObstacleSensor
+from usv_drake.systems.vectorized_fleet import (
+    FleetCommLink,
+    FleetFollowerController,
+    FleetFollowerParams,
+    FleetPlant,
+    FleetSensor,
+)
+
+
+@dataclass
+class VectorizedFleet:
+    """A built vectorised fleet: the diagram and handles to its systems.
+
+    Attributes:
+        diagram: The Drake diagram, ready for a ``Simulator``.
+        scenario: The scenario it was built from.
+        plant: Every vessel's plant.
+        sensors: Every follower's sensor.
+        links: Every communication link.
+        followers: Every follower's controller.
+        leader_controller: The leader's controller.
+        leader_sensor: The leader's sensor.
+        fleet_log: Logger of every vessel's state at every control step.
+        draws_log: Logger of the leader's count of escape draws.
+    """
+
+    diagram: Diagram
+    scenario: Scenario
+    plant: FleetPlant
+    sensors: FleetSensor
+    links: FleetCommLink
+    followers: FleetFollowerController
+    leader_controller: LeaderController
+    leader_sensor: ObstacleSensor
+    fleet_log: VectorLogSink
+    draws_log: VectorLogSink
+
+    @property
+    def leader(self) -> int:
+        """Index of the leader."""
+        return self.scenario.leader_index
+
+    @property
+    def state_system(self) -> LeafSystem:
+        """The system whose first output is every vessel's state side by side (``5N``)."""
+        return self.plant
+
+
+def build_vectorized_fleet(scenario: Scenario) -> VectorizedFleet:
+    """Builds the vectorised diagram of a scenario.
+
+    Args:
+        scenario: A validated scenario.
+
+    Returns:
+        The fleet, with its diagram and handles.
+    """
+    topology = scenario.topology
+    size = topology.size
+    leader = topology.leader
+    tag = vessel_tag(scenario.names[leader])
+    dt = scenario.time_step
+    poses = scenario.initial_poses
+    offsets = scenario.offsets
+    obstacles = scenario.obstacle_array
+    sensing = scenario.sensing
+    builder = DiagramBuilder()
+
+    plant = builder.AddNamedSystem(
+        "usv_fleet",
+        FleetPlant(poses, leader, scenario.limits.max_speed, scenario.limits.max_acceleration, dt),
+    )
+
+    is_follower = np.arange(size) != leader
+    search = NeighbourSearch(
+        obstacles,
+        sensing.detection_range,
+        sees_vessels=np.full(size, sensing.followers_see_vessels),
+        active=is_follower,
+    )
+    sensors = builder.AddNamedSystem("fleet_sensors", FleetSensor(search, size))
+    builder.Connect(plant.state_port, sensors.fleet_state_port)
+
+    edges = topology.edges()  # (sender, receiver), by receiver then sender
+    senders = np.array([j for j, _ in edges], dtype=np.intp)
+    receivers = np.array([i for _, i in edges], dtype=np.intp)
+    initial_states = np.zeros((size, STATE_SIZE))
+    initial_states[:, :3] = poses
+    links = builder.AddNamedSystem(
+        "fleet_links",
+        FleetCommLink(
+            initial_states,
+            senders,
+            receivers,
+            scenario.communication.delay_steps,
+            dt,
+            scenario.communication.range,
+        ),
+    )
+    builder.Connect(plant.state_port, links.fleet_state_port)
+
+    leader_sensor = ObstacleSensor(
+        obstacles, sensing.detection_range, leader, size, sensing.leader_sees_vessels
+    )
+    leader_sensor = builder.AddNamedSystem(f"sensor_{tag}", leader_sensor)
+    builder.Connect(plant.leader_state_port, leader_sensor.state_port)
+    if sensing.leader_sees_vessels:
+        builder.Connect(plant.state_port, leader_sensor.fleet_state_port)
+    leader_controller = builder.AddNamedSystem(
+        f"leader_{tag}",
+        LeaderController(leader_params(scenario), leader_sensor.obstacles_port.size(), dt),
+    )
+    builder.Connect(plant.leader_state_port, leader_controller.state_port)
+    builder.Connect(leader_sensor.obstacles_port, leader_controller.obstacles_port)
+
+    gains = scenario.gains
+    params = FleetFollowerParams(
+        leader=leader,
+        offsets=offsets,
+        adjacency=topology.adjacency,
+        goals=np.asarray(scenario.goal, dtype=float) + offsets,
+        consensus_gain=gains.consensus,
+        leader_feedforward=gains.leader_feedforward,
+        saturation_length=gains.saturation_length,
+        repulsion_weight=gains.repulsion,
+        law=scenario.avoidance.law,
+        repulsion=scenario.repulsion_params,
+        max_speed=scenario.limits.max_speed,
+        max_acceleration=scenario.limits.max_acceleration,
+        time_step=dt,
+    )
+    followers = builder.AddNamedSystem("followers", FleetFollowerController(params))
+    builder.Connect(plant.state_port, followers.fleet_state_port)
+    builder.Connect(links.positions_port, followers.positions_port)
+    builder.Connect(links.delivered_port, followers.delivered_port)
+    builder.Connect(sensors.detections_port, followers.detections_port)
+    builder.Connect(leader_controller.command_port, followers.leader_command_port)
+    builder.Connect(followers.command_port, plant.command_port)
+
+    fleet_log = LogVectorOutput(plant.state_port, builder, publish_period=dt)
+    fleet_log.set_name("fleet_log")
+    draws_log = LogVectorOutput(leader_controller.draws_port, builder, publish_period=dt)
+    draws_log.set_name("escape_log")
+    diagram = builder.Build()
+    diagram.set_name(scenario.name or "fleet")
+    return VectorizedFleet(
+        diagram=diagram,
+        scenario=scenario,
+        plant=plant,
+        sensors=sensors,
+        links=links,
+        followers=followers,
+        leader_controller=leader_controller,
+        leader_sensor=leader_sensor,
+        fleet_log=fleet_log,
+        draws_log=draws_log,
+    )

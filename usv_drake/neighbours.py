@@ -1,0 +1,134 @@
+"""Neighbour search for large fleets: what each vessel's sensor reports, for all at once.
+
+A k-d tree (``scipy.spatial.cKDTree``) finds candidate pairs in ``O(N log N)`` instead of
+looking at all ``N²`` pairs. The trees' own distance test only proposes candidates (with a
+small margin); the decision is the per-vessel sensor's own test, ``hypot(Δx, Δy) - radius
+≤ range``, evaluated on the same numbers, so both fleet modes detect exactly the same
+things, in the same order: the other vessels in fleet order, then the obstacles in order.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+#: Relative and absolute margin on the trees' search radius; candidates are re-tested exactly.
+SEARCH_MARGIN = 1e-9
+
+
+class Detections(NamedTuple):
+    """What every vessel detects, padded to a common length.
+
+    Attributes:
+        rows: Detected obstacles as rows ``(x, y, radius)``, shape ``(N, K, 3)``; other
+            vessels are points (radius 0). Padding rows are zero.
+        mask: Which rows are real, shape ``(N, K)``.
+        counts: Number of detections per vessel, shape ``(N,)``.
+    """
+
+    rows: np.ndarray
+    mask: np.ndarray
+    counts: np.ndarray
+
+
+class NeighbourSearch:
+    """Finds, for every vessel, the vessels and obstacles within its detection range.
+
+    Args:
+        obstacles: Fixed obstacles as rows ``(x, y, radius)``, shape ``(M, 3)``.
+        detection_range: ``R`` (m): a thing is detected when its surface is this close.
+        sees_vessels: Per vessel, shape ``(N,)``: it reports the other vessels too.
+        active: Per vessel, shape ``(N,)``: its detections are wanted at all (the others get
+            none, and no work is spent on them).
+    """
+
+    def __init__(
+        self,
+        obstacles: np.ndarray,
+        detection_range: float,
+        sees_vessels: np.ndarray,
+        active: np.ndarray,
+    ):
+        self._obstacles = np.asarray(obstacles, dtype=float).reshape(-1, 3)
+        self._range = float(detection_range)
+        self._sees_vessels = np.asarray(sees_vessels, dtype=bool) & np.asarray(active, bool)
+        self._active = np.asarray(active, dtype=bool)
+        self._size = len(self._active)
+        self._obstacle_tree = cKDTree(self._obstacles[:, :2]) if len(self._obstacles) else None
+        largest = float(self._obstacles[:, 2].max()) if len(self._obstacles) else 0.0
+        self._obstacle_radius = self._padded(self._range + largest)
+        self._vessel_radius = self._padded(self._range)
+
+    @staticmethod
+    def _padded(radius: float) -> float:
+        return radius * (1.0 + SEARCH_MARGIN) + SEARCH_MARGIN
+
+    def detect(self, positions: np.ndarray) -> Detections:
+        """What every vessel detects.
+
+        Args:
+            positions: Every vessel's position, shape ``(N, 2)``.
+
+        Returns:
+            The detections, ordered per vessel as the per-vessel sensor orders them.
+        """
+        size = self._size
+        holders, codes, rows = [], [], []
+        tree = cKDTree(positions)
+        if self._sees_vessels.any() and size > 1:
+            pairs = tree.query_pairs(self._vessel_radius, output_type="ndarray")
+            i = np.concatenate([pairs[:, 0], pairs[:, 1]])
+            j = np.concatenate([pairs[:, 1], pairs[:, 0]])
+            keep = self._sees_vessels[i]
+            i, j = i[keep], j[keep]
+            # The sensor's own test: the candidate's position minus the vessel's.
+            gap = np.hypot(positions[j, 0] - positions[i, 0], positions[j, 1] - positions[i, 1])
+            keep = gap <= self._range
+            i, j = i[keep], j[keep]
+            holders.append(i)
+            codes.append(j)
+            rows.append(np.column_stack([positions[j], np.zeros(len(j))]))
+        if self._obstacle_tree is not None:
+            near = tree.sparse_distance_matrix(
+                self._obstacle_tree, self._obstacle_radius, output_type="ndarray"
+            )
+            i = near["i"].astype(np.intp)
+            m = near["j"].astype(np.intp)
+            keep = self._active[i]
+            i, m = i[keep], m[keep]
+            obstacle = self._obstacles[m]
+            surface = (
+                np.hypot(obstacle[:, 0] - positions[i, 0], obstacle[:, 1] - positions[i, 1])
+                - obstacle[:, 2]
+            )
+            keep = surface <= self._range
+            holders.append(i[keep])
+            codes.append(size + m[keep])
+            rows.append(obstacle[keep])
+        if not holders:
+            return _empty(size)
+        holder = np.concatenate(holders)
+        code = np.concatenate(codes)
+        row = np.concatenate(rows) if rows else np.zeros((0, 3))
+        if len(holder) == 0:
+            return _empty(size)
+        order = np.lexsort((code, holder))
+        holder, row = holder[order], row[order]
+        counts = np.bincount(holder, minlength=size)
+        starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+        slot = np.arange(len(holder)) - starts[holder]
+        width = int(counts.max())
+        padded = np.zeros((size, width, 3))
+        mask = np.zeros((size, width), dtype=bool)
+        padded[holder, slot] = row
+        mask[holder, slot] = True
+        return Detections(rows=padded, mask=mask, counts=counts)
+
+
+def _empty(size: int) -> Detections:
+    """No detections for any of ``size`` vessels."""
+    return Detections(
+        rows=np.zeros((size, 0, 3)),
+        mask=np.zeros((size, 0), dtype=bool),
+        counts=np.zeros(size, dtype=np.intp),
+    )

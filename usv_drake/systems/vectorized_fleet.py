@@ -1,0 +1,334 @@
+"""The vectorised fleet: a whole fleet's plants, sensing, links and followers as array systems.
+
+Each system here does for all ``N`` vessels at once what ``N`` per-vessel systems do, with
+the same ``laws/`` functions on arrays of shape ``(N, …)``, so a step costs a few Python
+callbacks instead of a few per vessel. The leader keeps its own ``LeaderController`` (and
+``ObstacleSensor``): it is one vessel, and sharing the class keeps both modes' leaders the
+same by construction.
+
+Shapes: states are ``(N, 5)`` rows ``[x, y, θ, vx, vy]`` flattened to ``5N``; commands
+``(N, 2)`` flattened to ``2N``. Links are the adjacency's edges ``(sender j, receiver i)``,
+ordered by receiver then sender, as :meth:`usv_drake.topology.Topology.edges` lists them.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from usv_drake.laws import LAWS, RepulsionParams, confine, consensus_term, saturate
+from usv_drake.neighbours import Detections, NeighbourSearch
+from usv_drake.systems.plant import STATE_SIZE
+
+
+class FleetPlant(LeafSystem):
+    """Every vessel's kinematic plant (see :class:`usv_drake.systems.UsvPlant`) in one state.
+
+    Ports:
+        velocity_commands (input, 2N).
+        state (output, 5N): the discrete state itself (no direct feedthrough).
+        leader_state (output, 5): the leader's row of it.
+
+    Args:
+        initial_poses: ``[x, y, θ]`` per vessel, shape ``(N, 3)``; all start at rest.
+        leader: Index of the leader.
+        max_speed: Per-axis speed limit (m/s).
+        max_acceleration: Per-axis acceleration limit (m/s²).
+        time_step: Update period (s).
+    """
+
+    def __init__(
+        self,
+        initial_poses: np.ndarray,
+        leader: int,
+        max_speed: float,
+        max_acceleration: float,
+        time_step: float,
+    ):
+        super().__init__()
+        poses = np.asarray(initial_poses, dtype=float).reshape(-1, 3)
+        self._size = len(poses)
+        self._leader = leader
+        self._max_speed = max_speed
+        self._max_acceleration = max_acceleration
+        self._time_step = time_step
+        initial = np.zeros((self._size, STATE_SIZE))
+        initial[:, :3] = poses
+        state_index = self.DeclareDiscreteState(BasicVector(initial.ravel()))
+        self.command_port = self.DeclareVectorInputPort("velocity_commands", 2 * self._size)
+        self.state_port = self.DeclareStateOutputPort("state", state_index)
+        self.leader_state_port = self.DeclareVectorOutputPort(
+            "leader_state",
+            STATE_SIZE,
+            self._calc_leader_state,
+            prerequisites_of_calc={self.discrete_state_ticket(state_index)},
+        )
+        self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
+
+    def _calc_leader_state(self, context, output) -> None:
+        start = STATE_SIZE * self._leader
+        output.set_value(context.get_discrete_state_vector().value()[start : start + STATE_SIZE])
+
+    def _update(self, context, discrete_state) -> None:
+        state = context.get_discrete_state_vector().value().reshape(-1, STATE_SIZE)
+        command = self.command_port.Eval(context).reshape(-1, 2)
+        velocity = confine(
+            state[:, 3:5], command, self._max_speed, self._max_acceleration, self._time_step
+        )
+        new_state = np.empty_like(state)
+        new_state[:, :2] = state[:, :2] + self._time_step * velocity
+        new_state[:, 2] = np.arctan2(velocity[:, 1], velocity[:, 0])
+        new_state[:, 3:5] = velocity
+        discrete_state.get_mutable_vector().set_value(new_state.ravel())
+
+
+class FleetSensor(LeafSystem):
+    """Every follower's obstacle sensor (see :class:`usv_drake.systems.ObstacleSensor`).
+
+    Ports:
+        fleet_state (input, 5N).
+        detections (output, abstract :class:`usv_drake.neighbours.Detections`).
+
+    Args:
+        search: The neighbour search, configured with who sees what.
+        size: ``N``.
+    """
+
+    def __init__(self, search: NeighbourSearch, size: int):
+        super().__init__()
+        self._search = search
+        self.fleet_state_port = self.DeclareVectorInputPort("fleet_state", STATE_SIZE * size)
+        self.detections_port = self.DeclareAbstractOutputPort(
+            "detections",
+            lambda: AbstractValue.Make(_no_detections(size)),
+            self._calc_detections,
+            prerequisites_of_calc={self.fleet_state_port.ticket()},
+        )
+
+    def _calc_detections(self, context, output) -> None:
+        positions = self.fleet_state_port.Eval(context).reshape(-1, STATE_SIZE)[:, :2]
+        output.set_value(self._search.detect(np.ascontiguousarray(positions)))
+
+
+def _no_detections(size: int) -> Detections:
+    return Detections(np.zeros((size, 0, 3)), np.zeros((size, 0), bool), np.zeros(size, int))
+
+
+class FleetCommLink(LeafSystem):
+    """Every communication link (see :class:`usv_drake.systems.CommLink`) as one delay line.
+
+    Each period the line samples every vessel's position and, per link, whether sender and
+    receiver are within range; the sample is delivered ``delay_steps`` periods later. Before
+    the first samples arrive it delivers the initial positions.
+
+    Ports:
+        fleet_state (input, 5N).
+        positions (output, 2N): every vessel's position as delivered now.
+        delivered (output, E): per link, 1 when its message arrived, 0 when it was lost.
+
+    Args:
+        initial_states: Every vessel's initial state, shape ``(N, 5)``.
+        senders: Sender of each link, shape ``(E,)``.
+        receivers: Receiver of each link, shape ``(E,)``.
+        delay_steps: Delay in control periods (≥ 1).
+        time_step: Control period (s).
+        range: Largest sender–receiver distance that delivers (m); ``None`` is unlimited.
+    """
+
+    def __init__(
+        self,
+        initial_states: np.ndarray,
+        senders: np.ndarray,
+        receivers: np.ndarray,
+        delay_steps: int,
+        time_step: float,
+        range: float | None = None,  # noqa: A002 (the scenario key's name)
+    ):
+        super().__init__()
+        if delay_steps < 1:
+            raise ValueError(f"delay_steps must be at least 1, got {delay_steps}")
+        states = np.asarray(initial_states, dtype=float).reshape(-1, STATE_SIZE)
+        size = len(states)
+        self._senders = np.asarray(senders, dtype=np.intp)
+        self._receivers = np.asarray(receivers, dtype=np.intp)
+        self._range = range
+        positions = states[:, :2].ravel()
+        flags = self._flags(states[:, :2])
+        self._positions_size = 2 * size
+        self._sample_size = 2 * size + len(self._senders)
+        # Group 0: positions delivered now; group 1: their flags; group 2: the samples still
+        # in flight, oldest first. Outputs are plain state: no feedthrough.
+        positions_index = self.DeclareDiscreteState(BasicVector(positions))
+        flags_index = self.DeclareDiscreteState(BasicVector(flags))
+        self._in_transit = delay_steps - 1
+        if self._in_transit:
+            sample = np.concatenate([positions, flags])
+            self.DeclareDiscreteState(BasicVector(np.tile(sample, self._in_transit)))
+        self.fleet_state_port = self.DeclareVectorInputPort("fleet_state", STATE_SIZE * size)
+        self.positions_port = self.DeclareStateOutputPort("positions", positions_index)
+        self.delivered_port = self.DeclareStateOutputPort("delivered", flags_index)
+        self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
+
+    def _flags(self, positions: np.ndarray) -> np.ndarray:
+        if self._range is None:
+            return np.ones(len(self._senders))
+        sender = positions[self._senders]
+        receiver = positions[self._receivers]
+        gap = np.hypot(sender[:, 0] - receiver[:, 0], sender[:, 1] - receiver[:, 1])
+        return (gap <= self._range).astype(float)
+
+    def _update(self, context, discrete_state) -> None:
+        positions = self.fleet_state_port.Eval(context).reshape(-1, STATE_SIZE)[:, :2]
+        sample = np.concatenate([positions.ravel(), self._flags(positions)])
+        if self._in_transit:
+            queue = np.concatenate([context.get_discrete_state(2).value(), sample])
+            sample, rest = queue[: self._sample_size], queue[self._sample_size :]
+            discrete_state.get_mutable_vector(2).SetFromVector(rest)
+        discrete_state.get_mutable_vector(0).SetFromVector(sample[: self._positions_size])
+        discrete_state.get_mutable_vector(1).SetFromVector(sample[self._positions_size :])
+
+
+@dataclass(frozen=True)
+class FleetFollowerParams:
+    """What the followers' law needs, for all of them (ALGORITHM.md §2, step 2).
+
+    Attributes:
+        leader: Index of the leader (its row of the command comes from its own controller).
+        offsets: Formation offsets, shape ``(N, 2)``.
+        adjacency: ``A``, shape ``(N, N)``.
+        goals: Each vessel's own goal (a follower's slot at the goal), shape ``(N, 2)``.
+        consensus_gain: ``γ``.
+        leader_feedforward: ``K_0``.
+        saturation_length: ``d_max`` (m).
+        repulsion_weight: ``β``.
+        law: The repulsion law's name (a key of ``usv_drake.laws.LAWS``).
+        repulsion: The law's parameters.
+        max_speed: Per-axis speed limit (m/s).
+        max_acceleration: Per-axis acceleration limit (m/s²).
+        time_step: Control period (s).
+    """
+
+    leader: int
+    offsets: np.ndarray
+    adjacency: np.ndarray
+    goals: np.ndarray
+    consensus_gain: float
+    leader_feedforward: float
+    saturation_length: float
+    repulsion_weight: float
+    law: str
+    repulsion: RepulsionParams
+    max_speed: float
+    max_acceleration: float
+    time_step: float
+
+
+class FleetFollowerController(LeafSystem):
+    """Every follower's controller (see :class:`usv_drake.systems.FollowerController`).
+
+    ``ideal = K_0 · v_L + γ · sat(Σ_j a_ij w_ij e_ij)``, ``u = confine(v, ideal) + β ·
+    F_rep(p)`` for every follower at once; neighbours are padded to the largest in-degree
+    with weight 0. The leader's row of the output is its own controller's command.
+
+    Ports:
+        fleet_state (input, 5N).
+        positions (input, 2N) and delivered (input, E): what the links deliver.
+        detections (input, abstract): the followers' sensor readings.
+        leader_command (input, 2): the leader controller's command.
+        velocity_commands (output, 2N).
+
+    Args:
+        params: The law's parameters.
+    """
+
+    def __init__(self, params: FleetFollowerParams):
+        super().__init__()
+        self._params = params
+        adjacency = np.asarray(params.adjacency, dtype=float)
+        size = len(adjacency)
+        self._size = size
+        followers = np.array([i for i in range(size) if i != params.leader], dtype=np.intp)
+        self._followers = followers
+        # Links in Topology.edges() order: by receiver, then sender.
+        receivers, senders = np.nonzero(adjacency > 0)
+        degree = np.bincount(receivers, minlength=size)
+        width = int(degree[followers].max()) if len(followers) else 0
+        starts = np.concatenate([[0], np.cumsum(degree)[:-1]])
+        slot = np.arange(len(receivers)) - starts[receivers]
+        self._link_of = np.full((size, width), -1, dtype=np.intp)  # padded neighbour table
+        self._link_of[receivers, slot] = np.arange(len(receivers))
+        self._neighbour = np.zeros((size, width), dtype=np.intp)
+        self._neighbour[receivers, slot] = senders
+        self._weight = np.zeros((size, width))
+        self._weight[receivers, slot] = adjacency[receivers, senders]
+        offsets = np.asarray(params.offsets, dtype=float)
+        self._relative_offsets = offsets[self._neighbour] - offsets[:, None, :]
+        self._present = self._link_of >= 0
+        self._goals = np.asarray(params.goals, dtype=float)
+        self.edge_count = len(receivers)
+        self.fleet_state_port = self.DeclareVectorInputPort("fleet_state", STATE_SIZE * size)
+        self.positions_port = self.DeclareVectorInputPort("positions", 2 * size)
+        self.delivered_port = self.DeclareVectorInputPort("delivered", len(receivers))
+        self.detections_port = self.DeclareAbstractInputPort(
+            "detections", AbstractValue.Make(_no_detections(size))
+        )
+        self.leader_command_port = self.DeclareVectorInputPort("leader_command", 2)
+        inputs = [
+            self.fleet_state_port,
+            self.positions_port,
+            self.delivered_port,
+            self.detections_port,
+            self.leader_command_port,
+        ]
+        self.command_port = self.DeclareVectorOutputPort(
+            "velocity_commands",
+            2 * size,
+            self._calc_commands,
+            prerequisites_of_calc={port.ticket() for port in inputs},
+        )
+
+    def compute(self, context) -> np.ndarray:
+        """Every vessel's velocity command, shape ``(N, 2)``, from the context."""
+        p = self._params
+        f = self._followers
+        state = self.fleet_state_port.Eval(context).reshape(-1, STATE_SIZE)
+        position, velocity = state[f, :2], state[f, 3:5]
+        delivered = self.delivered_port.Eval(context)
+        received = self.positions_port.Eval(context).reshape(-1, 2)
+        links = self._link_of[f]
+        weights = self._weight[f]
+        if len(delivered) and not np.all(delivered > 0.5):
+            arrived = np.zeros(links.shape, dtype=bool)
+            arrived[self._present[f]] = delivered[links[self._present[f]]] > 0.5
+            weights = np.where(arrived, weights, 0.0)
+        s = consensus_term(
+            position, received[self._neighbour[f]], self._relative_offsets[f], weights
+        )
+        # A follower that heard no one has no consensus term (exactly +0, as per vessel).
+        s = np.where((weights > 0).any(axis=1)[:, None], s, 0.0)
+        leader_velocity = state[p.leader, 3:5]
+        ideal = p.leader_feedforward * leader_velocity + p.consensus_gain * saturate(
+            s, p.saturation_length
+        )
+        detections: Detections = self.detections_port.Eval(context)
+        push = np.zeros((len(f), 2))
+        seen = detections.counts[f] > 0
+        if seen.any():
+            rows = np.flatnonzero(seen)
+            vessels = f[rows]
+            push[rows] = LAWS[p.law].force(
+                position[rows],
+                detections.rows[vessels],
+                self._goals[vessels],
+                p.repulsion,
+                detections.mask[vessels],
+            )
+        limited = confine(velocity, ideal, p.max_speed, p.max_acceleration, p.time_step)
+        commands = np.empty((self._size, 2))
+        commands[f] = limited + p.repulsion_weight * push
+        commands[p.leader] = self.leader_command_port.Eval(context)
+        return commands
+
+    def _calc_commands(self, context, output) -> None:
+        output.set_value(self.compute(context).ravel())
