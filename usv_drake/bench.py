@@ -56,3 +56,112 @@ def speed_report(scenario: Scenario, steps: int = 1000, repeats: int = 7) -> str
         f"  per vessel per step    {median / steps / size * 1e6:8.1f} µs",
     ]
     return "\n".join(lines)
+
+
+# --- Issue 5: how the cost grows with the fleet, in both fleet modes. ---
+
+
+def scaling_scenario(size: int, fleet_mode: str) -> Scenario:
+    """The fleet of the scaling table: a wedge of ``size`` vessels through an obstacle field.
+
+    A wedge 2 m between slots (each follower listens to the three nearest vessels ahead),
+    sailing toward a goal 200 m away through obstacles (0.01 per m², radius 0.2–0.6 m,
+    seed 1) over the 50 m ahead of it and as wide as the formation.
+
+    Args:
+        size: Number of vessels.
+        fleet_mode: ``per_vessel`` or ``vectorized``.
+
+    Returns:
+        The scenario (1000 steps, no stop at the goal).
+    """
+    from usv_drake.scenario import scenario_from_yaml
+
+    half_width = max(10.0, 1.1 * (2.0 * size) ** 0.5 * 2.0)
+    text = f"""
+name: scaling_{size}
+goal: [200.0, 0.0]
+generate:
+  formation: {{shape: wedge, count: {size}, spacing: 2.0, start: [0.0, 0.0]}}
+  topology: {{kind: knn, neighbours: 3}}
+  obstacles: {{density: 0.01, region: [5.0, {-half_width}, 55.0, {half_width}],
+              radius: [0.2, 0.6], seed: 1}}
+fleet_mode: {fleet_mode}
+steps: 1000
+stop_at_goal: false
+"""
+    return scenario_from_yaml(text, source=f"scaling_{size}")
+
+
+def _time_one(size: int, fleet_mode: str, steps: int, repeats: int) -> dict:
+    """Times one (size, mode) in this process; run in a fresh process for its peak memory."""
+    import resource
+
+    scenario = scaling_scenario(size, fleet_mode)
+    start = time.perf_counter()
+    fleet = build_fleet(scenario)
+    build = time.perf_counter() - start
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        simulate(scenario, steps=steps, stop_at_goal=False, fleet=fleet)
+        times.append(time.perf_counter() - start)
+    peak_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB on Linux
+    return {"build": build, "times": times, "peak_mib": peak_kib / 1024}
+
+
+def speed_table(
+    sizes: list[int], steps: int = 1000, repeats: int = 3, per_vessel_max: int = 200
+) -> str:
+    """The ``bench speed`` scaling table: both fleet modes over fleet sizes.
+
+    Every (size, mode) runs in a fresh worker process, so its peak memory (resident set,
+    which includes Drake's and NumPy's native memory) is its own. Times include the
+    simulation, the logging and the metrics, not building the diagram.
+
+    Args:
+        sizes: Fleet sizes.
+        steps: Control steps per timed run (reported per 1000 steps).
+        repeats: Timed runs per entry; the median is reported.
+        per_vessel_max: Largest size also timed in per-vessel mode.
+
+    Returns:
+        Printable lines.
+    """
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    context = multiprocessing.get_context("spawn")
+    rows = []
+    for size in sizes:
+        entry = {"size": size}
+        for mode in ("per_vessel", "vectorized"):
+            if mode == "per_vessel" and size > per_vessel_max:
+                continue
+            with ProcessPoolExecutor(max_workers=1, mp_context=context) as pool:
+                entry[mode] = pool.submit(_time_one, size, mode, steps, repeats).result()
+        rows.append(entry)
+    scale = 1000.0 / steps
+    lines = [
+        f"bench speed: wedge fleets through an obstacle field, {steps} steps x {repeats} runs "
+        "each (median), one fresh process per entry",
+        f"{'N':>5}  {'mode':<10} {'s/1000 steps':>12} {'µs/vessel/step':>15} "
+        f"{'peak MiB':>9} {'build s':>8}  {'per-vessel/vectorised':>21}",
+    ]
+    for entry in rows:
+        medians = {}
+        for mode in ("per_vessel", "vectorized"):
+            if mode not in entry:
+                continue
+            data = entry[mode]
+            median = statistics.median(data["times"]) * scale
+            medians[mode] = median
+            per_vessel_step = median / 1000.0 / entry["size"] * 1e6
+            ratio = ""
+            if mode == "vectorized" and "per_vessel" in medians:
+                ratio = f"{medians['per_vessel'] / median:.2f}x"
+            lines.append(
+                f"{entry['size']:>5}  {mode:<10} {median:>12.3f} {per_vessel_step:>15.1f} "
+                f"{data['peak_mib']:>9.0f} {data['build']:>8.2f}  {ratio:>21}"
+            )
+    return "\n".join(lines)

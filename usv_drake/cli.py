@@ -73,8 +73,12 @@ def _make_parser() -> argparse.ArgumentParser:
     speed = benches.add_parser("speed", help="wall time per 1000 steps")
     speed.add_argument("scenario", nargs="?", type=Path, default=None)
     speed.add_argument("--steps", type=int, default=1000)
-    speed.add_argument("--repeats", type=int, default=7)
+    speed.add_argument(
+        "--repeats", type=int, default=None, help="timed runs (default 7; 3 for the table)"
+    )
     speed.set_defaults(handler=_bench_speed)
+    _add_bench_speed_table_arguments(speed)
+    _add_sweep_command(commands)
     return parser
 
 
@@ -200,8 +204,98 @@ def describe(scenario: Scenario, source: str) -> str:
 def _bench_speed(args: argparse.Namespace) -> int:
     from usv_drake.bench import speed_report
 
-    path = args.scenario or _shipped_scenario("paper_reference.yaml")
-    print(speed_report(load_scenario(path), steps=args.steps, repeats=args.repeats))
+    if args.scenario is None:
+        return _bench_speed_table(args)
+    repeats = 7 if args.repeats is None else args.repeats
+    print(speed_report(load_scenario(args.scenario), steps=args.steps, repeats=repeats))
+    return EXIT_OK
+
+
+# --- Issue 5: the scaling table of `bench speed`, and `sweep`. ---
+
+
+def _add_bench_speed_table_arguments(speed: argparse.ArgumentParser) -> None:
+    speed.add_argument(
+        "--sizes",
+        default="6,50,200,1000",
+        help="fleet sizes of the table (without SCENARIO), comma-separated",
+    )
+    speed.add_argument(
+        "--per-vessel-max",
+        type=int,
+        default=200,
+        help="largest fleet timed in per-vessel mode too (it costs ~60 µs per vessel-step)",
+    )
+
+
+def _bench_speed_table(args: argparse.Namespace) -> int:
+    from usv_drake.bench import speed_table
+
+    try:
+        sizes = [int(n) for n in args.sizes.split(",") if n.strip()]
+    except ValueError:
+        raise InputError("--sizes", [Problem(args.sizes, "must be whole numbers")]) from None
+    if not sizes or min(sizes) < 2:
+        raise InputError("--sizes", [Problem(args.sizes, "must be fleet sizes ≥ 2")])
+    repeats = 3 if args.repeats is None else args.repeats
+    if args.steps < 1 or repeats < 1:
+        raise InputError("--steps", [Problem("", "--steps and --repeats must be ≥ 1")])
+    print(speed_table(sizes, steps=args.steps, repeats=repeats, per_vessel_max=args.per_vessel_max))
+    return EXIT_OK
+
+
+def _add_sweep_command(commands) -> None:
+    sweep = commands.add_parser(
+        "sweep", help="run a parameter sweep, one CSV row of metrics per run"
+    )
+    sweep.add_argument("sweep", type=Path, help="sweep YAML file (base scenario + what to vary)")
+    sweep.add_argument("--out", type=Path, help="the CSV (default out/<sweep name>.csv)")
+    sweep.add_argument(
+        "--workers", type=int, default=None, help="worker processes (default: the cores)"
+    )
+    sweep.add_argument(
+        "--runs-per-worker",
+        type=int,
+        default=20,
+        help="a local worker process is replaced after this many runs",
+    )
+    sweep.add_argument("--executor", choices=("process", "dask"), default="process")
+    sweep.add_argument("--address", help="Dask scheduler address (default: a local cluster)")
+    sweep.add_argument(
+        "--force", action="store_true", help="discard an existing CSV and start over"
+    )
+    sweep.add_argument(
+        "--retry-failed", action="store_true", help="run again the runs recorded as failed"
+    )
+    sweep.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sweep.set_defaults(handler=_sweep)
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from usv_drake.sweep import ProgressBar, load_sweep, run_sweep
+
+    sweep = load_sweep(args.sweep)
+    for name, value in (("--workers", args.workers), ("--runs-per-worker", args.runs_per_worker)):
+        if value is not None and value < 1:
+            raise InputError(name, [Problem("", f"must be at least 1, got {value}")])
+    out = args.out or Path("out") / f"{args.sweep.stem}.csv"
+    if args.force:
+        out.unlink(missing_ok=True)
+    show = not args.no_progress and sys.stderr.isatty()
+    summary = run_sweep(
+        sweep,
+        out,
+        executor=args.executor,
+        workers=args.workers,
+        runs_per_worker=args.runs_per_worker,
+        address=args.address,
+        retry_failed=args.retry_failed,
+        progress=ProgressBar() if show else None,
+    )
+    print(
+        f"{args.sweep}: {summary.total} runs ({summary.skipped} already done, {summary.done} "
+        f"run now in {summary.seconds:.1f} s), {summary.failed} failed; wrote {out}"
+    )
     return EXIT_OK
 
 

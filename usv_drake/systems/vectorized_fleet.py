@@ -228,8 +228,9 @@ class FleetFollowerController(LeafSystem):
     """Every follower's controller (see :class:`usv_drake.systems.FollowerController`).
 
     ``ideal = K_0 · v_L + γ · sat(Σ_j a_ij w_ij e_ij)``, ``u = confine(v, ideal) + β ·
-    F_rep(p)`` for every follower at once; neighbours are padded to the largest in-degree
-    with weight 0. The leader's row of the output is its own controller's command.
+    F_rep(p)`` for every follower at once, in groups of followers with the same number of
+    neighbours heard (or obstacles detected). The leader's row of the output is its own
+    controller's command.
 
     Ports:
         fleet_state (input, 5N).
@@ -296,33 +297,39 @@ class FleetFollowerController(LeafSystem):
         position, velocity = state[f, :2], state[f, 3:5]
         delivered = self.delivered_port.Eval(context)
         received = self.positions_port.Eval(context).reshape(-1, 2)
-        links = self._link_of[f]
+        neighbour = self._neighbour[f]
+        relative_offsets = self._relative_offsets[f]
         weights = self._weight[f]
+        arrived = self._present[f]
         if len(delivered) and not np.all(delivered > 0.5):
-            arrived = np.zeros(links.shape, dtype=bool)
-            arrived[self._present[f]] = delivered[links[self._present[f]]] > 0.5
-            weights = np.where(arrived, weights, 0.0)
-        s = consensus_term(
-            position, received[self._neighbour[f]], self._relative_offsets[f], weights
-        )
-        # A follower that heard no one has no consensus term (exactly +0, as per vessel).
-        s = np.where((weights > 0).any(axis=1)[:, None], s, 0.0)
+            links = self._link_of[f]
+            arrived = arrived.copy()
+            arrived[arrived] = delivered[links[arrived]] > 0.5
+            # Move each follower's arrived messages to the front, in order, as the
+            # per-vessel controller's boolean selection does.
+            order = np.argsort(~arrived, axis=1, kind="stable")
+            neighbour = np.take_along_axis(neighbour, order, axis=1)
+            relative_offsets = np.take_along_axis(relative_offsets, order[..., None], axis=1)
+            weights = np.take_along_axis(weights, order, axis=1)
+        s = np.zeros((len(f), 2))  # a follower that heard no one has no consensus term
+        for count, rows in _groups(arrived.sum(axis=1)):
+            s[rows] = consensus_term(
+                position[rows],
+                received[neighbour[rows, :count]],
+                relative_offsets[rows, :count],
+                weights[rows, :count],
+            )
         leader_velocity = state[p.leader, 3:5]
         ideal = p.leader_feedforward * leader_velocity + p.consensus_gain * saturate(
             s, p.saturation_length
         )
         detections: Detections = self.detections_port.Eval(context)
-        push = np.zeros((len(f), 2))
-        seen = detections.counts[f] > 0
-        if seen.any():
-            rows = np.flatnonzero(seen)
+        push = np.zeros((len(f), 2))  # nothing detected: no push (exactly +0, as per vessel)
+        law = LAWS[p.law].force
+        for count, rows in _groups(detections.counts[f]):
             vessels = f[rows]
-            push[rows] = LAWS[p.law].force(
-                position[rows],
-                detections.rows[vessels],
-                self._goals[vessels],
-                p.repulsion,
-                detections.mask[vessels],
+            push[rows] = law(
+                position[rows], detections.rows[vessels, :count], self._goals[vessels], p.repulsion
             )
         limited = confine(velocity, ideal, p.max_speed, p.max_acceleration, p.time_step)
         commands = np.empty((self._size, 2))
@@ -332,3 +339,15 @@ class FleetFollowerController(LeafSystem):
 
     def _calc_commands(self, context, output) -> None:
         output.set_value(self.compute(context).ravel())
+
+
+def _groups(counts: np.ndarray):
+    """``(count, rows)`` for every non-zero count: the rows that have that many items.
+
+    Vessels are processed in groups of equal neighbour or detection count, with no padding:
+    a sum over padded rows rounds differently from the per-vessel sum over the real ones,
+    and the two fleet modes are meant to give the same numbers, not nearly the same.
+    """
+    for count in np.unique(counts):
+        if count > 0:
+            yield int(count), np.flatnonzero(counts == count)

@@ -1,0 +1,108 @@
+"""The vectorised fleet gives the per-vessel diagram's trajectories, with a few systems."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from usv_drake import build_fleet, load_scenario, simulate
+from usv_drake.fleet_vectorized import VectorizedFleet
+
+from .conftest import ROOT, SCENARIOS
+
+GENERATED_30 = ROOT / "tests" / "data" / "generated_30.yaml"
+
+#: Shipped scenarios small enough to run in per-vessel mode within the test budget.
+SMALL_SCENARIOS = [
+    path for path in sorted(SCENARIOS.glob("*.yaml")) if len(load_scenario(path).vessels) <= 60
+]
+
+
+def both_modes(scenario, **kwargs):
+    per_vessel = simulate(dataclasses.replace(scenario, fleet_mode="per_vessel"), **kwargs)
+    vectorized = simulate(dataclasses.replace(scenario, fleet_mode="vectorized"), **kwargs)
+    return per_vessel, vectorized
+
+
+def assert_same_run(per_vessel, vectorized):
+    assert per_vessel.states.shape == vectorized.states.shape
+    np.testing.assert_array_equal(per_vessel.t, vectorized.t)
+    difference = np.abs(per_vessel.states - vectorized.states).max()
+    assert difference <= 1e-9, f"modes differ by {difference}"
+    assert per_vessel.escape_steps == vectorized.escape_steps
+
+
+@pytest.mark.parametrize("path", SMALL_SCENARIOS, ids=lambda p: p.stem)
+def test_vectorized_matches_per_vessel_on_every_shipped_scenario(path):
+    per_vessel, vectorized = both_modes(load_scenario(path))
+    assert_same_run(per_vessel, vectorized)
+
+
+def test_vectorized_reproduces_the_reference_program(reference_scenario, reference_result):
+    vectorized = simulate(dataclasses.replace(reference_scenario, fleet_mode="vectorized"))
+    assert vectorized.metrics["arrival_step"] == 593
+    assert vectorized.escape_steps == [171, 196]
+    np.testing.assert_allclose(vectorized.states, reference_result.states, rtol=0, atol=1e-9)
+
+
+def test_vectorized_matches_per_vessel_on_a_generated_30_vessel_obstacle_field():
+    scenario = load_scenario(GENERATED_30)
+    assert len(scenario.vessels) == 30 and len(scenario.obstacles) == 40
+    per_vessel, vectorized = both_modes(scenario)
+    assert_same_run(per_vessel, vectorized)
+    # The scenario exercises what it is meant to: vessels close enough to repel each
+    # other, obstacles within range, links lost to the range limit, and escapes.
+    assert per_vessel.metrics["min_separation"] < 1.5
+    assert per_vessel.metrics["min_clearance"] < 1.5
+    assert len(per_vessel.escape_steps) > 0
+    gaps = np.linalg.norm(
+        per_vessel.positions[:, 1:, None, :] - per_vessel.positions[:, None, :, :], axis=-1
+    )
+    assert gaps.max() > 6.0  # some link is beyond communication.range at some step
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        ["communication.delay_steps=3"],
+        ["sensing.followers_see_vessels=false", "escape.strategy=none"],
+        ["communication.range=2.5", "gains.leader_feedforward=0.5"],
+    ],
+    ids=["delay-3", "blind-followers", "short-range"],
+)
+def test_modes_agree_under_other_settings(overrides):
+    scenario = load_scenario(GENERATED_30, overrides=[*overrides, "steps=250"])
+    assert_same_run(*both_modes(scenario))
+
+
+def test_vectorized_diagram_has_a_few_systems_whatever_the_fleet_size():
+    scenario = load_scenario(GENERATED_30, overrides=["fleet_mode=vectorized"])
+    fleet = build_fleet(scenario)
+    assert isinstance(fleet, VectorizedFleet)
+    names = sorted(s.get_name() for s in fleet.diagram.GetSystems())
+    assert names == [
+        "escape_log",
+        "fleet_links",
+        "fleet_log",
+        "fleet_sensors",
+        "followers",
+        "leader_1",
+        "sensor_1",
+        "usv_fleet",
+    ]
+    assert not fleet.plant.HasDirectFeedthrough(0, 0)  # commands → state: none
+    assert not fleet.links.HasAnyDirectFeedthrough()
+
+
+def test_auto_mode_picks_per_vessel_for_small_fleets_and_vectorized_for_large():
+    small = load_scenario(SCENARIOS / "paper_reference.yaml")
+    assert small.fleet_mode == "auto"
+    assert not isinstance(build_fleet(small), VectorizedFleet)
+    large = load_scenario(GENERATED_30, overrides=["fleet_mode=auto"])
+    assert isinstance(build_fleet(large), VectorizedFleet)
+
+
+def test_vectorized_runs_are_bit_identical_for_the_same_scenario():
+    scenario = load_scenario(GENERATED_30, overrides=["fleet_mode=vectorized", "steps=200"])
+    first, second = simulate(scenario), simulate(scenario)
+    np.testing.assert_array_equal(first.states, second.states)

@@ -1,0 +1,584 @@
+"""Parameter sweeps: many runs of one base scenario, across worker processes or a cluster.
+
+A sweep file names a base scenario and what to vary::
+
+    base: paper_reference.yaml        # relative to the sweep file
+    set: [steps=400]                  # optional overrides applied to every run
+    grid:                             # every combination, in the order written
+      gains.consensus: [0.3, 0.5, 0.8]
+      seed: [1, 2]
+    random:                           # and/or samples drawn with a seed
+      samples: 4
+      seed: 42
+      parameters:
+        gains.repulsion: {uniform: [5.0, 15.0]}
+        sensing.detection_range: {choice: [0.8, 1.0, 1.2]}
+        communication.delay_steps: {integers: [1, 4]}   # 1, 2 or 3
+
+Runs are the grid's points times the random samples (run ids from 0). Each run is sent to
+a worker as the base scenario's text plus its overrides (diagrams do not pickle; text
+does), simulated, and answered with one row of metrics. Rows are appended to the CSV as
+runs finish, so a killed sweep keeps what it finished; started again it skips those runs.
+A failed run is a row with ``status = failed`` and its error. When every run has a row
+the CSV is rewritten in run order, so the same sweep gives the same file whichever
+executor ran it.
+"""
+
+import csv
+import io
+import itertools
+import math
+import os
+import sys
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from usv_drake.errors import InputError, Problem
+
+#: The columns every sweep CSV starts with; the varied parameters follow, then METRIC_COLUMNS.
+LEAD_COLUMNS = ("run", "status", "error")
+
+#: One number (or flag) per run, summarising its metrics.
+METRIC_COLUMNS = (
+    "vessels",
+    "steps",
+    "arrived",
+    "arrival_step",
+    "arrival_time",
+    "final_leader_x",
+    "final_leader_y",
+    "worst_final_formation_error",
+    "worst_max_formation_error",
+    "mean_rms_formation_error",
+    "min_separation",
+    "min_clearance",
+    "escapes",
+)
+
+DISTRIBUTIONS = ("uniform", "integers", "choice")
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run of a sweep, as sent to a worker (plain data: it pickles).
+
+    Attributes:
+        run: Run id (0-based).
+        values: The varied parameters, ``key.path -> YAML text of the value``.
+        scenario_text: The base scenario's YAML.
+        source: Where the base scenario came from, for messages.
+        overrides: Every ``key.path=value`` applied, the sweep's ``set`` first.
+    """
+
+    run: int
+    values: dict[str, str]
+    scenario_text: str
+    source: str
+    overrides: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """A loaded sweep file.
+
+    Attributes:
+        path: The sweep file.
+        base: The base scenario file.
+        parameters: The varied keys, in column order.
+        runs: Every run.
+    """
+
+    path: Path
+    base: Path
+    parameters: tuple[str, ...]
+    runs: tuple[RunSpec, ...]
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        """The CSV header."""
+        return (*LEAD_COLUMNS, *self.parameters, *METRIC_COLUMNS)
+
+
+def load_sweep(path: str | Path) -> Sweep:
+    """Reads and checks a sweep file and lists its runs.
+
+    Args:
+        path: The sweep YAML.
+
+    Returns:
+        The sweep.
+
+    Raises:
+        InputError: Naming the file, the key and the problem, for every problem found.
+    """
+    path = Path(path)
+    source = str(path)
+    try:
+        document = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except OSError as error:
+        raise InputError(source, [Problem("", f"cannot be read ({error.strerror})")]) from None
+    except yaml.YAMLError:
+        raise InputError(source, [Problem("", "is not valid YAML")]) from None
+    if not isinstance(document, dict):
+        raise InputError(source, [Problem("", "must be a mapping with base, grid, random")])
+    problems: list[Problem] = []
+    unknown = sorted(set(document) - {"base", "set", "grid", "random"})
+    for key in unknown:
+        problems.append(Problem(key, "is not a sweep key (base, set, grid, random)"))
+    base_name = document.get("base")
+    base = None
+    if not isinstance(base_name, str) or not base_name:
+        problems.append(Problem("base", "must name the base scenario file"))
+    else:
+        base = (path.parent / base_name).resolve()
+        if not base.is_file():
+            problems.append(Problem("base", f"{base_name!r} is not a file (next to the sweep)"))
+    fixed = document.get("set") or []
+    if not isinstance(fixed, list) or not all(isinstance(s, str) and "=" in s for s in fixed):
+        problems.append(Problem("set", "must be a list of key.path=value strings"))
+        fixed = []
+    grid = _grid_points(document.get("grid"), problems)
+    samples = _random_samples(document.get("random"), problems)
+    if problems:
+        raise InputError(source, problems)
+    parameters = tuple(dict.fromkeys([*grid[0], *samples[0]]))
+    text = base.read_text(encoding="utf-8")
+    from usv_drake.scenario import scenario_from_yaml
+
+    scenario_from_yaml(text, source=str(base), overrides=fixed)  # the base must load
+    runs = []
+    for run, (point, sample) in enumerate(itertools.product(grid, samples)):
+        values = {**point, **sample}
+        overrides = (*fixed, *(f"{key}={value}" for key, value in values.items()))
+        runs.append(RunSpec(run, values, text, str(base), overrides))
+    return Sweep(path=path, base=base, parameters=parameters, runs=tuple(runs))
+
+
+def _value_text(value) -> str:
+    """A parameter value as YAML text that reads back as exactly the same value."""
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, np.floating):
+        return repr(float(value))
+    if isinstance(value, np.integer):
+        return str(int(value))
+    return yaml.safe_dump(value, default_flow_style=True).strip().removesuffix("...").strip()
+
+
+def _grid_points(grid, problems: list[Problem]) -> list[dict[str, str]]:
+    """The grid's points as ``key -> value text``, the last key varying fastest."""
+    if grid is None:
+        return [{}]
+    if not isinstance(grid, dict) or not grid:
+        problems.append(Problem("grid", "must map key paths to lists of values"))
+        return [{}]
+    axes = []
+    for key, values in grid.items():
+        if not isinstance(values, list) or not values:
+            problems.append(Problem(f"grid.{key}", "must be a non-empty list of values"))
+            return [{}]
+        axes.append([(str(key), _value_text(v)) for v in values])
+    return [dict(point) for point in itertools.product(*axes)]
+
+
+def _random_samples(spec, problems: list[Problem]) -> list[dict[str, str]]:
+    """The random samples as ``key -> value text``, drawn from ``default_rng(seed)``."""
+    if spec is None:
+        return [{}]
+    if not isinstance(spec, dict):
+        problems.append(Problem("random", "must be a mapping with samples, seed, parameters"))
+        return [{}]
+    samples, seed, parameters = spec.get("samples"), spec.get("seed", 0), spec.get("parameters")
+    before = len(problems)
+    if not isinstance(samples, int) or isinstance(samples, bool) or samples < 1:
+        problems.append(Problem("random.samples", f"must be a whole number ≥ 1, got {samples!r}"))
+    if not isinstance(seed, int) or isinstance(seed, bool):
+        problems.append(Problem("random.seed", f"must be a whole number, got {seed!r}"))
+    if not isinstance(parameters, dict) or not parameters:
+        problems.append(Problem("random.parameters", "must map key paths to distributions"))
+        return [{}]
+    draws = []
+    for key, distribution in parameters.items():
+        where = f"random.parameters.{key}"
+        if not isinstance(distribution, dict) or len(distribution) != 1:
+            problems.append(Problem(where, f"must be one of {{{', '.join(DISTRIBUTIONS)}: …}}"))
+            continue
+        ((kind, argument),) = distribution.items()
+        if kind not in DISTRIBUTIONS:
+            problems.append(Problem(where, f"{kind!r} is not one of {', '.join(DISTRIBUTIONS)}"))
+        elif kind == "choice" and not (isinstance(argument, list) and argument):
+            problems.append(Problem(f"{where}.choice", "must be a non-empty list"))
+        elif kind in ("uniform", "integers") and not _is_range(argument, kind == "integers"):
+            problems.append(Problem(f"{where}.{kind}", "must be [low, high] with low < high"))
+        else:
+            draws.append((str(key), kind, argument))
+    if len(problems) > before:
+        return [{}]
+    rng = np.random.default_rng(seed)
+    result = []
+    for _ in range(samples):
+        sample = {}
+        for key, kind, argument in draws:
+            if kind == "uniform":
+                value = float(rng.uniform(argument[0], argument[1]))
+            elif kind == "integers":
+                value = int(rng.integers(argument[0], argument[1]))
+            else:
+                value = argument[int(rng.integers(len(argument)))]
+            sample[key] = _value_text(value)
+        result.append(sample)
+    return result
+
+
+def _is_range(argument, integers: bool) -> bool:
+    if not isinstance(argument, list) or len(argument) != 2:
+        return False
+    kinds = (int,) if integers else (int, float)
+    if not all(isinstance(v, kinds) and not isinstance(v, bool) for v in argument):
+        return False
+    return math.isfinite(argument[0]) and math.isfinite(argument[1]) and argument[0] < argument[1]
+
+
+def run_one(spec: RunSpec) -> dict[str, str]:
+    """Simulates one run and returns its CSV row (never raises: a failure is a row).
+
+    Args:
+        spec: The run.
+
+    Returns:
+        The row, ``column -> text``.
+    """
+    row = {"run": str(spec.run), "status": "ok", "error": "", **spec.values}
+    try:
+        from usv_drake.scenario import scenario_from_yaml
+        from usv_drake.simulation import simulate
+
+        scenario = scenario_from_yaml(spec.scenario_text, spec.source, spec.overrides)
+        row.update(metric_row(simulate(scenario).metrics, len(scenario.vessels)))
+    except Exception as error:  # noqa: BLE001 (a failed run is recorded, not raised)
+        row["status"] = "failed"
+        row["error"] = f"{type(error).__name__}: {error}".replace("\n", "; ")
+    return row
+
+
+def metric_row(metrics: dict, vessels: int) -> dict[str, str]:
+    """The per-run summary of a run's metrics, as CSV text (floats at full precision)."""
+    final = list(metrics["final_formation_error"].values())
+    largest = list(metrics["max_formation_error"].values())
+    rms = list(metrics["rms_formation_error"].values())
+    values = {
+        "vessels": vessels,
+        "steps": metrics["steps"],
+        "arrived": metrics["arrived"],
+        "arrival_step": metrics["arrival_step"],
+        "arrival_time": metrics["arrival_time"],
+        "final_leader_x": metrics["final_leader_position"][0],
+        "final_leader_y": metrics["final_leader_position"][1],
+        "worst_final_formation_error": max(final) if final else 0.0,
+        "worst_max_formation_error": max(largest) if largest else 0.0,
+        "mean_rms_formation_error": float(np.mean(rms)) if rms else 0.0,
+        "min_separation": metrics["min_separation"],
+        "min_clearance": metrics["min_clearance"],
+        "escapes": len(metrics["escape_steps"]),
+    }
+    return {key: _cell(value) for key, value in values.items()}
+
+
+def _cell(value) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+# --- The CSV: append as runs finish, resume, and a final sort. ---
+
+
+def finished_rows(csv_path: Path, sweep: Sweep) -> dict[int, dict[str, str]]:
+    """The rows a previous, interrupted run of this sweep left, by run id.
+
+    A line cut short by a kill (no final newline) is dropped, and the file truncated to
+    its last complete line, so appending can go on.
+
+    Args:
+        csv_path: The CSV (may not exist).
+        sweep: The sweep it must belong to.
+
+    Returns:
+        Finished runs.
+
+    Raises:
+        InputError: When the CSV belongs to another sweep (other columns or values).
+    """
+    if not csv_path.exists():
+        return {}
+    data = csv_path.read_bytes()
+    complete = data[: data.rfind(b"\n") + 1]
+    if len(complete) != len(data):
+        with open(csv_path, "r+b") as stream:
+            stream.truncate(len(complete))
+    rows = list(csv.DictReader(io.StringIO(complete.decode("utf-8"))))
+    header = complete.split(b"\n", 1)[0].decode("utf-8").strip().split(",") if complete else []
+    if complete and tuple(header) != sweep.columns:
+        raise InputError(
+            str(csv_path),
+            [Problem("", "has other columns than this sweep's; choose another --out or --force")],
+        )
+    finished = {}
+    by_id = {spec.run: spec for spec in sweep.runs}
+    for row in rows:
+        run = int(row["run"])
+        spec = by_id.get(run)
+        if spec is None or any(row[k] != v for k, v in spec.values.items()):
+            raise InputError(
+                str(csv_path),
+                [Problem(f"run {run}", "does not match this sweep's run; use --force to restart")],
+            )
+        finished[run] = row
+    return finished
+
+
+class CsvAppender:
+    """Appends rows to the sweep CSV, each flushed as soon as its run finishes."""
+
+    def __init__(self, csv_path: Path, columns: tuple[str, ...]):
+        new = not csv_path.exists() or csv_path.stat().st_size == 0
+        csv_path.parent.mkdir(parents=True, exist_ok=True)
+        self._stream = open(csv_path, "a", encoding="utf-8", newline="")  # noqa: SIM115
+        self._writer = csv.DictWriter(self._stream, fieldnames=columns, lineterminator="\n")
+        if new:
+            self._writer.writeheader()
+            self._flush()
+
+    def _flush(self) -> None:
+        self._stream.flush()
+        os.fsync(self._stream.fileno())
+
+    def write(self, row: dict[str, str]) -> None:
+        """Appends one row and makes it durable."""
+        self._writer.writerow(row)
+        self._flush()
+
+    def close(self) -> None:
+        """Closes the file."""
+        self._stream.close()
+
+
+def write_sorted(csv_path: Path, columns: tuple[str, ...], rows: list[dict[str, str]]) -> None:
+    """Rewrites the CSV with its rows in run order (atomically)."""
+    from usv_drake.export import write_atomically
+
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=columns, lineterminator="\n")
+    writer.writeheader()
+    for row in sorted(rows, key=lambda r: int(r["run"])):
+        writer.writerow(row)
+    write_atomically(csv_path, buffer.getvalue())
+
+
+# --- Executors: where runs happen. Each yields rows as runs finish. ---
+
+
+def process_pool_rows(
+    specs: list[RunSpec], workers: int, runs_per_worker: int
+) -> Iterator[dict[str, str]]:
+    """Runs on local worker processes, each replaced after ``runs_per_worker`` runs.
+
+    A worker that dies (a crash in native code) breaks the pool: the runs still pending are
+    retried once in a new pool, and a run that dies twice is recorded as failed.
+
+    Args:
+        specs: The runs to do.
+        workers: Number of worker processes.
+        runs_per_worker: Runs after which a worker process is replaced by a fresh one.
+
+    Yields:
+        Rows, in the order runs finish.
+    """
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
+
+    pending = list(specs)
+    deaths: dict[int, int] = {}
+    context = multiprocessing.get_context("spawn")
+    while pending:
+        retry = []
+        with ProcessPoolExecutor(
+            max_workers=workers, mp_context=context, max_tasks_per_child=runs_per_worker
+        ) as pool:
+            futures = {pool.submit(run_one, spec): spec for spec in pending}
+            for future in as_completed(futures):
+                spec = futures[future]
+                try:
+                    row = future.result()
+                except BrokenProcessPool:
+                    deaths[spec.run] = deaths.get(spec.run, 0) + 1
+                    if deaths[spec.run] < 2:
+                        retry.append(spec)
+                        continue
+                    row = {
+                        "run": str(spec.run),
+                        "status": "failed",
+                        "error": "the worker process died during this run",
+                        **spec.values,
+                    }
+                yield row
+        pending = retry
+
+
+def dask_rows(specs: list[RunSpec], address: str | None, workers: int) -> Iterator[dict[str, str]]:
+    """Runs on a Dask cluster (a local one of ``workers`` processes when no address).
+
+    Args:
+        specs: The runs to do.
+        address: The scheduler, e.g. ``tcp://10.0.0.5:8786``; ``None`` starts a local
+            cluster for the sweep's duration.
+        workers: Worker processes of the local cluster.
+
+    Yields:
+        Rows, in the order runs finish.
+    """
+    try:
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise InputError(
+            "--executor", [Problem("dask", "needs the dask extra: pip install 'usv_drake[dask]'")]
+        ) from None
+    cluster = None
+    if address is None:
+        cluster = LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+        )
+        address = cluster.scheduler_address
+    try:
+        with Client(address) as client:
+            futures = [client.submit(run_one, spec, pure=False) for spec in specs]
+            for future in as_completed(futures):
+                yield future.result()
+    finally:
+        if cluster is not None:
+            cluster.close()
+
+
+# --- The whole sweep. ---
+
+
+@dataclass
+class SweepSummary:
+    """What a sweep did.
+
+    Attributes:
+        total: Runs in the sweep.
+        skipped: Runs already finished by an earlier, interrupted attempt.
+        done: Runs done now.
+        failed: Runs (of all) recorded as failed.
+        seconds: Wall time of this attempt.
+    """
+
+    total: int
+    skipped: int
+    done: int
+    failed: int
+    seconds: float
+
+
+def run_sweep(
+    sweep: Sweep,
+    csv_path: Path,
+    *,
+    executor: str = "process",
+    workers: int | None = None,
+    runs_per_worker: int = 20,
+    address: str | None = None,
+    retry_failed: bool = False,
+    progress: Callable[[int, int, int], None] | None = None,
+) -> SweepSummary:
+    """Runs every run of a sweep that the CSV does not hold yet.
+
+    Args:
+        sweep: The sweep.
+        csv_path: Where rows go (appended as runs finish; sorted when all are done).
+        executor: ``process`` (local worker processes) or ``dask``.
+        workers: Worker processes (default: the machine's cores).
+        runs_per_worker: Runs after which a local worker process is replaced.
+        address: The Dask scheduler's address (``None``: a local cluster).
+        retry_failed: Run again the runs an earlier attempt recorded as failed.
+        progress: Called as ``progress(finished, total, failed)`` after every run.
+
+    Returns:
+        The summary.
+    """
+    start = time.perf_counter()
+    workers = workers or os.cpu_count() or 1
+    finished = finished_rows(csv_path, sweep)
+    if retry_failed:
+        finished = {run: row for run, row in finished.items() if row["status"] == "ok"}
+        write_sorted(csv_path, sweep.columns, list(finished.values()))
+    todo = [spec for spec in sweep.runs if spec.run not in finished]
+    rows = dict(finished)
+    failed = sum(row["status"] != "ok" for row in rows.values())
+    if progress:
+        progress(len(rows), len(sweep.runs), failed)
+    if todo:
+        if executor == "process":
+            stream = process_pool_rows(todo, workers, runs_per_worker)
+        elif executor == "dask":
+            stream = dask_rows(todo, address, workers)
+        else:
+            raise InputError("--executor", [Problem(executor, "must be process or dask")])
+        appender = CsvAppender(csv_path, sweep.columns)
+        try:
+            for row in stream:
+                appender.write(row)
+                rows[int(row["run"])] = row
+                failed += row["status"] != "ok"
+                if progress:
+                    progress(len(rows), len(sweep.runs), failed)
+        finally:
+            appender.close()
+    write_sorted(csv_path, sweep.columns, list(rows.values()))
+    return SweepSummary(
+        total=len(sweep.runs),
+        skipped=len(finished),
+        done=len(todo),
+        failed=failed,
+        seconds=time.perf_counter() - start,
+    )
+
+
+class ProgressBar:
+    """A one-line progress bar on a terminal: ``[#####-----] 12/40 runs, 1 failed, 30 s left``."""
+
+    def __init__(self, stream=None, width: int = 30):
+        self._stream = stream or sys.stderr
+        self._width = width
+        self._start = time.perf_counter()
+        self._first: int | None = None
+
+    def __call__(self, finished: int, total: int, failed: int) -> None:
+        """Redraws the bar."""
+        if self._first is None:
+            self._first = finished
+        filled = round(self._width * finished / max(total, 1))
+        elapsed = time.perf_counter() - self._start
+        done_now = finished - self._first
+        left = ""
+        if 0 < done_now and finished < total:
+            left = f", {elapsed / done_now * (total - finished):.0f} s left"
+        line = (
+            f"\r[{'#' * filled}{'-' * (self._width - filled)}] {finished}/{total} runs, "
+            f"{failed} failed{left}   "
+        )
+        self._stream.write(line)
+        if finished >= total:
+            self._stream.write("\n")
+        self._stream.flush()
