@@ -40,8 +40,8 @@ def formation_offsets(
     - ``wedge``: a filled arrowhead behind the leader; row ``r`` holds ``r + 1`` slots
       ``spacing`` apart, rows ``spacing·√3/2`` apart, so every slot's nearest neighbours
       are exactly ``spacing`` away (a triangular lattice).
-    - ``circle``: the followers evenly on a ring around the leader, ``spacing`` apart along
-      the ring (the radius is at least ``spacing``).
+    - ``circle``: the followers evenly on a ring around the leader, neighbours ``spacing``
+      apart (the radius is at least ``spacing``).
     - ``grid``: rows of ``columns`` slots (default ``ceil(√count)``) behind a front row
       whose middle slot is the leader's.
     - ``explicit``: ``offsets`` as given (the first is the leader's and must be ``(0, 0)``).
@@ -74,7 +74,9 @@ def formation_offsets(
         return _by_distance(np.array(slots[:count]))
     if shape == "circle":
         followers = count - 1
-        radius = max(spacing, followers * spacing / (2.0 * math.pi))
+        # Neighbours on the ring are ``spacing`` apart in a straight line (the chord).
+        chord_radius = spacing / (2.0 * math.sin(math.pi / followers)) if followers > 1 else 0.0
+        radius = max(spacing, chord_radius)
         angles = math.pi + 2.0 * math.pi * np.arange(followers) / max(followers, 1)
         ring = radius * np.column_stack([np.cos(angles), np.sin(angles)])
         return np.vstack([np.zeros((1, 2)), ring]).reshape(-1, 2)
@@ -170,9 +172,10 @@ def random_obstacle_field(
     """Circular obstacles scattered uniformly over a rectangle, away from given points.
 
     Candidates are drawn in batches from ``default_rng(seed)``; one whose surface comes
-    within ``clearance`` of a point of ``keep_clear`` (the vessels' starts and the goal
-    slots) is rejected, so no vessel starts on an obstacle and every slot at the goal is
-    free. At most ``50 · count`` candidates are tried.
+    within ``clearance`` of a point of ``keep_clear`` (the vessels' starts and the goal) is
+    rejected, so no vessel starts on an obstacle and the goal is free. (Followers' slots at
+    the goal are not kept free: a large formation's slots cover the whole field.) At most
+    ``50 · count`` candidates are tried.
 
     Args:
         region: ``[x_min, y_min, x_max, y_max]`` (m).
@@ -341,9 +344,8 @@ def expand(scenario) -> list[Problem]:
         area = (region[2] - region[0]) * (region[3] - region[1])
         count = o.count if o.count is not None else round(o.density * area)
         poses = np.array([v.pose for v in scenario.vessels], dtype=float).reshape(-1, 3)
-        offsets = np.array([v.offset for v in scenario.vessels], dtype=float).reshape(-1, 2)
-        slots = np.asarray(scenario.goal, dtype=float) + offsets
-        keep_clear = np.vstack([poses[:, :2], slots]) if len(poses) else np.zeros((0, 2))
+        goal = np.asarray(scenario.goal, dtype=float).reshape(1, 2)
+        keep_clear = np.vstack([poses[:, :2], goal])
         field = random_obstacle_field(
             region, count, (o.radius[0], o.radius[1]), o.seed, keep_clear, o.clearance
         )

@@ -197,7 +197,7 @@ class ObstacleFieldGenerator:
         region: ``[x_min, y_min, x_max, y_max]`` (m) over which centres are uniform.
         radius: ``[r_min, r_max]`` (m); radii are uniform in it.
         seed: Seed of the field's generator (independent of the escape's ``seed``).
-        clearance: Free surface distance kept around every vessel's start and goal slot (m).
+        clearance: Free surface distance kept around every vessel's start and the goal (m).
     """
 
     count: int | None = None

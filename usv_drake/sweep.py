@@ -390,10 +390,12 @@ def write_sorted(csv_path: Path, columns: tuple[str, ...], rows: list[dict[str, 
 def process_pool_rows(
     specs: list[RunSpec], workers: int, runs_per_worker: int
 ) -> Iterator[dict[str, str]]:
-    """Runs on local worker processes, each replaced after ``runs_per_worker`` runs.
+    """Runs on local worker processes, each replaced by a fresh one after ``runs_per_worker``.
 
-    A worker that dies (a crash in native code) breaks the pool: the runs still pending are
-    retried once in a new pool, and a run that dies twice is recorded as failed.
+    Each worker gets one run at a time over its own pipe, so the parent always knows what a
+    worker is doing: a worker that dies (a crash in native code) has its run recorded as
+    failed, and a new worker takes its place. (``ProcessPoolExecutor``'s own
+    ``max_tasks_per_child`` deadlocks on Python 3.12.1 when it replaces workers.)
 
     Args:
         specs: The runs to do.
@@ -404,35 +406,67 @@ def process_pool_rows(
         Rows, in the order runs finish.
     """
     import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-    from concurrent.futures.process import BrokenProcessPool
+    from collections import deque
+    from multiprocessing.connection import wait
 
-    pending = list(specs)
-    deaths: dict[int, int] = {}
     context = multiprocessing.get_context("spawn")
-    while pending:
-        retry = []
-        with ProcessPoolExecutor(
-            max_workers=workers, mp_context=context, max_tasks_per_child=runs_per_worker
-        ) as pool:
-            futures = {pool.submit(run_one, spec): spec for spec in pending}
-            for future in as_completed(futures):
-                spec = futures[future]
+    pending = deque(specs)
+    busy: dict = {}  # connection -> [process, spec being run, runs done]
+
+    def start_worker(spec: RunSpec) -> None:
+        parent, child = context.Pipe()
+        process = context.Process(target=_worker_loop, args=(child,), daemon=True)
+        process.start()
+        child.close()
+        parent.send(spec)
+        busy[parent] = [process, spec, 0]
+
+    try:
+        while pending or busy:
+            while pending and len(busy) < workers:
+                start_worker(pending.popleft())
+            sentinels = {entry[0].sentinel: connection for connection, entry in busy.items()}
+            for ready in wait([*busy, *sentinels]):
+                connection = sentinels.get(ready, ready)
+                if connection not in busy:
+                    continue  # already handled through its pipe
+                process, spec, done = busy[connection]
                 try:
-                    row = future.result()
-                except BrokenProcessPool:
-                    deaths[spec.run] = deaths.get(spec.run, 0) + 1
-                    if deaths[spec.run] < 2:
-                        retry.append(spec)
-                        continue
-                    row = {
+                    row = connection.recv()
+                except (EOFError, OSError):
+                    process.join()
+                    del busy[connection]
+                    yield {
                         "run": str(spec.run),
                         "status": "failed",
-                        "error": "the worker process died during this run",
+                        "error": f"the worker process died (exit code {process.exitcode})",
                         **spec.values,
                     }
+                    continue
                 yield row
-        pending = retry
+                done += 1
+                if done < runs_per_worker and pending:
+                    next_spec = pending.popleft()
+                    connection.send(next_spec)
+                    busy[connection] = [process, next_spec, done]
+                else:
+                    connection.send(None)
+                    process.join()
+                    connection.close()
+                    del busy[connection]
+    finally:
+        for process, _, _ in busy.values():
+            process.terminate()
+            process.join()
+
+
+def _worker_loop(connection) -> None:
+    """A worker process: runs what arrives on its pipe until told to stop (``None``)."""
+    while True:
+        spec = connection.recv()
+        if spec is None:
+            return
+        connection.send(run_one(spec))
 
 
 def dask_rows(specs: list[RunSpec], address: str | None, workers: int) -> Iterator[dict[str, str]]:

@@ -1,0 +1,141 @@
+"""Sweeps: runs listed from grids and seeded samples, rows as runs finish, resume, executors."""
+
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from usv_drake.errors import InputError
+from usv_drake.sweep import METRIC_COLUMNS, load_sweep, run_one, run_sweep
+
+from .conftest import ROOT
+
+SWEEP = ROOT / "tests" / "data" / "sweep_small.yaml"
+
+
+def read_rows(path):
+    with open(path, newline="") as stream:
+        return list(csv.DictReader(stream))
+
+
+def test_grid_times_samples_in_order_with_seeded_values():
+    sweep = load_sweep(SWEEP)
+    assert len(sweep.runs) == 3 * 3 * 2
+    assert sweep.parameters == ("gains.consensus", "communication.delay_steps", "gains.repulsion")
+    first, second = sweep.runs[0].values, sweep.runs[1].values
+    assert first["gains.consensus"] == "0.3" and first["communication.delay_steps"] == "1"
+    assert first["gains.consensus"] == second["gains.consensus"]
+    assert first["gains.repulsion"] != second["gains.repulsion"]  # two samples per point
+    # Samples are seeded: the same file lists the same runs; values read back exactly.
+    assert load_sweep(SWEEP).runs == sweep.runs
+    assert 5.0 <= float(first["gains.repulsion"]) < 15.0
+    assert sweep.runs[0].overrides[:2] == ("steps=300", "stop_at_goal=false")
+
+
+def test_one_run_gives_the_same_metrics_as_simulating_it_directly(reference_scenario):
+    from usv_drake import simulate
+    from usv_drake.scenario import load_scenario
+
+    spec = load_sweep(SWEEP).runs[4]  # gains.consensus 0.3, delay 2, first sample
+    row = run_one(spec)
+    assert row["status"] == "ok", row["error"]
+    scenario = load_scenario(ROOT / "scenarios" / "paper_reference.yaml", spec.overrides)
+    metrics = simulate(scenario).metrics
+    assert float(row["min_separation"]) == metrics["min_separation"]
+    assert int(row["steps"]) == 300 and row["arrived"] == "false"
+    assert set(METRIC_COLUMNS) <= set(row)
+
+
+def test_a_failed_run_is_a_row_with_its_error():
+    spec = next(s for s in load_sweep(SWEEP).runs if s.values["communication.delay_steps"] == "0")
+    row = run_one(spec)
+    assert row["status"] == "failed"
+    assert "communication.delay_steps: must be at least 1" in row["error"]
+
+
+def test_bad_sweep_files_name_the_key(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(
+        "base: nowhere.yaml\ngrid: {gains.consensus: []}\n"
+        "random: {samples: 0, parameters: {seed: {normal: [0, 1]}}}\nextra: 1\n"
+    )
+    with pytest.raises(InputError) as error:
+        load_sweep(bad)
+    keys = [p.key for p in error.value.problems]
+    assert keys == [
+        "extra",
+        "base",
+        "grid.gains.consensus",
+        "random.samples",
+        "random.parameters.seed",
+    ]
+
+
+def sweep_command(out, *extra):
+    return [sys.executable, "-m", "usv_drake.cli", "sweep", str(SWEEP), "--out", str(out), *extra]
+
+
+def test_a_killed_sweep_resumes_without_redoing_finished_runs(tmp_path):
+    out = tmp_path / "killed.csv"
+    process = subprocess.Popen(
+        sweep_command(out, "--workers", "1"),
+        cwd=ROOT,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
+    deadline = time.monotonic() + 120
+    try:
+        while time.monotonic() < deadline and process.poll() is None:
+            if out.exists() and len(out.read_text().splitlines()) >= 1 + 5:
+                break
+            time.sleep(0.05)
+    finally:
+        os.killpg(process.pid, signal.SIGKILL)  # the sweep and its worker processes
+        process.wait()
+    before = read_rows(out)
+    total = len(load_sweep(SWEEP).runs)
+    assert 5 <= len(before) < total, "the sweep was not killed halfway"
+    done = subprocess.run(
+        sweep_command(out, "--workers", "2"), cwd=ROOT, capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode == 0, done.stderr
+    assert f"{len(before)} already done" in done.stdout
+    after = read_rows(out)
+    assert [int(r["run"]) for r in after] == list(range(total))  # every run exactly once
+    finished_before = {r["run"]: r for r in before}
+    for row in after:  # what was finished was kept, not redone
+        if row["run"] in finished_before:
+            assert row == finished_before[row["run"]]
+    assert sum(r["status"] == "failed" for r in after) == 3 * 2
+
+
+def test_process_pool_and_dask_cluster_give_identical_csvs(tmp_path):
+    pytest.importorskip("distributed")
+    from distributed import LocalCluster
+
+    sweep = load_sweep(SWEEP)
+    pool_csv, dask_csv = tmp_path / "pool.csv", tmp_path / "dask.csv"
+    summary = run_sweep(sweep, pool_csv, executor="process", workers=2, runs_per_worker=5)
+    assert summary.done == len(sweep.runs) and summary.failed == 6
+    with LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        run_sweep(sweep, dask_csv, executor="dask", address=cluster.scheduler_address)
+    assert dask_csv.read_bytes() == pool_csv.read_bytes()
+    assert len(read_rows(pool_csv)) == len(sweep.runs)
+    # Started again, a finished sweep does nothing and leaves the file as it was.
+    again = run_sweep(sweep, pool_csv, executor="process", workers=2)
+    assert again.done == 0 and again.skipped == len(sweep.runs)
+    assert pool_csv.read_bytes() == dask_csv.read_bytes()
+
+
+def test_a_csv_of_another_sweep_is_refused(tmp_path):
+    out = tmp_path / "other.csv"
+    out.write_text("run,status,error,something\n0,ok,,1\n")
+    with pytest.raises(InputError, match="other columns"):
+        run_sweep(load_sweep(SWEEP), out, workers=1)
