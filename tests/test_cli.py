@@ -134,6 +134,6 @@ def test_committed_diagrams_are_up_to_date():
 
 
 def test_bench_speed_prints_figures():
-    done = run_cli("bench", "speed", "--steps", "50", "--repeats", "2")
+    done = run_cli("bench", "speed", REFERENCE, "--steps", "50", "--repeats", "2")
     assert done.returncode == 0, done.stderr
     assert "simulate, median" in done.stdout and "per vessel per step" in done.stdout

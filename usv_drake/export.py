@@ -49,8 +49,10 @@ def trajectory_csv(result: SimulationResult) -> str:
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(["t"] + [f"{n}.{c}" for n in result.names for c in STATE_COLUMNS])
     flat = result.states.reshape(len(result.t), -1)
-    for time, row in zip(result.t, flat, strict=True):
-        writer.writerow([repr(float(time))] + [repr(float(v)) for v in row])
+    # Floats need no CSV quoting; joining their reprs directly is several times faster
+    # than csv.writer on NumPy scalars (it matters at a thousand vessels), same bytes.
+    for time, row in zip(result.t.tolist(), flat.tolist(), strict=True):
+        buffer.write(repr(time) + "," + ",".join(map(repr, row)) + "\n")
     return buffer.getvalue()
 
 
