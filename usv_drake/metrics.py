@@ -23,6 +23,9 @@ ALL_PAIRS_MAX_VESSELS = 64
 #: Largest number of (step, vessel, obstacle) distances held in memory at once.
 CHUNK_ELEMENTS = 4_000_000
 
+#: Above this many (vessel, obstacle) pairs, clearances go through a k-d tree of obstacles.
+LARGE_CLEARANCE_PAIRS = 4_000
+
 
 def min_separation(positions: np.ndarray) -> np.ndarray:
     """Smallest centre-to-centre distance between any two vessels at each step.
@@ -69,7 +72,7 @@ def min_clearance(positions: np.ndarray, obstacles: np.ndarray) -> np.ndarray:
     """
     if len(obstacles) == 0:
         return np.full(positions.shape[0], np.inf)
-    if positions.shape[1] * len(obstacles) > CHUNK_ELEMENTS // 100:
+    if positions.shape[1] * len(obstacles) > LARGE_CLEARANCE_PAIRS:
         return _min_clearance_large(positions, obstacles)
     gaps = positions[:, :, None, :] - obstacles[None, None, :, :2]
     surface = np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[None, None, :, 2]
