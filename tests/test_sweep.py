@@ -139,3 +139,19 @@ def test_a_csv_of_another_sweep_is_refused(tmp_path):
     out.write_text("run,status,error,something\n0,ok,,1\n")
     with pytest.raises(InputError, match="other columns"):
         run_sweep(load_sweep(SWEEP), out, workers=1)
+
+
+def test_progress_bar_draws_on_one_line_and_ends_it():
+    import io
+
+    from usv_drake.sweep import ProgressBar
+
+    stream = io.StringIO()
+    bar = ProgressBar(stream, width=10)
+    bar(0, 4, 0)
+    bar(2, 4, 1)
+    bar(4, 4, 1)
+    text = stream.getvalue()
+    assert "\r[#####-----] 2/4 runs, 1 failed" in text and "s left" in text
+    assert text.endswith("\n") and text.count("\n") == 1
+    assert "\r[##########] 4/4 runs, 1 failed" in text
