@@ -106,3 +106,23 @@ def test_vectorized_runs_are_bit_identical_for_the_same_scenario():
     scenario = load_scenario(GENERATED_30, overrides=["fleet_mode=vectorized", "steps=200"])
     first, second = simulate(scenario), simulate(scenario)
     np.testing.assert_array_equal(first.states, second.states)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "vessels: [{pose: [0, 0, 0]}]\nadjacency: [[0]]\ngoal: [3, 0]\nsteps: 50\n",
+        "vessels: [{pose: [0, 0, 0]}, {pose: [-5, 0, 0], offset: [-1, 0]}]\n"
+        "adjacency: [[0, 0], [1, 0]]\ngoal: [5, 0]\nsteps: 60\nstop_at_goal: false\n"
+        "gains: {leader_feedforward: 0.0}\ncommunication: {range: 3.0}\n",
+        "generate: {formation: {shape: circle, count: 9, spacing: 1.0}, topology: {kind: chain}}\n"
+        "goal: [5, 5]\nsteps: 200\nsensing: {leader_sees_vessels: true, detection_range: 2.0}\n"
+        "obstacles: [{position: [2.5, 2.4], radius: 0.5}]\n",
+    ],
+    ids=["leader-alone", "link-cut", "circle-leader-sees-vessels"],
+)
+def test_modes_agree_on_small_corner_cases(text):
+    from usv_drake import scenario_from_yaml
+
+    per_vessel, vectorized = both_modes(scenario_from_yaml(text))
+    assert_same_run(per_vessel, vectorized)
