@@ -123,7 +123,7 @@ def test_process_pool_and_dask_cluster_give_identical_csvs(tmp_path):
     summary = run_sweep(sweep, pool_csv, executor="process", workers=2, runs_per_worker=5)
     assert summary.done == len(sweep.runs) and summary.failed == 6
     with LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
     ) as cluster:
         run_sweep(sweep, dask_csv, executor="dask", address=cluster.scheduler_address)
     assert dask_csv.read_bytes() == pool_csv.read_bytes()

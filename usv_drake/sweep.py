@@ -490,7 +490,11 @@ def dask_rows(specs: list[RunSpec], address: str | None, workers: int) -> Iterat
     cluster = None
     if address is None:
         cluster = LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
         )
         address = cluster.scheduler_address
     try:
