@@ -241,6 +241,93 @@ class EnvironmentConfig:
 PLANTS = ("kinematic", "otter")
 
 
+# --- Generators (issue 5): a compact description of a fleet, expanded at load time. ---
+
+
+@dataclass
+class FormationGenerator:
+    """A formation shape that generates the ``vessels`` (see ``usv_drake.generators``).
+
+    Attributes:
+        shape: ``line``, ``wedge``, ``circle``, ``grid`` or ``explicit``.
+        count: Number of vessels, the leader included (not for ``explicit``).
+        spacing: Distance between neighbouring slots (m).
+        columns: Slots per row of a ``grid`` (0: ``ceil(√count)``).
+        offsets: The ``explicit`` offsets in the formation's frame, the leader's first.
+        start: The leader's initial position ``[x, y]`` (m).
+        heading: Direction of travel (rad) that turns the shape; unset: toward the goal.
+    """
+
+    shape: str = "wedge"
+    count: int = 6
+    spacing: float = 1.5
+    columns: int = 0
+    offsets: list[list[float]] = field(default_factory=list)
+    start: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    heading: float | None = None
+
+
+@dataclass
+class TopologyGenerator:
+    """A communication graph that generates the ``adjacency`` matrix.
+
+    Attributes:
+        kind: ``star``, ``chain``, ``tree``, ``knn`` or ``explicit``.
+        branching: Branching factor of a ``tree``.
+        neighbours: ``k`` of ``knn``: how many vessels ahead each follower listens to.
+        matrix: The ``explicit`` matrix.
+    """
+
+    kind: str = "star"
+    branching: int = 2
+    neighbours: int = 3
+    matrix: list[list[float]] = field(default_factory=list)
+
+
+@dataclass
+class ObstacleFieldGenerator:
+    """A random field of circular obstacles, appended to ``obstacles``.
+
+    Attributes:
+        count: Number of obstacles (give this or ``density``).
+        density: Obstacles per square metre of ``region``.
+        region: ``[x_min, y_min, x_max, y_max]`` (m) over which centres are uniform.
+        radius: ``[r_min, r_max]`` (m); radii are uniform in it.
+        seed: Seed of the field's generator (independent of the escape's ``seed``).
+        clearance: Free surface distance kept around every vessel's start and the goal (m).
+    """
+
+    count: int | None = None
+    density: float | None = None
+    region: list[float] = field(default_factory=list)
+    radius: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    seed: int = 0
+    clearance: float = 1.5
+
+
+@dataclass
+class Generate:
+    """Generators that fill in parts of a scenario at load time.
+
+    Attributes:
+        formation: Generates ``vessels``.
+        topology: Generates ``adjacency``.
+        obstacles: Appends a random field to ``obstacles``.
+    """
+
+    formation: FormationGenerator | None = None
+    topology: TopologyGenerator | None = None
+    obstacles: ObstacleFieldGenerator | None = None
+
+
+#: How a fleet becomes a diagram: one set of systems per vessel, a few array systems for the
+#: whole fleet, or the faster of the two for the fleet's size.
+FLEET_MODES = ("per_vessel", "vectorized", "auto")
+
+#: ``fleet_mode: auto`` builds the per-vessel diagram up to this many vessels.
+AUTO_PER_VESSEL_MAX = 12
+
+
 @dataclass
 class Scenario:
     """Everything a run needs. Defaults are the reference program's values.
@@ -270,6 +357,8 @@ class Scenario:
         otter: Otter parameters (``plant: otter``).
         autopilot: The Otter's autopilot (``plant: otter``).
         environment: Current and wind (``plant: otter``).
+        generate: Generators expanded at load time into vessels, adjacency and obstacles.
+        fleet_mode: ``per_vessel``, ``vectorized`` or ``auto`` (per-vessel for small fleets).
     """
 
     name: str = ""
@@ -295,6 +384,8 @@ class Scenario:
     otter: OtterConfig = field(default_factory=OtterConfig)
     autopilot: AutopilotConfig = field(default_factory=AutopilotConfig)
     environment: EnvironmentConfig = field(default_factory=EnvironmentConfig)
+    generate: Generate | None = None
+    fleet_mode: str = "auto"
 
     # Derived views, computed from the fields (not part of the file format).
 
@@ -438,6 +529,8 @@ def scenario_from_yaml(
         raise InputError(source, [_problem_from_yaml_error(str(error))]) from None
     if adjacency is not None:
         scenario.adjacency = [[float(a) for a in row] for row in adjacency]
+    if scenario.generate is not None:
+        _expand_generators(scenario, source)
     _fill_default_names(scenario)
     problems = validate(scenario)
     if problems:
@@ -549,6 +642,19 @@ def _problem_from_yaml_error(message: str) -> Problem:
     first = message.strip().splitlines()[0] if message.strip() else message
     key_match = re.search(r"key '([^']+)'", first) or re.search(r"for '([^']+)'", first)
     return Problem(key_match.group(1) if key_match else "", first)
+
+
+def _expand_generators(scenario: Scenario, source: str) -> None:
+    """Expands the ``generate:`` section in place, or raises InputError naming its keys."""
+    from usv_drake import generators
+
+    problems = generators.generator_problems(
+        scenario.generate, bool(scenario.vessels), bool(scenario.adjacency)
+    )
+    if not problems:
+        problems = generators.expand(scenario)
+    if problems:
+        raise InputError(source, problems)
 
 
 def _fill_default_names(scenario: Scenario) -> None:
@@ -703,9 +809,11 @@ def _check_counts(scenario: Scenario) -> list[Problem]:
 
 
 def _check_choices(scenario: Scenario) -> list[Problem]:
-    """Named choices (repulsion law, escape strategy) are known."""
-    return _choice("avoidance.law", scenario.avoidance.law, AVOIDANCE_LAWS) + _choice(
-        "escape.strategy", scenario.escape.strategy, ESCAPE_STRATEGIES
+    """Named choices (repulsion law, escape strategy, fleet mode) are known."""
+    return (
+        _choice("avoidance.law", scenario.avoidance.law, AVOIDANCE_LAWS)
+        + _choice("escape.strategy", scenario.escape.strategy, ESCAPE_STRATEGIES)
+        + _choice("fleet_mode", scenario.fleet_mode, FLEET_MODES)
     )
 
 
@@ -916,6 +1024,23 @@ def _positive_numbers(scenario: Scenario) -> list[tuple[str, float]]:
     return pairs
 
 
+def resolved_fleet_mode(scenario: Scenario) -> str:
+    """``per_vessel`` or ``vectorized``: what ``fleet_mode`` means for this scenario."""
+    if scenario.fleet_mode != "auto":
+        return scenario.fleet_mode
+    if scenario.plant != "kinematic":  # the vectorised plant is the kinematic one
+        return "per_vessel"
+    return "per_vessel" if len(scenario.vessels) <= AUTO_PER_VESSEL_MAX else "vectorized"
+
+
+def _check_fleet_mode_plant(scenario: Scenario) -> list[Problem]:
+    """The vectorised fleet simulates the kinematic plant only."""
+    if scenario.fleet_mode == "vectorized" and scenario.plant != "kinematic":
+        message = f"vectorized supports plant: kinematic only, not {scenario.plant!r}"
+        return [Problem("fleet_mode", message + "; use per_vessel or auto")]
+    return []
+
+
 def scenario_to_dict(scenario: Scenario) -> dict:
     """The scenario as plain data (for metrics files and worker processes)."""
     return dataclasses.asdict(scenario)
@@ -1012,5 +1137,6 @@ STRUCTURE_CHECKS = (
     _check_counts,
     _check_choices,
     validate_vessel_model,
+    _check_fleet_mode_plant,
 )
 RELATION_CHECKS = (_check_topology, _check_formation, _check_start_and_goal)
