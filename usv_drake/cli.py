@@ -186,6 +186,14 @@ def _run(args: argparse.Namespace) -> int:
     scenario = _load(args)
     _check_at_least("--steps", args.steps)
     out = args.out or Path("out") / (scenario.name or args.scenario.stem)
+    if _replay_too_large(scenario, args):
+        print(
+            f"note: no replay.html: {len(scenario.vessels)} vessels are more than the "
+            f"{MAX_REPLAY_VESSELS} a replay holds in reasonable size and time "
+            "(about 1.5 KB and 0.3 ms per vessel per step); --replay forces it",
+            file=sys.stderr,
+        )
+        args.no_replay = True
     meshcat = _open_meshcat(args)  # checks --realtime before anything is written
     # Results are staged and moved into `out` only when all are written: an interrupted or
     # failed run leaves `out` as it was.
@@ -241,6 +249,22 @@ def _add_view_arguments(run: argparse.ArgumentParser) -> None:
         action="store_true",
         help="do not record replay.html (drawing costs about 0.3 ms per vessel per step)",
     )
+    run.add_argument(
+        "--replay",
+        action="store_true",
+        help=f"record replay.html even for fleets of more than {MAX_REPLAY_VESSELS} vessels",
+    )
+
+
+#: Fleets larger than this get no replay.html unless ``--replay`` asks for it: the file grows
+#: by about 1.5 KB and the run by about 0.3 ms per vessel per step.
+MAX_REPLAY_VESSELS = 100
+
+
+def _replay_too_large(scenario: Scenario, args: argparse.Namespace) -> bool:
+    """Whether the default replay of this run would be unreasonably large."""
+    wanted = not args.no_replay and not args.meshcat and not args.replay
+    return wanted and len(scenario.vessels) > MAX_REPLAY_VESSELS
 
 
 def _open_meshcat(args: argparse.Namespace):
