@@ -7,12 +7,24 @@ for one vessel (shape ``(2,)``) and for a whole fleet (shape ``(N, 2)``) alike.
 
 from usv_drake.laws.attraction import goal_attraction, goal_attraction_potential
 from usv_drake.laws.consensus import consensus_term, edge_weight, saturate
-from usv_drake.laws.escape import random_kick, should_escape
+from usv_drake.laws.escape import (
+    escape_command,
+    escape_side,
+    next_escape_state,
+    random_kick,
+    should_escape,
+    should_leave_escape,
+    tangent_push,
+)
 from usv_drake.laws.limits import confine
 from usv_drake.laws.repulsion import (
     LAWS,
     RepulsionParams,
+    improved_repulsion,
+    improved_repulsion_potential,
     repulsion,
+    sensor_weighted_repulsion,
+    sensor_weighted_repulsion_potential,
     traditional_repulsion,
     traditional_repulsion_potential,
 )
@@ -23,12 +35,21 @@ __all__ = [
     "confine",
     "consensus_term",
     "edge_weight",
+    "escape_command",
+    "escape_side",
     "goal_attraction",
     "goal_attraction_potential",
+    "improved_repulsion",
+    "improved_repulsion_potential",
+    "next_escape_state",
     "random_kick",
     "repulsion",
     "saturate",
+    "sensor_weighted_repulsion",
+    "sensor_weighted_repulsion_potential",
     "should_escape",
+    "should_leave_escape",
+    "tangent_push",
     "traditional_repulsion",
     "traditional_repulsion_potential",
 ]

@@ -1,4 +1,4 @@
-"""Obstacle repulsion laws and their potentials (paper Eq. 16-17)."""
+"""Obstacle repulsion laws and their potentials (paper Eq. 16-17, 20-21 and 22)."""
 
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -90,17 +90,182 @@ def traditional_repulsion_potential(
     return np.where(_active(distance, influence_range, mask), terms, 0.0).sum(axis=-1)
 
 
+def _goal_geometry(position: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Distance to the goal, shape ``(...)``, and the unit vector toward it (zero at the goal)."""
+    to_goal = np.asarray(goal, dtype=float) - position
+    distance = np.hypot(to_goal[..., 0], to_goal[..., 1])
+    safe = np.where(distance == 0.0, 1.0, distance)
+    return distance, to_goal / safe[..., None]
+
+
+def _goal_factor(goal_distance: np.ndarray, exponent: float, reference_length: float):
+    """``(ρ_g/ρ_ref)^n`` and its derivative with respect to ``ρ_g``, shapes ``(...)``."""
+    scaled = goal_distance / reference_length
+    factor = scaled**exponent
+    if exponent == 0.0:
+        return factor, np.zeros_like(scaled)
+    # For n < 1 the derivative is unbounded at the goal; hold it at its value a
+    # MIN_DISTANCE away so the force stays finite (it is multiplied by a unit vector that
+    # is zero exactly at the goal).
+    scaled = np.maximum(scaled, MIN_DISTANCE / reference_length) if exponent < 1.0 else scaled
+    return factor, exponent * scaled ** (exponent - 1.0) / reference_length
+
+
+def improved_repulsion(
+    position: np.ndarray,
+    obstacles: np.ndarray,
+    goal: np.ndarray,
+    gain: float,
+    influence_range: float,
+    exponent: float,
+    reference_length: float,
+    mask: np.ndarray | None = None,
+) -> np.ndarray:
+    """The paper's improved repulsion (Eq. 21), ``F = F₁ + F₂``, summed over ``ρ ≤ ρ₀``.
+
+    With ``s = ρ_g / ρ_ref`` and ``c = 1/ρ - 1/ρ₀``:
+
+    - ``F₁ = k c sⁿ / ρ² · unit(p - q)``, away from the obstacle;
+    - ``F₂ = ½ k c² · n sⁿ⁻¹ / ρ_ref · unit(g - p)``, toward the goal.
+
+    Both vanish at the goal (for ``n > 0``), so the goal is the minimum of the total field
+    even when it lies within an obstacle's influence range. ``n = 0`` is the traditional
+    law.
+
+    Args:
+        position: Position(s), shape ``(..., 2)``.
+        obstacles: Rows ``(x, y, radius)``, shape ``(..., M, 3)``.
+        goal: The vessel's own goal, shape ``(..., 2)``.
+        gain: ``k``.
+        influence_range: ``ρ₀`` (m).
+        exponent: ``n`` (≥ 0).
+        reference_length: ``ρ_ref`` (m, > 0).
+        mask: Optional, shape ``(..., M)``: which rows are real.
+
+    Returns:
+        The force, shape ``(..., 2)``.
+    """
+    distance, away = _surface_geometry(position, obstacles)
+    rho = np.maximum(distance, MIN_DISTANCE)
+    closeness = np.where(
+        _active(distance, influence_range, mask), 1.0 / rho - 1.0 / influence_range, 0.0
+    )
+    goal_distance, toward_goal = _goal_geometry(position, goal)
+    factor, slope = _goal_factor(goal_distance, exponent, reference_length)
+    push = gain * factor[..., None] * np.matmul((closeness / rho**2)[..., None, :], away)[..., 0, :]
+    pull = 0.5 * gain * slope * np.sum(closeness**2, axis=-1)
+    return push + pull[..., None] * toward_goal
+
+
+def improved_repulsion_potential(
+    position: np.ndarray,
+    obstacles: np.ndarray,
+    goal: np.ndarray,
+    gain: float,
+    influence_range: float,
+    exponent: float,
+    reference_length: float,
+    mask: np.ndarray | None = None,
+) -> np.ndarray:
+    """Potential of :func:`improved_repulsion` (Eq. 20): ``Σ ½ k (1/ρ - 1/ρ₀)² (ρ_g/ρ_ref)ⁿ``.
+
+    Args:
+        position: Position(s), shape ``(..., 2)``.
+        obstacles: Rows ``(x, y, radius)``, shape ``(..., M, 3)``.
+        goal: The vessel's own goal, shape ``(..., 2)``.
+        gain: ``k``.
+        influence_range: ``ρ₀`` (m).
+        exponent: ``n``.
+        reference_length: ``ρ_ref`` (m).
+        mask: Optional, shape ``(..., M)``.
+
+    Returns:
+        The potential, shape ``(...)``.
+    """
+    goal_distance, _ = _goal_geometry(position, goal)
+    factor, _ = _goal_factor(goal_distance, exponent, reference_length)
+    return factor * traditional_repulsion_potential(
+        position, obstacles, gain, influence_range, mask
+    )
+
+
+def sensor_weighted_repulsion(
+    position: np.ndarray,
+    obstacles: np.ndarray,
+    gain: float,
+    detection_range: float,
+    mask: np.ndarray | None = None,
+) -> np.ndarray:
+    """Sensor-weighted repulsion (Eq. 22): ``Σ k α_l (p - q_l)`` with ``α_l = d_M/d_l - 1``.
+
+    ``d_l`` is the distance to obstacle ``l``'s surface and ``p - q_l`` is taken from the
+    nearest surface point, ``d_l · unit(p - q_l)``, so for a point obstacle this is Eq. 22
+    exactly and each term is ``k (d_M - d_l) unit(p - q_l)``: zero at the edge of the
+    range, growing linearly to ``k d_M`` at the surface. Unlike the traditional law it is
+    bounded, which is its point (a sensor reading never demands an infinite command) and
+    its weakness (it cannot guarantee clearance against a strong attraction).
+
+    Args:
+        position: Position(s), shape ``(..., 2)``.
+        obstacles: Rows ``(x, y, radius)``, shape ``(..., M, 3)``.
+        gain: ``k``.
+        detection_range: ``d_M`` (m).
+        mask: Optional, shape ``(..., M)``.
+
+    Returns:
+        The force, shape ``(..., 2)``.
+    """
+    distance, away = _surface_geometry(position, obstacles)
+    rho = np.maximum(distance, 0.0)
+    magnitude = np.where(
+        _active(distance, detection_range, mask), gain * (detection_range - rho), 0.0
+    )
+    return np.matmul(magnitude[..., None, :], away)[..., 0, :]
+
+
+def sensor_weighted_repulsion_potential(
+    position: np.ndarray,
+    obstacles: np.ndarray,
+    gain: float,
+    detection_range: float,
+    mask: np.ndarray | None = None,
+) -> np.ndarray:
+    """Potential of :func:`sensor_weighted_repulsion`: ``Σ ½ k (d_M - d_l)²`` over ``d_l ≤ d_M``.
+
+    Args:
+        position: Position(s), shape ``(..., 2)``.
+        obstacles: Rows ``(x, y, radius)``, shape ``(..., M, 3)``.
+        gain: ``k``.
+        detection_range: ``d_M`` (m).
+        mask: Optional, shape ``(..., M)``.
+
+    Returns:
+        The potential, shape ``(...)``.
+    """
+    distance, _ = _surface_geometry(position, obstacles)
+    rho = np.maximum(distance, 0.0)
+    terms = 0.5 * gain * (detection_range - rho) ** 2
+    return np.where(_active(distance, detection_range, mask), terms, 0.0).sum(axis=-1)
+
+
 @dataclass(frozen=True)
 class RepulsionParams:
     """Parameters shared by the repulsion laws (each law reads the ones it needs).
 
     Attributes:
         gain: ``k``.
-        influence_range: ``ρ₀`` (m): no force beyond this surface distance.
+        influence_range: ``ρ₀`` (m): no force beyond this surface distance. For the
+            sensor-weighted law it is the detection distance ``d_M``.
+        exponent: ``n`` of the improved law (Eq. 20-21); 0 gives the traditional law.
+        reference_length: ``ρ_ref`` (m) of the improved law: the goal distance enters as
+            ``(ρ_g / ρ_ref)^n``, so the repulsion is the traditional one at ``ρ_ref`` from
+            the goal, stronger farther away and weaker closer in.
     """
 
     gain: float = 1.0
     influence_range: float = 1.0
+    exponent: float = 2.0
+    reference_length: float = 1.0
 
 
 class RepulsionLaw(NamedTuple):
@@ -129,6 +294,36 @@ LAWS: dict[str, RepulsionLaw] = {
             p, obstacles, prm.gain, prm.influence_range, mask
         ),
         potential=lambda p, obstacles, goal, prm, mask=None: traditional_repulsion_potential(
+            p, obstacles, prm.gain, prm.influence_range, mask
+        ),
+    ),
+    "improved": RepulsionLaw(
+        force=lambda p, obstacles, goal, prm, mask=None: improved_repulsion(
+            p,
+            obstacles,
+            goal,
+            prm.gain,
+            prm.influence_range,
+            prm.exponent,
+            prm.reference_length,
+            mask,
+        ),
+        potential=lambda p, obstacles, goal, prm, mask=None: improved_repulsion_potential(
+            p,
+            obstacles,
+            goal,
+            prm.gain,
+            prm.influence_range,
+            prm.exponent,
+            prm.reference_length,
+            mask,
+        ),
+    ),
+    "sensor_weighted": RepulsionLaw(
+        force=lambda p, obstacles, goal, prm, mask=None: sensor_weighted_repulsion(
+            p, obstacles, prm.gain, prm.influence_range, mask
+        ),
+        potential=lambda p, obstacles, goal, prm, mask=None: sensor_weighted_repulsion_potential(
             p, obstacles, prm.gain, prm.influence_range, mask
         ),
     ),
