@@ -11,6 +11,7 @@ import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput, Multiplexer, VectorLogSink
 
+from usv_drake.laws.escape import ESCAPE_STATE_SIZE
 from usv_drake.scenario import Scenario
 from usv_drake.systems import (
     STATE_SIZE,
@@ -42,6 +43,8 @@ class Fleet:
         links: Communication links, keyed by ``(sender index, receiver index)``.
         fleet_log: Logger of every vessel's state at every control step.
         draws_log: Logger of the leader's count of escape draws.
+        escape_state_log: With the ``tangent`` escape, logger of every controller's escape
+            state ``[active, side, entry]`` (``None`` otherwise).
     """
 
     diagram: Diagram
@@ -52,6 +55,7 @@ class Fleet:
     links: dict[tuple[int, int], CommLink] = field(default_factory=dict)
     fleet_log: VectorLogSink | None = None
     draws_log: VectorLogSink | None = None
+    escape_state_log: VectorLogSink | None = None
 
     @property
     def leader(self) -> int:
@@ -143,6 +147,9 @@ def build_fleet(scenario: Scenario) -> Fleet:
                 max_speed=scenario.limits.max_speed,
                 max_acceleration=scenario.limits.max_acceleration,
                 time_step=dt,
+                escape=scenario.escape.strategy,
+                stall_speed=scenario.escape.stall_speed,
+                min_slot_distance=scenario.escape.min_goal_distance,
             )
             controller = builder.AddNamedSystem(
                 f"follower_{tags[i]}", FollowerController(params, sensor_size)
@@ -170,6 +177,18 @@ def build_fleet(scenario: Scenario) -> Fleet:
     fleet_log.set_name("fleet_log")
     draws_log = LogVectorOutput(controllers[leader].draws_port, builder, publish_period=dt)
     draws_log.set_name("escape_log")
+    escape_state_log = None
+    if scenario.escape.strategy == "tangent":
+        # Every controller's [active, side, entry] side by side, logged once per step.
+        escape_states = builder.AddNamedSystem(
+            "fleet_escape_state", Multiplexer([ESCAPE_STATE_SIZE] * size)
+        )
+        for i, controller in enumerate(controllers):
+            builder.Connect(controller.escape_state_port, escape_states.get_input_port(i))
+        escape_state_log = LogVectorOutput(
+            escape_states.get_output_port(), builder, publish_period=dt
+        )
+        escape_state_log.set_name("escape_state_log")
     diagram = builder.Build()
     diagram.set_name(scenario.name or "fleet")
     return Fleet(
@@ -181,4 +200,5 @@ def build_fleet(scenario: Scenario) -> Fleet:
         links=links,
         fleet_log=fleet_log,
         draws_log=draws_log,
+        escape_state_log=escape_state_log,
     )

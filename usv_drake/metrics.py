@@ -80,6 +80,70 @@ def arrival_step(leader_positions: np.ndarray, goal: np.ndarray, tolerance: floa
     return int(hits[0]) if hits.size else None
 
 
+def slot_errors(positions: np.ndarray, offsets: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """Each vessel's distance to its slot at the goal, ``|g + δ_i - p_i|``.
+
+    Args:
+        positions: Shape ``(T, N, 2)``.
+        offsets: Formation offsets, shape ``(N, 2)``.
+        goal: The leader's goal, shape ``(2,)``.
+
+    Returns:
+        Shape ``(T, N)``.
+    """
+    return np.linalg.norm(np.asarray(goal)[None, None, :] + offsets[None] - positions, axis=-1)
+
+
+def fleet_arrival_step(
+    positions: np.ndarray, offsets: np.ndarray, goal: np.ndarray, tolerance: float
+) -> int | None:
+    """First step at which every vessel is within ``tolerance`` of its slot at the goal.
+
+    Args:
+        positions: Shape ``(T, N, 2)``.
+        offsets: Formation offsets, shape ``(N, 2)``.
+        goal: The leader's goal.
+        tolerance: The goal tolerance (m).
+
+    Returns:
+        The step index, or ``None`` when the fleet never gets there.
+    """
+    hits = np.flatnonzero((slot_errors(positions, offsets, goal) < tolerance).all(axis=1))
+    return int(hits[0]) if hits.size else None
+
+
+def collision_count(positions: np.ndarray, obstacles: np.ndarray, hull_radius: float) -> int:
+    """Number of collisions: times a hull starts to overlap an obstacle or another hull.
+
+    A contact that lasts several steps counts once; each vessel–obstacle and each
+    vessel–vessel pair is counted separately.
+
+    Args:
+        positions: Shape ``(T, N, 2)``.
+        obstacles: Rows ``(x, y, radius)``, shape ``(M, 3)``.
+        hull_radius: Radius of every hull (m).
+
+    Returns:
+        The number of contact onsets.
+    """
+    contacts = []
+    if len(obstacles):
+        gaps = positions[:, :, None, :] - obstacles[None, None, :, :2]
+        surface = np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[None, None, :, 2]
+        contacts.append((surface < hull_radius).reshape(len(positions), -1))
+    count = positions.shape[1]
+    if count > 1:
+        rows, cols = np.triu_indices(count, k=1)
+        pair_gaps = positions[:, rows, :] - positions[:, cols, :]
+        distance = np.sqrt(np.sum(pair_gaps * pair_gaps, axis=-1))
+        contacts.append(distance < 2.0 * hull_radius)
+    if not contacts:
+        return 0
+    touching = np.concatenate(contacts, axis=1)
+    onsets = touching[1:] & ~touching[:-1]
+    return int(touching[0].sum() + onsets.sum())
+
+
 def summarize(
     t: np.ndarray,
     names: list[str],
@@ -90,6 +154,8 @@ def summarize(
     goal_tolerance: float,
     obstacles: np.ndarray,
     escape_steps: list[int],
+    hull_radius: float | None = None,
+    escapes: dict[str, int] | None = None,
 ) -> dict:
     """The metrics of a run, as plain data ready for JSON.
 
@@ -103,6 +169,8 @@ def summarize(
         goal_tolerance: Arrival tolerance (m).
         obstacles: Rows ``(x, y, radius)``.
         escape_steps: Steps whose computation used the escape.
+        hull_radius: Radius of every hull (m); when given, collisions are counted.
+        escapes: With the tangent escape, how many times each vessel began one.
 
     Returns:
         A dictionary of metrics (see the README for their meaning).
@@ -113,7 +181,7 @@ def summarize(
     arrived = arrival_step(positions[:, leader], np.asarray(goal), goal_tolerance)
     separation = min_separation(positions)
     clearance = min_clearance(positions, obstacles)
-    return {
+    metrics = {
         "steps": int(len(t) - 1),
         "duration": float(t[-1]),
         "arrived": arrived is not None,
@@ -131,6 +199,16 @@ def summarize(
         "path_length": {names[i]: float(v) for i, v in enumerate(path_lengths(positions))},
         "escape_steps": [int(k) for k in escape_steps],
     }
+    fleet_arrived = fleet_arrival_step(positions, offsets, np.asarray(goal), goal_tolerance)
+    metrics["fleet_arrived"] = fleet_arrived is not None
+    metrics["fleet_arrival_step"] = fleet_arrived
+    metrics["fleet_arrival_time"] = None if fleet_arrived is None else float(t[fleet_arrived])
+    if hull_radius is not None:
+        metrics["hull_radius"] = float(hull_radius)
+        metrics["collisions"] = collision_count(positions, obstacles, hull_radius)
+    if escapes is not None:
+        metrics["escapes"] = {name: int(n) for name, n in escapes.items()}
+    return metrics
 
 
 def _finite_or_none(value: float) -> float | None:

@@ -104,22 +104,31 @@ class Avoidance:
     """The repulsive potential field.
 
     Attributes:
-        law: ``traditional`` (Eq. 16-17).
+        law: ``traditional`` (Eq. 16-17), ``improved`` (Eq. 20-21) or ``sensor_weighted``
+            (Eq. 22).
         gain: ``k``.
-        influence_range: ``ρ₀`` (m); when unset, the sensing detection range.
+        influence_range: ``ρ₀`` (m), the detection distance ``d_M`` of the
+            sensor-weighted law; when unset, the sensing detection range.
+        exponent: ``n`` of the improved law (≥ 0; 0 is the traditional law).
+        reference_length: ``ρ_ref`` (m) of the improved law: the goal distance enters as
+            ``(ρ_g/ρ_ref)^n``, so at ``ρ_ref`` from its goal a vessel feels the traditional
+            repulsion; unset means 1 m (the paper's unscaled ``ρ_g^n``).
     """
 
     law: str = "traditional"
     gain: float = 1.0
     influence_range: float | None = None
+    exponent: float = 2.0
+    reference_length: float | None = None
 
 
 @dataclass
 class Escape:
-    """How a trapped leader gets out of a potential-field minimum.
+    """How a trapped vessel gets out of a potential-field minimum.
 
     Attributes:
-        strategy: ``none`` or ``random_kick`` (the reference program's).
+        strategy: ``none``, ``random_kick`` (the reference program's, leader only) or
+            ``tangent`` (deterministic, leader and followers: see ``usv_drake.laws.escape``).
         stall_speed: Per-axis command at or below which the leader counts as stalled (m/s).
         min_goal_distance: The saturated goal distance must exceed this for a stall to be a
             trap (m).
@@ -233,11 +242,17 @@ class Scenario:
     @property
     def repulsion_params(self) -> RepulsionParams:
         """The parameters of the repulsion law, as ``laws/`` takes them."""
-        return RepulsionParams(gain=self.avoidance.gain, influence_range=self.influence_range)
+        reference = self.avoidance.reference_length
+        return RepulsionParams(
+            gain=self.avoidance.gain,
+            influence_range=self.influence_range,
+            exponent=self.avoidance.exponent,
+            reference_length=1.0 if reference is None else reference,
+        )
 
 
 AVOIDANCE_LAWS = tuple(LAWS)
-ESCAPE_STRATEGIES = ("none", "random_kick")
+ESCAPE_STRATEGIES = ("none", "random_kick", "tangent")
 
 
 def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Scenario:
@@ -384,6 +399,12 @@ def validate(scenario: Scenario) -> list[Problem]:
         "avoidance.law",
         f"must be one of {', '.join(AVOIDANCE_LAWS)}, got {scenario.avoidance.law!r}",
     )
+    exponent = scenario.avoidance.exponent
+    check(
+        math.isfinite(exponent) and exponent >= 0,
+        "avoidance.exponent",
+        f"must be a number ≥ 0, got {exponent}",
+    )
     check(
         scenario.escape.strategy in ESCAPE_STRATEGIES,
         "escape.strategy",
@@ -410,6 +431,8 @@ def _positive_numbers(scenario: Scenario) -> list[tuple[str, float]]:
     ]
     if scenario.avoidance.influence_range is not None:
         pairs.append(("avoidance.influence_range", scenario.avoidance.influence_range))
+    if scenario.avoidance.reference_length is not None:
+        pairs.append(("avoidance.reference_length", scenario.avoidance.reference_length))
     if scenario.communication.range is not None:
         pairs.append(("communication.range", scenario.communication.range))
     return pairs

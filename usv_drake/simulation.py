@@ -65,6 +65,7 @@ def simulate(
     steps: int | None = None,
     stop_at_goal: bool | None = None,
     fleet: Fleet | None = None,
+    until_fleet_arrives: bool = False,
 ) -> SimulationResult:
     """Simulates a scenario.
 
@@ -74,6 +75,9 @@ def simulate(
         stop_at_goal: End when the leader is within the goal tolerance; ``None`` takes the
             scenario's.
         fleet: A fleet already built from ``scenario`` (built here when ``None``).
+        until_fleet_arrives: End when every vessel is within the goal tolerance of its slot
+            at the goal (``g + δ_i``) instead of when the leader arrives; it overrides
+            ``stop_at_goal``.
 
     Returns:
         The result: every vessel's state at every step, and the metrics.
@@ -91,6 +95,7 @@ def simulate(
     leader = fleet.leader
     names = scenario.names
     fleet_state = diagram.GetSubsystemByName("fleet_state").get_output_port()
+    slots = goal[None, :] + scenario.offsets
 
     simulator = Simulator(diagram)
     root = simulator.get_mutable_context()
@@ -100,7 +105,11 @@ def simulate(
         states = fleet_state.Eval(fleet_state_context).reshape(-1, STATE_SIZE)
         if not np.all(np.abs(states) < SANE_BOUND):  # also false for NaN
             _raise_diverged(states, names, context.get_time(), dt)
-        if stop_at_goal and np.linalg.norm(states[leader, :2] - goal) < scenario.goal_tolerance:
+        if until_fleet_arrives:
+            slot_gaps = np.hypot(*(slots - states[:, :2]).T)
+            if np.all(slot_gaps < scenario.goal_tolerance):
+                return EventStatus.ReachedTermination(diagram, "the fleet reached its slots")
+        elif stop_at_goal and np.linalg.norm(states[leader, :2] - goal) < scenario.goal_tolerance:
             return EventStatus.ReachedTermination(diagram, "the leader reached the goal")
         return EventStatus.Succeeded()
 
@@ -113,6 +122,14 @@ def simulate(
     states = log.data().T.reshape(len(t), len(names), STATE_SIZE).copy()
     draws = fleet.draws_log.FindLog(root).data()[0]
     escape_steps = [int(k) + 1 for k in np.flatnonzero(np.diff(draws) > 0)]
+    escapes = None
+    if fleet.escape_state_log is not None:
+        # Column 0 of each controller's [active, side, entry]: the steps computed while
+        # active are those after a rising edge; escape_steps lists the leader's first ones.
+        active = fleet.escape_state_log.FindLog(root).data()[0::3] > 0.5
+        onsets = active[:, 1:] & ~active[:, :-1]
+        escapes = {names[i]: int(onsets[i].sum()) for i in range(len(names))}
+        escape_steps = [int(k) + 2 for k in np.flatnonzero(onsets[leader])]
     metrics = summarize(
         t,
         names,
@@ -123,6 +140,8 @@ def simulate(
         scenario.goal_tolerance,
         scenario.obstacle_array,
         escape_steps,
+        hull_radius=scenario.hull_radius,
+        escapes=escapes,
     )
     return SimulationResult(
         t=t,

@@ -3,9 +3,10 @@
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import BasicVector, LeafSystem
 
 from usv_drake.laws import RepulsionParams, confine, consensus_term, repulsion, saturate
+from usv_drake.laws.escape import ESCAPE_STATE_SIZE, escape_command, next_escape_state
 from usv_drake.systems.comm_link import MESSAGE_SIZE
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.sensor import unpack_detections
@@ -30,6 +31,11 @@ class FollowerParams:
         max_speed: Per-axis speed limit (m/s).
         max_acceleration: Per-axis acceleration limit (m/s²).
         time_step: Control period (s).
+        escape: ``tangent`` gives the follower the deterministic escape of
+            ``usv_drake.laws.escape``; any other strategy leaves it without one (the
+            reference program's followers have none).
+        stall_speed: Per-axis command at or below which the follower stalls (m/s).
+        min_slot_distance: A stall is a trap only farther than this from the slot (m).
     """
 
     offset: tuple[float, float]
@@ -46,6 +52,9 @@ class FollowerParams:
     max_speed: float
     max_acceleration: float
     time_step: float
+    escape: str = "none"
+    stall_speed: float = 0.1
+    min_slot_distance: float = 1.0
 
 
 class FollowerController(LeafSystem):
@@ -61,6 +70,8 @@ class FollowerController(LeafSystem):
         obstacles (input): this follower's sensor reading.
         one input per neighbour, named after it (6: a link message).
         velocity_command (output, 2).
+        escape_state (output, 3): ``[active, side, entry distance]``, only with the
+            ``tangent`` escape; the target is the slot ``p_L + δ_i``.
 
     Args:
         params: The law's parameters.
@@ -71,6 +82,7 @@ class FollowerController(LeafSystem):
         super().__init__()
         self._params = params
         offset = np.array(params.offset, dtype=float)
+        self._offset = offset
         neighbour_offsets = np.array(params.neighbour_offsets, dtype=float).reshape(-1, 2)
         self._relative_offsets = neighbour_offsets - offset
         self._weights = np.array(params.neighbour_weights, dtype=float)
@@ -83,15 +95,21 @@ class FollowerController(LeafSystem):
         ]
         self._messages_buffer = np.zeros((len(self.neighbour_ports), MESSAGE_SIZE))
         inputs = [self.state_port, self.leader_state_port, self.obstacles_port]
+        prerequisites = {port.ticket() for port in inputs + self.neighbour_ports}
+        self._escape_index = None
+        self.escape_state_port = None
+        if params.escape == "tangent":
+            self._escape_index = self.DeclareDiscreteState(BasicVector(np.zeros(ESCAPE_STATE_SIZE)))
+            prerequisites.add(self.discrete_state_ticket(self._escape_index))
         self.command_port = self.DeclareVectorOutputPort(
-            "velocity_command",
-            2,
-            self._calc_command,
-            prerequisites_of_calc={port.ticket() for port in inputs + self.neighbour_ports},
+            "velocity_command", 2, self._calc_command, prerequisites_of_calc=prerequisites
         )
+        if params.escape == "tangent":
+            self.escape_state_port = self.DeclareStateOutputPort("escape_state", self._escape_index)
+            self.DeclarePeriodicDiscreteUpdateEvent(params.time_step, 0.0, self._update_escape)
 
-    def compute(self, context) -> np.ndarray:
-        """The velocity command, from the context."""
+    def _plain_command(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The command without escape, the consensus velocity and the weighted repulsion."""
         p = self._params
         state = self.state_port.Eval(context)
         position, velocity = state[:2], state[3:5]
@@ -115,7 +133,41 @@ class FollowerController(LeafSystem):
         obstacles = unpack_detections(self.obstacles_port.Eval(context))
         push = repulsion(p.law, position, obstacles, self._goal, p.repulsion)
         limited = confine(velocity, ideal, p.max_speed, p.max_acceleration, p.time_step)
-        return limited + p.repulsion_weight * push
+        return limited + p.repulsion_weight * push, ideal, p.repulsion_weight * push
+
+    def compute(self, context) -> np.ndarray:
+        """The velocity command, from the context."""
+        command, ideal, push = self._plain_command(context)
+        if self._escape_index is None:
+            return command
+        state = context.get_discrete_state(self._escape_index).get_value()
+        if state[0] <= 0.5:
+            return command
+        # The consensus velocity can exceed what the vessel can sail; the tangential push
+        # is held to the speed limit so it cannot outrun the pull toward the slot.
+        speed = min(float(np.hypot(ideal[0], ideal[1])), self._params.max_speed)
+        return escape_command(ideal, push, speed, state[1])
+
+    def _slot_distance(self, context) -> float:
+        """Distance from this follower to its slot beside the leader, ``|p_L + δ_i - p_i|``."""
+        position = self.state_port.Eval(context)[:2]
+        slot = self.leader_state_port.Eval(context)[:2] + self._offset
+        return float(np.hypot(slot[0] - position[0], slot[1] - position[1]))
 
     def _calc_command(self, context, output) -> None:
         output.set_value(self.compute(context))
+
+    def _update_escape(self, context, discrete_state) -> None:
+        p = self._params
+        _, ideal, push = self._plain_command(context)
+        state = context.get_discrete_state(self._escape_index).get_value()
+        new_state = next_escape_state(
+            state,
+            self.state_port.Eval(context)[3:5],
+            ideal,
+            push,
+            self._slot_distance(context),
+            p.min_slot_distance,
+            p.stall_speed,
+        )
+        discrete_state.get_mutable_vector(self._escape_index).SetFromVector(new_state)

@@ -6,7 +6,12 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from usv_drake.laws import RepulsionParams, goal_attraction, random_kick, repulsion, should_escape
-from usv_drake.laws.escape import uniform_draws
+from usv_drake.laws.escape import (
+    ESCAPE_STATE_SIZE,
+    escape_command,
+    next_escape_state,
+    uniform_draws,
+)
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.sensor import unpack_detections
 
@@ -22,7 +27,7 @@ class LeaderParams:
         repulsion_weight: ``β``.
         law: The repulsion law's name (a key of ``usv_drake.laws.LAWS``).
         repulsion: The law's parameters.
-        escape: ``none`` or ``random_kick``.
+        escape: ``none``, ``random_kick`` or ``tangent`` (see ``usv_drake.laws.escape``).
         stall_speed: Per-axis stall threshold of the escape (m/s).
         min_goal_distance: Saturated goal distance above which a stall is a trap (m).
         seed: Seed of the escape's draws.
@@ -47,13 +52,16 @@ class LeaderController(LeafSystem):
     escape, a stalled command (see :func:`usv_drake.laws.should_escape`) is replaced by a
     random one; the draws come from a seeded stream whose position, the number of draws
     taken, is this system's discrete state, so the output stays a pure function of the
-    context and runs are reproducible.
+    context and runs are reproducible. With the ``tangent`` escape, the discrete state
+    ``[active, side, entry distance]`` of :func:`usv_drake.laws.escape.next_escape_state`
+    says whether the leader is sliding around an obstacle and on which side.
 
     Ports:
         state (input, 5): the leader's state.
         obstacles (input): its sensor's reading.
         velocity_command (output, 2).
         draws_taken (output, 1): how many random draws the escape has used so far.
+        escape_state (output, 3): only with the ``tangent`` escape.
 
     Args:
         params: The law's parameters.
@@ -68,29 +76,45 @@ class LeaderController(LeafSystem):
         self.state_port = self.DeclareVectorInputPort("state", STATE_SIZE)
         self.obstacles_port = self.DeclareVectorInputPort("obstacles", sensor_size)
         draws_index = self.DeclareDiscreteState(BasicVector([0.0]))
+        prerequisites = {
+            self.state_port.ticket(),
+            self.obstacles_port.ticket(),
+            self.discrete_state_ticket(draws_index),
+        }
+        self._escape_index = None
+        if params.escape == "tangent":
+            self._escape_index = self.DeclareDiscreteState(BasicVector(np.zeros(ESCAPE_STATE_SIZE)))
+            prerequisites.add(self.discrete_state_ticket(self._escape_index))
         self.command_port = self.DeclareVectorOutputPort(
-            "velocity_command",
-            2,
-            self._calc_command,
-            prerequisites_of_calc={
-                self.state_port.ticket(),
-                self.obstacles_port.ticket(),
-                self.discrete_state_ticket(draws_index),
-            },
+            "velocity_command", 2, self._calc_command, prerequisites_of_calc=prerequisites
         )
         self.draws_port = self.DeclareStateOutputPort("draws_taken", draws_index)
+        self.escape_state_port = None
         if params.escape == "random_kick":
             self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._count_draws)
+        elif params.escape == "tangent":
+            self.escape_state_port = self.DeclareStateOutputPort("escape_state", self._escape_index)
+            self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update_escape)
 
-    def compute(self, context) -> tuple[np.ndarray, bool]:
-        """The command and whether the escape replaced it, from the context."""
+    def _plain_command(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Position, attraction, weighted repulsion and their sum, from the context."""
         p = self._params
         position = self.state_port.Eval(context)[:2]
         obstacles = unpack_detections(self.obstacles_port.Eval(context))
         attraction = goal_attraction(position, self._goal, p.goal_gain, p.saturation_length)
-        command = attraction + p.repulsion_weight * repulsion(
-            p.law, position, obstacles, self._goal, p.repulsion
-        )
+        push = p.repulsion_weight * repulsion(p.law, position, obstacles, self._goal, p.repulsion)
+        return position, attraction, push, attraction + push
+
+    def compute(self, context) -> tuple[np.ndarray, bool]:
+        """The command and whether the escape replaced or changed it, from the context."""
+        p = self._params
+        position, attraction, push, command = self._plain_command(context)
+        if p.escape == "tangent":
+            state = context.get_discrete_state(self._escape_index).get_value()
+            if state[0] <= 0.5:
+                return command, False
+            speed = float(np.hypot(attraction[0], attraction[1]))
+            return escape_command(attraction, push, speed, state[1]), True
         if p.escape != "random_kick":
             return command, False
         length = min(float(np.linalg.norm(self._goal - position)), p.saturation_length)
@@ -106,3 +130,14 @@ class LeaderController(LeafSystem):
         if self.compute(context)[1]:
             taken = context.get_discrete_state(0).GetAtIndex(0)
             discrete_state.get_mutable_vector(0).SetAtIndex(0, taken + 2)
+
+    def _update_escape(self, context, discrete_state) -> None:
+        p = self._params
+        position, attraction, push, _ = self._plain_command(context)
+        velocity = self.state_port.Eval(context)[3:5]
+        state = context.get_discrete_state(self._escape_index).get_value()
+        distance = float(np.linalg.norm(self._goal - position))
+        new_state = next_escape_state(
+            state, velocity, attraction, push, distance, p.min_goal_distance, p.stall_speed
+        )
+        discrete_state.get_mutable_vector(self._escape_index).SetFromVector(new_state)
