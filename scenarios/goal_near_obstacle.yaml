@@ -1,0 +1,39 @@
+# The goal lies within an obstacle's influence range: the traditional field's repulsion
+# holds the leader off the goal (goal unreachable); the improved field vanishes at the goal.
+name: goal_near_obstacle
+description: >
+  The paper's fleet; the leader's goal is 0.3 m from the surface of a 1 m obstacle beside the approach, inside its 1 m influence range, with every follower slot clear of it.
+vessels:
+  - {name: usv_1, pose: [-4.0, -1.5, 0.0], offset: [-1.5, 1.5]}
+  - {name: usv_2, pose: [-2.0, -2.5, 0.7853981633974483], offset: [1.5, 1.5]}
+  - {name: usv_3, pose: [-6.0, -2.4, -0.7853981633974483], offset: [-3.0, 0.0]}
+  - {name: usv_4, pose: [-2.5, -4.0, 1.5707963267948966], offset: [-1.5, -1.5]}
+  - {name: usv_5, pose: [-1.0, -4.5, -1.5707963267948966], offset: [1.5, -1.5]}
+  - {name: usv_6, pose: [-2.5, -3.0, 0.0], offset: [0.0, 0.0]}
+# A[i][j] = 1: vessel i receives vessel j's state. 1, 2 and 4 listen to the leader,
+# 3 listens to 1, 5 listens to 4 (paper Eq. 25).
+adjacency:
+  - [0, 0, 0, 0, 0, 1]
+  - [0, 0, 0, 0, 0, 1]
+  - [1, 0, 0, 0, 0, 0]
+  - [0, 0, 0, 0, 0, 1]
+  - [0, 0, 0, 1, 0, 0]
+  - [0, 0, 0, 0, 0, 0]
+goal: [12.0, 12.0]
+goal_tolerance: 0.5
+obstacles:
+  - {position: [12.0, 13.3], radius: 1.0}
+gains: {goal: 0.2, consensus: 0.5, leader_feedforward: 1.0, repulsion: 10.0,
+        saturation_length: 2.0}
+limits: {max_speed: 0.5, max_acceleration: 0.5}
+sensing: {detection_range: 1.0, leader_sees_vessels: false, followers_see_vessels: true}
+# The paper's improved field (Eq. 20-21), n = 2, with the goal distance measured in units
+# of rho_ref = 5 m, and the deterministic tangent escape for the leader and the followers.
+avoidance: {law: improved, gain: 1.0, exponent: 2.0, reference_length: 5.0}
+escape: {strategy: tangent, stall_speed: 0.1, min_goal_distance: 1.0}
+communication: {delay_steps: 1}
+hull_radius: 0.25
+time_step: 0.1
+steps: 1500
+stop_at_goal: true
+seed: 5489
