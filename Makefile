@@ -6,7 +6,7 @@ PYTHON ?= $(shell command -v python3.12 2>/dev/null || echo python3)
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
-SCENARIO ?= scenarios/paper_reference.yaml
+SCENARIO ?= scenarios/paper.yaml
 
 .PHONY: run test lint format diagrams bench clean
 

@@ -26,7 +26,8 @@ obstacles:
 gains: {goal: 0.2, consensus: 0.5, leader_feedforward: 1.0, repulsion: 10.0,
         saturation_length: 2.0}
 limits: {max_speed: 0.5, max_acceleration: 0.5}
-sensing: {detection_range: 1.0, leader_sees_vessels: false, followers_see_vessels: true}
+# The paper (Eq. 22-23): every vessel's sensor reports other vessels too, the leader's included.
+sensing: {detection_range: 1.0, leader_sees_vessels: true, followers_see_vessels: true}
 # The paper's improved field (Eq. 20-21), n = 2, with the goal distance measured in units
 # of rho_ref = 5 m, and the deterministic tangent escape for the leader and the followers.
 avoidance: {law: improved, gain: 1.0, exponent: 2.0, reference_length: 5.0}

@@ -25,6 +25,8 @@ obstacles:
 gains: {goal: 0.2, consensus: 0.5, leader_feedforward: 1.0, repulsion: 10.0,
         saturation_length: 2.0}
 limits: {max_speed: 0.5, max_acceleration: 0.5}
+# The leader ignores the followers (as the reference program does) so that the trap is
+# exactly symmetric: only the obstacles act on it.
 sensing: {detection_range: 1.0, leader_sees_vessels: false, followers_see_vessels: true}
 avoidance: {law: improved, gain: 1.0, exponent: 2.0, reference_length: 5.0}
 escape: {strategy: tangent, stall_speed: 0.1, min_goal_distance: 1.0}

@@ -75,7 +75,43 @@ def _make_parser() -> argparse.ArgumentParser:
     speed.add_argument("--steps", type=int, default=1000)
     speed.add_argument("--repeats", type=int, default=7)
     speed.set_defaults(handler=_bench_speed)
+    _add_avoidance_commands(commands, benches)
     return parser
+
+
+def _add_avoidance_commands(commands, benches) -> None:
+    """``compare`` and ``bench avoidance`` (the avoidance laws and escapes)."""
+    from usv_drake.scenario import AVOIDANCE_LAWS, ESCAPE_STRATEGIES
+
+    compare = commands.add_parser(
+        "compare", help="run a scenario under several laws/escapes and compare them"
+    )
+    _add_scenario_arguments(compare)
+    compare.add_argument(
+        "--law", action="append", choices=AVOIDANCE_LAWS, help="a repulsion law (repeatable)"
+    )
+    compare.add_argument(
+        "--escape",
+        action="append",
+        choices=ESCAPE_STRATEGIES,
+        help="an escape strategy (repeatable; default: the scenario's)",
+    )
+    compare.add_argument("--out", type=Path, help="output folder (default out/compare_<name>)")
+    compare.set_defaults(handler=_compare)
+
+    avoidance = benches.add_parser(
+        "avoidance", help="every law × escape on seeded random obstacle fields"
+    )
+    avoidance.add_argument("--runs", type=int, default=200, help="number of random fields")
+    avoidance.add_argument("--seed", type=int, default=0, help="seed of the first field")
+    avoidance.add_argument(
+        "--base", type=Path, default=None, help="fleet and gains (default scenarios/paper.yaml)"
+    )
+    avoidance.add_argument("--workers", type=int, default=None, help="worker processes")
+    avoidance.add_argument(
+        "--out", type=Path, default=Path("out/bench_avoidance"), help="CSV and Markdown folder"
+    )
+    avoidance.set_defaults(handler=_bench_avoidance)
 
 
 def _add_scenario_arguments(parser: argparse.ArgumentParser) -> None:
@@ -202,6 +238,52 @@ def _bench_speed(args: argparse.Namespace) -> int:
 
     path = args.scenario or _shipped_scenario("paper_reference.yaml")
     print(speed_report(load_scenario(path), steps=args.steps, repeats=args.repeats))
+    return EXIT_OK
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from usv_drake.compare import (
+        format_table,
+        run_variants,
+        summary_row,
+        variants,
+        write_trajectories_figure,
+    )
+    from usv_drake.export import write_atomically
+
+    scenario = _load(args)
+    laws = args.law or [scenario.avoidance.law]
+    escapes = args.escape or [scenario.escape.strategy]
+    chosen = variants(laws, escapes)
+    results = run_variants(scenario, chosen)
+    table = format_table([summary_row(v, r) for v, r in zip(chosen, results, strict=True)])
+    print(f"{scenario.name}: whole fleet in its slots at the goal, within {scenario.steps} steps")
+    print(table)
+    out = args.out or Path("out") / f"compare_{scenario.name or args.scenario.stem}"
+    out.mkdir(parents=True, exist_ok=True)
+    write_atomically(out / "compare.txt", table + "\n")
+    write_trajectories_figure(chosen, results, out / "compare.png")
+    print(f"wrote {out / 'compare.txt'}")
+    print(f"wrote {out / 'compare.png'}")
+    return EXIT_OK
+
+
+def _bench_avoidance(args: argparse.Namespace) -> int:
+    from usv_drake.avoidance_bench import rows_csv, run_benchmark, summarize_rows, summary_markdown
+    from usv_drake.export import write_atomically
+
+    if args.runs < 1:
+        raise InputError("--runs", [Problem("", f"must be at least 1, got {args.runs}")])
+    if args.workers is not None and args.workers < 1:
+        raise InputError("--workers", [Problem("", f"must be at least 1, got {args.workers}")])
+    base = load_scenario(args.base or _shipped_scenario("paper.yaml"))
+    rows = run_benchmark(base, args.runs, args.seed, args.workers)
+    markdown = summary_markdown(summarize_rows(rows), args.runs, args.seed)
+    print(markdown, end="")
+    write_atomically(args.out / "runs.csv", rows_csv(rows))
+    write_atomically(args.out / "summary.md", markdown)
+    print(f"wrote {args.out / 'runs.csv'}")
+    print(f"wrote {args.out / 'summary.md'}")
     return EXIT_OK
 
 

@@ -1,0 +1,144 @@
+"""``usv-drake bench avoidance``: every law × escape on the same seeded random fields."""
+
+import csv
+import io
+import os
+import statistics
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+
+from usv_drake.compare import Variant, variants, with_variant
+from usv_drake.obstacle_fields import scenario_with_field
+from usv_drake.scenario import ESCAPE_STRATEGIES, Scenario
+from usv_drake.simulation import simulate
+
+#: The combinations the benchmark runs on every field.
+LAWS_BENCHED = ("traditional", "improved", "sensor_weighted")
+COLUMNS = (
+    "field_seed",
+    "law",
+    "escape",
+    "obstacles",
+    "goal_distance",
+    "success",
+    "fleet_arrived",
+    "arrival_time",
+    "collisions",
+    "min_clearance",
+    "rms_formation_error",
+)
+
+
+def run_one(job: tuple[Scenario, int, Variant]) -> dict:
+    """Runs one variant on one field; the unit of work of a worker process.
+
+    Args:
+        job: ``(base scenario, field seed, variant)``; scenarios are plain dataclasses,
+            so they travel to worker processes (Drake diagrams do not).
+
+    Returns:
+        One row of the benchmark's CSV.
+    """
+    base, field_seed, variant = job
+    scenario = with_variant(scenario_with_field(base, field_seed), variant)
+    result = simulate(scenario, until_fleet_arrives=True)
+    m = result.metrics
+    leader_start = scenario.initial_poses[scenario.leader_index, :2]
+    success = bool(m["fleet_arrived"] and m["collisions"] == 0)
+    return {
+        "field_seed": field_seed,
+        "law": variant.law,
+        "escape": variant.escape,
+        "obstacles": len(scenario.obstacles),
+        "goal_distance": float(np.hypot(*(np.asarray(scenario.goal) - leader_start))),
+        "success": success,
+        "fleet_arrived": bool(m["fleet_arrived"]),
+        "arrival_time": m["fleet_arrival_time"],
+        "collisions": int(m["collisions"]),
+        "min_clearance": m["min_clearance"],
+        "rms_formation_error": max(m["rms_formation_error"].values(), default=0.0),
+    }
+
+
+def run_benchmark(base: Scenario, runs: int, seed: int, workers: int | None = None) -> list[dict]:
+    """Every law × escape on ``runs`` fields seeded ``seed, seed + 1, …``.
+
+    Args:
+        base: Fleet, gains and limits (its goal and obstacles are replaced per field).
+        runs: Number of fields.
+        seed: Seed of the first field.
+        workers: Worker processes (default: the machine's CPU count, at most 4).
+
+    Returns:
+        One row per (field, variant), in field order then variant order.
+    """
+    chosen = variants(list(LAWS_BENCHED), list(ESCAPE_STRATEGIES))
+    jobs = [(base, seed + k, v) for k in range(runs) for v in chosen]
+    workers = workers or min(4, os.cpu_count() or 1)
+    if workers == 1:
+        return [run_one(job) for job in jobs]
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        return list(pool.map(run_one, jobs, chunksize=4))
+
+
+def summarize_rows(rows: list[dict]) -> list[dict]:
+    """Per variant: success rate, collisions, minimum clearance, arrival time, RMS error.
+
+    Args:
+        rows: The rows of :func:`run_benchmark`.
+
+    Returns:
+        One summary per variant, in first-seen order.
+    """
+    groups: dict[tuple[str, str], list[dict]] = {}
+    for row in rows:
+        groups.setdefault((row["law"], row["escape"]), []).append(row)
+    summary = []
+    for (law, escape), group in groups.items():
+        arrivals = [r["arrival_time"] for r in group if r["success"]]
+        clearances = [r["min_clearance"] for r in group if r["min_clearance"] is not None]
+        summary.append(
+            {
+                "law": law,
+                "escape": escape,
+                "runs": len(group),
+                "success_rate": sum(r["success"] for r in group) / len(group),
+                "collisions": sum(r["collisions"] for r in group),
+                "runs_with_collision": sum(r["collisions"] > 0 for r in group),
+                "min_clearance": min(clearances) if clearances else None,
+                "mean_arrival_time": statistics.fmean(arrivals) if arrivals else None,
+                "rms_formation_error": statistics.fmean(r["rms_formation_error"] for r in group),
+            }
+        )
+    return summary
+
+
+def rows_csv(rows: list[dict]) -> str:
+    """The per-run rows as CSV."""
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=COLUMNS, lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    return buffer.getvalue()
+
+
+def summary_markdown(summary: list[dict], runs: int, seed: int) -> str:
+    """The per-variant summary as a Markdown table."""
+    lines = [
+        f"{runs} random fields (seeds {seed}–{seed + runs - 1}); success = the whole fleet "
+        "in its slots at the goal within the time limit with no collision.",
+        "",
+        "| law | escape | success | collisions (runs) | min clearance m | mean arrival s "
+        "| RMS formation error m |",
+        "|---|---|---:|---:|---:|---:|---:|",
+    ]
+    for s in summary:
+        clearance = "—" if s["min_clearance"] is None else f"{s['min_clearance']:.3f}"
+        arrival = "—" if s["mean_arrival_time"] is None else f"{s['mean_arrival_time']:.1f}"
+        lines.append(
+            f"| {s['law']} | {s['escape']} | {100 * s['success_rate']:.1f} % | "
+            f"{s['collisions']} ({s['runs_with_collision']}) | {clearance} | {arrival} | "
+            f"{s['rms_formation_error']:.3f} |"
+        )
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,151 @@
+"""Side-by-side runs of one scenario under several avoidance laws and escape strategies."""
+
+import copy
+import itertools
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from usv_drake.scenario import Scenario
+from usv_drake.simulation import SimulationResult, simulate
+
+
+@dataclass
+class Variant:
+    """One combination to run.
+
+    Attributes:
+        law: A repulsion law (``avoidance.law``).
+        escape: An escape strategy (``escape.strategy``).
+    """
+
+    law: str
+    escape: str
+
+    @property
+    def label(self) -> str:
+        """``law + escape``, as tables and figures name the variant."""
+        return f"{self.law} + {self.escape}"
+
+
+def variants(laws: list[str], escapes: list[str]) -> list[Variant]:
+    """Every law with every escape, in the order given."""
+    return [Variant(law, escape) for law, escape in itertools.product(laws, escapes)]
+
+
+def with_variant(scenario: Scenario, variant: Variant) -> Scenario:
+    """A copy of ``scenario`` using the variant's law and escape (everything else kept)."""
+    changed = copy.deepcopy(scenario)
+    changed.avoidance.law = variant.law
+    changed.escape.strategy = variant.escape
+    return changed
+
+
+def run_variants(scenario: Scenario, chosen: list[Variant]) -> list[SimulationResult]:
+    """Runs each variant until the whole fleet is in its slots at the goal (or time is up).
+
+    Args:
+        scenario: The scenario.
+        chosen: The variants.
+
+    Returns:
+        One result per variant, in order.
+    """
+    return [simulate(with_variant(scenario, v), until_fleet_arrives=True) for v in chosen]
+
+
+def summary_row(variant: Variant, result: SimulationResult) -> dict:
+    """The figures ``compare`` prints for one run.
+
+    Args:
+        variant: What was run.
+        result: Its result.
+
+    Returns:
+        ``variant, arrived, arrival_time, collisions, min_clearance, min_separation,
+        final_formation_error, rms_formation_error`` (worst follower for the last two).
+    """
+    m = result.metrics
+    return {
+        "variant": variant.label,
+        "arrived": m["fleet_arrived"],
+        "arrival_time": m["fleet_arrival_time"],
+        "collisions": m["collisions"],
+        "min_clearance": m["min_clearance"],
+        "min_separation": m["min_separation"],
+        "final_formation_error": max(m["final_formation_error"].values(), default=0.0),
+        "rms_formation_error": max(m["rms_formation_error"].values(), default=0.0),
+    }
+
+
+def format_table(rows: list[dict]) -> str:
+    """The rows of :func:`summary_row` as an aligned text table."""
+    header = (
+        f"{'variant':32s} {'arrived':>7s} {'time s':>7s} {'coll.':>5s} {'clear. m':>8s} "
+        f"{'sep. m':>7s} {'final e m':>9s} {'RMS e m':>8s}"
+    )
+    lines = [header, "-" * len(header)]
+
+    def number(value, width, digits):
+        return f"{'—':>{width}s}" if value is None else f"{value:{width}.{digits}f}"
+
+    for row in rows:
+        lines.append(
+            f"{row['variant']:32s} {'yes' if row['arrived'] else 'no':>7s} "
+            f"{number(row['arrival_time'], 7, 1)} {row['collisions']:5d} "
+            f"{number(row['min_clearance'], 8, 3)} {number(row['min_separation'], 7, 3)} "
+            f"{row['final_formation_error']:9.3f} {row['rms_formation_error']:8.3f}"
+        )
+    return "\n".join(lines)
+
+
+def write_trajectories_figure(
+    chosen: list[Variant], results: list[SimulationResult], path: Path
+) -> None:
+    """Writes the variants' trajectories side by side (one panel each) to ``path``.
+
+    Args:
+        chosen: The variants.
+        results: Their results, in the same order.
+        path: The image file (``.png`` or ``.svg``).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle
+
+    count = len(results)
+    figure, axes = plt.subplots(1, count, figsize=(4.2 * count, 4.4), squeeze=False)
+    everything = np.vstack([r.positions.reshape(-1, 2) for r in results])
+    low, high = everything.min(axis=0) - 1.5, everything.max(axis=0) + 1.5
+    for axis, variant, result in zip(axes[0], chosen, results, strict=True):
+        hull = result.scenario.hull_radius
+        for x, y, radius in result.obstacles:
+            axis.add_patch(Circle((x, y), max(radius, 0.08), color="0.25"))
+            axis.add_patch(
+                Circle((x, y), radius + result.scenario.influence_range, fill=False, ls=":")
+            )
+        for i, name in enumerate(result.names):
+            path_xy = result.positions[:, i]
+            style = "-" if i == result.leader else "--"
+            axis.plot(path_xy[:, 0], path_xy[:, 1], style, lw=1.2, label=name)
+            axis.add_patch(Circle(path_xy[-1], hull, fill=False, lw=0.8))
+        axis.plot(*result.goal, marker="*", ms=14, color="red", ls="none")
+        m = result.metrics
+        status = (
+            f"arrived {m['fleet_arrival_time']:.1f} s"
+            if m["fleet_arrived"]
+            else f"not arrived in {m['duration']:.0f} s"
+        )
+        axis.set_title(f"{variant.label}\n{status}, {m['collisions']} collisions", fontsize=9)
+        axis.set_xlim(low[0], high[0])
+        axis.set_ylim(low[1], high[1])
+        axis.set_aspect("equal")
+        axis.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=7, loc="best")
+    figure.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
