@@ -1,0 +1,233 @@
+"""What the avoidance laws and escapes do on the shipped scenarios (measured, not assumed)."""
+
+import numpy as np
+import pytest
+
+from usv_drake import load_scenario, simulate
+from usv_drake.laws import goal_attraction, repulsion
+
+from .conftest import SCENARIOS
+
+
+def run(name, *overrides):
+    return simulate(
+        load_scenario(SCENARIOS / f"{name}.yaml", list(overrides)), until_fleet_arrives=True
+    )
+
+
+def leader_command(scenario, position):
+    """The leader's plain command (no escape) at a position, from laws/ alone."""
+    goal = np.asarray(scenario.goal, dtype=float)
+    attraction = goal_attraction(
+        position, goal, scenario.gains.goal, scenario.gains.saturation_length
+    )
+    push = repulsion(
+        scenario.avoidance.law, position, scenario.obstacle_array, goal, scenario.repulsion_params
+    )
+    return attraction + scenario.gains.repulsion * push
+
+
+def stall_point_on_the_line(scenario, y, x_low, x_high):
+    """Where, on the leader's straight line y = const, attraction and repulsion cancel."""
+    for _ in range(200):  # bisection on the x-component of the command
+        middle = 0.5 * (x_low + x_high)
+        if leader_command(scenario, np.array([middle, y]))[0] > 0:
+            x_low = middle
+        else:
+            x_high = middle
+    return 0.5 * (x_low + x_high)
+
+
+@pytest.mark.parametrize("name", ["trap_colinear", "trap_balanced"])
+def test_traditional_law_without_escape_stalls_in_the_symmetric_traps(name):
+    result = run(name, "avoidance.law=traditional", "escape.strategy=none")
+    scenario = result.scenario
+    leader = result.states[:, result.leader]
+    assert not result.metrics["arrived"] and not result.metrics["fleet_arrived"]
+    assert result.metrics["steps"] == scenario.steps  # ran out of time
+    # It sits exactly where the field's equilibrium on its line is, far short of the goal.
+    stall_x = stall_point_on_the_line(scenario, -3.0, -2.5, 7.5)
+    assert leader[-1, 0] == pytest.approx(stall_x, abs=2e-3)
+    assert np.max(np.abs(leader[:, 1] + 3.0)) < 1e-12  # never leaves the symmetry line
+    assert np.hypot(*leader[-1, 3:5]) < 1e-3
+    assert np.linalg.norm(leader[-1, :2] - scenario.goal) > 10.0
+
+
+def test_random_kick_gets_out_of_the_colinear_trap_but_not_the_balanced_one():
+    assert run("trap_colinear", "avoidance.law=traditional", "escape.strategy=random_kick").metrics[
+        "fleet_arrived"
+    ]
+    balanced = run("trap_balanced", "avoidance.law=traditional", "escape.strategy=random_kick")
+    assert not balanced.metrics["arrived"]
+
+
+@pytest.mark.parametrize("name", ["trap_colinear", "trap_balanced"])
+def test_improved_law_alone_still_stalls_in_the_symmetric_traps(name):
+    result = run(name, "escape.strategy=none")
+    assert result.scenario.avoidance.law == "improved"
+    assert not result.metrics["arrived"]
+
+
+@pytest.mark.parametrize("name", ["trap_colinear", "trap_balanced"])
+def test_improved_law_with_the_tangent_escape_gets_the_fleet_to_the_goal(name):
+    result = run(name)
+    m = result.metrics
+    assert result.scenario.avoidance.law == "improved"
+    assert result.scenario.escape.strategy == "tangent"
+    assert m["arrived"] and m["fleet_arrived"]
+    assert m["collisions"] == 0
+    assert m["min_clearance"] > result.scenario.hull_radius
+    assert m["escapes"][result.names[result.leader]] >= 1  # the leader did have to escape
+
+
+def test_goal_near_an_obstacle_traditional_settles_off_the_goal_improved_reaches_it():
+    traditional = run("goal_near_obstacle", "avoidance.law=traditional", "escape.strategy=none")
+    scenario = traditional.scenario
+    leader = traditional.states[:, traditional.leader]
+    gap = np.linalg.norm(leader[:, :2] - scenario.goal, axis=1)
+    assert gap.min() > scenario.goal_tolerance and not traditional.metrics["arrived"]
+    # It has settled at an equilibrium of the field, not merely been slow.
+    assert np.hypot(*leader[-1, 3:5]) < 1e-4
+    assert np.linalg.norm(leader_command(scenario, leader[-1, :2])) < 1e-3
+    improved = run("goal_near_obstacle")
+    m = improved.metrics
+    assert m["arrived"] and m["fleet_arrived"] and m["collisions"] == 0
+    final_gap = np.linalg.norm(improved.states[-1, improved.leader, :2] - scenario.goal)
+    assert final_gap < scenario.goal_tolerance
+
+
+@pytest.fixture(scope="module")
+def paper_result():
+    return simulate(load_scenario(SCENARIOS / "paper.yaml"))
+
+
+def test_paper_scenario_arrives_without_collision_in_formation(paper_result):
+    result = paper_result
+    m = result.metrics
+    assert result.scenario.avoidance.law == "improved"
+    assert m["arrived"] and m["collisions"] == 0
+    assert m["min_clearance"] > result.scenario.hull_radius
+    assert m["min_separation"] > 2 * result.scenario.hull_radius
+    # Figure 10: every follower within 0.05 m of its slot beside the leader at arrival ...
+    errors = np.linalg.norm(result.formation_errors(), axis=-1)
+    followers = [i for i in range(len(result.names)) if i != result.leader]
+    arrival = m["arrival_step"]
+    assert np.all(errors[arrival, followers] < 0.05)
+    # ... and, late in the run, from the moment the errors settle below 0.05 m until
+    # arrival, no obstacle is within any vessel's range. Measured: they settle only 1-2 s
+    # before arrival, some 19 s after the last avoidance (the README has the figures).
+    inside = np.all(errors[: arrival + 1, followers] < 0.05, axis=1)
+    assert not inside.all()  # the errors are large during the avoidance
+    settled = arrival - int(np.argmin(inside[::-1])) + 1  # first step of the last stretch
+    assert 0 < settled < arrival - 10
+    positions, obstacles = result.positions[settled : arrival + 1], result.obstacles
+    surface = (
+        np.linalg.norm(positions[:, :, None, :] - obstacles[None, None, :, :2], axis=-1)
+        - obstacles[:, 2]
+    )
+    assert surface.min() > result.scenario.sensing.detection_range
+
+
+def test_paper_claim_of_005_m_outside_avoidance_fails_for_chained_followers_while_cruising(
+    paper_result,
+):
+    """Measured, not assumed: one step of link delay lags each hop by |v_L| Δt (0.04 m)."""
+    result = paper_result
+    errors = np.linalg.norm(result.formation_errors(), axis=-1)
+    step = 300  # cruising at full speed, no obstacle in range (see the README)
+    speed = np.hypot(*result.states[step, result.leader, 3:5])
+    lag = speed * result.scenario.time_step
+    by_name = dict(zip(result.names, errors[step], strict=True))
+    for direct in ("usv_1", "usv_2", "usv_4"):  # listen to the leader
+        assert by_name[direct] == pytest.approx(lag, abs=0.01)
+    for chained in ("usv_3", "usv_5"):  # listen to a follower
+        assert by_name[chained] == pytest.approx(2 * lag, abs=0.01)
+        assert by_name[chained] > 0.05
+
+
+def test_tangent_escape_runs_are_bit_identical():
+    scenario = load_scenario(SCENARIOS / "trap_balanced.yaml")
+    first = simulate(scenario, steps=400, stop_at_goal=False)
+    second = simulate(scenario, steps=400, stop_at_goal=False)
+    np.testing.assert_array_equal(first.states, second.states)
+    assert first.metrics["escapes"] == second.metrics["escapes"]
+
+
+def test_narrow_passage_and_cluttered_field_are_crossed_without_collision():
+    for name in ("narrow_passage", "cluttered"):
+        result = run(name)
+        assert len(result.obstacles) >= (15 if name == "cluttered" else 2)
+        assert result.metrics["fleet_arrived"], name
+        assert result.metrics["collisions"] == 0, name
+
+
+def test_compare_prints_the_table_and_writes_the_figure(tmp_path):
+    from .test_cli import run_cli
+
+    out = tmp_path / "cmp"
+    done = run_cli(
+        "compare",
+        SCENARIOS / "trap_colinear.yaml",
+        "--law",
+        "traditional",
+        "--law",
+        "improved",
+        "--escape",
+        "none",
+        "--escape",
+        "tangent",
+        "--set",
+        "steps=700",
+        "--out",
+        out,
+    )
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    rows = {line[:32].strip(): line[32:].split() for line in lines if " + " in line[:32]}
+    assert list(rows) == [
+        "traditional + none",
+        "traditional + tangent",
+        "improved + none",
+        "improved + tangent",
+    ]
+    assert rows["traditional + none"][0] == "no" and rows["improved + tangent"][0] == "yes"
+    assert rows["improved + tangent"][2] == "0"  # collisions
+    assert (out / "compare.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (out / "compare.txt").read_text().splitlines()[2:] == lines[-6:-2]
+
+
+def test_bench_avoidance_writes_csv_and_markdown(tmp_path):
+    from .test_cli import run_cli
+
+    out = tmp_path / "bench"
+    done = run_cli(
+        "bench", "avoidance", "--runs", "1", "--seed", "3", "--workers", "2", "--out", out
+    )
+    assert done.returncode == 0, done.stderr
+    csv_lines = (out / "runs.csv").read_text().splitlines()
+    assert csv_lines[0].startswith("field_seed,law,escape,obstacles,goal_distance,success")
+    assert len(csv_lines) == 1 + 9  # 3 laws x 3 escapes on one field
+    markdown = (out / "summary.md").read_text()
+    assert markdown.count("\n| ") == 1 + 9 and "| improved | tangent |" in markdown
+
+
+def test_bad_avoidance_settings_are_one_clear_line_each():
+    from .test_cli import run_cli
+
+    done = run_cli(
+        "validate",
+        SCENARIOS / "paper.yaml",
+        "--set",
+        "avoidance.exponent=-1",
+        "--set",
+        "escape.strategy=wiggle",
+        "--set",
+        "avoidance.reference_length=0",
+    )
+    assert done.returncode == 2
+    path = SCENARIOS / "paper.yaml"
+    assert done.stderr.strip().splitlines() == [
+        f"error: {path}: avoidance.reference_length: must be a positive number, got 0.0",
+        f"error: {path}: avoidance.exponent: must be a number ≥ 0, got -1.0",
+        f"error: {path}: escape.strategy: must be one of none, random_kick, tangent, got 'wiggle'",
+    ]
