@@ -117,10 +117,14 @@ def write_trajectories_figure(
     from matplotlib.patches import Circle
 
     count = len(results)
-    figure, axes = plt.subplots(1, count, figsize=(4.2 * count, 4.4), squeeze=False)
+    columns = min(count, 3)  # wrap into rows of three panels
+    rows = -(-count // columns)
+    figure, axes = plt.subplots(rows, columns, figsize=(4.6 * columns, 4.0 * rows), squeeze=False)
+    for unused in axes.flat[count:]:
+        unused.set_visible(False)
     everything = np.vstack([r.positions.reshape(-1, 2) for r in results])
     low, high = everything.min(axis=0) - 1.5, everything.max(axis=0) + 1.5
-    for axis, variant, result in zip(axes[0], chosen, results, strict=True):
+    for axis, variant, result in zip(axes.flat[:count], chosen, results, strict=True):
         hull = result.scenario.hull_radius
         for x, y, radius in result.obstacles:
             axis.add_patch(Circle((x, y), max(radius, 0.08), color="0.25"))
