@@ -17,7 +17,9 @@ GENERATED_30 = ROOT / "tests" / "data" / "generated_30.yaml"
 SMALL_SCENARIOS = [
     path
     for path in sorted(SCENARIOS.glob("*.yaml"))
-    if len(load_scenario(path).vessels) <= 60 and load_scenario(path).plant == "kinematic"
+    if len(load_scenario(path).vessels) <= 60
+    and load_scenario(path).plant == "kinematic"
+    and load_scenario(path).escape.strategy != "tangent"
 ]
 
 

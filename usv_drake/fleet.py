@@ -12,6 +12,7 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput, Multiplexer, VectorLogSink
 
+from usv_drake.laws.escape import ESCAPE_STATE_SIZE
 from usv_drake.scenario import Scenario, require_valid, resolved_fleet_mode
 from usv_drake.systems import (
     STATE_SIZE,
@@ -51,6 +52,8 @@ class Fleet:
         autopilots: One autopilot per vessel (``plant: otter`` only).
         environment: The current and wind (``plant: otter`` only).
         visualizer: The Meshcat visualiser, when the fleet was built with one.
+        escape_state_log: With the ``tangent`` escape, logger of every controller's escape
+            state ``[active, side, entry]`` (``None`` otherwise).
     """
 
     diagram: Diagram
@@ -64,6 +67,7 @@ class Fleet:
     autopilots: list[OtterAutopilot] = field(default_factory=list)
     environment: Environment | None = None
     visualizer: FleetVisualizer | None = None
+    escape_state_log: VectorLogSink | None = None
 
     @property
     def leader(self) -> int:
@@ -189,6 +193,9 @@ def build_fleet(
                 max_speed=scenario.limits.max_speed,
                 max_acceleration=scenario.limits.max_acceleration,
                 time_step=dt,
+                escape=scenario.escape.strategy,
+                stall_speed=scenario.escape.stall_speed,
+                min_slot_distance=scenario.escape.min_goal_distance,
             )
             controller = builder.AddNamedSystem(
                 f"follower_{tags[i]}", FollowerController(params, sensor_size)
@@ -226,6 +233,18 @@ def build_fleet(
             FleetVisualizer(meshcat, scene_spec(scenario, links), visualizer_options),
         )
         builder.Connect(fleet_state.get_output_port(), visualizer.fleet_state_port)
+    escape_state_log = None
+    if scenario.escape.strategy == "tangent":
+        # Every controller's [active, side, entry] side by side, logged once per step.
+        escape_states = builder.AddNamedSystem(
+            "fleet_escape_state", Multiplexer([ESCAPE_STATE_SIZE] * size)
+        )
+        for i, controller in enumerate(controllers):
+            builder.Connect(controller.escape_state_port, escape_states.get_input_port(i))
+        escape_state_log = LogVectorOutput(
+            escape_states.get_output_port(), builder, publish_period=dt
+        )
+        escape_state_log.set_name("escape_state_log")
     diagram = builder.Build()
     diagram.set_name(scenario.name or "fleet")
     return Fleet(
@@ -240,6 +259,7 @@ def build_fleet(
         autopilots=autopilots,
         environment=environment,
         visualizer=visualizer,
+        escape_state_log=escape_state_log,
     )
 
 

@@ -63,6 +63,7 @@ class VectorizedFleet:
     fleet_log: VectorLogSink
     draws_log: VectorLogSink
     visualizer: FleetVisualizer | None = None
+    escape_state_log: VectorLogSink | None = None  # the tangent escape is per-vessel only
 
     @property
     def leader(self) -> int:

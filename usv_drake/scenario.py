@@ -107,22 +107,31 @@ class Avoidance:
     """The repulsive potential field.
 
     Attributes:
-        law: ``traditional`` (Eq. 16-17).
+        law: ``traditional`` (Eq. 16-17), ``improved`` (Eq. 20-21) or ``sensor_weighted``
+            (Eq. 22).
         gain: ``k``.
-        influence_range: ``ρ₀`` (m); when unset, the sensing detection range.
+        influence_range: ``ρ₀`` (m), the detection distance ``d_M`` of the
+            sensor-weighted law; when unset, the sensing detection range.
+        exponent: ``n`` of the improved law (≥ 0; 0 is the traditional law).
+        reference_length: ``ρ_ref`` (m) of the improved law: the goal distance enters as
+            ``(ρ_g/ρ_ref)^n``, so at ``ρ_ref`` from its goal a vessel feels the traditional
+            repulsion; unset means 1 m (the paper's unscaled ``ρ_g^n``).
     """
 
     law: str = "traditional"
     gain: float = 1.0
     influence_range: float | None = None
+    exponent: float = 2.0
+    reference_length: float | None = None
 
 
 @dataclass
 class Escape:
-    """How a trapped leader gets out of a potential-field minimum.
+    """How a trapped vessel gets out of a potential-field minimum.
 
     Attributes:
-        strategy: ``none`` or ``random_kick`` (the reference program's).
+        strategy: ``none``, ``random_kick`` (the reference program's, leader only) or
+            ``tangent`` (deterministic, leader and followers: see ``usv_drake.laws.escape``).
         stall_speed: Per-axis command at or below which the leader counts as stalled (m/s).
         min_goal_distance: The saturated goal distance must exceed this for a stall to be a
             trap (m).
@@ -430,11 +439,17 @@ class Scenario:
     @property
     def repulsion_params(self) -> RepulsionParams:
         """The parameters of the repulsion law, as ``laws/`` takes them."""
-        return RepulsionParams(gain=self.avoidance.gain, influence_range=self.influence_range)
+        reference = self.avoidance.reference_length
+        return RepulsionParams(
+            gain=self.avoidance.gain,
+            influence_range=self.influence_range,
+            exponent=self.avoidance.exponent,
+            reference_length=1.0 if reference is None else reference,
+        )
 
 
 AVOIDANCE_LAWS = tuple(LAWS)
-ESCAPE_STRATEGIES = ("none", "random_kick")
+ESCAPE_STRATEGIES = ("none", "random_kick", "tangent")
 
 #: Any coordinate beyond this (m, or m/s) is implausible: validation refuses such inputs and
 #: the simulation monitor stops a run whose state leaves it.
@@ -781,6 +796,7 @@ def _check_gains(scenario: Scenario) -> list[Problem]:
         ("gains.leader_feedforward", scenario.gains.leader_feedforward),
         ("gains.repulsion", scenario.gains.repulsion),
         ("avoidance.gain", scenario.avoidance.gain),
+        ("avoidance.exponent", scenario.avoidance.exponent),
         ("escape.stall_speed", scenario.escape.stall_speed),
         ("escape.min_goal_distance", scenario.escape.min_goal_distance),
     ]
@@ -1019,6 +1035,8 @@ def _positive_numbers(scenario: Scenario) -> list[tuple[str, float]]:
     ]
     if scenario.avoidance.influence_range is not None:
         pairs.append(("avoidance.influence_range", scenario.avoidance.influence_range))
+    if scenario.avoidance.reference_length is not None:
+        pairs.append(("avoidance.reference_length", scenario.avoidance.reference_length))
     if scenario.communication.range is not None:
         pairs.append(("communication.range", scenario.communication.range))
     return pairs
@@ -1028,15 +1046,20 @@ def resolved_fleet_mode(scenario: Scenario) -> str:
     """``per_vessel`` or ``vectorized``: what ``fleet_mode`` means for this scenario."""
     if scenario.fleet_mode != "auto":
         return scenario.fleet_mode
-    if scenario.plant != "kinematic":  # the vectorised plant is the kinematic one
-        return "per_vessel"
+    if scenario.plant != "kinematic" or scenario.escape.strategy == "tangent":
+        return "per_vessel"  # what the vectorised fleet does not simulate (yet)
     return "per_vessel" if len(scenario.vessels) <= AUTO_PER_VESSEL_MAX else "vectorized"
 
 
 def _check_fleet_mode_plant(scenario: Scenario) -> list[Problem]:
-    """The vectorised fleet simulates the kinematic plant only."""
-    if scenario.fleet_mode == "vectorized" and scenario.plant != "kinematic":
+    """The vectorised fleet simulates the kinematic plant and the stateless escapes only."""
+    if scenario.fleet_mode != "vectorized":
+        return []
+    if scenario.plant != "kinematic":
         message = f"vectorized supports plant: kinematic only, not {scenario.plant!r}"
+        return [Problem("fleet_mode", message + "; use per_vessel or auto")]
+    if scenario.escape.strategy == "tangent":
+        message = "vectorized does not simulate escape.strategy: tangent"
         return [Problem("fleet_mode", message + "; use per_vessel or auto")]
     return []
 
