@@ -177,3 +177,36 @@ def test_a_lone_vessel_without_obstacles_still_gets_every_figure(tmp_path):
     assert len(written) == len(plots.FIGURES) and all(p.stat().st_size > 5000 for p in written)
     trajectory = lines_by_gid(plots.figure_trajectories(result))["trajectory:usv_1"]
     np.testing.assert_array_equal(trajectory.get_xdata(), result.states[:, 0, 0])
+
+
+def test_large_fleets_name_only_the_leader_in_legends():
+    from usv_drake import simulate
+    from usv_drake.scenario import scenario_from_yaml
+
+    text = (
+        "name: grid_20\ngoal: [20.0, 0.0]\nsteps: 5\nstop_at_goal: false\n"
+        "generate:\n  formation: {shape: grid, count: 20, spacing: 1.5, start: [0.0, 0.0]}\n"
+        "  topology: {kind: star}\n"
+    )
+    result = simulate(scenario_from_yaml(text))
+    for figure in (
+        plots.figure_trajectories(result),
+        plots.figure_arrival(result),
+        plots.figure_formation_error(result),
+    ):
+        labels = [
+            text.get_text()
+            for axes in figure.axes
+            if axes.get_legend()
+            for text in axes.get_legend().get_texts()
+        ]
+        assert "followers (19, one colour each)" in labels
+        assert not any(label.startswith("usv_2") for label in labels)
+    # Every vessel's data is still drawn.
+    trajectories = plots.figure_trajectories(result)
+    drawn = [
+        line
+        for line in trajectories.axes[0].lines
+        if (line.get_gid() or "").startswith("trajectory:")
+    ]
+    assert len(drawn) == 20

@@ -38,8 +38,27 @@ def _colors(result: SimulationResult) -> list[str]:
     return vessel_colors(len(result.names), result.leader)
 
 
+#: Fleets larger than this name only the leader in legends (a legend of hundreds of vessel
+#: names would cover the plot); the followers get one "followers" entry.
+LEGEND_MAX_VESSELS = 12
+
+
 def _label(result: SimulationResult, i: int) -> str:
-    return f"{result.names[i]} (leader)" if i == result.leader else result.names[i]
+    """Legend label of vessel ``i`` (``_nolegend_`` for followers of large fleets)."""
+    if i == result.leader:
+        return f"{result.names[i]} (leader)"
+    return result.names[i] if _names_in_legend(result) else "_nolegend_"
+
+
+def _names_in_legend(result: SimulationResult) -> bool:
+    return len(result.names) <= LEGEND_MAX_VESSELS
+
+
+def _followers_entry(axes, result: SimulationResult) -> None:
+    """For large fleets: one legend entry standing for every follower."""
+    if not _names_in_legend(result):
+        count = len(result.names) - 1
+        axes.plot([], [], color="0.5", label=f"followers ({count}, one colour each)")
 
 
 def _draw_obstacles(axes, result: SimulationResult, label: bool = True) -> None:
@@ -121,6 +140,7 @@ def figure_trajectories(result: SimulationResult) -> Figure:
         )
         axes.plot(*positions[0, i], "o", color=colors[i], markersize=7, gid=f"start:{name}")
         axes.plot(*positions[-1, i], "s", color=colors[i], markersize=7, gid=f"end:{name}")
+    _followers_entry(axes, result)
     _draw_obstacles(axes, result)
     axes.plot([], [], "o", color="black", fillstyle="none", label="start")
     axes.plot([], [], "s", color="black", fillstyle="none", label="end")
@@ -187,6 +207,7 @@ def figure_arrival(result: SimulationResult) -> Figure:
             )
         )
     axes.plot([], [], color=EDGE_COLOR, label="link (sender → receiver)")
+    _followers_entry(axes, result)
     _draw_obstacles(axes, result)
     when = "arrival" if result.metrics.get("arrival_step") is not None else "end of run"
     _plane_axes(axes, f"Fleet at {when}: step {step}, t = {result.t[step]:.1f} s")
@@ -216,7 +237,7 @@ def figure_formation_error(result: SimulationResult) -> Figure:
                 result.t,
                 values[:, i],
                 color=colors[i],
-                label=result.names[i],
+                label=_label(result, i),
                 gid=f"error_{component}:{result.names[i]}",
             )
         axes.axhline(0.0, color="black", linewidth=0.6)
@@ -231,7 +252,9 @@ def figure_formation_error(result: SimulationResult) -> Figure:
     panels[0].set_title("Formation error e = p_L + δ_i − p_i of each follower")
     panels[-1].set_xlabel("time (s)")
     if followers:
-        panels[0].legend(loc="upper right", fontsize="small", ncols=min(len(followers), 5))
+        _followers_entry(panels[0], result)
+        named = len(followers) if _names_in_legend(result) else 1
+        panels[0].legend(loc="upper right", fontsize="small", ncols=min(named, 5))
     else:
         panels[0].text(0.5, 0.5, "no followers", transform=panels[0].transAxes, ha="center")
     return figure
