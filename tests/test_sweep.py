@@ -144,14 +144,19 @@ def test_a_csv_of_another_sweep_is_refused(tmp_path):
 def test_progress_bar_draws_on_one_line_and_ends_it():
     import io
 
-    from usv_drake.sweep import ProgressBar
+    from usv_drake.progress import ProgressBar
+    from usv_drake.sweep import progress_callback
 
     stream = io.StringIO()
-    bar = ProgressBar(stream, width=10)
-    bar(0, 4, 0)
-    bar(2, 4, 1)
-    bar(4, 4, 1)
+    ticks = iter([0.0, 0.5, 1.0, 1.5])
+    bar = ProgressBar(
+        4, stream=stream, enabled=True, delay=0.0, label="runs", clock=lambda: next(ticks)
+    )
+    report = progress_callback(bar)
+    report(0, 4, 0)
+    report(2, 4, 1)
+    report(4, 4, 1)
     text = stream.getvalue()
-    assert "\r[#####-----] 2/4 runs, 1 failed" in text and "s left" in text
+    assert "\r[" + "#" * 15 + "." * 15 + "] 2/4 runs, 1 failed  1.0 s" in text
     assert text.endswith("\n") and text.count("\n") == 1
-    assert "\r[##########] 4/4 runs, 1 failed" in text
+    assert "\r[" + "#" * 30 + "] 4/4 runs, 1 failed  1.5 s" in text

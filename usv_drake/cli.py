@@ -534,7 +534,8 @@ def _add_sweep_command(commands) -> None:
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from usv_drake.sweep import ProgressBar, load_sweep, run_sweep
+    from usv_drake.progress import ProgressBar
+    from usv_drake.sweep import load_sweep, progress_callback, run_sweep
 
     sweep = load_sweep(args.sweep)
     for name, value in (("--workers", args.workers), ("--runs-per-worker", args.runs_per_worker)):
@@ -552,7 +553,9 @@ def _sweep(args: argparse.Namespace) -> int:
         runs_per_worker=args.runs_per_worker,
         address=args.address,
         retry_failed=args.retry_failed,
-        progress=ProgressBar() if show else None,
+        progress=progress_callback(ProgressBar(len(sweep.runs), label="runs", delay=0.0))
+        if show
+        else None,
     )
     print(
         f"{args.sweep}: {summary.total} runs ({summary.skipped} already done, {summary.done} "

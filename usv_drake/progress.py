@@ -50,17 +50,24 @@ class ProgressBar:
         self._last_draw = -float("inf")
         self._drawn = False
 
-    def update(self, done: int) -> None:
-        """Reports that ``done`` steps are finished (redraws when due)."""
+    def update(self, done: int, note: str = "") -> None:
+        """Reports that ``done`` steps are finished (redraws when due).
+
+        Args:
+            done: Steps (or runs) finished.
+            note: Text shown after the counts, e.g. ``1 failed``.
+        """
         if not self.enabled:
             return
         now = self._clock()
         elapsed = now - self._start
-        if elapsed < self.delay or now - self._last_draw < REDRAW_PERIOD:
+        final = done >= self.total
+        if elapsed < self.delay or (now - self._last_draw < REDRAW_PERIOD and not final):
             return
         self._last_draw = now
         self._drawn = True
-        self.stream.write("\r" + render_bar(done, self.total, elapsed, self.label))
+        line = render_bar(done, self.total, elapsed, self.label, note=note)
+        self.stream.write("\r" + line)
         self.stream.flush()
 
     def close(self) -> None:
@@ -71,7 +78,14 @@ class ProgressBar:
             self._drawn = False
 
 
-def render_bar(done: int, total: int, elapsed: float, label: str = "steps", width: int = 30) -> str:
+def render_bar(
+    done: int,
+    total: int,
+    elapsed: float,
+    label: str = "steps",
+    width: int = 30,
+    note: str = "",
+) -> str:
     """One line of progress.
 
     Args:
@@ -80,13 +94,15 @@ def render_bar(done: int, total: int, elapsed: float, label: str = "steps", widt
         elapsed: Seconds so far.
         label: Word after the counts.
         width: Characters inside the brackets.
+        note: Extra text after the counts (e.g. ``1 failed``).
 
     Returns:
         The line, without a newline.
     """
     done = min(max(done, 0), total)
     filled = round(width * done / total)
+    extra = f", {note}" if note else ""
     return (
         f"[{'#' * filled}{'.' * (width - filled)}] {done:>{len(str(total))}}/{total} {label}"
-        f"  {elapsed:.1f} s"
+        f"{extra}  {elapsed:.1f} s"
     )

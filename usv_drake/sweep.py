@@ -29,7 +29,6 @@ import io
 import itertools
 import math
 import os
-import sys
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -39,6 +38,7 @@ import numpy as np
 import yaml
 
 from usv_drake.errors import InputError, Problem
+from usv_drake.progress import ProgressBar
 
 #: The columns every sweep CSV starts with; the varied parameters follow, then METRIC_COLUMNS.
 LEAD_COLUMNS = ("run", "status", "error")
@@ -593,30 +593,19 @@ def run_sweep(
     )
 
 
-class ProgressBar:
-    """A one-line progress bar on a terminal: ``[#####-----] 12/40 runs, 1 failed, 30 s left``."""
+def progress_callback(bar: ProgressBar) -> Callable[[int, int, int], None]:
+    """Adapts the shared progress bar to :func:`run_sweep`'s ``progress(finished, total, failed)``.
 
-    def __init__(self, stream=None, width: int = 30):
-        self._stream = stream or sys.stderr
-        self._width = width
-        self._start = time.perf_counter()
-        self._first: int | None = None
+    Args:
+        bar: A bar whose total is the number of runs (label ``runs``).
 
-    def __call__(self, finished: int, total: int, failed: int) -> None:
-        """Redraws the bar."""
-        if self._first is None:
-            self._first = finished
-        filled = round(self._width * finished / max(total, 1))
-        elapsed = time.perf_counter() - self._start
-        done_now = finished - self._first
-        left = ""
-        if 0 < done_now and finished < total:
-            left = f", {elapsed / done_now * (total - finished):.0f} s left"
-        line = (
-            f"\r[{'#' * filled}{'-' * (self._width - filled)}] {finished}/{total} runs, "
-            f"{failed} failed{left}   "
-        )
-        self._stream.write(line)
+    Returns:
+        The callback; it ends the bar's line once every run is finished.
+    """
+
+    def report(finished: int, total: int, failed: int) -> None:
+        bar.update(finished, note=f"{failed} failed")
         if finished >= total:
-            self._stream.write("\n")
-        self._stream.flush()
+            bar.close()
+
+    return report
