@@ -167,3 +167,19 @@ def test_fleet_arrival_needs_every_vessel_in_its_slot():
     )
     assert fleet_arrival_step(positions, offsets, goal, 0.5) == 2
     assert fleet_arrival_step(positions[:2], offsets, goal, 0.5) is None
+
+
+def test_collision_count_of_large_fleets_equals_the_all_pairs_count():
+    from usv_drake.metrics import _collision_count_large
+
+    rng = np.random.default_rng(3)
+    # 40 steps of 30 vessels jostling in a 6 m square among 8 obstacles: many contacts
+    # start, last and end.
+    positions = np.cumsum(rng.normal(0.0, 0.08, (40, 30, 2)), axis=0) + rng.uniform(0, 6, (30, 2))
+    obstacles = np.column_stack([rng.uniform(0, 6, (8, 2)), rng.uniform(0.0, 0.6, 8)])
+    expected = collision_count(positions, obstacles, 0.25)
+    assert expected > 20
+    assert _collision_count_large(positions, obstacles, 0.25) == expected
+    assert _collision_count_large(positions, np.zeros((0, 3)), 0.25) == collision_count(
+        positions, np.zeros((0, 3)), 0.25
+    )

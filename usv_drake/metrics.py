@@ -173,7 +173,9 @@ def collision_count(positions: np.ndarray, obstacles: np.ndarray, hull_radius: f
     """Number of collisions: times a hull starts to overlap an obstacle or another hull.
 
     A contact that lasts several steps counts once; each vessel–obstacle and each
-    vessel–vessel pair is counted separately.
+    vessel–vessel pair is counted separately. Large fleets find the contacts of each step
+    with k-d trees instead of all pairs (``T·N²`` booleans would not fit in memory for a
+    thousand vessels); both paths use the same distance formula and agree exactly.
 
     Args:
         positions: Shape ``(T, N, 2)``.
@@ -183,6 +185,8 @@ def collision_count(positions: np.ndarray, obstacles: np.ndarray, hull_radius: f
     Returns:
         The number of contact onsets.
     """
+    if positions.shape[1] > ALL_PAIRS_MAX_VESSELS:
+        return _collision_count_large(positions, obstacles, hull_radius)
     contacts = []
     if len(obstacles):
         gaps = positions[:, :, None, :] - obstacles[None, None, :, :2]
@@ -199,6 +203,34 @@ def collision_count(positions: np.ndarray, obstacles: np.ndarray, hull_radius: f
     touching = np.concatenate(contacts, axis=1)
     onsets = touching[1:] & ~touching[:-1]
     return int(touching[0].sum() + onsets.sum())
+
+
+def _collision_count_large(positions: np.ndarray, obstacles: np.ndarray, hull_radius: float) -> int:
+    """:func:`collision_count` step by step, with k-d trees proposing the close pairs."""
+    from scipy.spatial import cKDTree
+
+    obstacle_tree = cKDTree(obstacles[:, :2]) if len(obstacles) else None
+    reach = (obstacles[:, 2].max() if len(obstacles) else 0.0) + hull_radius
+    previous: set[tuple[int, int, int]] = set()
+    total = 0
+    for points in positions:
+        current = set()
+        pairs = np.array(sorted(cKDTree(points).query_pairs(2.0 * hull_radius)), dtype=int)
+        if len(pairs):
+            gaps = points[pairs[:, 0]] - points[pairs[:, 1]]
+            touching = np.sqrt(np.sum(gaps * gaps, axis=-1)) < 2.0 * hull_radius
+            current.update((0, int(i), int(j)) for i, j in pairs[touching])
+        if obstacle_tree is not None:
+            for vessel, near in enumerate(obstacle_tree.query_ball_point(points, reach)):
+                if not near:
+                    continue
+                near = np.array(near, dtype=int)
+                gaps = points[vessel] - obstacles[near, :2]
+                surface = np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[near, 2]
+                current.update((1, vessel, int(k)) for k in near[surface < hull_radius])
+        total += len(current - previous)
+        previous = current
+    return total
 
 
 def summarize(
