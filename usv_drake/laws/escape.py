@@ -24,14 +24,26 @@ random kick only works by luck and the improved field alone still has an equilib
 
 For the leader the target is the goal; for a follower it is its formation slot
 ``p_L + δ_i``, and its attraction is its consensus velocity.
+
+Every function works for one vessel (vectors of shape ``(2,)``, scalar distances, speeds
+and sides) and for a whole fleet at once (vectors ``(N, 2)``, the rest ``(N,)``), with
+the same numbers row by row: the per-vessel controllers call them for one vessel, the
+vectorised fleet for all its followers. Each decision is taken per row (:func:`_pick`),
+and a dot product is ``np.vecdot``, the very BLAS dot of ``np.dot`` (whose rounding
+differs from ``x₁y₁ + x₂y₂``), so the two modes give bit-identical results. One vessel
+is computed on NumPy scalars, which cost a tenth of 0-d arrays: this runs per vessel
+per step in the per-vessel diagram.
 """
 
 import numpy as np
 
 
 def should_escape(
-    command: np.ndarray, attraction_length: float, min_length: float, stall_speed: float
-) -> bool:
+    command: np.ndarray,
+    attraction_length: float | np.ndarray,
+    min_length: float,
+    stall_speed: float,
+) -> bool | np.ndarray:
     """The reference program's trap test for the leader.
 
     The leader is taken to be trapped when the goal is still farther than ``min_length``
@@ -39,19 +51,17 @@ def should_escape(
     is at most ``stall_speed``.
 
     Args:
-        command: The leader's velocity command before limits, shape ``(2,)``.
-        attraction_length: ``min(ρ_g, d_max)`` (m).
+        command: The leader's velocity command before limits, shape ``(2,)`` (or ``(N, 2)``
+            for ``N`` vessels).
+        attraction_length: ``min(ρ_g, d_max)`` (m), scalar (or shape ``(N,)``).
         min_length: Saturated distance above which a stall counts as a trap (1 m).
         stall_speed: Per-axis command magnitude at or below which the leader stalls (0.1 m/s).
 
     Returns:
-        True when the escape must fire.
+        True when the escape must fire (for ``N`` vessels, a boolean array ``(N,)``).
     """
-    return bool(
-        attraction_length > min_length
-        and abs(command[0]) <= stall_speed
-        and abs(command[1]) <= stall_speed
-    )
+    x, y = _xy(command)
+    return _both(attraction_length > min_length, (abs(x) <= stall_speed) & (abs(y) <= stall_speed))
 
 
 def random_kick(draws: np.ndarray) -> np.ndarray:
@@ -88,7 +98,7 @@ def uniform_draws(seed: int, first: int, count: int) -> np.ndarray:
 ESCAPE_STATE_SIZE = 3
 
 
-def escape_side(repulsive_force: np.ndarray, attraction: np.ndarray) -> float:
+def escape_side(repulsive_force: np.ndarray, attraction: np.ndarray) -> float | np.ndarray:
     """The side to slide on: ``+1`` counter-clockwise around the obstacle, ``-1`` clockwise.
 
     The side is the one toward which the attraction already leans (its component along
@@ -96,88 +106,115 @@ def escape_side(repulsive_force: np.ndarray, attraction: np.ndarray) -> float:
     counter-clockwise so the rule stays deterministic.
 
     Args:
-        repulsive_force: The total repulsion on the vessel, shape ``(2,)``.
-        attraction: The vessel's attraction (goal or consensus velocity), shape ``(2,)``.
+        repulsive_force: The total repulsion on the vessel, shape ``(2,)`` (or ``(N, 2)``).
+        attraction: The vessel's attraction (goal or consensus velocity), same shape.
 
     Returns:
-        ``+1.0`` or ``-1.0``.
+        ``+1.0`` or ``-1.0`` (for ``N`` vessels, an array ``(N,)`` of them).
     """
-    lean = repulsive_force[0] * attraction[1] - repulsive_force[1] * attraction[0]
-    return -1.0 if lean < 0.0 else 1.0
+    force_x, force_y = _xy(repulsive_force)
+    pull_x, pull_y = _xy(attraction)
+    lean = force_x * pull_y - force_y * pull_x
+    return _pick(lean < 0.0, -1.0, 1.0)
 
 
-def tangent_push(repulsive_force: np.ndarray, speed: float, side: float) -> np.ndarray:
+def tangent_push(
+    repulsive_force: np.ndarray, speed: float | np.ndarray, side: float | np.ndarray
+) -> np.ndarray:
     """A push of length ``speed`` along the repulsive field's tangent on ``side``.
 
     Args:
-        repulsive_force: The total repulsion on the vessel, shape ``(2,)``.
-        speed: Length of the push (m/s): the attraction's magnitude.
-        side: ``+1`` counter-clockwise, ``-1`` clockwise (see :func:`escape_side`).
+        repulsive_force: The total repulsion on the vessel, shape ``(2,)`` (or ``(N, 2)``).
+        speed: Length of the push (m/s): the attraction's magnitude; scalar or ``(N,)``.
+        side: ``+1`` counter-clockwise, ``-1`` clockwise (see :func:`escape_side`); scalar
+            or ``(N,)``.
 
     Returns:
-        The push, shape ``(2,)``; zero when there is no repulsion to slide along.
+        The push, shaped as ``repulsive_force``; exactly ``+0`` where there is no repulsion
+        to slide along.
     """
-    length = float(np.hypot(repulsive_force[0], repulsive_force[1]))
-    if length == 0.0:
-        return np.zeros(2)
+    force_x, force_y = _xy(repulsive_force)
+    length = np.hypot(force_x, force_y)
+    has_length = length != 0.0
+    # A stand-in length of 1 where there is none keeps the division finite; those rows
+    # become zeros below.
+    scale = side * speed / _pick(has_length, length, 1.0)
     # (-y, x) is the counter-clockwise perpendicular of (x, y).
-    scale = side * speed / length
-    return np.array([-repulsive_force[1] * scale, repulsive_force[0] * scale])
+    push = _vectors(-force_y * scale, force_x * scale)
+    return _pick_rows(has_length, push, np.zeros_like(push))
 
 
 def escape_command(
     attraction: np.ndarray,
     repulsive_force: np.ndarray,
-    speed: float,
-    side: float,
+    speed: float | np.ndarray,
+    side: float | np.ndarray,
 ) -> np.ndarray:
     """The command of a vessel that is escaping (step 2 of the tangent rule).
 
     Args:
-        attraction: Its attraction (goal or consensus velocity), shape ``(2,)``.
-        repulsive_force: Its weighted repulsion, shape ``(2,)``.
-        speed: Length of the tangential push (the attraction's magnitude, m/s).
-        side: ``+1`` counter-clockwise, ``-1`` clockwise.
+        attraction: Its attraction (goal or consensus velocity), shape ``(2,)`` (or
+            ``(N, 2)`` for ``N`` vessels).
+        repulsive_force: Its weighted repulsion, same shape.
+        speed: Length of the tangential push (the attraction's magnitude, m/s); scalar or
+            ``(N,)``.
+        side: ``+1`` counter-clockwise, ``-1`` clockwise; scalar or ``(N,)``.
 
     Returns:
         ``β F_rep + speed · τ(F_rep)`` within range, ``a + ½ speed · τ(-a)`` out of it
         (the attraction itself, not a rate-limited copy of it, so the pull keeps its
-        direction whatever the current velocity).
+        direction whatever the current velocity); shaped as ``attraction``.
     """
     attraction = np.asarray(attraction, dtype=float)
-    length = float(np.hypot(attraction[0], attraction[1]))
+    force = np.asarray(repulsive_force, dtype=float)
+    pull_x, pull_y = _xy(attraction)
+    length = np.hypot(pull_x, pull_y)
     # The pull is held to ``speed``: a follower's consensus velocity can exceed what it
     # can sail, and would then drag it straight back into the trap.
-    pull = attraction * (speed / length) if length > speed else attraction
-    if np.any(repulsive_force):
-        return pull + repulsive_force + tangent_push(repulsive_force, speed, side)
+    held = length > speed
+    ratio = speed / _pick(held, length, 1.0)  # unused where not held
+    pull = _pick_rows(held, attraction * _column(ratio), attraction)
+    force_x, force_y = _xy(force)
+    repelled = (force_x != 0.0) | (force_y != 0.0)  # NaN counts, as in np.any
+    if not isinstance(repelled, np.ndarray):  # one vessel: only the branch it takes
+        if repelled:
+            return pull + force + tangent_push(force, speed, side)
+        return pull + tangent_push(-attraction, 0.5 * speed, side)
+    within_range = pull + force + tangent_push(force, speed, side)
     # Half the speed sideways: the sidestep must not beat the pull toward the target, or
     # the vessel would circle it instead of spiralling in.
-    return pull + tangent_push(-attraction, 0.5 * speed, side)
+    out_of_range = pull + tangent_push(-attraction, 0.5 * speed, side)
+    return _pick_rows(repelled, within_range, out_of_range)
 
 
 def should_leave_escape(
-    target_distance: float,
-    entry_distance: float,
+    target_distance: float | np.ndarray,
+    entry_distance: float | np.ndarray,
     attraction: np.ndarray,
     repulsive_force: np.ndarray,
-) -> bool:
+) -> bool | np.ndarray:
     """Whether a vessel sliding around an obstacle resumes its plain command.
 
     Args:
-        target_distance: Distance to the target now (m).
-        entry_distance: Distance to the target when the escape began (m).
-        attraction: The vessel's attraction now, shape ``(2,)``.
-        repulsive_force: The total repulsion now, shape ``(2,)``.
+        target_distance: Distance to the target now (m); scalar or ``(N,)``.
+        entry_distance: Distance to the target when the escape began (m); scalar or ``(N,)``.
+        attraction: The vessel's attraction now, shape ``(2,)`` (or ``(N, 2)``).
+        repulsive_force: The total repulsion now, same shape.
 
     Returns:
         True when the vessel is closer to its target than where it stalled and the
-        attraction does not point into the repulsion (nothing repelling counts as clear).
+        attraction does not point into the repulsion (nothing repelling counts as clear);
+        for ``N`` vessels, a boolean array ``(N,)``.
     """
+    return _leaves(target_distance, entry_distance, _dot(attraction, repulsive_force))
+
+
+def _leaves(target_distance, entry_distance, dot) -> bool | np.ndarray:
+    """:func:`should_leave_escape` given the dot product of attraction and repulsion."""
     # Out of range alone is not enough: the attraction would lead straight back into the
     # trap. The vessel keeps its side until it has made progress past the obstacle.
-    clear_way = float(np.dot(attraction, repulsive_force)) >= 0.0
-    return target_distance < entry_distance and clear_way
+    clear_way = dot >= 0.0
+    return _both(target_distance < entry_distance, clear_way)  # `and` for one vessel
 
 
 def next_escape_state(
@@ -185,30 +222,95 @@ def next_escape_state(
     velocity: np.ndarray,
     attraction: np.ndarray,
     repulsive_force: np.ndarray,
-    target_distance: float,
+    target_distance: float | np.ndarray,
     min_length: float,
     stall_speed: float,
 ) -> np.ndarray:
     """One period of the tangent rule's state machine.
 
     Args:
-        state: ``[active, side, entry distance]`` now.
-        velocity: The vessel's velocity now, shape ``(2,)``.
-        attraction: Its attraction, shape ``(2,)``.
-        repulsive_force: Its total repulsion (already weighted by ``β``), shape ``(2,)``.
-        target_distance: Distance to its target (m).
+        state: ``[active, side, entry distance]`` now, shape ``(3,)`` (or ``(N, 3)``, a row
+            per vessel).
+        velocity: The vessel's velocity now, shape ``(2,)`` (or ``(N, 2)``).
+        attraction: Its attraction, same shape.
+        repulsive_force: Its total repulsion (already weighted by ``β``), same shape.
+        target_distance: Distance to its target (m); scalar or ``(N,)``.
         min_length: A stall is a trap only when the target is farther than this (m).
         stall_speed: Per-axis speed at or below which the vessel stalls (m/s).
 
     Returns:
-        The state for the next period.
+        The state for the next period: a new array shaped as ``state``.
     """
-    active = state[0] > 0.5
-    if active:
-        if should_leave_escape(target_distance, state[2], attraction, repulsive_force):
-            return np.array([0.0, 0.0, 0.0])
-        return np.array(state, dtype=float)
-    opposed = float(np.dot(attraction, repulsive_force)) < 0.0
-    if opposed and should_escape(velocity, target_distance, min_length, stall_speed):
-        return np.array([1.0, escape_side(repulsive_force, attraction), target_distance])
-    return np.array(state, dtype=float)
+    state = np.array(state, dtype=float)  # a copy: the result never aliases the input
+    active, _, entry_distance = state.T
+    dot = _dot(attraction, repulsive_force)
+    leave = _both(active > 0.5, _leaves(target_distance, entry_distance, dot))
+    # The flag is 0 or 1, so `<= 0.5` is `not active` (and cheaper than `~` on one flag).
+    enter_if_trapped = (active <= 0.5) & (dot < 0.0)
+    enter = _both(
+        enter_if_trapped, should_escape(velocity, target_distance, min_length, stall_speed)
+    )
+    if not (_any(leave) or _any(enter)):
+        return state  # the usual period: nothing changes
+    side = escape_side(repulsive_force, attraction)
+    entered = _vectors(np.ones_like(side), side, target_distance)
+    state = _pick_rows(leave, np.zeros_like(state), state)
+    return _pick_rows(enter, entered, state)
+
+
+# --- One vessel or many: the helpers that let every function above take either. ---
+
+
+def _xy(vectors: np.ndarray) -> tuple:
+    """The x and y of a vector ``(2,)`` (NumPy scalars) or of each row of ``(N, 2)``."""
+    components = np.asarray(vectors, dtype=float).T
+    return components[0], components[1]
+
+
+def _vectors(*components) -> np.ndarray:
+    """Scalars into one vector ``(k,)``, or ``(N,)`` arrays into rows ``(N, k)``."""
+    return np.array(np.broadcast_arrays(*components)).T
+
+
+def _column(values) -> np.ndarray:
+    """Per-vessel scalars as a column that scales each row of an ``(N, 2)`` array."""
+    return np.asarray(values)[..., None]
+
+
+def _pick(condition, if_true, if_false):
+    """Per vessel, ``if_true`` where ``condition`` holds, else ``if_false`` (scalars, ``(N,)``)."""
+    if isinstance(condition, np.ndarray):
+        return np.where(condition, if_true, if_false)
+    return if_true if condition else if_false
+
+
+def _pick_rows(condition, if_true: np.ndarray, if_false: np.ndarray) -> np.ndarray:
+    """Per vessel, the row of ``if_true`` where ``condition`` holds, else of ``if_false``."""
+    if isinstance(condition, np.ndarray):
+        return np.where(condition[:, None], if_true, if_false)
+    return if_true if condition else if_false
+
+
+def _dot(first: np.ndarray, second: np.ndarray):
+    """Dot product of vectors (or of rows), rounded exactly as ``np.dot`` rounds it."""
+    first = np.asarray(first, dtype=float)
+    second = np.asarray(second, dtype=float)
+    if first.ndim == 1 and second.ndim == 1:
+        return np.dot(first, second)  # the same BLAS dot as np.vecdot, with less overhead
+    return np.vecdot(first, second)
+
+
+def _both(first, second) -> bool | np.ndarray:
+    """Per vessel, whether both hold: ``&`` on arrays, ``and`` on one vessel's flags.
+
+    (``&`` between a NumPy and a Python boolean goes through a ufunc call, ten times the
+    cost of ``and``.)
+    """
+    if isinstance(first, np.ndarray) or isinstance(second, np.ndarray):
+        return first & second
+    return bool(first and second)
+
+
+def _any(flags) -> bool:
+    """Whether ``flags`` holds for any vessel (``np.any`` costs 5 µs on one flag)."""
+    return bool(flags.any()) if isinstance(flags, np.ndarray) else flags
