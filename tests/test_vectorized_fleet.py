@@ -11,16 +11,20 @@ from usv_drake.fleet_vectorized import VectorizedFleet
 from .conftest import ROOT, SCENARIOS
 
 GENERATED_30 = ROOT / "tests" / "data" / "generated_30.yaml"
+GENERATED_TANGENT_36 = ROOT / "tests" / "data" / "generated_tangent_36.yaml"
 
 #: Shipped kinematic scenarios small enough to run in per-vessel mode within the test budget
 #: (the vectorised fleet simulates the kinematic plant only; Otter scenarios are refused).
 SMALL_SCENARIOS = [
     path
     for path in sorted(SCENARIOS.glob("*.yaml"))
-    if len(load_scenario(path).vessels) <= 60
-    and load_scenario(path).plant == "kinematic"
-    and load_scenario(path).escape.strategy != "tangent"
+    if len(load_scenario(path).vessels) <= 60 and load_scenario(path).plant == "kinematic"
 ]
+
+
+def test_the_shipped_tangent_scenarios_are_among_those_compared():
+    tangent = {p.stem for p in SMALL_SCENARIOS if load_scenario(p).escape.strategy == "tangent"}
+    assert {"paper", "trap_balanced", "trap_colinear", "narrow_passage", "cluttered"} <= tangent
 
 
 def test_vectorized_otter_is_refused_with_a_clear_message():
@@ -43,6 +47,7 @@ def assert_same_run(per_vessel, vectorized):
     difference = np.abs(per_vessel.states - vectorized.states).max()
     assert difference <= 1e-9, f"modes differ by {difference}"
     assert per_vessel.escape_steps == vectorized.escape_steps
+    assert per_vessel.metrics.get("escapes") == vectorized.metrics.get("escapes")
 
 
 @pytest.mark.parametrize("path", SMALL_SCENARIOS, ids=lambda p: p.stem)
@@ -74,14 +79,51 @@ def test_vectorized_matches_per_vessel_on_a_generated_30_vessel_obstacle_field()
     assert gaps.max() > 6.0  # some link is beyond communication.range at some step
 
 
+def escape_state_log(scenario, fleet_mode):
+    """Every vessel's logged ``[active, side, entry]``, shape ``(3N, T)``, of one run."""
+    from pydrake.systems.analysis import Simulator
+
+    fleet = build_fleet(dataclasses.replace(scenario, fleet_mode=fleet_mode))
+    simulator = Simulator(fleet.diagram)
+    simulator.AdvanceTo(scenario.steps * scenario.time_step)
+    return fleet.escape_state_log.FindLog(simulator.get_context()).data()
+
+
+def test_modes_agree_on_a_generated_36_vessel_field_where_followers_escape_together():
+    scenario = load_scenario(GENERATED_TANGENT_36)
+    assert len(scenario.vessels) == 36 and scenario.escape.strategy == "tangent"
+    per_vessel, vectorized = both_modes(scenario)
+    assert_same_run(per_vessel, vectorized)
+    # Positions and velocities are bit-identical (headings may differ by an ulp).
+    np.testing.assert_array_equal(
+        per_vessel.states[..., [0, 1, 3, 4]], vectorized.states[..., [0, 1, 3, 4]]
+    )
+    escapes = vectorized.metrics["escapes"]
+    assert sum(n for name, n in escapes.items() if name != "usv_1") >= 20
+    assert sum(n > 0 for n in escapes.values()) >= 20  # most vessels escape at least once
+    assert per_vessel.metrics["collisions"] == vectorized.metrics["collisions"] == 0
+
+
+def test_the_escape_state_log_has_the_per_vessel_layout_and_numbers():
+    scenario = load_scenario(GENERATED_TANGENT_36, overrides=["steps=400"])
+    per_vessel = escape_state_log(scenario, "per_vessel")
+    vectorized = escape_state_log(scenario, "vectorized")
+    assert vectorized.shape == per_vessel.shape == (3 * 36, 401)
+    np.testing.assert_array_equal(vectorized, per_vessel)  # flags, sides and entry distances
+    active = vectorized[0::3] > 0.5
+    assert active[1:].sum(axis=0).max() >= 3  # several followers slide at the same step
+    assert set(np.unique(vectorized[1::3])) == {-1.0, 0.0, 1.0}  # both sides are taken
+
+
 @pytest.mark.parametrize(
     "overrides",
     [
         ["communication.delay_steps=3"],
         ["sensing.followers_see_vessels=false", "escape.strategy=none"],
         ["communication.range=2.5", "gains.leader_feedforward=0.5"],
+        ["escape.strategy=tangent", "avoidance.law=sensor_weighted"],
     ],
-    ids=["delay-3", "blind-followers", "short-range"],
+    ids=["delay-3", "blind-followers", "short-range", "tangent-sensor-weighted"],
 )
 def test_modes_agree_under_other_settings(overrides):
     scenario = load_scenario(GENERATED_30, overrides=[*overrides, "steps=250"])
@@ -113,6 +155,20 @@ def test_auto_mode_picks_per_vessel_for_small_fleets_and_vectorized_for_large():
     assert not isinstance(build_fleet(small), VectorizedFleet)
     large = load_scenario(GENERATED_30, overrides=["fleet_mode=auto"])
     assert isinstance(build_fleet(large), VectorizedFleet)
+    # The tangent escape no longer keeps a large fleet per vessel, nor a small one vectorised.
+    assert isinstance(build_fleet(load_scenario(GENERATED_TANGENT_36)), VectorizedFleet)
+    assert not isinstance(build_fleet(load_scenario(SCENARIOS / "paper.yaml")), VectorizedFleet)
+
+
+def test_vectorized_tangent_scenarios_validate():
+    from usv_drake.scenario import validate
+
+    scenario = load_scenario(SCENARIOS / "paper.yaml", overrides=["fleet_mode=vectorized"])
+    assert validate(scenario) == []
+    fleet = build_fleet(scenario)
+    assert fleet.escape_state_log is not None and fleet.escape_state_log.get_name() == (
+        "escape_state_log"
+    )
 
 
 def test_vectorized_runs_are_bit_identical_for_the_same_scenario():

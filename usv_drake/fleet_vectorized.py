@@ -9,8 +9,9 @@ The diagram has six systems whatever the fleet's size, with stable names:
 - ``leader_<k>`` and ``sensor_<k>``: the leader's own controller and sensor, the very
   classes of the per-vessel diagram;
 
-plus the loggers ``fleet_log`` and ``escape_log``. :func:`usv_drake.simulation.simulate`
-runs it exactly as it runs the per-vessel diagram.
+plus the loggers ``fleet_log``, ``escape_log`` and, with the ``tangent`` escape,
+``escape_state_log`` (every vessel's escape state, laid out as in the per-vessel diagram).
+:func:`usv_drake.simulation.simulate` runs it exactly as it runs the per-vessel diagram.
 """
 
 from dataclasses import dataclass
@@ -50,6 +51,8 @@ class VectorizedFleet:
         fleet_log: Logger of every vessel's state at every control step.
         draws_log: Logger of the leader's count of escape draws.
         visualizer: The Meshcat visualiser, when the fleet was built with one.
+        escape_state_log: With the ``tangent`` escape, logger of every vessel's escape
+            state ``[active, side, entry]`` (``None`` otherwise).
     """
 
     diagram: Diagram
@@ -63,7 +66,7 @@ class VectorizedFleet:
     fleet_log: VectorLogSink
     draws_log: VectorLogSink
     visualizer: FleetVisualizer | None = None
-    escape_state_log: VectorLogSink | None = None  # the tangent escape is per-vessel only
+    escape_state_log: VectorLogSink | None = None
 
     @property
     def leader(self) -> int:
@@ -165,6 +168,9 @@ def build_vectorized_fleet(
         max_speed=scenario.limits.max_speed,
         max_acceleration=scenario.limits.max_acceleration,
         time_step=dt,
+        escape=scenario.escape.strategy,
+        stall_speed=scenario.escape.stall_speed,
+        min_slot_distance=scenario.escape.min_goal_distance,
     )
     followers = builder.AddNamedSystem("followers", FleetFollowerController(params))
     builder.Connect(plant.state_port, followers.fleet_state_port)
@@ -178,6 +184,11 @@ def build_vectorized_fleet(
     fleet_log.set_name("fleet_log")
     draws_log = LogVectorOutput(leader_controller.draws_port, builder, publish_period=dt)
     draws_log.set_name("escape_log")
+    escape_state_log = None
+    if followers.escape_states_port is not None:  # the tangent escape
+        builder.Connect(leader_controller.escape_state_port, followers.leader_escape_state_port)
+        escape_state_log = LogVectorOutput(followers.escape_states_port, builder, publish_period=dt)
+        escape_state_log.set_name("escape_state_log")
     visualizer = None
     if meshcat is not None:
         spec = scene_spec(scenario, dict.fromkeys(edges))
@@ -199,4 +210,5 @@ def build_vectorized_fleet(
         fleet_log=fleet_log,
         draws_log=draws_log,
         visualizer=visualizer,
+        escape_state_log=escape_state_log,
     )

@@ -1046,20 +1046,17 @@ def resolved_fleet_mode(scenario: Scenario) -> str:
     """``per_vessel`` or ``vectorized``: what ``fleet_mode`` means for this scenario."""
     if scenario.fleet_mode != "auto":
         return scenario.fleet_mode
-    if scenario.plant != "kinematic" or scenario.escape.strategy == "tangent":
+    if scenario.plant != "kinematic":
         return "per_vessel"  # what the vectorised fleet does not simulate (yet)
     return "per_vessel" if len(scenario.vessels) <= AUTO_PER_VESSEL_MAX else "vectorized"
 
 
 def _check_fleet_mode_plant(scenario: Scenario) -> list[Problem]:
-    """The vectorised fleet simulates the kinematic plant and the stateless escapes only."""
+    """The vectorised fleet simulates the kinematic plant only (and every escape)."""
     if scenario.fleet_mode != "vectorized":
         return []
     if scenario.plant != "kinematic":
         message = f"vectorized supports plant: kinematic only, not {scenario.plant!r}"
-        return [Problem("fleet_mode", message + "; use per_vessel or auto")]
-    if scenario.escape.strategy == "tangent":
-        message = "vectorized does not simulate escape.strategy: tangent"
         return [Problem("fleet_mode", message + "; use per_vessel or auto")]
     return []
 

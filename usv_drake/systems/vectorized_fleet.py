@@ -18,6 +18,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from usv_drake.laws import LAWS, RepulsionParams, confine, consensus_term, saturate
+from usv_drake.laws.escape import ESCAPE_STATE_SIZE, escape_command, next_escape_state
 from usv_drake.neighbours import Detections, NeighbourSearch
 from usv_drake.systems.plant import STATE_SIZE
 
@@ -207,6 +208,11 @@ class FleetFollowerParams:
         max_speed: Per-axis speed limit (m/s).
         max_acceleration: Per-axis acceleration limit (m/s²).
         time_step: Control period (s).
+        escape: ``tangent`` gives every follower the deterministic escape of
+            ``usv_drake.laws.escape``; any other strategy leaves them without one (as in
+            the per-vessel diagram: the random kick is the leader's alone).
+        stall_speed: Per-axis speed at or below which a follower stalls (m/s).
+        min_slot_distance: A stall is a trap only farther than this from the slot (m).
     """
 
     leader: int
@@ -222,6 +228,9 @@ class FleetFollowerParams:
     max_speed: float
     max_acceleration: float
     time_step: float
+    escape: str = "none"
+    stall_speed: float = 0.1
+    min_slot_distance: float = 1.0
 
 
 class FleetFollowerController(LeafSystem):
@@ -232,12 +241,24 @@ class FleetFollowerController(LeafSystem):
     neighbours heard (or obstacles detected). The leader's row of the output is its own
     controller's command.
 
+    With the ``tangent`` escape, every follower's ``[active, side, entry distance]`` (see
+    :func:`usv_drake.laws.escape.next_escape_state`, whose target for a follower is its
+    slot ``p_L + δ_i``) is one numeric discrete state of ``3N`` entries, a row per vessel
+    (the leader's row is unused: its escape state is its own controller's), advanced
+    every period for all followers at once; an escaping follower's command is
+    :func:`usv_drake.laws.escape.escape_command`.
+
     Ports:
         fleet_state (input, 5N).
         positions (input, 2N) and delivered (input, E): what the links deliver.
         detections (input, abstract): the followers' sensor readings.
         leader_command (input, 2): the leader controller's command.
+        leader_escape_state (input, 3): the leader controller's escape state (``tangent``
+            only).
         velocity_commands (output, 2N).
+        escape_states (output, 3N): every vessel's escape state side by side, the
+            leader's from its controller, laid out as the per-vessel diagram's
+            ``fleet_escape_state`` (``tangent`` only).
 
     Args:
         params: The law's parameters.
@@ -264,6 +285,7 @@ class FleetFollowerController(LeafSystem):
         self._weight = np.zeros((size, width))
         self._weight[receivers, slot] = adjacency[receivers, senders]
         offsets = np.asarray(params.offsets, dtype=float)
+        self._offsets = offsets
         self._relative_offsets = offsets[self._neighbour] - offsets[:, None, :]
         self._present = self._link_of >= 0
         self._goals = np.asarray(params.goals, dtype=float)
@@ -282,15 +304,62 @@ class FleetFollowerController(LeafSystem):
             self.detections_port,
             self.leader_command_port,
         ]
+        prerequisites = {port.ticket() for port in inputs}
+        self._escape_index = None
+        self.leader_escape_state_port = None
+        self.escape_states_port = None
+        if params.escape == "tangent":
+            self._escape_index = self.DeclareDiscreteState(
+                BasicVector(np.zeros(ESCAPE_STATE_SIZE * size))
+            )
+            prerequisites.add(self.discrete_state_ticket(self._escape_index))
+            self.leader_escape_state_port = self.DeclareVectorInputPort(
+                "leader_escape_state", ESCAPE_STATE_SIZE
+            )
+            self.escape_states_port = self.DeclareVectorOutputPort(
+                "escape_states",
+                ESCAPE_STATE_SIZE * size,
+                self._calc_escape_states,
+                prerequisites_of_calc={
+                    self.discrete_state_ticket(self._escape_index),
+                    self.leader_escape_state_port.ticket(),
+                },
+            )
+            self.DeclarePeriodicDiscreteUpdateEvent(params.time_step, 0.0, self._update_escape)
         self.command_port = self.DeclareVectorOutputPort(
             "velocity_commands",
             2 * size,
             self._calc_commands,
-            prerequisites_of_calc={port.ticket() for port in inputs},
+            prerequisites_of_calc=prerequisites,
         )
 
     def compute(self, context) -> np.ndarray:
         """Every vessel's velocity command, shape ``(N, 2)``, from the context."""
+        p = self._params
+        f = self._followers
+        plain, ideal, push = self._plain_commands(context)
+        commands = np.empty((self._size, 2))
+        commands[f] = plain
+        if self._escape_index is not None and len(f):
+            escape = self._escape_states(context)[f]
+            escaping = np.flatnonzero(escape[:, 0] > 0.5)
+            if len(escaping):
+                attraction = ideal[escaping]
+                # As per vessel: the tangential push is held to the speed limit so it
+                # cannot outrun the pull toward the slot.
+                speed = np.minimum(np.hypot(attraction[:, 0], attraction[:, 1]), p.max_speed)
+                commands[f[escaping]] = escape_command(
+                    attraction, push[escaping], speed, escape[escaping, 1]
+                )
+        commands[p.leader] = self.leader_command_port.Eval(context)
+        return commands
+
+    def _plain_commands(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The followers' commands without escape, consensus velocities, weighted repulsions.
+
+        Returns:
+            Three arrays of shape ``(F, 2)``, in the order of the followers' indices.
+        """
         p = self._params
         f = self._followers
         state = self.fleet_state_port.Eval(context).reshape(-1, STATE_SIZE)
@@ -332,13 +401,44 @@ class FleetFollowerController(LeafSystem):
                 position[rows], detections.rows[vessels, :count], self._goals[vessels], p.repulsion
             )
         limited = confine(velocity, ideal, p.max_speed, p.max_acceleration, p.time_step)
-        commands = np.empty((self._size, 2))
-        commands[f] = limited + p.repulsion_weight * push
-        commands[p.leader] = self.leader_command_port.Eval(context)
-        return commands
+        weighted_push = p.repulsion_weight * push
+        return limited + weighted_push, ideal, weighted_push
+
+    def _escape_states(self, context) -> np.ndarray:
+        """The followers' escape states in the context, shape ``(N, 3)`` (a view)."""
+        state = context.get_discrete_state(self._escape_index).value()
+        return state.reshape(-1, ESCAPE_STATE_SIZE)
 
     def _calc_commands(self, context, output) -> None:
         output.set_value(self.compute(context).ravel())
+
+    def _calc_escape_states(self, context, output) -> None:
+        states = self._escape_states(context).copy()
+        states[self._params.leader] = self.leader_escape_state_port.Eval(context)
+        output.set_value(states.ravel())
+
+    def _update_escape(self, context, discrete_state) -> None:
+        p = self._params
+        f = self._followers
+        if not len(f):
+            return
+        _, ideal, push = self._plain_commands(context)
+        state = self.fleet_state_port.Eval(context).reshape(-1, STATE_SIZE)
+        position, velocity = state[f, :2], state[f, 3:5]
+        # A follower's target is its slot beside the leader now, ``p_L + δ_i``.
+        slot = state[p.leader, :2] + self._offsets[f]
+        slot_distance = np.hypot(slot[:, 0] - position[:, 0], slot[:, 1] - position[:, 1])
+        escape = self._escape_states(context).copy()
+        escape[f] = next_escape_state(
+            escape[f],
+            velocity,
+            ideal,
+            push,
+            slot_distance,
+            p.min_slot_distance,
+            p.stall_speed,
+        )
+        discrete_state.get_mutable_vector(self._escape_index).set_value(escape.ravel())
 
 
 def _groups(counts: np.ndarray):
