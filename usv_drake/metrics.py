@@ -183,12 +183,14 @@ def collision_count(positions: np.ndarray, obstacles: np.ndarray, hull_radius: f
     Returns:
         The number of contact onsets.
     """
+    count = positions.shape[1]
+    if count > ALL_PAIRS_MAX_VESSELS or count * len(obstacles) > LARGE_CLEARANCE_PAIRS:
+        return _collision_count_large(positions, obstacles, hull_radius)
     contacts = []
     if len(obstacles):
         gaps = positions[:, :, None, :] - obstacles[None, None, :, :2]
         surface = np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[None, None, :, 2]
         contacts.append((surface < hull_radius).reshape(len(positions), -1))
-    count = positions.shape[1]
     if count > 1:
         rows, cols = np.triu_indices(count, k=1)
         pair_gaps = positions[:, rows, :] - positions[:, cols, :]
@@ -199,6 +201,44 @@ def collision_count(positions: np.ndarray, obstacles: np.ndarray, hull_radius: f
     touching = np.concatenate(contacts, axis=1)
     onsets = touching[1:] & ~touching[:-1]
     return int(touching[0].sum() + onsets.sum())
+
+
+def _collision_count_large(positions: np.ndarray, obstacles: np.ndarray, hull_radius: float) -> int:
+    """:func:`collision_count` for large fleets, with the same count.
+
+    The dense count holds every (step, pair) at once: for 1000 vessels over 2000 steps,
+    10⁹ pairs, which no machine here has memory for. Each step's candidate contacts come
+    from k-d trees instead (``O(N log N)``), and are then tested with the dense formula,
+    so borderline pairs are decided the same way.
+    """
+    from scipy.spatial import cKDTree
+
+    count = positions.shape[1]
+    obstacle_tree = cKDTree(obstacles[:, :2]) if len(obstacles) else None
+    # Query radii a hair wider than the contact distance: the trees round differently.
+    reach = (obstacles[:, 2].max() if len(obstacles) else 0.0) + hull_radius
+    reach = reach * (1 + 1e-9) + 1e-12
+    vessel_reach = 2.0 * hull_radius * (1 + 1e-9) + 1e-12
+    previous: set[tuple[int, int]] = set()
+    total = 0
+    for points in positions:
+        touching = set()
+        if obstacle_tree is not None:
+            for vessel, near in enumerate(obstacle_tree.query_ball_point(points, reach)):
+                if near:
+                    near = np.asarray(near)
+                    gaps = points[vessel] - obstacles[near, :2]
+                    surface = np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[near, 2]
+                    touching.update((vessel, -1 - int(k)) for k in near[surface < hull_radius])
+        if count > 1:
+            pairs = cKDTree(points).query_pairs(vessel_reach, output_type="ndarray")
+            if len(pairs):
+                gaps = points[pairs[:, 0]] - points[pairs[:, 1]]
+                close = np.sqrt(np.sum(gaps * gaps, axis=-1)) < 2.0 * hull_radius
+                touching.update(map(tuple, pairs[close].tolist()))
+        total += len(touching - previous)
+        previous = touching
+    return total
 
 
 def summarize(
