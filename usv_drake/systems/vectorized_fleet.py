@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from usv_drake.laws import LAWS, RepulsionParams, confine, consensus_term, saturate
 from usv_drake.laws.escape import ESCAPE_STATE_SIZE, escape_command, next_escape_state
@@ -306,6 +306,7 @@ class FleetFollowerController(LeafSystem):
         ]
         prerequisites = {port.ticket() for port in inputs}
         self._escape_index = None
+        self._plain_cache = None
         self.leader_escape_state_port = None
         self.escape_states_port = None
         if params.escape == "tangent":
@@ -313,6 +314,18 @@ class FleetFollowerController(LeafSystem):
                 BasicVector(np.zeros(ESCAPE_STATE_SIZE * size))
             )
             prerequisites.add(self.discrete_state_ticket(self._escape_index))
+            # The command and the escape update both need the plain terms of the same
+            # context: a cache entry computes them once per step instead of twice (a
+            # quarter of a step's cost at 1000 vessels).
+            follower_count = len(followers)
+            self._plain_cache = self.DeclareCacheEntry(
+                "followers' plain commands, consensus velocities and weighted repulsions",
+                ValueProducer(
+                    allocate=lambda: AbstractValue.Make(np.zeros((3, follower_count, 2))),
+                    calc=self._calc_plain_terms,
+                ),
+                prerequisites_of_calc={port.ticket() for port in inputs},
+            )
             self.leader_escape_state_port = self.DeclareVectorInputPort(
                 "leader_escape_state", ESCAPE_STATE_SIZE
             )
@@ -337,7 +350,7 @@ class FleetFollowerController(LeafSystem):
         """Every vessel's velocity command, shape ``(N, 2)``, from the context."""
         p = self._params
         f = self._followers
-        plain, ideal, push = self._plain_commands(context)
+        plain, ideal, push = self._plain_terms(context)
         commands = np.empty((self._size, 2))
         commands[f] = plain
         if self._escape_index is not None and len(f):
@@ -404,6 +417,16 @@ class FleetFollowerController(LeafSystem):
         weighted_push = p.repulsion_weight * push
         return limited + weighted_push, ideal, weighted_push
 
+    def _plain_terms(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`_plain_commands`, from the cache when there is one."""
+        if self._plain_cache is None:
+            return self._plain_commands(context)
+        plain, ideal, push = self._plain_cache.Eval(context)
+        return plain, ideal, push
+
+    def _calc_plain_terms(self, context, value) -> None:
+        value.set_value(np.stack(self._plain_commands(context)))
+
     def _escape_states(self, context) -> np.ndarray:
         """The followers' escape states in the context, shape ``(N, 3)`` (a view)."""
         state = context.get_discrete_state(self._escape_index).value()
@@ -422,7 +445,7 @@ class FleetFollowerController(LeafSystem):
         f = self._followers
         if not len(f):
             return
-        _, ideal, push = self._plain_commands(context)
+        _, ideal, push = self._plain_terms(context)
         state = self.fleet_state_port.Eval(context).reshape(-1, STATE_SIZE)
         position, velocity = state[f, :2], state[f, 3:5]
         # A follower's target is its slot beside the leader now, ``p_L + δ_i``.
