@@ -27,8 +27,17 @@ def test_the_tree_count_equals_the_dense_count(monkeypatch):
         monkeypatch.undo()
 
 
-def test_a_large_fleet_takes_the_tree_path_without_dense_memory():
+def test_a_large_fleet_takes_the_tree_path_and_counts_one_touch(monkeypatch):
+    calls = []
+    tree_count = metrics._collision_count_large
+
+    def spy(*args):
+        calls.append(args[0].shape)
+        return tree_count(*args)
+
+    monkeypatch.setattr(metrics, "_collision_count_large", spy)
     positions = np.zeros((3, 1000, 2))
     positions[:, :, 0] = np.arange(1000) * 0.6  # 0.6 m apart: no contact at 0.25 m hulls
     positions[1, 1, 0] = 0.9  # vessels 2 and 3 touch at step 1 only
     assert metrics.collision_count(positions, np.array([[-5.0, 0.0, 1.0]]), 0.25) == 1
+    assert calls == [(3, 1000, 2)]
