@@ -173,9 +173,7 @@ def collision_count(positions: np.ndarray, obstacles: np.ndarray, hull_radius: f
     """Number of collisions: times a hull starts to overlap an obstacle or another hull.
 
     A contact that lasts several steps counts once; each vessel–obstacle and each
-    vessel–vessel pair is counted separately. Large fleets find the contacts of each step
-    with k-d trees instead of all pairs (``T·N²`` booleans would not fit in memory for a
-    thousand vessels); both paths use the same distance formula and agree exactly.
+    vessel–vessel pair is counted separately.
 
     Args:
         positions: Shape ``(T, N, 2)``.
@@ -185,14 +183,14 @@ def collision_count(positions: np.ndarray, obstacles: np.ndarray, hull_radius: f
     Returns:
         The number of contact onsets.
     """
-    if positions.shape[1] > ALL_PAIRS_MAX_VESSELS:
+    count = positions.shape[1]
+    if count > ALL_PAIRS_MAX_VESSELS or count * len(obstacles) > LARGE_CLEARANCE_PAIRS:
         return _collision_count_large(positions, obstacles, hull_radius)
     contacts = []
     if len(obstacles):
         gaps = positions[:, :, None, :] - obstacles[None, None, :, :2]
         surface = np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[None, None, :, 2]
         contacts.append((surface < hull_radius).reshape(len(positions), -1))
-    count = positions.shape[1]
     if count > 1:
         rows, cols = np.triu_indices(count, k=1)
         pair_gaps = positions[:, rows, :] - positions[:, cols, :]
@@ -206,30 +204,40 @@ def collision_count(positions: np.ndarray, obstacles: np.ndarray, hull_radius: f
 
 
 def _collision_count_large(positions: np.ndarray, obstacles: np.ndarray, hull_radius: float) -> int:
-    """:func:`collision_count` step by step, with k-d trees proposing the close pairs."""
+    """:func:`collision_count` for large fleets, with the same count.
+
+    The dense count holds every (step, pair) at once: for 1000 vessels over 2000 steps,
+    10⁹ pairs, which no machine here has memory for. Each step's candidate contacts come
+    from k-d trees instead (``O(N log N)``), and are then tested with the dense formula,
+    so borderline pairs are decided the same way.
+    """
     from scipy.spatial import cKDTree
 
+    count = positions.shape[1]
     obstacle_tree = cKDTree(obstacles[:, :2]) if len(obstacles) else None
+    # Query radii a hair wider than the contact distance: the trees round differently.
     reach = (obstacles[:, 2].max() if len(obstacles) else 0.0) + hull_radius
-    previous: set[tuple[int, int, int]] = set()
+    reach = reach * (1 + 1e-9) + 1e-12
+    vessel_reach = 2.0 * hull_radius * (1 + 1e-9) + 1e-12
+    previous: set[tuple[int, int]] = set()
     total = 0
     for points in positions:
-        current = set()
-        pairs = np.array(sorted(cKDTree(points).query_pairs(2.0 * hull_radius)), dtype=int)
-        if len(pairs):
-            gaps = points[pairs[:, 0]] - points[pairs[:, 1]]
-            touching = np.sqrt(np.sum(gaps * gaps, axis=-1)) < 2.0 * hull_radius
-            current.update((0, int(i), int(j)) for i, j in pairs[touching])
+        touching = set()
         if obstacle_tree is not None:
             for vessel, near in enumerate(obstacle_tree.query_ball_point(points, reach)):
-                if not near:
-                    continue
-                near = np.array(near, dtype=int)
-                gaps = points[vessel] - obstacles[near, :2]
-                surface = np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[near, 2]
-                current.update((1, vessel, int(k)) for k in near[surface < hull_radius])
-        total += len(current - previous)
-        previous = current
+                if near:
+                    near = np.asarray(near)
+                    gaps = points[vessel] - obstacles[near, :2]
+                    surface = np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[near, 2]
+                    touching.update((vessel, -1 - int(k)) for k in near[surface < hull_radius])
+        if count > 1:
+            pairs = cKDTree(points).query_pairs(vessel_reach, output_type="ndarray")
+            if len(pairs):
+                gaps = points[pairs[:, 0]] - points[pairs[:, 1]]
+                close = np.sqrt(np.sum(gaps * gaps, axis=-1)) < 2.0 * hull_radius
+                touching.update(map(tuple, pairs[close].tolist()))
+        total += len(touching - previous)
+        previous = touching
     return total
 
 
