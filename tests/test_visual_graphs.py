@@ -1,5 +1,6 @@
 """Diagram graphs a person can read: one box per vessel, communication in colour."""
 
+import dataclasses
 import re
 import shutil
 import subprocess
@@ -51,8 +52,15 @@ def test_each_vessel_is_one_box_and_the_links_have_theirs(reference_scenario):
 def test_communication_edges_are_coloured(reference_scenario):
     text = diagram_dot(build_fleet(reference_scenario).diagram)
     link_edges = [line for line in text.splitlines() if line.endswith(LINK_EDGE_STYLE)]
-    # Each of the 5 links: sender and receiver states in, message out.
-    assert len(link_edges) == 3 * 5
+    # Each of the 5 links: the sender's state in, the message out (a link of unlimited
+    # range has no receiver input; with a range, the receiver's state goes in too).
+    assert len(link_edges) == 2 * 5
+    ranged = dataclasses.replace(
+        reference_scenario,
+        communication=dataclasses.replace(reference_scenario.communication, range=10.0),
+    )
+    ranged_text = diagram_dot(build_fleet(ranged).diagram)
+    assert len([line for line in ranged_text.splitlines() if line.endswith(LINK_EDGE_STYLE)]) == 15
     broadcast = [line for line in text.splitlines() if line.endswith(BROADCAST_EDGE_STYLE)]
     assert len(broadcast) == 5  # the leader's state to each follower's leader_state
     plain = [line for line in text.splitlines() if " -> " in line and "[" not in line]

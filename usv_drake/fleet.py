@@ -23,6 +23,7 @@ from usv_drake.systems import (
     UsvPlant,
 )
 from usv_drake.systems.autopilot import OtterAutopilot
+from usv_drake.systems.comm_link import UnlimitedRangeLink, make_comm_link
 from usv_drake.systems.environment import Environment
 from usv_drake.systems.follower import FollowerParams
 from usv_drake.systems.leader import LeaderParams
@@ -46,7 +47,9 @@ class Fleet:
         plants: One plant per vessel, in fleet order.
         controllers: One controller per vessel (the leader's is a ``LeaderController``).
         sensors: One obstacle sensor per vessel.
-        links: Communication links, keyed by ``(sender index, receiver index)``.
+        links: Communication links, keyed by ``(sender index, receiver index)``: a
+            C++ :class:`UnlimitedRangeLink` when the range is unlimited, else a
+            :class:`CommLink` (see :func:`usv_drake.systems.comm_link.make_comm_link`).
         fleet_log: Logger of every vessel's state at every control step.
         draws_log: Logger of the leader's count of escape draws.
         autopilots: One autopilot per vessel (``plant: otter`` only).
@@ -61,7 +64,7 @@ class Fleet:
     plants: list[UsvPlant] = field(default_factory=list)
     controllers: list[LeafSystem] = field(default_factory=list)
     sensors: list[ObstacleSensor] = field(default_factory=list)
-    links: dict[tuple[int, int], CommLink] = field(default_factory=dict)
+    links: dict[tuple[int, int], CommLink | UnlimitedRangeLink] = field(default_factory=dict)
     fleet_log: VectorLogSink | None = None
     draws_log: VectorLogSink | None = None
     autopilots: list[OtterAutopilot] = field(default_factory=list)
@@ -166,7 +169,7 @@ def build_fleet(
         sensors.append(sensor)
 
     controllers: list[LeafSystem] = []
-    links: dict[tuple[int, int], CommLink] = {}
+    links: dict[tuple[int, int], CommLink | UnlimitedRangeLink] = {}
     gains = scenario.gains
     repulsion_params = scenario.repulsion_params
     for i in range(size):
@@ -202,7 +205,7 @@ def build_fleet(
             )
             builder.Connect(plants[leader].state_port, controller.leader_state_port)
             for j, port in zip(neighbours, controller.neighbour_ports, strict=True):
-                link = CommLink(
+                link = make_comm_link(
                     [*poses[j], 0.0, 0.0],
                     [*poses[i], 0.0, 0.0],
                     scenario.communication.delay_steps,
@@ -211,7 +214,8 @@ def build_fleet(
                 )
                 link = builder.AddNamedSystem(f"link_{tags[j]}_to_{tags[i]}", link)
                 builder.Connect(plants[j].state_port, link.sender_port)
-                builder.Connect(plants[i].state_port, link.receiver_port)
+                if link.receiver_port is not None:  # only links with a range measure it
+                    builder.Connect(plants[i].state_port, link.receiver_port)
                 builder.Connect(link.message_port, port)
                 links[(j, i)] = link
         builder.Connect(plants[i].state_port, controller.state_port)
@@ -263,7 +267,7 @@ def build_fleet(
     )
 
 
-def scene_spec(scenario: Scenario, links: dict[tuple[int, int], CommLink]) -> SceneSpec:
+def scene_spec(scenario: Scenario, links: dict[tuple[int, int], object]) -> SceneSpec:
     """What the visualiser draws for a scenario whose links are ``links``."""
     return SceneSpec(
         names=scenario.names,

@@ -1,9 +1,15 @@
-"""A communication link that carries one vessel's state to a follower, late."""
+"""A communication link that carries one vessel's state to a follower, late.
+
+Two implementations deliver the same messages: :class:`CommLink` (Python) models a range
+limit; :class:`UnlimitedRangeLink` is a Drake C++ delay line for links whose range is
+unlimited, and costs no Python call per step. :func:`make_comm_link` picks one.
+"""
 
 import math
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector, Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import AffineSystem
 
 from usv_drake.systems.plant import STATE_SIZE
 
@@ -80,3 +86,93 @@ class CommLink(LeafSystem):
         queue = np.concatenate([context.get_discrete_state(1).get_value(), new_message])
         discrete_state.get_mutable_vector(0).SetFromVector(queue[:MESSAGE_SIZE])
         discrete_state.get_mutable_vector(1).SetFromVector(queue[MESSAGE_SIZE:])
+
+
+class UnlimitedRangeLink(Diagram):
+    """A link without range limit: the sender's state ``delay_steps`` periods late, in C++.
+
+    Every message is delivered, so there is no receiver to measure a distance to. Inside is
+    one Drake ``AffineSystem`` named ``delay_line``: its discrete state holds the
+    ``delay_steps`` messages in flight, oldest first, and every period it shifts them by one
+    and appends ``[sender state, 1]``; the output is the oldest. It is exact: each value is
+    multiplied by 1 and summed with zeros, which changes nothing except that a negative
+    zero becomes a positive one (see :func:`make_comm_link`). Before the first samples
+    arrive it delivers the sender's initial state, as :class:`CommLink` does.
+
+    Ports (exported from ``delay_line``, named as :class:`CommLink`'s):
+        sender_state (input, 5).
+        message (output, 6): ``[x, y, θ, vx, vy, delivered = 1]``; it depends on the
+            state only, so the link has no direct feedthrough.
+
+    Args:
+        initial_sender_state: The sender's initial state (5 values).
+        delay_steps: Delay in control periods (≥ 1).
+        time_step: Control period (s).
+    """
+
+    def __init__(self, initial_sender_state: np.ndarray, delay_steps: int, time_step: float):
+        super().__init__()
+        if delay_steps < 1:
+            raise ValueError(f"delay_steps must be at least 1, got {delay_steps}")
+        size = MESSAGE_SIZE * delay_steps
+        # x' = A x + B u + f0: blocks move one place toward the output, the new message
+        # [u, 1] enters last; y = C x is the first (oldest) block.
+        shift = np.eye(size, k=MESSAGE_SIZE)
+        sample = np.zeros((size, STATE_SIZE))
+        sample[size - MESSAGE_SIZE : size - 1, :] = np.eye(STATE_SIZE)
+        flag = np.zeros(size)
+        flag[size - 1] = 1.0
+        oldest = np.eye(MESSAGE_SIZE, size)
+        delay_line = AffineSystem(
+            A=shift,
+            B=sample,
+            f0=flag,
+            C=oldest,
+            D=np.zeros((MESSAGE_SIZE, STATE_SIZE)),
+            y0=np.zeros(MESSAGE_SIZE),
+            time_period=time_step,
+        )
+        first = np.append(np.asarray(initial_sender_state, dtype=float), 1.0)
+        delay_line.configure_default_state(np.tile(first, delay_steps))
+        builder = DiagramBuilder()
+        builder.AddNamedSystem("delay_line", delay_line)
+        builder.ExportInput(delay_line.get_input_port(), "sender_state")
+        builder.ExportOutput(delay_line.get_output_port(), "message")
+        builder.BuildInto(self)
+        self.sender_port = self.get_input_port(0)
+        self.message_port = self.get_output_port(0)
+        #: There is no receiver port: nothing depends on the distance.
+        self.receiver_port = None
+
+
+def make_comm_link(
+    initial_sender_state: np.ndarray,
+    initial_receiver_state: np.ndarray,
+    delay_steps: int,
+    time_step: float,
+    range: float | None = None,  # noqa: A002 (the scenario key's name)
+) -> CommLink | UnlimitedRangeLink:
+    """The link from one vessel to another: C++ when it cannot lose messages, else Python.
+
+    An unlimited range gets an :class:`UnlimitedRangeLink`, unless the sender starts on a
+    coordinate of negative zero (``-0.0``): the C++ delay line would deliver it as ``+0.0``,
+    which could flip the sign of a zero velocity and so a heading downstream. A position
+    stays ``-0.0`` only as long as it has been since the start (a sum is ``-0.0`` only when
+    both terms are), so checking the initial state is enough for the results to be
+    bit-identical to :class:`CommLink`'s.
+
+    Args:
+        initial_sender_state: The sender's initial state (5 values).
+        initial_receiver_state: The receiver's initial state (5 values).
+        delay_steps: Delay in control periods (≥ 1).
+        time_step: Control period (s).
+        range: Largest sender–receiver distance that delivers (m); ``None`` is unlimited.
+
+    Returns:
+        The link system (not yet added to a diagram).
+    """
+    sender = np.asarray(initial_sender_state, dtype=float)
+    negative_zero = bool(np.any((sender[:2] == 0.0) & np.signbit(sender[:2])))
+    if range is None and not negative_zero:
+        return UnlimitedRangeLink(sender, delay_steps, time_step)
+    return CommLink(sender, initial_receiver_state, delay_steps, time_step, range)

@@ -1,9 +1,11 @@
 """The leader's controller: goal attraction, obstacle repulsion, and the trap escape."""
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.common.value import Value
+from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from usv_drake.laws import RepulsionParams, goal_attraction, random_kick, repulsion, should_escape
 from usv_drake.laws.escape import (
@@ -43,6 +45,24 @@ class LeaderParams:
     stall_speed: float
     min_goal_distance: float
     seed: int
+
+
+class LeaderDecision(NamedTuple):
+    """What the leader decides in one context; its arrays are never modified.
+
+    Attributes:
+        command: The velocity command it sends (after any escape), shape ``(2,)``.
+        escaped: Whether the escape replaced or changed the plain command.
+        position: The leader's position, shape ``(2,)``.
+        attraction: Its goal attraction, shape ``(2,)``.
+        push: Its weighted repulsion ``β F_rep``, shape ``(2,)``.
+    """
+
+    command: np.ndarray
+    escaped: bool
+    position: np.ndarray
+    attraction: np.ndarray
+    push: np.ndarray
 
 
 class LeaderController(LeafSystem):
@@ -85,8 +105,21 @@ class LeaderController(LeafSystem):
         if params.escape == "tangent":
             self._escape_index = self.DeclareDiscreteState(BasicVector(np.zeros(ESCAPE_STATE_SIZE)))
             prerequisites.add(self.discrete_state_ticket(self._escape_index))
+        # The decision (command, whether the escape acted, and the pieces the tangent rule's
+        # update needs) is computed once per context and cached: the command output and the
+        # discrete update that advances the escape state both read it, so the law runs once
+        # per step instead of twice. Value[object] in the cache is not copied per step (only
+        # state is).
+        self._decision = self.DeclareCacheEntry(
+            "decision",
+            ValueProducer(allocate=Value[object], calc=self._calc_decision),
+            prerequisites,
+        )
         self.command_port = self.DeclareVectorOutputPort(
-            "velocity_command", 2, self._calc_command, prerequisites_of_calc=prerequisites
+            "velocity_command",
+            2,
+            self._calc_command,
+            prerequisites_of_calc={self._decision.ticket()},
         )
         self.draws_port = self.DeclareStateOutputPort("draws_taken", draws_index)
         self.escape_state_port = None
@@ -105,39 +138,59 @@ class LeaderController(LeafSystem):
         push = p.repulsion_weight * repulsion(p.law, position, obstacles, self._goal, p.repulsion)
         return position, attraction, push, attraction + push
 
+    def decision(self, context) -> LeaderDecision:
+        """The leader's decision in this context (cached: computed once per context)."""
+        return self._decision.Eval(context)
+
     def compute(self, context) -> tuple[np.ndarray, bool]:
         """The command and whether the escape replaced or changed it, from the context."""
+        decision = self._decision.Eval(context)
+        return decision.command, decision.escaped
+
+    def _decide(self, context) -> LeaderDecision:
+        """Computes the decision from the context (see :class:`LeaderDecision`)."""
         p = self._params
         position, attraction, push, command = self._plain_command(context)
         if p.escape == "tangent":
             state = context.get_discrete_state(self._escape_index).get_value()
             if state[0] <= 0.5:
-                return command, False
+                return LeaderDecision(command, False, position, attraction, push)
             speed = float(np.hypot(attraction[0], attraction[1]))
-            return escape_command(attraction, push, speed, state[1]), True
+            escaped = escape_command(attraction, push, speed, state[1])
+            return LeaderDecision(escaped, True, position, attraction, push)
         if p.escape != "random_kick":
-            return command, False
+            return LeaderDecision(command, False, position, attraction, push)
         length = min(float(np.linalg.norm(self._goal - position)), p.saturation_length)
         if not should_escape(command, length, p.min_goal_distance, p.stall_speed):
-            return command, False
+            return LeaderDecision(command, False, position, attraction, push)
         taken = int(context.get_discrete_state(0).GetAtIndex(0))
-        return random_kick(uniform_draws(p.seed, taken, 2)), True
+        kick = random_kick(uniform_draws(p.seed, taken, 2))
+        return LeaderDecision(kick, True, position, attraction, push)
+
+    def _calc_decision(self, context, value) -> None:
+        value.set_value(self._decide(context))
 
     def _calc_command(self, context, output) -> None:
-        output.set_value(self.compute(context)[0])
+        output.set_value(self._decision.Eval(context).command)
 
     def _count_draws(self, context, discrete_state) -> None:
-        if self.compute(context)[1]:
+        if self._decision.Eval(context).escaped:
             taken = context.get_discrete_state(0).GetAtIndex(0)
             discrete_state.get_mutable_vector(0).SetAtIndex(0, taken + 2)
 
     def _update_escape(self, context, discrete_state) -> None:
         p = self._params
-        position, attraction, push, _ = self._plain_command(context)
+        decision = self._decision.Eval(context)
         velocity = self.state_port.Eval(context)[3:5]
         state = context.get_discrete_state(self._escape_index).get_value()
-        distance = float(np.linalg.norm(self._goal - position))
+        distance = float(np.linalg.norm(self._goal - decision.position))
         new_state = next_escape_state(
-            state, velocity, attraction, push, distance, p.min_goal_distance, p.stall_speed
+            state,
+            velocity,
+            decision.attraction,
+            decision.push,
+            distance,
+            p.min_goal_distance,
+            p.stall_speed,
         )
         discrete_state.get_mutable_vector(self._escape_index).SetFromVector(new_state)

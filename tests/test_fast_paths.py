@@ -1,0 +1,111 @@
+"""The per-vessel diagram's fast paths give exactly the results of the plain ones.
+
+The C++ link of unlimited range delivers bit-for-bit the messages of the Python link, and
+the leader decides once per step (its command and its escape update share one cached
+decision).
+"""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+import usv_drake.fleet
+from usv_drake import build_fleet, simulate
+from usv_drake.systems import LeaderController
+from usv_drake.systems.comm_link import CommLink, UnlimitedRangeLink, make_comm_link
+
+
+def _python_links(monkeypatch) -> None:
+    """Makes build_fleet use the Python CommLink for every link."""
+    monkeypatch.setattr(
+        usv_drake.fleet,
+        "make_comm_link",
+        lambda sender, receiver, delay, dt, range=None: CommLink(  # noqa: A006
+            sender, receiver, delay, dt, range
+        ),
+    )
+
+
+def _messages(link, inputs: np.ndarray, time_step: float) -> np.ndarray:
+    """The link's message at t = 0, Δt, … while its sender's state follows ``inputs``."""
+    simulator = Simulator(link)
+    context = simulator.get_mutable_context()
+    if link.receiver_port is not None:
+        link.receiver_port.FixValue(context, np.zeros(5))
+    simulator.Initialize()
+    out = [link.message_port.Eval(context).copy()]
+    for k, state in enumerate(inputs):
+        link.sender_port.FixValue(context, state)
+        simulator.AdvanceTo((k + 1) * time_step)
+        out.append(link.message_port.Eval(context).copy())
+    return np.array(out)
+
+
+@pytest.mark.parametrize("delay_steps", [1, 3])
+def test_the_cpp_link_delivers_exactly_the_python_links_messages(delay_steps):
+    rng = np.random.default_rng(4)
+    inputs = rng.normal(scale=50.0, size=(12, 5))
+    inputs[3] = [1e-300, -1e300, np.pi, -0.0, 0.0]  # extremes; velocities may be ±0
+    initial = np.array([-2.5, 3.25, 0.5, 0.0, 0.0])
+    python = _messages(CommLink(initial, np.zeros(5), delay_steps, 0.1), inputs, 0.1)
+    cpp = _messages(UnlimitedRangeLink(initial, delay_steps, 0.1), inputs, 0.1)
+    np.testing.assert_array_equal(cpp, python)
+    np.testing.assert_array_equal(np.signbit(cpp[:, :2]), np.signbit(python[:, :2]))
+    # Before the first sample arrives the link delivers the initial state.
+    np.testing.assert_array_equal(cpp[:delay_steps], np.tile([*initial, 1.0], (delay_steps, 1)))
+    np.testing.assert_array_equal(cpp[delay_steps], [*inputs[0], 1.0])
+
+
+def test_the_cpp_link_is_used_only_where_it_is_exact():
+    start = [1.0, 2.0, 0.0, 0.0, 0.0]
+    assert isinstance(make_comm_link(start, start, 1, 0.1), UnlimitedRangeLink)
+    assert isinstance(make_comm_link(start, start, 1, 0.1, range=5.0), CommLink)
+    # A sender starting on -0.0 keeps it while still; the delay line would deliver +0.0.
+    assert isinstance(make_comm_link([-0.0, 2.0, 0.0, 0.0, 0.0], start, 1, 0.1), CommLink)
+    assert isinstance(
+        make_comm_link([0.0, 2.0, -0.0, -0.0, 0.0], start, 1, 0.1), UnlimitedRangeLink
+    )
+
+
+def test_the_cpp_link_has_no_feedthrough_and_keeps_the_ports_names(reference_scenario):
+    fleet = build_fleet(reference_scenario)
+    assert all(isinstance(link, UnlimitedRangeLink) for link in fleet.links.values())
+    for link in fleet.links.values():
+        assert not link.HasAnyDirectFeedthrough()
+        assert link.sender_port.get_name() == "sender_state"
+        assert link.message_port.get_name() == "message" and link.message_port.size() == 6
+
+
+@pytest.mark.parametrize("delay_steps", [1, 3])
+def test_fleets_with_cpp_links_sail_exactly_as_with_python_links(
+    reference_scenario, monkeypatch, delay_steps
+):
+    scenario = dataclasses.replace(
+        reference_scenario,
+        communication=dataclasses.replace(
+            reference_scenario.communication, delay_steps=delay_steps
+        ),
+    )
+    fast = simulate(scenario, steps=400, stop_at_goal=False, progress=False)
+    _python_links(monkeypatch)
+    plain = simulate(scenario, steps=400, stop_at_goal=False, progress=False)
+    np.testing.assert_array_equal(fast.states, plain.states)
+    assert fast.escape_steps == plain.escape_steps
+
+
+def test_the_leader_decides_once_per_step(reference_scenario, monkeypatch):
+    calls = []
+    decide = LeaderController._decide
+
+    def counted(self, context):
+        calls.append(context.get_time())
+        return decide(self, context)
+
+    monkeypatch.setattr(LeaderController, "_decide", counted)
+    result = simulate(reference_scenario, steps=200, stop_at_goal=False, progress=False)
+    # One decision per control step (the escape fired while computing steps 171 and 196,
+    # and its counter still advanced twice).
+    assert len(calls) == 200 and len(set(calls)) == 200
+    assert result.escape_steps == [171, 196]
