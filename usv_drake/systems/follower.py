@@ -3,12 +3,14 @@
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.common.value import Value
+from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from usv_drake.laws import RepulsionParams, confine, consensus_term, repulsion, saturate
 from usv_drake.laws.escape import ESCAPE_STATE_SIZE, escape_command, next_escape_state
 from usv_drake.systems.comm_link import MESSAGE_SIZE
 from usv_drake.systems.plant import STATE_SIZE
+from usv_drake.systems.ports import input_view
 from usv_drake.systems.sensor import unpack_detections
 
 
@@ -98,9 +100,16 @@ class FollowerController(LeafSystem):
         prerequisites = {port.ticket() for port in inputs + self.neighbour_ports}
         self._escape_index = None
         self.escape_state_port = None
+        self._plan = None
         if params.escape == "tangent":
             self._escape_index = self.DeclareDiscreteState(BasicVector(np.zeros(ESCAPE_STATE_SIZE)))
             prerequisites.add(self.discrete_state_ticket(self._escape_index))
+            # The command output and the escape update share one cached plan, so the law
+            # runs once per step (as the leader's decision).
+            self._plan = self.DeclareCacheEntry(
+                "plan", ValueProducer(allocate=Value[object], calc=self._calc_plan), prerequisites
+            )
+            prerequisites = {self._plan.ticket()}
         self.command_port = self.DeclareVectorOutputPort(
             "velocity_command", 2, self._calc_command, prerequisites_of_calc=prerequisites
         )
@@ -111,59 +120,70 @@ class FollowerController(LeafSystem):
     def _plain_command(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The command without escape, the consensus velocity and the weighted repulsion."""
         p = self._params
-        state = self.state_port.Eval(context)
+        state = input_view(self.state_port, context)
         position, velocity = state[:2], state[3:5]
         messages = self._messages_buffer  # scratch, refilled on every evaluation
+        all_delivered = True
         for row, port in enumerate(self.neighbour_ports):
-            messages[row] = port.Eval(context)
-        delivered = messages[:, STATE_SIZE] > 0.5
-        if delivered.all():  # the usual case: skip the copies of boolean indexing
+            message = input_view(port, context)
+            messages[row] = message
+            if not message[STATE_SIZE] > 0.5:  # a NaN flag counts as lost, as below
+                all_delivered = False
+        if all_delivered:  # the usual case: skip the copies of boolean indexing
             s = consensus_term(position, messages[:, :2], self._relative_offsets, self._weights)
         else:
+            delivered = messages[:, STATE_SIZE] > 0.5
             s = consensus_term(
                 position,
                 messages[delivered, :2],
                 self._relative_offsets[delivered],
                 self._weights[delivered],
             )
-        leader_velocity = self.leader_state_port.Eval(context)[3:5]
+        leader_velocity = input_view(self.leader_state_port, context)[3:5]
         ideal = p.leader_feedforward * leader_velocity + p.consensus_gain * saturate(
             s, p.saturation_length
         )
-        obstacles = unpack_detections(self.obstacles_port.Eval(context))
-        push = repulsion(p.law, position, obstacles, self._goal, p.repulsion)
+        obstacles = unpack_detections(input_view(self.obstacles_port, context))
+        push = p.repulsion_weight * repulsion(p.law, position, obstacles, self._goal, p.repulsion)
         limited = confine(velocity, ideal, p.max_speed, p.max_acceleration, p.time_step)
-        return limited + p.repulsion_weight * push, ideal, p.repulsion_weight * push
+        return limited + push, ideal, push
 
-    def compute(self, context) -> np.ndarray:
-        """The velocity command, from the context."""
+    def _escaping_command(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The command after the tangent escape, the consensus velocity and the repulsion."""
         command, ideal, push = self._plain_command(context)
-        if self._escape_index is None:
-            return command
         state = context.get_discrete_state(self._escape_index).get_value()
         if state[0] <= 0.5:
-            return command
+            return command, ideal, push
         # The consensus velocity can exceed what the vessel can sail; the tangential push
         # is held to the speed limit so it cannot outrun the pull toward the slot.
         speed = min(float(np.hypot(ideal[0], ideal[1])), self._params.max_speed)
-        return escape_command(ideal, push, speed, state[1])
+        return escape_command(ideal, push, speed, state[1]), ideal, push
+
+    def compute(self, context) -> np.ndarray:
+        """The velocity command, from the context."""
+        if self._plan is None:
+            return self._plain_command(context)[0]
+        return self._plan.Eval(context)[0]
 
     def _slot_distance(self, context) -> float:
         """Distance from this follower to its slot beside the leader, ``|p_L + δ_i - p_i|``."""
-        position = self.state_port.Eval(context)[:2]
-        slot = self.leader_state_port.Eval(context)[:2] + self._offset
+        position = input_view(self.state_port, context)[:2]
+        slot = input_view(self.leader_state_port, context)[:2] + self._offset
         return float(np.hypot(slot[0] - position[0], slot[1] - position[1]))
+
+    def _calc_plan(self, context, value) -> None:
+        value.set_value(self._escaping_command(context))
 
     def _calc_command(self, context, output) -> None:
         output.set_value(self.compute(context))
 
     def _update_escape(self, context, discrete_state) -> None:
         p = self._params
-        _, ideal, push = self._plain_command(context)
+        _, ideal, push = self._plan.Eval(context)
         state = context.get_discrete_state(self._escape_index).get_value()
         new_state = next_escape_state(
             state,
-            self.state_port.Eval(context)[3:5],
+            input_view(self.state_port, context)[3:5],
             ideal,
             push,
             self._slot_distance(context),

@@ -15,6 +15,7 @@ from usv_drake.laws.escape import (
     uniform_draws,
 )
 from usv_drake.systems.plant import STATE_SIZE
+from usv_drake.systems.ports import input_view
 from usv_drake.systems.sensor import unpack_detections
 
 
@@ -132,8 +133,8 @@ class LeaderController(LeafSystem):
     def _plain_command(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Position, attraction, weighted repulsion and their sum, from the context."""
         p = self._params
-        position = self.state_port.Eval(context)[:2]
-        obstacles = unpack_detections(self.obstacles_port.Eval(context))
+        position = self.state_port.Eval(context)[:2]  # a copy: the decision keeps it
+        obstacles = unpack_detections(input_view(self.obstacles_port, context))
         attraction = goal_attraction(position, self._goal, p.goal_gain, p.saturation_length)
         push = p.repulsion_weight * repulsion(p.law, position, obstacles, self._goal, p.repulsion)
         return position, attraction, push, attraction + push
@@ -181,7 +182,7 @@ class LeaderController(LeafSystem):
     def _update_escape(self, context, discrete_state) -> None:
         p = self._params
         decision = self._decision.Eval(context)
-        velocity = self.state_port.Eval(context)[3:5]
+        velocity = input_view(self.state_port, context)[3:5]
         state = context.get_discrete_state(self._escape_index).get_value()
         distance = float(np.linalg.norm(self._goal - decision.position))
         new_state = next_escape_state(

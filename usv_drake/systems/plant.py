@@ -6,6 +6,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from usv_drake.laws import confine
+from usv_drake.systems.ports import input_view
 
 #: The state of every vessel plant: ``[x, y, θ, vx, vy]``.
 STATE_SIZE = 5
@@ -49,12 +50,14 @@ class UsvPlant(LeafSystem):
 
     def _update(self, context, discrete_state) -> None:
         state = context.get_discrete_state_vector().get_value()
-        command = self.command_port.Eval(context)
+        command = input_view(self.command_port, context)
         velocity = confine(
             state[3:5], command, self._max_speed, self._max_acceleration, self._time_step
         )
-        new_state = np.empty(STATE_SIZE)
-        new_state[:2] = state[:2] + self._time_step * velocity
-        new_state[2] = math.atan2(velocity[1], velocity[0])
-        new_state[3:5] = velocity
-        discrete_state.get_mutable_vector().set_value(new_state)
+        # Python floats: the same IEEE operations as NumPy's on 2-vectors, without the cost
+        # of five tiny-array operations (this runs for every vessel every step).
+        x, y = state[:2].tolist()
+        vx, vy = velocity.tolist()
+        dt = self._time_step
+        new_state = np.array([x + dt * vx, y + dt * vy, math.atan2(vy, vx), vx, vy])
+        discrete_state.set_value(new_state)

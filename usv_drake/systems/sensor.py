@@ -4,6 +4,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from usv_drake.systems.plant import STATE_SIZE
+from usv_drake.systems.ports import input_view
 
 #: Values per detection in the sensor's output: ``x, y, radius``.
 DETECTION_SIZE = 3
@@ -61,6 +62,12 @@ class ObstacleSensor(LeafSystem):
         self.capacity = len(self._obstacles) + len(others)
         # Rows of other vessels (radius 0, positions filled per evaluation), then obstacles.
         self._candidates_buffer = np.vstack([np.zeros((len(others), 3)), self._obstacles])
+        # Where the other vessels' x, y sit in the flat fleet state, and the view of the
+        # buffer they fill: one gather per evaluation instead of a reshape and a 2-D index.
+        self._others_xy_index = (STATE_SIZE * self._others[:, None] + np.arange(2)).reshape(-1, 2)
+        self._others_xy = self._candidates_buffer[: len(others), :2]
+        self._radii = self._candidates_buffer[:, 2].copy()
+        self._nothing = np.zeros(1 + DETECTION_SIZE * self.capacity)
         self.state_port = self.DeclareVectorInputPort("state", STATE_SIZE)
         prerequisites = {self.state_port.ticket()}
         if sees_vessels:
@@ -79,22 +86,23 @@ class ObstacleSensor(LeafSystem):
         """Everything this sensor could report, as rows ``(x, y, radius)``, in order."""
         if not self._sees_vessels:
             return self._obstacles
-        fleet = self.fleet_state_port.Eval(context).reshape(-1, STATE_SIZE)
         # A scratch buffer, refilled on every evaluation: the result depends only on the
         # context, and Drake copies the output value it is given.
-        candidates = self._candidates_buffer
-        candidates[: len(self._others), :2] = fleet[self._others, :2]
-        return candidates
+        self._others_xy[...] = input_view(self.fleet_state_port, context)[self._others_xy_index]
+        return self._candidates_buffer
 
     def _calc_obstacles(self, context, output) -> None:
-        position = self.state_port.Eval(context)[:2]
+        position = input_view(self.state_port, context)
         candidates = self.candidates(context)
         surface = (
-            np.hypot(candidates[:, 0] - position[0], candidates[:, 1] - position[1])
-            - candidates[:, 2]
+            np.hypot(candidates[:, 0] - position[0], candidates[:, 1] - position[1]) - self._radii
         )
-        detected = candidates[surface <= self._range]
+        inside = surface <= self._range
+        count = np.count_nonzero(inside)
+        if not count:  # the usual case: nothing within range
+            output.set_value(self._nothing)
+            return
         reading = np.zeros(1 + DETECTION_SIZE * self.capacity)
-        reading[0] = len(detected)
-        reading[1 : 1 + detected.size] = detected.ravel()
+        reading[0] = count
+        reading[1 : 1 + DETECTION_SIZE * count] = candidates[inside].ravel()
         output.set_value(reading)
