@@ -140,16 +140,22 @@ def simulate(
     else:
         bar = ProgressBar(steps, enabled=None if progress is None else bool(progress))
 
+    # The monitor runs after every step: it does only what this run needs (a handful of
+    # NumPy calls on the flat 5N state; the divergence test is one reduction).
+    leader_xy = slice(STATE_SIZE * leader, STATE_SIZE * leader + 2)
+
     def monitor(context) -> EventStatus:
-        bar.update(round(context.get_time() / dt))
-        states = fleet_state.Eval(fleet_state_context).reshape(-1, STATE_SIZE)
-        if not np.all(np.abs(states) < SANE_BOUND):  # also false for NaN
-            _raise_diverged(states, names, context.get_time(), dt)
+        if bar.enabled:
+            bar.update(round(context.get_time() / dt))
+        flat = fleet_state.Eval(fleet_state_context)
+        if not np.abs(flat).max() < SANE_BOUND:  # also true for NaN (max propagates it)
+            _raise_diverged(flat.reshape(-1, STATE_SIZE), names, context.get_time(), dt)
         if until_fleet_arrives:
+            states = flat.reshape(-1, STATE_SIZE)
             slot_gaps = np.hypot(*(slots - states[:, :2]).T)
             if np.all(slot_gaps < scenario.goal_tolerance):
                 return EventStatus.ReachedTermination(diagram, "the fleet reached its slots")
-        elif stop_at_goal and np.linalg.norm(states[leader, :2] - goal) < scenario.goal_tolerance:
+        elif stop_at_goal and np.linalg.norm(flat[leader_xy] - goal) < scenario.goal_tolerance:
             return EventStatus.ReachedTermination(diagram, "the leader reached the goal")
         return EventStatus.Succeeded()
 

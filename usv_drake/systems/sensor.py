@@ -92,11 +92,10 @@ class ObstacleSensor(LeafSystem):
         return self._candidates_buffer
 
     def _calc_obstacles(self, context, output) -> None:
-        position = input_view(self.state_port, context)
+        state = self.state_port.EvalBasicVector(context)  # two scalars: no array needed
+        x, y = state[0], state[1]
         candidates = self.candidates(context)
-        surface = (
-            np.hypot(candidates[:, 0] - position[0], candidates[:, 1] - position[1]) - self._radii
-        )
+        surface = np.hypot(candidates[:, 0] - x, candidates[:, 1] - y) - self._radii
         inside = surface <= self._range
         count = np.count_nonzero(inside)
         if not count:  # the usual case: nothing within range
