@@ -156,10 +156,11 @@ def make_comm_link(
 
     An unlimited range gets an :class:`UnlimitedRangeLink`, unless the sender starts on a
     coordinate of negative zero (``-0.0``): the C++ delay line would deliver it as ``+0.0``,
-    which could flip the sign of a zero velocity and so a heading downstream. A position
-    stays ``-0.0`` only as long as it has been since the start (a sum is ``-0.0`` only when
-    both terms are), so checking the initial state is enough for the results to be
-    bit-identical to :class:`CommLink`'s.
+    which could flip the sign of a zero velocity and so a heading downstream. Followers
+    read only the positions of a message, and a position is ``-0.0`` only if it has been
+    since the start (a sum is ``-0.0`` only when both terms are), so checking the initial
+    state is enough for the fleet's results to be bit-identical to those with
+    :class:`CommLink` (the message's velocity and heading may show ``+0.0`` for ``-0.0``).
 
     Args:
         initial_sender_state: The sender's initial state (5 values).
