@@ -51,8 +51,10 @@ def test_bench_speed_table_lists_both_modes_and_their_ratio():
     ]
     assert rows[1][-1].endswith("x")  # per-vessel / vectorised ratio at N = 6
     for row in rows:
-        seconds, micro, peak = float(row[2]), float(row[3]), float(row[4])
-        assert seconds > 0 and micro > 0 and peak > 50  # MiB: drake alone is more
+        seconds, simulating = float(row[2]), float(row[3])
+        micro, peak = float(row[4]), float(row[5])
+        assert 0 < simulating <= seconds  # the Simulator alone is part of the whole call
+        assert micro > 0 and peak > 50  # MiB: drake alone is more
 
 
 def test_the_1000_vessel_wedge_runs_from_the_command_line_without_collisions(tmp_path):

@@ -22,13 +22,29 @@ def time_steps(scenario: Scenario, steps: int, repeats: int) -> list[float]:
     Returns:
         The wall time of each run (s).
     """
-    fleet = build_fleet(scenario)
-    times = []
+    return timed_runs(scenario, build_fleet(scenario), steps, repeats)[0]
+
+
+def timed_runs(scenario: Scenario, fleet, steps: int, repeats: int) -> tuple[list, list]:
+    """Runs a built fleet ``repeats`` times (stop rule off) and times each run.
+
+    Args:
+        scenario: What to simulate.
+        fleet: The fleet built from it.
+        steps: Control steps per run.
+        repeats: Number of runs.
+
+    Returns:
+        ``(whole, simulating)``: the wall time of each ``simulate()`` call, and of its
+        ``Simulator`` alone (s).
+    """
+    whole, simulating = [], []
     for _ in range(repeats):
         start = time.perf_counter()
-        simulate(scenario, steps=steps, stop_at_goal=False, fleet=fleet)
-        times.append(time.perf_counter() - start)
-    return times
+        result = simulate(scenario, steps=steps, stop_at_goal=False, fleet=fleet)
+        whole.append(time.perf_counter() - start)
+        simulating.append(result.wall_time["simulating"])
+    return whole, simulating
 
 
 def speed_report(scenario: Scenario, steps: int = 1000, repeats: int = 7) -> str:
@@ -45,7 +61,7 @@ def speed_report(scenario: Scenario, steps: int = 1000, repeats: int = 7) -> str
     build_start = time.perf_counter()
     build_fleet(scenario)
     build_time = time.perf_counter() - build_start
-    times = time_steps(scenario, steps, repeats)
+    times, simulating = timed_runs(scenario, build_fleet(scenario), steps, repeats)
     median = statistics.median(times)
     size = len(scenario.vessels)
     lines = [
@@ -53,6 +69,8 @@ def speed_report(scenario: Scenario, steps: int = 1000, repeats: int = 7) -> str
         "(per-vessel mode)",
         f"  build diagram          {build_time * 1e3:8.1f} ms",
         f"  simulate, median       {median:8.3f} s  (min {min(times):.3f}, max {max(times):.3f})",
+        f"  Simulator alone        {statistics.median(simulating):8.3f} s  (median; the rest "
+        "is logging and metrics)",
         f"  per vessel per step    {median / steps / size * 1e6:8.1f} µs",
     ]
     return "\n".join(lines)
@@ -101,13 +119,9 @@ def _time_one(size: int, fleet_mode: str, steps: int, repeats: int) -> dict:
     start = time.perf_counter()
     fleet = build_fleet(scenario)
     build = time.perf_counter() - start
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        simulate(scenario, steps=steps, stop_at_goal=False, fleet=fleet)
-        times.append(time.perf_counter() - start)
+    times, simulating = timed_runs(scenario, fleet, steps, repeats)
     peak_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB on Linux
-    return {"build": build, "times": times, "peak_mib": peak_kib / 1024}
+    return {"build": build, "times": times, "simulating": simulating, "peak_mib": peak_kib / 1024}
 
 
 def speed_table(
@@ -116,8 +130,9 @@ def speed_table(
     """The ``bench speed`` scaling table: both fleet modes over fleet sizes.
 
     Every (size, mode) runs in a fresh worker process, so its peak memory (resident set,
-    which includes Drake's and NumPy's native memory) is its own. Times include the
-    simulation, the logging and the metrics, not building the diagram.
+    which includes Drake's and NumPy's native memory) is its own. ``s/1000 steps`` is the
+    whole ``simulate()`` call (simulation, logging and metrics, not building the diagram);
+    ``sim only`` is the ``Simulator`` alone, without the end-of-run metrics.
 
     Args:
         sizes: Fleet sizes.
@@ -145,7 +160,7 @@ def speed_table(
     lines = [
         f"bench speed: wedge fleets through an obstacle field, {steps} steps x {repeats} runs "
         "each (median), one fresh process per entry",
-        f"{'N':>5}  {'mode':<10} {'s/1000 steps':>12} {'µs/vessel/step':>15} "
+        f"{'N':>5}  {'mode':<10} {'s/1000 steps':>12} {'sim only':>9} {'µs/vessel/step':>15} "
         f"{'peak MiB':>9} {'build s':>8}  {'per-vessel/vectorised':>21}",
     ]
     for entry in rows:
@@ -160,8 +175,10 @@ def speed_table(
             ratio = ""
             if mode == "vectorized" and "per_vessel" in medians:
                 ratio = f"{medians['per_vessel'] / median:.2f}x"
+            simulating = statistics.median(data["simulating"]) * scale
             lines.append(
-                f"{entry['size']:>5}  {mode:<10} {median:>12.3f} {per_vessel_step:>15.1f} "
+                f"{entry['size']:>5}  {mode:<10} {median:>12.3f} {simulating:>9.3f} "
+                f"{per_vessel_step:>15.1f} "
                 f"{data['peak_mib']:>9.0f} {data['build']:>8.2f}  {ratio:>21}"
             )
     return "\n".join(lines)

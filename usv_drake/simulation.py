@@ -1,6 +1,7 @@
 """Runs a fleet's diagram with Drake's ``Simulator`` and returns plain arrays."""
 
-from dataclasses import dataclass
+import time
+from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.geometry import Meshcat
@@ -49,6 +50,8 @@ class SimulationResult:
             used the escape.
         metrics: Figures of merit (see :func:`usv_drake.metrics.summarize`).
         scenario: The scenario that was run.
+        wall_time: Seconds spent ``simulating`` (``Initialize`` + ``AdvanceTo``) and computing
+            the ``metrics`` of this run (for benchmarks; not part of the results).
     """
 
     t: np.ndarray
@@ -61,6 +64,7 @@ class SimulationResult:
     escape_steps: list[int]
     metrics: dict
     scenario: Scenario
+    wall_time: dict[str, float] = field(default_factory=dict)
 
     @property
     def positions(self) -> np.ndarray:
@@ -164,6 +168,7 @@ def simulate(
         # One animation frame per control step: frame k is the state after k steps.
         meshcat.DeleteRecording()  # a fresh animation, not this run over the last one
         meshcat.StartRecording(frames_per_second=1.0 / dt)
+    simulation_start = time.perf_counter()
     try:
         simulator.Initialize()
         simulator.AdvanceTo(steps * dt)
@@ -173,6 +178,8 @@ def simulate(
             meshcat.StopRecording()
             meshcat.PublishRecording()
 
+    simulating = time.perf_counter() - simulation_start
+    metrics_start = time.perf_counter()
     log = fleet.fleet_log.FindLog(root)
     t = log.sample_times().copy()
     states = log.data().T.reshape(len(t), len(names), STATE_SIZE).copy()
@@ -210,6 +217,7 @@ def simulate(
         escape_steps=escape_steps,
         metrics=metrics,
         scenario=scenario,
+        wall_time={"simulating": simulating, "metrics": time.perf_counter() - metrics_start},
     )
 
 
