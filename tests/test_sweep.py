@@ -160,3 +160,37 @@ def test_progress_bar_draws_on_one_line_and_ends_it():
     assert "\r[" + "#" * 15 + "." * 15 + "] 2/4 runs, 1 failed  1.0 s" in text
     assert text.endswith("\n") and text.count("\n") == 1
     assert "\r[" + "#" * 30 + "] 4/4 runs, 1 failed  1.5 s" in text
+
+
+def test_local_workers_are_replaced_after_a_bounded_number_of_runs(tmp_path, monkeypatch):
+    import multiprocessing
+
+    from usv_drake.sweep import process_pool_rows
+
+    started = []
+    real_get_context = multiprocessing.get_context
+
+    class CountingContext:
+        """A spawn context that records every worker process it starts."""
+
+        def __init__(self):
+            self._context = real_get_context("spawn")
+
+        def __getattr__(self, name):
+            return getattr(self._context, name)
+
+        def Process(self, *args, **kwargs):  # noqa: N802 (multiprocessing's name)
+            process = self._context.Process(*args, **kwargs)
+            started.append(process)
+            return process
+
+    monkeypatch.setattr(multiprocessing, "get_context", lambda method=None: CountingContext())
+    # Five fast runs (the invalid delay fails at validation) on one worker, two runs each.
+    specs = [
+        spec for spec in load_sweep(SWEEP).runs if spec.values["communication.delay_steps"] == "0"
+    ]
+    specs = (specs * 3)[:5]
+    rows = list(process_pool_rows(specs, workers=1, runs_per_worker=2))
+    assert len(rows) == 5
+    assert len(started) == 3  # runs 1-2, 3-4, 5: a fresh process after every second run
+    assert all(not process.is_alive() for process in started)
