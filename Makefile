@@ -21,15 +21,16 @@ run: $(STAMP)
 	$(BIN)/usv-drake run $(SCENARIO) --out out/paper --force
 
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto
 
 lint: $(STAMP)
-	$(BIN)/ruff check usv_drake tests
-	$(BIN)/ruff format --check usv_drake tests
+	$(BIN)/ruff check usv_drake tests examples
+	$(BIN)/ruff format --check usv_drake tests examples
+	$(BIN)/lint-imports
 
 format: $(STAMP)
-	$(BIN)/ruff format usv_drake tests
-	$(BIN)/ruff check --fix usv_drake tests
+	$(BIN)/ruff format usv_drake tests examples
+	$(BIN)/ruff check --fix usv_drake tests examples
 
 # Regenerates the committed diagram graphs in diagrams/ (a test fails when they are stale).
 diagrams: $(STAMP)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from usv_drake import load_scenario, simulate
-from usv_drake.laws import goal_attraction, repulsion
+from usv_drake.model import goal_attraction, repulsion
 
 from .conftest import SCENARIOS
 

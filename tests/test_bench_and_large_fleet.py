@@ -7,7 +7,7 @@ import sys
 import numpy as np
 
 from usv_drake import load_scenario
-from usv_drake.bench import scaling_scenario
+from usv_drake.studies.speed_bench import scaling_scenario
 
 from .conftest import ROOT, SCENARIOS
 

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from usv_drake import metrics
+from usv_drake.analysis import metrics
 
 
 def wandering_fleet(seed):

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from usv_drake.laws.escape import (
+from usv_drake.model.escape import (
     escape_command,
     escape_side,
     next_escape_state,

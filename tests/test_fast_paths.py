@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-import usv_drake.fleet
+import usv_drake.build.per_vessel
 from usv_drake import build_fleet, simulate
 from usv_drake.systems import LeaderController
 from usv_drake.systems.comm_link import CommLink, UnlimitedRangeLink, make_comm_link
@@ -20,7 +20,7 @@ from usv_drake.systems.comm_link import CommLink, UnlimitedRangeLink, make_comm_
 def _python_links(monkeypatch) -> None:
     """Makes build_fleet use the Python CommLink for every link."""
     monkeypatch.setattr(
-        usv_drake.fleet,
+        usv_drake.build.per_vessel,
         "make_comm_link",
         lambda sender, receiver, delay, dt, range=None: CommLink(  # noqa: A006
             sender, receiver, delay, dt, range

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from usv_drake import InputError, scenario_from_yaml
-from usv_drake.generators import formation_offsets, random_obstacle_field, topology_matrix
-from usv_drake.topology import unreachable
+from usv_drake.model.topology import unreachable
+from usv_drake.scenario.expansion import formation_offsets, random_obstacle_field, topology_matrix
 
 
 def nearest_gaps(offsets):

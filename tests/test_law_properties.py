@@ -16,7 +16,7 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from usv_drake.laws import (
+from usv_drake.model import (
     LAWS,
     RepulsionParams,
     confine,
@@ -26,7 +26,7 @@ from usv_drake.laws import (
     goal_attraction_potential,
     saturate,
 )
-from usv_drake.scenario import SANE_BOUND
+from usv_drake.scenario.schema import SANE_BOUND
 
 LAW_NAMES = sorted(LAWS)
 SETTINGS = settings(

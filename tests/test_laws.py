@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from usv_drake.laws import (
+from usv_drake.model import (
     confine,
     consensus_term,
     edge_weight,
@@ -13,7 +13,7 @@ from usv_drake.laws import (
     traditional_repulsion,
     traditional_repulsion_potential,
 )
-from usv_drake.laws.escape import uniform_draws
+from usv_drake.model.escape import uniform_draws
 
 
 def numerical_gradient(potential, point, h=1e-6):

@@ -19,7 +19,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from usv_drake import InputError, Scenario, SimulationDivergedError, build_fleet, simulate
-from usv_drake.scenario import scenario_from_yaml
+from usv_drake.scenario.loading import scenario_from_yaml
 
 from .conftest import SCENARIOS
 

@@ -16,8 +16,8 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from usv_drake.laws.otter_autopilot import AutopilotParams, allocate_thrust, autopilot_command
-from usv_drake.laws.otter_dynamics import (
+from usv_drake.model.otter_autopilot import AutopilotParams, allocate_thrust, autopilot_command
+from usv_drake.model.otter_dynamics import (
     GRAVITY,
     KNOT,
     OtterParams,

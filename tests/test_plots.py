@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from usv_drake import plots
-from usv_drake.metrics import formation_errors
+from usv_drake.analysis import plots
+from usv_drake.analysis.metrics import formation_errors
 from usv_drake.palette import LEADER_COLOR, vessel_colors
 
 
@@ -181,7 +181,7 @@ def test_a_lone_vessel_without_obstacles_still_gets_every_figure(tmp_path):
 
 def test_large_fleets_name_only_the_leader_in_legends():
     from usv_drake import simulate
-    from usv_drake.scenario import scenario_from_yaml
+    from usv_drake.scenario.loading import scenario_from_yaml
 
     text = (
         "name: grid_20\ngoal: [20.0, 0.0]\nsteps: 5\nstop_at_goal: false\n"

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from usv_drake import simulate
-from usv_drake.scenario import scenario_from_yaml
+from usv_drake.scenario.loading import scenario_from_yaml
 
 from . import reference_program
 

@@ -10,7 +10,7 @@ import time
 import pytest
 
 from usv_drake.errors import InputError
-from usv_drake.sweep import METRIC_COLUMNS, load_sweep, run_one, run_sweep
+from usv_drake.studies.sweep import METRIC_COLUMNS, load_sweep, run_one, run_sweep
 
 from .conftest import ROOT
 
@@ -38,7 +38,7 @@ def test_grid_times_samples_in_order_with_seeded_values():
 
 def test_one_run_gives_the_same_metrics_as_simulating_it_directly(reference_scenario):
     from usv_drake import simulate
-    from usv_drake.scenario import load_scenario
+    from usv_drake.scenario.loading import load_scenario
 
     spec = load_sweep(SWEEP).runs[4]  # gains.consensus 0.3, delay 2, first sample
     row = run_one(spec)
@@ -76,7 +76,16 @@ def test_bad_sweep_files_name_the_key(tmp_path):
 
 
 def sweep_command(out, *extra):
-    return [sys.executable, "-m", "usv_drake.cli", "sweep", str(SWEEP), "--out", str(out), *extra]
+    return [
+        sys.executable,
+        "-m",
+        "usv_drake.cli",
+        "sweep",
+        str(SWEEP),
+        "--out",
+        str(out),
+        *extra,
+    ]
 
 
 def test_a_killed_sweep_resumes_without_redoing_finished_runs(tmp_path):
@@ -145,7 +154,7 @@ def test_progress_bar_draws_on_one_line_and_ends_it():
     import io
 
     from usv_drake.progress import ProgressBar
-    from usv_drake.sweep import progress_callback
+    from usv_drake.studies.sweep import progress_callback
 
     stream = io.StringIO()
     ticks = iter([0.0, 0.5, 1.0, 1.5])
@@ -165,7 +174,7 @@ def test_progress_bar_draws_on_one_line_and_ends_it():
 def test_local_workers_are_replaced_after_a_bounded_number_of_runs(tmp_path, monkeypatch):
     import multiprocessing
 
-    from usv_drake.sweep import process_pool_rows
+    from usv_drake.studies.sweep import process_pool_rows
 
     started = []
     real_get_context = multiprocessing.get_context

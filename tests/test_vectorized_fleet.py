@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from usv_drake import build_fleet, load_scenario, simulate
-from usv_drake.fleet_vectorized import VectorizedFleet
+from usv_drake.build.vectorized import VectorizedFleet
 
 from .conftest import ROOT, SCENARIOS
 
@@ -161,7 +161,7 @@ def test_auto_mode_picks_per_vessel_for_small_fleets_and_vectorized_for_large():
 
 
 def test_vectorized_tangent_scenarios_validate():
-    from usv_drake.scenario import validate
+    from usv_drake.scenario.validation import validate
 
     scenario = load_scenario(SCENARIOS / "paper.yaml", overrides=["fleet_mode=vectorized"])
     assert validate(scenario) == []

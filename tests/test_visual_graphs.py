@@ -6,9 +6,11 @@ import shutil
 import subprocess
 import sys
 
+import pytest
+
 from usv_drake import build_fleet
-from usv_drake.cli import main
-from usv_drake.export import (
+from usv_drake.cli.app import main
+from usv_drake.outputs.export import (
     BROADCAST_EDGE_STYLE,
     LINK_EDGE_STYLE,
     MAX_RENDERED_SYSTEMS,
@@ -71,7 +73,7 @@ def test_graph_text_is_identical_across_processes():
     script = (
         "import sys\n"
         "from usv_drake import build_fleet, load_scenario\n"
-        "from usv_drake.export import diagram_dot\n"
+        "from usv_drake.outputs.export import diagram_dot\n"
         "sys.stdout.write(diagram_dot(build_fleet(load_scenario(sys.argv[1])).diagram, 2))\n"
     )
     runs = [
@@ -92,11 +94,25 @@ def test_diagram_depth_option_and_svg(tmp_path, capsys):
     out = tmp_path / "graph.dot"
     assert main(["diagram", str(REFERENCE), "--out", str(out), "--depth", "2"]) == 0
     assert 'label="vessel usv_6 (leader)"' in out.read_text()
-    if shutil.which("dot"):
-        svg = out.with_suffix(".svg").read_text()
-        assert svg.lstrip().startswith("<?xml") and "vessel usv_3" in svg
     assert main(["diagram", str(REFERENCE), "--out", str(out), "--depth", "0"]) == 2
     assert "error: --depth: must be at least 1" in capsys.readouterr().err
+
+
+@pytest.mark.skipif(
+    shutil.which("dot") is None, reason="Graphviz's dot is not installed (Debian package graphviz)"
+)
+def test_diagram_writes_an_svg_beside_the_dot_when_graphviz_is_installed(tmp_path):
+    out = tmp_path / "graph.dot"
+    assert main(["diagram", str(REFERENCE), "--out", str(out), "--depth", "2"]) == 0
+    svg = out.with_suffix(".svg").read_text()
+    assert svg.lstrip().startswith("<?xml") and "vessel usv_3" in svg
+
+
+def test_without_graphviz_the_diagram_says_why_there_is_no_svg(tmp_path, monkeypatch):
+    monkeypatch.setattr("usv_drake.outputs.export.shutil.which", lambda name: None)
+    why = render_svg("digraph { a -> b }", tmp_path / "g.svg", 3)
+    assert why == "Graphviz's dot is not installed (Debian package graphviz)"
+    assert not (tmp_path / "g.svg").exists()
 
 
 def test_a_fleet_too_large_for_graphviz_gets_only_dot_and_a_reason(tmp_path):

@@ -7,11 +7,14 @@ Typical use::
     print(result.metrics["arrival_step"])
 """
 
+from usv_drake.analysis.result import SimulationResult
+from usv_drake.build.fleet import build_fleet
+from usv_drake.build.per_vessel import Fleet
 from usv_drake.errors import InputError, Problem
-from usv_drake.fleet import Fleet, build_fleet
-from usv_drake.scenario import Scenario, load_scenario, scenario_from_yaml
-from usv_drake.simulation import SimulationDivergedError, SimulationResult, simulate
-from usv_drake.topology import Topology, TopologyError, make_topology
+from usv_drake.model.topology import Topology, TopologyError, make_topology
+from usv_drake.scenario.loading import load_scenario, scenario_from_yaml
+from usv_drake.scenario.schema import Scenario
+from usv_drake.simulation import SimulationDivergedError, simulate
 
 __all__ = [
     "Fleet",

@@ -1,17 +1,19 @@
 """Runs a fleet's diagram with Drake's ``Simulator`` and returns plain arrays."""
 
 import time
-from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
-from usv_drake.fleet import Fleet, build_fleet
-from usv_drake.metrics import formation_errors, summarize
+from usv_drake.analysis.metrics import summarize
+from usv_drake.analysis.result import SimulationResult
+from usv_drake.build.fleet import build_fleet
+from usv_drake.build.per_vessel import Fleet
 from usv_drake.progress import ProgressBar
-from usv_drake.scenario import SANE_BOUND, Scenario, require_valid
+from usv_drake.scenario.schema import SANE_BOUND, Scenario
+from usv_drake.scenario.validation import require_valid
 from usv_drake.systems import STATE_SIZE
 
 
@@ -32,48 +34,6 @@ class SimulationDivergedError(RuntimeError):
             f"the run diverged: {vessel}.{component} = {value!r} at step {step} "
             f"(t = {time:.3f} s) {what}; the run was stopped there"
         )
-
-
-@dataclass
-class SimulationResult:
-    """A finished run, as plain NumPy arrays.
-
-    Attributes:
-        t: Times of the logged states, shape ``(T,)`` with ``T = steps + 1``.
-        names: Vessel names, in fleet order.
-        states: ``[x, y, θ, vx, vy]`` of every vessel, shape ``(T, N, 5)``.
-        leader: Index of the leader.
-        offsets: Formation offsets, shape ``(N, 2)``.
-        goal: The goal, shape ``(2,)``.
-        obstacles: Rows ``(x, y, radius)``, shape ``(M, 3)``.
-        escape_steps: Steps ``k`` whose computation (from the state after ``k - 1`` steps)
-            used the escape.
-        metrics: Figures of merit (see :func:`usv_drake.metrics.summarize`).
-        scenario: The scenario that was run.
-        wall_time: Seconds spent ``simulating`` (``Initialize`` + ``AdvanceTo``) and computing
-            the ``metrics`` of this run (for benchmarks; not part of the results).
-    """
-
-    t: np.ndarray
-    names: list[str]
-    states: np.ndarray
-    leader: int
-    offsets: np.ndarray
-    goal: np.ndarray
-    obstacles: np.ndarray
-    escape_steps: list[int]
-    metrics: dict
-    scenario: Scenario
-    wall_time: dict[str, float] = field(default_factory=dict)
-
-    @property
-    def positions(self) -> np.ndarray:
-        """Positions, shape ``(T, N, 2)``."""
-        return self.states[:, :, :2]
-
-    def formation_errors(self) -> np.ndarray:
-        """``p_L + δ_i - p_i`` for every vessel and step, shape ``(T, N, 2)``."""
-        return formation_errors(self.positions, self.offsets, self.leader)
 
 
 def simulate(

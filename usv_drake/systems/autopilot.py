@@ -3,8 +3,8 @@
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from usv_drake.laws.otter_autopilot import AutopilotParams, autopilot_command
-from usv_drake.laws.otter_dynamics import OtterModel
+from usv_drake.model.otter_autopilot import AutopilotParams, autopilot_command
+from usv_drake.model.otter_dynamics import OtterModel
 from usv_drake.systems.environment import ENVIRONMENT_SIZE
 from usv_drake.systems.otter_plant import BODY_VELOCITY_SIZE
 from usv_drake.systems.plant import STATE_SIZE
@@ -15,7 +15,7 @@ class OtterAutopilot(LeafSystem):
 
     It sits between a (leader or follower) controller and an :class:`OtterPlant`, so the
     formation controllers stay exactly as they are for the kinematic vessel. The law is
-    :func:`usv_drake.laws.otter_autopilot.autopilot_command`; it has no state of its own.
+    :func:`usv_drake.model.otter_autopilot.autopilot_command`; it has no state of its own.
 
     Ports:
         velocity_command (input, 2): the formation controller's velocity (world frame).

@@ -6,8 +6,8 @@ import numpy as np
 from pydrake.common.value import Value
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from usv_drake.laws import RepulsionParams, confine, consensus_term, repulsion, saturate
-from usv_drake.laws.escape import ESCAPE_STATE_SIZE, escape_command, next_escape_state
+from usv_drake.model import RepulsionParams, confine, consensus_term, repulsion, saturate
+from usv_drake.model.escape import ESCAPE_STATE_SIZE, escape_command, next_escape_state
 from usv_drake.systems.comm_link import MESSAGE_SIZE
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.ports import input_view
@@ -27,14 +27,14 @@ class FollowerParams:
         leader_feedforward: ``K_0``.
         saturation_length: ``d_max`` (m).
         repulsion_weight: ``β``.
-        law: The repulsion law's name (a key of ``usv_drake.laws.LAWS``).
+        law: The repulsion law's name (a key of ``usv_drake.model.LAWS``).
         repulsion: The law's parameters.
         goal: This follower's own goal: its formation slot at the leader's goal (m).
         max_speed: Per-axis speed limit (m/s).
         max_acceleration: Per-axis acceleration limit (m/s²).
         time_step: Control period (s).
         escape: ``tangent`` gives the follower the deterministic escape of
-            ``usv_drake.laws.escape``; any other strategy leaves it without one (the
+            ``usv_drake.model.escape``; any other strategy leaves it without one (the
             reference program's followers have none).
         stall_speed: Per-axis command at or below which the follower stalls (m/s).
         min_slot_distance: A stall is a trap only farther than this from the slot (m).

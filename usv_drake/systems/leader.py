@@ -7,8 +7,8 @@ import numpy as np
 from pydrake.common.value import Value
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from usv_drake.laws import RepulsionParams, goal_attraction, random_kick, repulsion, should_escape
-from usv_drake.laws.escape import (
+from usv_drake.model import RepulsionParams, goal_attraction, random_kick, repulsion, should_escape
+from usv_drake.model.escape import (
     ESCAPE_STATE_SIZE,
     escape_command,
     next_escape_state,
@@ -28,9 +28,9 @@ class LeaderParams:
         goal_gain: ``K_N``.
         saturation_length: ``d_max`` (m).
         repulsion_weight: ``β``.
-        law: The repulsion law's name (a key of ``usv_drake.laws.LAWS``).
+        law: The repulsion law's name (a key of ``usv_drake.model.LAWS``).
         repulsion: The law's parameters.
-        escape: ``none``, ``random_kick`` or ``tangent`` (see ``usv_drake.laws.escape``).
+        escape: ``none``, ``random_kick`` or ``tangent`` (see ``usv_drake.model.escape``).
         stall_speed: Per-axis stall threshold of the escape (m/s).
         min_goal_distance: Saturated goal distance above which a stall is a trap (m).
         seed: Seed of the escape's draws.
@@ -70,11 +70,11 @@ class LeaderController(LeafSystem):
     """Steers the leader to the goal around what its sensor reports.
 
     ``u = K_N · min(ρ_g, d_max) · unit(g - p) + β · F_rep(p)``. With the ``random_kick``
-    escape, a stalled command (see :func:`usv_drake.laws.should_escape`) is replaced by a
+    escape, a stalled command (see :func:`usv_drake.model.should_escape`) is replaced by a
     random one; the draws come from a seeded stream whose position, the number of draws
     taken, is this system's discrete state, so the output stays a pure function of the
     context and runs are reproducible. With the ``tangent`` escape, the discrete state
-    ``[active, side, entry distance]`` of :func:`usv_drake.laws.escape.next_escape_state`
+    ``[active, side, entry distance]`` of :func:`usv_drake.model.escape.next_escape_state`
     says whether the leader is sliding around an obstacle and on which side.
 
     Ports:

@@ -3,7 +3,7 @@
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from usv_drake.laws.otter_dynamics import OTTER_STATE_SIZE, OtterModel, body_to_world, otter_step
+from usv_drake.model.otter_dynamics import OTTER_STATE_SIZE, OtterModel, body_to_world, otter_step
 from usv_drake.systems.environment import ENVIRONMENT_SIZE
 from usv_drake.systems.plant import STATE_SIZE
 
@@ -12,7 +12,7 @@ BODY_VELOCITY_SIZE = 3
 
 
 class OtterPlant(LeafSystem):
-    """The Maritime Robotics Otter USV (see :mod:`usv_drake.laws.otter_dynamics`).
+    """The Maritime Robotics Otter USV (see :mod:`usv_drake.model.otter_dynamics`).
 
     Every ``time_step`` the full state ``[x, y, ψ, u, v, r, n₁, n₂]`` advances by
     ``substeps`` fixed RK4 steps with the propeller command and the environment held over
@@ -30,7 +30,7 @@ class OtterPlant(LeafSystem):
 
     Args:
         initial_pose: ``[x, y, ψ]``; the vessel starts at rest with its propellers stopped.
-        model: The Otter's coefficients (:func:`usv_drake.laws.otter_dynamics.otter_model`).
+        model: The Otter's coefficients (:func:`usv_drake.model.otter_dynamics.otter_model`).
         time_step: Update period (s).
         substeps: RK4 steps per update (≥ 1).
     """

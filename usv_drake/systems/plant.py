@@ -5,7 +5,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from usv_drake.laws import confine
+from usv_drake.model import confine
 from usv_drake.systems.ports import input_view
 
 #: The state of every vessel plant: ``[x, y, θ, vx, vy]``.

@@ -8,7 +8,7 @@ same by construction.
 
 Shapes: states are ``(N, 5)`` rows ``[x, y, θ, vx, vy]`` flattened to ``5N``; commands
 ``(N, 2)`` flattened to ``2N``. Links are the adjacency's edges ``(sender j, receiver i)``,
-ordered by receiver then sender, as :meth:`usv_drake.topology.Topology.edges` lists them.
+ordered by receiver then sender, as :meth:`usv_drake.model.topology.Topology.edges` lists them.
 """
 
 from dataclasses import dataclass
@@ -17,9 +17,9 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from usv_drake.laws import LAWS, RepulsionParams, confine, consensus_term, saturate
-from usv_drake.laws.escape import ESCAPE_STATE_SIZE, escape_command, next_escape_state
-from usv_drake.neighbours import Detections, NeighbourSearch
+from usv_drake.model import LAWS, RepulsionParams, confine, consensus_term, saturate
+from usv_drake.model.escape import ESCAPE_STATE_SIZE, escape_command, next_escape_state
+from usv_drake.model.neighbours import Detections, NeighbourSearch
 from usv_drake.systems.plant import STATE_SIZE
 
 
@@ -89,7 +89,7 @@ class FleetSensor(LeafSystem):
 
     Ports:
         fleet_state (input, 5N).
-        detections (output, abstract :class:`usv_drake.neighbours.Detections`).
+        detections (output, abstract :class:`usv_drake.model.neighbours.Detections`).
 
     Args:
         search: The neighbour search, configured with who sees what.
@@ -203,13 +203,13 @@ class FleetFollowerParams:
         leader_feedforward: ``K_0``.
         saturation_length: ``d_max`` (m).
         repulsion_weight: ``β``.
-        law: The repulsion law's name (a key of ``usv_drake.laws.LAWS``).
+        law: The repulsion law's name (a key of ``usv_drake.model.LAWS``).
         repulsion: The law's parameters.
         max_speed: Per-axis speed limit (m/s).
         max_acceleration: Per-axis acceleration limit (m/s²).
         time_step: Control period (s).
         escape: ``tangent`` gives every follower the deterministic escape of
-            ``usv_drake.laws.escape``; any other strategy leaves them without one (as in
+            ``usv_drake.model.escape``; any other strategy leaves them without one (as in
             the per-vessel diagram: the random kick is the leader's alone).
         stall_speed: Per-axis speed at or below which a follower stalls (m/s).
         min_slot_distance: A stall is a trap only farther than this from the slot (m).
@@ -242,11 +242,11 @@ class FleetFollowerController(LeafSystem):
     controller's command.
 
     With the ``tangent`` escape, every follower's ``[active, side, entry distance]`` (see
-    :func:`usv_drake.laws.escape.next_escape_state`, whose target for a follower is its
+    :func:`usv_drake.model.escape.next_escape_state`, whose target for a follower is its
     slot ``p_L + δ_i``) is one numeric discrete state of ``3N`` entries, a row per vessel
     (the leader's row is unused: its escape state is its own controller's), advanced
     every period for all followers at once; an escaping follower's command is
-    :func:`usv_drake.laws.escape.escape_command`.
+    :func:`usv_drake.model.escape.escape_command`.
 
     Ports:
         fleet_state (input, 5N).

@@ -18,8 +18,10 @@ Conventions:
 import math
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from usv_drake.errors import Problem
+from usv_drake.scenario.schema import ObstacleConfig, VesselConfig
 
 FORMATION_SHAPES = ("line", "wedge", "circle", "grid", "explicit")
 TOPOLOGY_KINDS = ("star", "chain", "tree", "knn", "explicit")
@@ -188,8 +190,6 @@ def random_obstacle_field(
     Returns:
         Rows ``(x, y, radius)``, shape ``(≤ count, 3)``.
     """
-    from scipy.spatial import cKDTree
-
     rng = np.random.default_rng(seed)
     tree = cKDTree(keep_clear) if len(keep_clear) else None
     kept: list[np.ndarray] = []
@@ -212,7 +212,7 @@ def generator_problems(generate, has_vessels: bool, has_adjacency: bool) -> list
     """Everything wrong with a ``generate:`` section, with key paths.
 
     Args:
-        generate: The scenario's :class:`usv_drake.scenario.Generate` section.
+        generate: The scenario's :class:`usv_drake.scenario.schema.Generate` section.
         has_vessels: The scenario also lists ``vessels``.
         has_adjacency: The scenario also gives ``adjacency``.
 
@@ -307,13 +307,11 @@ def expand(scenario) -> list[Problem]:
     :func:`generator_problems` found nothing.
 
     Args:
-        scenario: A :class:`usv_drake.scenario.Scenario` with a ``generate`` section.
+        scenario: A :class:`usv_drake.scenario.schema.Scenario` with a ``generate`` section.
 
     Returns:
         Problems found while expanding (an obstacle field too dense to place).
     """
-    from usv_drake.scenario import ObstacleConfig, VesselConfig
-
     generate = scenario.generate
     if generate.formation is not None:
         f = generate.formation

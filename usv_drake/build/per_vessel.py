@@ -12,8 +12,9 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput, Multiplexer, VectorLogSink
 
-from usv_drake.laws.escape import ESCAPE_STATE_SIZE
-from usv_drake.scenario import Scenario, require_valid, resolved_fleet_mode
+from usv_drake.model.escape import ESCAPE_STATE_SIZE
+from usv_drake.scenario.schema import Scenario, vessel_tag
+from usv_drake.scenario.validation import require_valid
 from usv_drake.systems import (
     STATE_SIZE,
     CommLink,
@@ -29,12 +30,7 @@ from usv_drake.systems.follower import FollowerParams
 from usv_drake.systems.leader import LeaderParams
 from usv_drake.systems.otter_plant import OtterPlant
 from usv_drake.systems.visualizer import FleetVisualizer, SceneSpec, VisualizerOptions
-from usv_drake.vessel_models import autopilot_params, environment_params, otter_model
-
-
-def vessel_tag(name: str) -> str:
-    """The part of a vessel's name used in system names: ``usv_3`` → ``3``."""
-    return name[4:] if name.startswith("usv_") and len(name) > 4 else name
+from usv_drake.build.vessel_models import autopilot_params, environment_params, otter_model
 
 
 @dataclass
@@ -100,7 +96,7 @@ def leader_params(scenario: Scenario) -> LeaderParams:
     )
 
 
-def build_fleet(
+def build_per_vessel_fleet(
     scenario: Scenario,
     meshcat: Meshcat | None = None,
     visualizer_options: VisualizerOptions | None = None,
@@ -110,7 +106,7 @@ def build_fleet(
     Followers are wired to their neighbours exactly as the adjacency matrix says: one link
     per non-zero ``a_ij``, into the follower's input port named after vessel ``j``. With
     ``fleet_mode: vectorized`` (or ``auto`` for a large fleet) the fleet is built from array
-    systems instead (:func:`usv_drake.fleet_vectorized.build_vectorized_fleet`).
+    systems instead (:func:`usv_drake.build.vectorized.build_vectorized_fleet`).
 
     Args:
         scenario: A validated scenario.
@@ -122,13 +118,9 @@ def build_fleet(
         The fleet, with its diagram and handles.
 
     Raises:
-        InputError: When the scenario is not valid (see ``usv_drake.scenario.validate``).
+        InputError: When the scenario is not valid (see ``usv_drake.scenario.schema.validate``).
     """
     require_valid(scenario)  # nothing is built from a scenario that would run wrong
-    if resolved_fleet_mode(scenario) == "vectorized":
-        from usv_drake.fleet_vectorized import build_vectorized_fleet
-
-        return build_vectorized_fleet(scenario, meshcat, visualizer_options)
     topology = scenario.topology
     names = scenario.names
     tags = [vessel_tag(n) for n in names]

@@ -1,9 +1,9 @@
 """From a scenario's vessel-model sections to the parameters the Otter systems take."""
 
-from usv_drake.laws.otter_autopilot import AutopilotParams
-from usv_drake.laws.otter_dynamics import OtterModel, OtterParams
-from usv_drake.laws.otter_dynamics import otter_model as derive_otter_model
-from usv_drake.scenario import Scenario
+from usv_drake.model.otter_autopilot import AutopilotParams
+from usv_drake.model.otter_dynamics import OtterModel, OtterParams
+from usv_drake.model.otter_dynamics import otter_model as derive_otter_model
+from usv_drake.scenario.schema import Scenario
 from usv_drake.systems.environment import EnvironmentParams
 
 

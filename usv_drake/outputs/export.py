@@ -14,8 +14,8 @@ from pathlib import Path
 
 from pydrake.systems.framework import Diagram
 
+from usv_drake.analysis.result import SimulationResult
 from usv_drake.errors import InputError, Problem
-from usv_drake.simulation import SimulationResult
 
 #: Graphviz does not finish laying out diagrams much larger than this many systems.
 MAX_RENDERED_SYSTEMS = 400
@@ -345,11 +345,12 @@ def render_svg(dot_text: str, path: Path, system_count: int) -> str | None:
     Returns:
         ``None`` when the SVG was written, otherwise why it was not.
     """
+    # The size rule comes first: it holds whether or not Graphviz is installed.
+    if system_count > MAX_RENDERED_SYSTEMS:
+        return f"{system_count} systems are more than Graphviz can lay out; wrote .dot only"
     dot = shutil.which("dot")
     if dot is None:
         return "Graphviz's dot is not installed (Debian package graphviz)"
-    if system_count > MAX_RENDERED_SYSTEMS:
-        return f"{system_count} systems are more than Graphviz can lay out; wrote .dot only"
     try:
         done = subprocess.run(
             [dot, "-Tsvg"], input=dot_text, capture_output=True, text=True, timeout=120, check=False

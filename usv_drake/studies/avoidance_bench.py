@@ -8,10 +8,10 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from usv_drake.compare import Variant, variants, with_variant
-from usv_drake.obstacle_fields import scenario_with_field
-from usv_drake.scenario import ESCAPE_STRATEGIES, Scenario
+from usv_drake.scenario.schema import ESCAPE_STRATEGIES, Scenario
 from usv_drake.simulation import simulate
+from usv_drake.studies.compare import Variant, variants, with_variant
+from usv_drake.studies.obstacle_fields import scenario_with_field
 
 #: The combinations the benchmark runs on every field.
 LAWS_BENCHED = ("traditional", "improved", "sensor_weighted")

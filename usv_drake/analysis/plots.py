@@ -21,10 +21,10 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyArrowPatch, Polygon
 
-from usv_drake.laws import LAWS, goal_attraction_potential
-from usv_drake.metrics import min_clearance, min_separation
+from usv_drake.analysis.metrics import min_clearance, min_separation
+from usv_drake.analysis.result import SimulationResult
+from usv_drake.model import LAWS, goal_attraction_potential
 from usv_drake.palette import EDGE_COLOR, GOAL_COLOR, OBSTACLE_COLOR, vessel_colors
-from usv_drake.simulation import SimulationResult
 from usv_drake.systems.visualizer import POINT_OBSTACLE_RADIUS, hull_outline
 
 #: Image formats written by :func:`write_figures`.

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from usv_drake.laws.otter_dynamics import (
+from usv_drake.model.otter_dynamics import (
     OtterModel,
     propeller_speed_for_thrust,
     world_to_body,

@@ -5,10 +5,14 @@ import itertools
 from dataclasses import dataclass
 from pathlib import Path
 
+import matplotlib
+import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.patches import Circle
 
-from usv_drake.scenario import Scenario
-from usv_drake.simulation import SimulationResult, simulate
+from usv_drake.analysis.result import SimulationResult
+from usv_drake.scenario.schema import Scenario
+from usv_drake.simulation import simulate
 
 
 @dataclass
@@ -110,11 +114,7 @@ def write_trajectories_figure(
         results: Their results, in the same order.
         path: The image file (``.png`` or ``.svg``).
     """
-    import matplotlib
-
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.patches import Circle
 
     count = len(results)
     columns = min(count, 3)  # wrap into rows of three panels

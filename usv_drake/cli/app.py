@@ -5,12 +5,52 @@ Exit status: 0 done, 2 bad input (one clear line per problem on stderr, no trace
 """
 
 import argparse
+import json
+import logging
 import sys
+import time
 import traceback
 from pathlib import Path
 
+from pydrake.geometry import Meshcat, MeshcatParams
+
+from usv_drake.analysis.plots import write_figures
+from usv_drake.build.fleet import build_fleet
 from usv_drake.errors import InputError, Problem
-from usv_drake.scenario import Scenario, load_scenario
+from usv_drake.outputs.export import (
+    diagram_dot,
+    output_folder,
+    write_atomically,
+    write_diagram,
+    write_metrics,
+    write_trajectory,
+)
+from usv_drake.progress import ProgressBar
+from usv_drake.scenario.loading import load_scenario
+from usv_drake.scenario.schema import AVOIDANCE_LAWS, ESCAPE_STRATEGIES, Scenario
+from usv_drake.simulation import SimulationDivergedError, simulate
+from usv_drake.studies.avoidance_bench import (
+    rows_csv,
+    run_benchmark,
+    summarize_rows,
+    summary_markdown,
+)
+from usv_drake.studies.compare import (
+    format_table,
+    run_variants,
+    summary_row,
+    variants,
+    write_trajectories_figure,
+)
+from usv_drake.studies.plant_comparison import (
+    compare_plants,
+    comparison_summary,
+    comparison_table,
+    write_comparison_figure,
+)
+from usv_drake.studies.speed_bench import speed_report, speed_table
+from usv_drake.studies.sweep import load_sweep, progress_callback, run_sweep
+from usv_drake.systems.visualizer import VisualizerOptions
 
 EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -48,8 +88,6 @@ def main(argv: list[str] | None = None) -> int:
 
 def _report_failure(error: Exception, args: argparse.Namespace) -> int:
     """Prints a run failure (diverged, cannot write, internal error) and returns 1."""
-    from usv_drake.simulation import SimulationDivergedError
-
     if args.debug:
         traceback.print_exc()
     source = getattr(args, "scenario", None)
@@ -135,15 +173,6 @@ def _add_compare_plants_command(commands) -> None:
 
 
 def _compare_plants(args: argparse.Namespace) -> int:
-    import json
-
-    from usv_drake.export import write_atomically
-    from usv_drake.plant_comparison import (
-        compare_plants,
-        comparison_summary,
-        comparison_table,
-        write_comparison_figure,
-    )
 
     plants = args.plants or ["kinematic", "otter"]
     runs = compare_plants(args.scenario, plants, args.overrides)
@@ -159,8 +188,6 @@ def _compare_plants(args: argparse.Namespace) -> int:
 
 def _add_avoidance_commands(commands, benches) -> None:
     """``compare`` and ``bench avoidance`` (the avoidance laws and escapes)."""
-    from usv_drake.scenario import AVOIDANCE_LAWS, ESCAPE_STRATEGIES
-
     compare = commands.add_parser(
         "compare", help="run a scenario under several laws/escapes and compare them"
     )
@@ -215,9 +242,6 @@ def _check_at_least(option: str, value: int | None, least: int = 1) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from usv_drake.export import output_folder, write_diagram, write_metrics, write_trajectory
-    from usv_drake.fleet import build_fleet
-    from usv_drake.simulation import simulate
 
     scenario = _load(args)
     _check_at_least("--steps", args.steps)
@@ -309,10 +333,6 @@ def _open_meshcat(args: argparse.Namespace):
     Every run records its animation to write ``replay.html``, so every run needs one, unless
     ``--no-replay`` says not to (``None`` then).
     """
-    import logging
-
-    from pydrake.geometry import Meshcat, MeshcatParams
-
     if args.realtime < 0 or args.realtime != args.realtime:
         raise InputError("--realtime", [Problem("", f"must be ≥ 0, got {args.realtime}")])
     if args.meshcat:
@@ -332,15 +352,12 @@ def _open_meshcat(args: argparse.Namespace):
 
 
 def _view_options(args: argparse.Namespace):
-    from usv_drake.systems.visualizer import VisualizerOptions
 
     return VisualizerOptions(top_down=not args.view_3d)
 
 
 def _wait_for_viewer(meshcat, args: argparse.Namespace) -> None:
     """With --meshcat: prints the URL and waits until a browser has it open."""
-    import time
-
     if not args.meshcat:
         return
     print(f"Meshcat: open {meshcat.web_url()} in a browser", flush=True)
@@ -364,9 +381,6 @@ def _keep_serving(meshcat, args: argparse.Namespace) -> None:
 
 def _write_views(result, meshcat, out: Path) -> list[Path]:
     """Writes ``replay.html`` (self-contained, plays offline) and the figures."""
-    from usv_drake.export import write_atomically
-    from usv_drake.plots import write_figures
-
     figures = write_figures(result, out)
     if meshcat is None:  # --no-replay
         return figures
@@ -390,8 +404,6 @@ def _run_summary(result) -> str:
 
 
 def _diagram(args: argparse.Namespace) -> int:
-    from usv_drake.export import write_diagram
-    from usv_drake.fleet import build_fleet
 
     scenario = _load(args)
     _check_at_least("--depth", args.depth)
@@ -406,8 +418,6 @@ def _diagram(args: argparse.Namespace) -> int:
 
 
 def _diagrams(args: argparse.Namespace) -> int:
-    from usv_drake.export import diagram_dot, write_atomically
-    from usv_drake.fleet import build_fleet
 
     for path in sorted(args.scenarios.glob("*.yaml")):
         out = args.out / f"{path.stem}.dot"
@@ -461,7 +471,6 @@ def _count(number: int, noun: str) -> str:
 
 
 def _bench_speed(args: argparse.Namespace) -> int:
-    from usv_drake.bench import speed_report
 
     if args.scenario is None:
         return _bench_speed_table(args)
@@ -491,7 +500,6 @@ def _add_bench_speed_table_arguments(speed: argparse.ArgumentParser) -> None:
 
 
 def _bench_speed_table(args: argparse.Namespace) -> int:
-    from usv_drake.bench import speed_table
 
     try:
         sizes = [int(n) for n in args.sizes.split(",") if n.strip()]
@@ -534,8 +542,6 @@ def _add_sweep_command(commands) -> None:
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from usv_drake.progress import ProgressBar
-    from usv_drake.sweep import load_sweep, progress_callback, run_sweep
 
     sweep = load_sweep(args.sweep)
     for name, value in (("--workers", args.workers), ("--runs-per-worker", args.runs_per_worker)):
@@ -565,14 +571,6 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _compare(args: argparse.Namespace) -> int:
-    from usv_drake.compare import (
-        format_table,
-        run_variants,
-        summary_row,
-        variants,
-        write_trajectories_figure,
-    )
-    from usv_drake.export import write_atomically
 
     scenario = _load(args)
     laws = args.law or [scenario.avoidance.law]
@@ -592,8 +590,6 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _bench_avoidance(args: argparse.Namespace) -> int:
-    from usv_drake.avoidance_bench import rows_csv, run_benchmark, summarize_rows, summary_markdown
-    from usv_drake.export import write_atomically
 
     if args.runs < 1:
         raise InputError("--runs", [Problem("", f"must be at least 1, got {args.runs}")])
@@ -616,7 +612,3 @@ def _shipped_scenario(name: str) -> Path:
         if (folder / name).is_file():
             return folder / name
     raise InputError(name, [Problem("", "is not in ./scenarios; pass a scenario file")])
-
-
-if __name__ == "__main__":
-    sys.exit(main())

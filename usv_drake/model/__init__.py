@@ -5,9 +5,9 @@ a formula. Vectors are arrays whose last axis has length 2 (x, y), so each funct
 for one vessel (shape ``(2,)``) and for a whole fleet (shape ``(N, 2)``) alike.
 """
 
-from usv_drake.laws.attraction import goal_attraction, goal_attraction_potential
-from usv_drake.laws.consensus import consensus_term, edge_weight, saturate
-from usv_drake.laws.escape import (
+from usv_drake.model.attraction import goal_attraction, goal_attraction_potential
+from usv_drake.model.consensus import consensus_term, edge_weight, saturate
+from usv_drake.model.escape import (
     escape_command,
     escape_side,
     next_escape_state,
@@ -16,8 +16,8 @@ from usv_drake.laws.escape import (
     should_leave_escape,
     tangent_push,
 )
-from usv_drake.laws.limits import confine
-from usv_drake.laws.repulsion import (
+from usv_drake.model.limits import confine
+from usv_drake.model.repulsion import (
     LAWS,
     RepulsionParams,
     improved_repulsion,

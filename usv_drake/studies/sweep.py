@@ -28,17 +28,23 @@ import csv
 import io
 import itertools
 import math
+import multiprocessing
 import os
 import time
+from collections import deque
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from multiprocessing.connection import wait
 from pathlib import Path
 
 import numpy as np
 import yaml
 
 from usv_drake.errors import InputError, Problem
+from usv_drake.outputs.export import write_atomically
 from usv_drake.progress import ProgressBar
+from usv_drake.scenario.loading import scenario_from_yaml
+from usv_drake.simulation import simulate
 
 #: The columns every sweep CSV starts with; the varied parameters follow, then METRIC_COLUMNS.
 LEAD_COLUMNS = ("run", "status", "error")
@@ -148,7 +154,6 @@ def load_sweep(path: str | Path) -> Sweep:
         raise InputError(source, problems)
     parameters = tuple(dict.fromkeys([*grid[0], *samples[0]]))
     text = base.read_text(encoding="utf-8")
-    from usv_drake.scenario import scenario_from_yaml
 
     scenario_from_yaml(text, source=str(base), overrides=fixed)  # the base must load
     runs = []
@@ -255,9 +260,6 @@ def run_one(spec: RunSpec) -> dict[str, str]:
     """
     row = {"run": str(spec.run), "status": "ok", "error": "", **spec.values}
     try:
-        from usv_drake.scenario import scenario_from_yaml
-        from usv_drake.simulation import simulate
-
         scenario = scenario_from_yaml(spec.scenario_text, spec.source, spec.overrides)
         row.update(metric_row(simulate(scenario).metrics, len(scenario.vessels)))
     except Exception as error:  # noqa: BLE001 (a failed run is recorded, not raised)
@@ -374,8 +376,6 @@ class CsvAppender:
 
 def write_sorted(csv_path: Path, columns: tuple[str, ...], rows: list[dict[str, str]]) -> None:
     """Rewrites the CSV with its rows in run order (atomically)."""
-    from usv_drake.export import write_atomically
-
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=columns, lineterminator="\n")
     writer.writeheader()
@@ -405,10 +405,6 @@ def process_pool_rows(
     Yields:
         Rows, in the order runs finish.
     """
-    import multiprocessing
-    from collections import deque
-    from multiprocessing.connection import wait
-
     context = multiprocessing.get_context("spawn")
     pending = deque(specs)
     busy: dict = {}  # connection -> [process, spec being run, runs done]
@@ -482,7 +478,7 @@ def dask_rows(specs: list[RunSpec], address: str | None, workers: int) -> Iterat
         Rows, in the order runs finish.
     """
     try:
-        from distributed import Client, LocalCluster, as_completed
+        from distributed import Client, LocalCluster, as_completed  # noqa: PLC0415 (an optional extra)
     except ImportError:
         raise InputError(
             "--executor", [Problem("dask", "needs the dask extra: pip install 'usv_drake[dask]'")]

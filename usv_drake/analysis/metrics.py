@@ -1,6 +1,7 @@
 """Figures of merit of a run, computed from its arrays (no Drake)."""
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 
 def formation_errors(positions: np.ndarray, offsets: np.ndarray, leader: int) -> np.ndarray:
@@ -44,8 +45,6 @@ def min_separation(positions: np.ndarray) -> np.ndarray:
     if count < 2:
         return np.full(positions.shape[0], np.inf)
     if count > ALL_PAIRS_MAX_VESSELS:
-        from scipy.spatial import cKDTree
-
         result = np.empty(positions.shape[0])
         for step, points in enumerate(positions):
             _, nearest = cKDTree(points).query(points, k=2)
@@ -87,8 +86,6 @@ def _min_clearance_large(positions: np.ndarray, obstacles: np.ndarray) -> np.nda
     whose nearest centre minus the largest radius lies below that bound can hold the
     minimum, and only those are measured against every obstacle, in chunks.
     """
-    from scipy.spatial import cKDTree
-
     steps, count = positions.shape[:2]
     points = positions.reshape(-1, 2)
     centre_distance, nearest = cKDTree(obstacles[:, :2]).query(points)
@@ -211,8 +208,6 @@ def _collision_count_large(positions: np.ndarray, obstacles: np.ndarray, hull_ra
     from k-d trees instead (``O(N log N)``), and are then tested with the dense formula,
     so borderline pairs are decided the same way.
     """
-    from scipy.spatial import cKDTree
-
     count = positions.shape[1]
     obstacle_tree = cKDTree(obstacles[:, :2]) if len(obstacles) else None
     # Query radii a hair wider than the contact distance: the trees round differently.

@@ -1,8 +1,10 @@
 """Seeded random obstacle fields in which a path is guaranteed to exist."""
 
+import copy
+
 import numpy as np
 
-from usv_drake.scenario import ObstacleConfig, Scenario
+from usv_drake.scenario.schema import ObstacleConfig, Scenario
 
 #: Radii the fields draw from (m): buoys, small and large islands.
 FIELD_RADII = (0.3, 0.6, 1.0, 1.5)
@@ -78,8 +80,6 @@ def scenario_with_field(
     Returns:
         The new scenario (not re-validated: the field satisfies the invariants above).
     """
-    import copy
-
     rng = np.random.default_rng(seed)
     scenario = copy.deepcopy(base)
     leader = scenario.leader_index

@@ -1,10 +1,14 @@
 """Benchmarks that print figures (``usv-drake bench …``); no timed tests."""
 
+import multiprocessing
+import resource
 import statistics
 import time
+from concurrent.futures import ProcessPoolExecutor
 
-from usv_drake.fleet import build_fleet
-from usv_drake.scenario import Scenario
+from usv_drake.build.fleet import build_fleet
+from usv_drake.scenario.loading import scenario_from_yaml
+from usv_drake.scenario.schema import Scenario
 from usv_drake.simulation import simulate
 
 
@@ -93,8 +97,6 @@ def scaling_scenario(size: int, fleet_mode: str) -> Scenario:
     Returns:
         The scenario (1000 steps, no stop at the goal).
     """
-    from usv_drake.scenario import scenario_from_yaml
-
     half_width = max(10.0, 1.1 * (2.0 * size) ** 0.5 * 2.0)
     text = f"""
 name: scaling_{size}
@@ -113,8 +115,6 @@ stop_at_goal: false
 
 def _time_one(size: int, fleet_mode: str, steps: int, repeats: int) -> dict:
     """Times one (size, mode) in this process; run in a fresh process for its peak memory."""
-    import resource
-
     scenario = scaling_scenario(size, fleet_mode)
     start = time.perf_counter()
     fleet = build_fleet(scenario)
@@ -143,9 +143,6 @@ def speed_table(
     Returns:
         Printable lines.
     """
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
     context = multiprocessing.get_context("spawn")
     rows = []
     for size in sizes:

@@ -8,10 +8,14 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import matplotlib
+import matplotlib.pyplot as plt
 import numpy as np
 
-from usv_drake.scenario import PLANTS, load_scenario
-from usv_drake.simulation import SimulationResult, simulate
+from usv_drake.analysis.result import SimulationResult
+from usv_drake.scenario.loading import load_scenario
+from usv_drake.scenario.schema import PLANTS
+from usv_drake.simulation import simulate
 
 
 @dataclass
@@ -100,10 +104,7 @@ def write_comparison_figure(runs: list[PlantRun], path: Path) -> None:
         runs: The runs (one column of panels each).
         path: The image file (PNG or SVG by suffix).
     """
-    import matplotlib
-
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
     figure, axes = plt.subplots(2, len(runs), figsize=(5.5 * len(runs), 9), squeeze=False)
     worst = max(float(run.formation_error_norms().max()) for run in runs)

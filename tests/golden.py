@@ -1,0 +1,46 @@
+"""Writes the golden outputs of every shipped scenario into tests/data/golden/."""
+
+import hashlib
+import sys
+import tempfile
+from pathlib import Path
+
+from usv_drake import load_scenario, simulate
+from usv_drake.outputs.export import write_metrics, write_trajectory
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIOS = sorted((ROOT / "scenarios").glob("*.yaml"))
+GOLDEN = ROOT / "tests" / "data" / "golden"
+#: Scenarios whose trajectory is too large to commit: only its SHA-256 is kept.
+HASHED = {"wedge_1000"}
+
+
+def outputs(path: Path) -> tuple[bytes, bytes]:
+    """The ``trajectory.csv`` and ``metrics.json`` bytes that ``usv-drake run`` writes."""
+    result = simulate(load_scenario(path), progress=False)
+    with tempfile.TemporaryDirectory() as folder:
+        write_trajectory(result, Path(folder) / "trajectory.csv")
+        write_metrics(result, Path(folder) / "metrics.json")
+        return (Path(folder) / "trajectory.csv").read_bytes(), (
+            Path(folder) / "metrics.json"
+        ).read_bytes()
+
+
+def main() -> None:
+    """Regenerates the files of the scenarios named on the command line (default all)."""
+    wanted = set(sys.argv[1:])
+    for path in SCENARIOS:
+        if wanted and path.stem not in wanted:
+            continue
+        trajectory, metrics = outputs(path)
+        (GOLDEN / f"{path.stem}.metrics.json").write_bytes(metrics)
+        if path.stem in HASHED:
+            digest = hashlib.sha256(trajectory).hexdigest()
+            (GOLDEN / f"{path.stem}.trajectory.sha256").write_text(digest + "\n")
+        else:
+            (GOLDEN / f"{path.stem}.trajectory.csv").write_bytes(trajectory)
+        print(path.stem)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,23 @@
+"""Every shipped scenario writes the same trajectory.csv and metrics.json bytes as before."""
+
+import hashlib
+
+import pytest
+
+from tests.golden import GOLDEN, HASHED, SCENARIOS, outputs
+
+
+@pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)
+def test_outputs_are_byte_identical_to_the_committed_ones(path):
+    trajectory, metrics = outputs(path)
+    assert metrics == (GOLDEN / f"{path.stem}.metrics.json").read_bytes()
+    if path.stem in HASHED:
+        expected = (GOLDEN / f"{path.stem}.trajectory.sha256").read_text().strip()
+        assert hashlib.sha256(trajectory).hexdigest() == expected
+    else:
+        assert trajectory == (GOLDEN / f"{path.stem}.trajectory.csv").read_bytes()
+
+
+def test_every_shipped_scenario_has_golden_outputs():
+    committed = {p.name.split(".")[0] for p in GOLDEN.glob("*.metrics.json")}
+    assert committed == {p.stem for p in SCENARIOS}

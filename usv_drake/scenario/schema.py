@@ -1,0 +1,465 @@
+"""Scenario files: typed dataclasses loaded with Drake's ``yaml_load_typed``, and validation.
+
+A scenario says everything a run needs: the fleet, the communication graph, the goal, the
+obstacles, the gains and limits, sensing, avoidance, escape, communication and timing.
+Every field has the reference program's value as its default (ALGORITHM.md §2).
+"""
+
+# No ``from __future__ import annotations`` here: yaml_load_typed reads the real types.
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from usv_drake.model import LAWS, RepulsionParams
+from usv_drake.model.topology import Topology, make_topology
+from usv_drake.scenario.document import FixedLength
+
+
+def vessel_tag(name: str) -> str:
+    """The part of a vessel's name used in system names: ``usv_3`` → ``3``."""
+    return name[4:] if name.startswith("usv_") and len(name) > 4 else name
+
+
+@dataclass
+class VesselConfig:
+    """One vessel.
+
+    Attributes:
+        name: Unique name; defaults to ``usv_<k>`` with ``k`` its 1-based position.
+        pose: Initial ``[x, y, θ]`` (m, m, rad). The vessel starts at rest.
+        offset: Formation offset ``δ`` relative to the leader ``[dx, dy]`` (m); the
+            leader's is ``[0, 0]``.
+    """
+
+    name: str = ""
+    pose: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    offset: list[float] = field(default_factory=lambda: [0.0, 0.0])
+
+
+@dataclass
+class ObstacleConfig:
+    """A circular obstacle; radius 0 is a point.
+
+    Attributes:
+        position: Centre ``[x, y]`` (m).
+        radius: Radius (m); distances are measured to the surface.
+    """
+
+    position: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    radius: float = 0.0
+
+
+@dataclass
+class Gains:
+    """Controller gains (ALGORITHM.md §2).
+
+    Attributes:
+        goal: ``K_N``, leader attraction toward the goal (1/s).
+        consensus: ``γ``, follower consensus gain.
+        leader_feedforward: ``K_0``, how much of the leader's velocity followers copy.
+        repulsion: ``β``, weight of the avoidance force in the command.
+        saturation_length: ``d_max`` (m): the goal distance and the consensus term are
+            saturated at this length.
+    """
+
+    goal: float = 0.2
+    consensus: float = 0.5
+    leader_feedforward: float = 1.0
+    repulsion: float = 10.0
+    saturation_length: float = 2.0
+
+
+@dataclass
+class Limits:
+    """Per-axis limits of the kinematic vessel.
+
+    Attributes:
+        max_speed: ``v_max`` (m/s) per axis.
+        max_acceleration: ``a_max`` (m/s²) per axis.
+    """
+
+    max_speed: float = 0.5
+    max_acceleration: float = 0.5
+
+
+@dataclass
+class Sensing:
+    """What each vessel's obstacle sensor reports.
+
+    Attributes:
+        detection_range: ``R`` (m): obstacles whose surface lies within it are reported.
+        leader_sees_vessels: The leader treats other vessels as obstacles (the reference
+            program's leader does not).
+        followers_see_vessels: Followers treat every other vessel as an obstacle.
+    """
+
+    detection_range: float = 1.0
+    leader_sees_vessels: bool = False
+    followers_see_vessels: bool = True
+
+
+@dataclass
+class Avoidance:
+    """The repulsive potential field.
+
+    Attributes:
+        law: ``traditional`` (Eq. 16-17), ``improved`` (Eq. 20-21) or ``sensor_weighted``
+            (Eq. 22).
+        gain: ``k``.
+        influence_range: ``ρ₀`` (m), the detection distance ``d_M`` of the
+            sensor-weighted law; when unset, the sensing detection range.
+        exponent: ``n`` of the improved law (≥ 0; 0 is the traditional law).
+        reference_length: ``ρ_ref`` (m) of the improved law: the goal distance enters as
+            ``(ρ_g/ρ_ref)^n``, so at ``ρ_ref`` from its goal a vessel feels the traditional
+            repulsion; unset means 1 m (the paper's unscaled ``ρ_g^n``).
+    """
+
+    law: str = "traditional"
+    gain: float = 1.0
+    influence_range: float | None = None
+    exponent: float = 2.0
+    reference_length: float | None = None
+
+
+@dataclass
+class Escape:
+    """How a trapped vessel gets out of a potential-field minimum.
+
+    Attributes:
+        strategy: ``none``, ``random_kick`` (the reference program's, leader only) or
+            ``tangent`` (deterministic, leader and followers: see ``usv_drake.model.escape``).
+        stall_speed: Per-axis command at or below which the leader counts as stalled (m/s).
+        min_goal_distance: The saturated goal distance must exceed this for a stall to be a
+            trap (m).
+    """
+
+    strategy: str = "random_kick"
+    stall_speed: float = 0.1
+    min_goal_distance: float = 1.0
+
+
+@dataclass
+class Communication:
+    """The links that carry a neighbour's state to a follower.
+
+    Attributes:
+        delay_steps: A neighbour's state arrives this many control periods late (≥ 1).
+        range: A link whose vessels are farther apart than this (m) delivers nothing;
+            unset means unlimited.
+    """
+
+    delay_steps: int = 1
+    range: float | None = None
+
+
+# --- Realistic vessels (issue 7): the Otter plant, its autopilot and the environment. ---
+
+
+@dataclass
+class OtterConfig:
+    """The Otter USV's adjustable parameters (the rest are Fossen's published values).
+
+    Attributes:
+        payload_mass: Payload on top of the 55 kg hull (kg).
+        propeller_time_constant: ``T_n`` of the propellers' first-order lag (s).
+        substeps: Fixed RK4 steps inside each control period.
+    """
+
+    payload_mass: float = 25.0
+    propeller_time_constant: float = 1.0
+    substeps: int = 2
+
+
+@dataclass
+class AutopilotConfig:
+    """The Otter's autopilot (see ``usv_drake.model.otter_autopilot``).
+
+    Attributes:
+        heading_gain: Desired turn rate per radian of heading error (1/s).
+        max_turn_rate: Turn-rate limit (rad/s).
+        yaw_rate_bandwidth: Bandwidth of the yaw-rate loop (1/s).
+        surge_bandwidth: Bandwidth of the surge-speed loop (1/s).
+        max_speed: Largest surge speed asked for (m/s); at most the Otter's 3.09 m/s.
+        min_speed: Commands slower than this hold the heading and stop (m/s).
+        current_compensation: Subtract the (known) current from the command.
+    """
+
+    heading_gain: float = 1.0
+    max_turn_rate: float = 0.35
+    yaw_rate_bandwidth: float = 2.0
+    surge_bandwidth: float = 1.0
+    max_speed: float = 2.5
+    min_speed: float = 0.05
+    current_compensation: bool = True
+
+
+@dataclass
+class CurrentConfig:
+    """An ocean current, constant or varying slowly (sinusoidally) in speed and direction.
+
+    Attributes:
+        speed: Mean speed (m/s).
+        direction: Mean direction it flows toward (rad, counter-clockwise from +x).
+        speed_amplitude: Amplitude of the speed's oscillation (m/s).
+        direction_amplitude: Amplitude of the direction's oscillation (rad).
+        period: Period of the oscillation (s).
+    """
+
+    speed: float = 0.0
+    direction: float = 0.0
+    speed_amplitude: float = 0.0
+    direction_amplitude: float = 0.0
+    period: float = 600.0
+
+
+@dataclass
+class WindConfig:
+    """A constant wind.
+
+    Attributes:
+        speed: Speed (m/s).
+        direction: Direction it blows toward (rad, counter-clockwise from +x).
+    """
+
+    speed: float = 0.0
+    direction: float = 0.0
+
+
+@dataclass
+class EnvironmentConfig:
+    """What the water and the air do (acts on the Otter plant only).
+
+    Attributes:
+        current: The ocean current.
+        wind: The wind.
+    """
+
+    current: CurrentConfig = field(default_factory=CurrentConfig)
+    wind: WindConfig = field(default_factory=WindConfig)
+
+    def is_calm(self) -> bool:
+        """No current and no wind."""
+        c = self.current
+        return c.speed == 0 and c.speed_amplitude == 0 and self.wind.speed == 0
+
+
+PLANTS = ("kinematic", "otter")
+
+
+# --- Generators (issue 5): a compact description of a fleet, expanded at load time. ---
+
+
+@dataclass
+class FormationGenerator:
+    """A formation shape that generates the ``vessels`` (see ``usv_drake.scenario.expansion``).
+
+    Attributes:
+        shape: ``line``, ``wedge``, ``circle``, ``grid`` or ``explicit``.
+        count: Number of vessels, the leader included (not for ``explicit``).
+        spacing: Distance between neighbouring slots (m).
+        columns: Slots per row of a ``grid`` (0: ``ceil(√count)``).
+        offsets: The ``explicit`` offsets in the formation's frame, the leader's first.
+        start: The leader's initial position ``[x, y]`` (m).
+        heading: Direction of travel (rad) that turns the shape; unset: toward the goal.
+    """
+
+    shape: str = "wedge"
+    count: int = 6
+    spacing: float = 1.5
+    columns: int = 0
+    offsets: list[list[float]] = field(default_factory=list)
+    start: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    heading: float | None = None
+
+
+@dataclass
+class TopologyGenerator:
+    """A communication graph that generates the ``adjacency`` matrix.
+
+    Attributes:
+        kind: ``star``, ``chain``, ``tree``, ``knn`` or ``explicit``.
+        branching: Branching factor of a ``tree``.
+        neighbours: ``k`` of ``knn``: how many vessels ahead each follower listens to.
+        matrix: The ``explicit`` matrix.
+    """
+
+    kind: str = "star"
+    branching: int = 2
+    neighbours: int = 3
+    matrix: list[list[float]] = field(default_factory=list)
+
+
+@dataclass
+class ObstacleFieldGenerator:
+    """A random field of circular obstacles, appended to ``obstacles``.
+
+    Attributes:
+        count: Number of obstacles (give this or ``density``).
+        density: Obstacles per square metre of ``region``.
+        region: ``[x_min, y_min, x_max, y_max]`` (m) over which centres are uniform.
+        radius: ``[r_min, r_max]`` (m); radii are uniform in it.
+        seed: Seed of the field's generator (independent of the escape's ``seed``).
+        clearance: Free surface distance kept around every vessel's start and the goal (m).
+    """
+
+    count: int | None = None
+    density: float | None = None
+    region: list[float] = field(default_factory=list)
+    radius: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    seed: int = 0
+    clearance: float = 1.5
+
+
+@dataclass
+class Generate:
+    """Generators that fill in parts of a scenario at load time.
+
+    Attributes:
+        formation: Generates ``vessels``.
+        topology: Generates ``adjacency``.
+        obstacles: Appends a random field to ``obstacles``.
+    """
+
+    formation: FormationGenerator | None = None
+    topology: TopologyGenerator | None = None
+    obstacles: ObstacleFieldGenerator | None = None
+
+
+#: How a fleet becomes a diagram: one set of systems per vessel, a few array systems for the
+#: whole fleet, or the faster of the two for the fleet's size.
+FLEET_MODES = ("per_vessel", "vectorized", "auto")
+
+#: ``fleet_mode: auto`` builds the per-vessel diagram up to this many vessels.
+AUTO_PER_VESSEL_MAX = 12
+
+
+@dataclass
+class Scenario:
+    """Everything a run needs. Defaults are the reference program's values.
+
+    Attributes:
+        name: Short name, used in titles and output folders.
+        description: Free text.
+        vessels: The fleet, in adjacency-matrix order.
+        adjacency: ``A[i][j] > 0``: vessel ``i`` receives vessel ``j``'s state.
+        leader: The leader's name; when unset, the vessel with zero in-degree.
+        goal: The leader's goal ``[x, y]`` (m).
+        goal_tolerance: The run has arrived when the leader is closer than this (m).
+        obstacles: Circular obstacles.
+        gains: Controller gains.
+        limits: Speed and acceleration limits.
+        sensing: Obstacle sensing.
+        avoidance: The repulsion law.
+        escape: The trap escape strategy.
+        communication: Delay and range of the communication links.
+        hull_radius: Radius of every vessel's hull (m), for collisions and clearance.
+        time_step: Control period ``Δt`` (s).
+        steps: Number of control steps to simulate at most.
+        stop_at_goal: End the run when the leader arrives.
+        seed: Seed of the escape's random generator.
+        plant: The vessel model: ``kinematic`` (the paper's point vessel) or ``otter``
+            (Fossen's 3-DOF Otter USV driven by an autopilot).
+        otter: Otter parameters (``plant: otter``).
+        autopilot: The Otter's autopilot (``plant: otter``).
+        environment: Current and wind (``plant: otter``).
+        generate: Generators expanded at load time into vessels, adjacency and obstacles.
+        fleet_mode: ``per_vessel``, ``vectorized`` or ``auto`` (per-vessel for small fleets).
+    """
+
+    name: str = ""
+    description: str = ""
+    vessels: list[VesselConfig] = field(default_factory=list)
+    adjacency: list[list[float]] = field(default_factory=list)
+    leader: str | None = None
+    goal: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    goal_tolerance: float = 0.5
+    obstacles: list[ObstacleConfig] = field(default_factory=list)
+    gains: Gains = field(default_factory=Gains)
+    limits: Limits = field(default_factory=Limits)
+    sensing: Sensing = field(default_factory=Sensing)
+    avoidance: Avoidance = field(default_factory=Avoidance)
+    escape: Escape = field(default_factory=Escape)
+    communication: Communication = field(default_factory=Communication)
+    hull_radius: float = 0.25
+    time_step: float = 0.1
+    steps: int = 1000
+    stop_at_goal: bool = True
+    seed: int = 5489
+    plant: str = "kinematic"
+    otter: OtterConfig = field(default_factory=OtterConfig)
+    autopilot: AutopilotConfig = field(default_factory=AutopilotConfig)
+    environment: EnvironmentConfig = field(default_factory=EnvironmentConfig)
+    generate: Generate | None = None
+    fleet_mode: str = "auto"
+
+    # Derived views, computed from the fields (not part of the file format).
+
+    @property
+    def names(self) -> list[str]:
+        """Vessel names, in matrix order."""
+        return [v.name for v in self.vessels]
+
+    @property
+    def topology(self) -> Topology:
+        """The validated communication graph."""
+        return make_topology(self.adjacency, self.names, self.leader)
+
+    @property
+    def leader_index(self) -> int:
+        """Index of the leader."""
+        return self.topology.leader
+
+    @property
+    def initial_poses(self) -> np.ndarray:
+        """``[x, y, θ]`` of every vessel, shape ``(N, 3)``."""
+        return np.array([v.pose for v in self.vessels], dtype=float)
+
+    @property
+    def offsets(self) -> np.ndarray:
+        """Formation offsets, shape ``(N, 2)``."""
+        return np.array([v.offset for v in self.vessels], dtype=float)
+
+    @property
+    def obstacle_array(self) -> np.ndarray:
+        """Obstacles as rows ``(x, y, radius)``, shape ``(M, 3)``."""
+        rows = [[*o.position, o.radius] for o in self.obstacles]
+        return np.array(rows, dtype=float).reshape(-1, 3)
+
+    @property
+    def influence_range(self) -> float:
+        """``ρ₀``: the avoidance law's range, defaulting to the detection range."""
+        if self.avoidance.influence_range is None:
+            return self.sensing.detection_range
+        return self.avoidance.influence_range
+
+    @property
+    def repulsion_params(self) -> RepulsionParams:
+        """The parameters of the repulsion law, as ``laws/`` takes them."""
+        reference = self.avoidance.reference_length
+        return RepulsionParams(
+            gain=self.avoidance.gain,
+            influence_range=self.influence_range,
+            exponent=self.avoidance.exponent,
+            reference_length=1.0 if reference is None else reference,
+        )
+
+
+AVOIDANCE_LAWS = tuple(LAWS)
+ESCAPE_STRATEGIES = ("none", "random_kick", "tangent")
+
+#: Any coordinate beyond this (m, or m/s) is implausible: validation refuses such inputs and
+#: the simulation monitor stops a run whose state leaves it.
+SANE_BOUND = 1e6
+
+#: Largest seed of the escape's MT19937 generator (``numpy.random.RandomState`` takes 32 bits).
+MAX_SEED = 2**32 - 1
+
+#: Lists whose length is fixed, and how a user writes them.
+FIXED_LENGTHS = {
+    (VesselConfig, "pose"): FixedLength(3, "[x, y, theta]"),
+    (VesselConfig, "offset"): FixedLength(2, "[dx, dy]"),
+    (ObstacleConfig, "position"): FixedLength(2, "[x, y]"),
+    (Scenario, "goal"): FixedLength(2, "[x, y]"),
+}
+
+#: Scenario files larger than this are refused before parsing (a YAML bomb, not a fleet).
