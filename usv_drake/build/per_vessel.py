@@ -12,6 +12,7 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput, Multiplexer, VectorLogSink
 
+from usv_drake.build.vessel_models import autopilot_params, environment_params, otter_model
 from usv_drake.model.escape import ESCAPE_STATE_SIZE
 from usv_drake.scenario.schema import Scenario, vessel_tag
 from usv_drake.scenario.validation import require_valid
@@ -30,7 +31,6 @@ from usv_drake.systems.follower import FollowerParams
 from usv_drake.systems.leader import LeaderParams
 from usv_drake.systems.otter_plant import OtterPlant
 from usv_drake.systems.visualizer import FleetVisualizer, SceneSpec, VisualizerOptions
-from usv_drake.build.vessel_models import autopilot_params, environment_params, otter_model
 
 
 @dataclass

@@ -22,9 +22,8 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 
 from usv_drake.build.per_vessel import leader_params, scene_spec
-from usv_drake.scenario.schema import vessel_tag
 from usv_drake.model.neighbours import NeighbourSearch
-from usv_drake.scenario.schema import Scenario
+from usv_drake.scenario.schema import Scenario, vessel_tag
 from usv_drake.systems import STATE_SIZE, LeaderController, ObstacleSensor
 from usv_drake.systems.vectorized_fleet import (
     FleetCommLink,
