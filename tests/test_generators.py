@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from usv_drake import InputError, scenario_from_yaml
+from usv_drake.model.obstacle_fields import uniform_field
 from usv_drake.model.topology import unreachable
-from usv_drake.scenario.expansion import formation_offsets, random_obstacle_field, topology_matrix
+from usv_drake.scenario.expansion import formation_offsets, topology_matrix
 
 
 def nearest_gaps(offsets):
@@ -75,11 +76,11 @@ def test_tree_and_knn_structure():
 
 def test_obstacle_field_is_seeded_and_keeps_its_clearance():
     keep = np.array([[0.0, 0.0], [5.0, 5.0]])
-    field = random_obstacle_field(np.array([-10, -10, 10, 10.0]), 60, (0.1, 0.5), 3, keep, 1.0)
+    field = uniform_field(np.array([-10, -10, 10, 10.0]), 60, (0.1, 0.5), 3, keep, 1.0)
     assert field.shape == (60, 3)
-    again = random_obstacle_field(np.array([-10, -10, 10, 10.0]), 60, (0.1, 0.5), 3, keep, 1.0)
+    again = uniform_field(np.array([-10, -10, 10, 10.0]), 60, (0.1, 0.5), 3, keep, 1.0)
     np.testing.assert_array_equal(field, again)
-    other = random_obstacle_field(np.array([-10, -10, 10, 10.0]), 60, (0.1, 0.5), 4, keep, 1.0)
+    other = uniform_field(np.array([-10, -10, 10, 10.0]), 60, (0.1, 0.5), 4, keep, 1.0)
     assert not np.array_equal(field, other)
     assert np.all((field[:, 2] >= 0.1) & (field[:, 2] <= 0.5))
     assert np.all(np.abs(field[:, :2]) <= 10)

@@ -3,7 +3,8 @@
 A scenario's optional ``generate:`` section is expanded here, at load time, into the plain
 ``vessels``, ``adjacency`` and ``obstacles`` every other part of usv_drake reads, so a
 generated scenario is an ordinary scenario once loaded. All of it is NumPy; random obstacle
-fields come from ``numpy.random.default_rng(seed)`` and are identical for identical input.
+fields come from :func:`usv_drake.model.obstacle_fields.uniform_field` and are identical for
+identical input.
 
 Conventions:
 
@@ -18,9 +19,9 @@ Conventions:
 import math
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from usv_drake.errors import Problem
+from usv_drake.model.obstacle_fields import uniform_field
 from usv_drake.scenario.schema import ObstacleConfig, VesselConfig
 
 FORMATION_SHAPES = ("line", "wedge", "circle", "grid", "explicit")
@@ -163,51 +164,6 @@ def topology_matrix(
     return adjacency
 
 
-def random_obstacle_field(
-    region: np.ndarray,
-    count: int,
-    radius_range: tuple[float, float],
-    seed: int,
-    keep_clear: np.ndarray,
-    clearance: float,
-) -> np.ndarray:
-    """Circular obstacles scattered uniformly over a rectangle, away from given points.
-
-    Candidates are drawn in batches from ``default_rng(seed)``; one whose surface comes
-    within ``clearance`` of a point of ``keep_clear`` (the vessels' starts and the goal) is
-    rejected, so no vessel starts on an obstacle and the goal is free. (Followers' slots at
-    the goal are not kept free: a large formation's slots cover the whole field.) At most
-    ``50 · count`` candidates are tried.
-
-    Args:
-        region: ``[x_min, y_min, x_max, y_max]`` (m).
-        count: Number of obstacles wanted.
-        radius_range: ``(r_min, r_max)`` (m); radii are uniform in it.
-        seed: Seed of the generator.
-        keep_clear: Points to keep free, shape ``(P, 2)``.
-        clearance: Smallest surface distance from an obstacle to any of those points (m).
-
-    Returns:
-        Rows ``(x, y, radius)``, shape ``(≤ count, 3)``.
-    """
-    rng = np.random.default_rng(seed)
-    tree = cKDTree(keep_clear) if len(keep_clear) else None
-    kept: list[np.ndarray] = []
-    tried = 0
-    while sum(len(k) for k in kept) < count and tried < 50 * max(count, 1):
-        batch = max(count, 16)
-        tried += batch
-        xy = rng.uniform(region[:2], region[2:], size=(batch, 2))
-        radii = rng.uniform(radius_range[0], radius_range[1], size=batch)
-        if tree is not None:
-            nearest, _ = tree.query(xy)
-            keep = nearest - radii > clearance
-            xy, radii = xy[keep], radii[keep]
-        kept.append(np.column_stack([xy, radii]))
-    field = np.vstack(kept) if kept else np.zeros((0, 3))
-    return field[:count]
-
-
 def generator_problems(generate, has_vessels: bool, has_adjacency: bool) -> list[Problem]:
     """Everything wrong with a ``generate:`` section, with key paths.
 
@@ -344,7 +300,7 @@ def expand(scenario) -> list[Problem]:
         poses = np.array([v.pose for v in scenario.vessels], dtype=float).reshape(-1, 3)
         goal = np.asarray(scenario.goal, dtype=float).reshape(1, 2)
         keep_clear = np.vstack([poses[:, :2], goal])
-        field = random_obstacle_field(
+        field = uniform_field(
             region, count, (o.radius[0], o.radius[1]), o.seed, keep_clear, o.clearance
         )
         if len(field) < count:

@@ -9,9 +9,9 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 
 from usv_drake.scenario.schema import ESCAPE_STRATEGIES, Scenario
+from usv_drake.scenario.variants import scenario_with_field
 from usv_drake.simulation import simulate
 from usv_drake.studies.compare import Variant, variants, with_variant
-from usv_drake.studies.obstacle_fields import scenario_with_field
 
 #: The combinations the benchmark runs on every field.
 LAWS_BENCHED = ("traditional", "improved", "sensor_weighted")
