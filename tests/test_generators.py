@@ -120,7 +120,7 @@ def test_a_generate_section_expands_into_an_ordinary_scenario():
     ("snippet", "key", "message"),
     [
         ("generate: {formation: {shape: hexagon}}", "generate.formation.shape", "must be one of"),
-        ("generate: {formation: {count: 0}}", "generate.formation.count", "must be ≥ 1"),
+        ("generate: {formation: {count: 0}}", "generate.formation.count", "must be at least 1"),
         ("generate: {formation: {spacing: -1}}", "generate.formation.spacing", "positive"),
         (
             "generate: {formation: {count: 3}, topology: {kind: ring}}",
@@ -159,6 +159,12 @@ def test_a_generate_section_expands_into_an_ordinary_scenario():
             "together with a vessels list",
         ),
         ("generate: {formation: {count: 3}}\nfleet_mode: fast", "fleet_mode", "must be one of"),
+        (
+            "generate: {formation: {count: 3}, obstacles: {count: 2, region: [2, -5, 8, 5], "
+            "seed: -1}}",
+            "generate.obstacles.seed",
+            "must be at least 0, got -1",
+        ),
     ],
 )
 def test_bad_generator_keys_are_named(snippet, key, message):

@@ -16,6 +16,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
+from usv_drake.model.environment import CurrentParams, EnvironmentParams, environment_at
 from usv_drake.model.otter_autopilot import AutopilotParams, allocate_thrust, autopilot_command
 from usv_drake.model.otter_dynamics import (
     GRAVITY,
@@ -28,7 +29,7 @@ from usv_drake.model.otter_dynamics import (
     propeller_thrust,
     wind_load,
 )
-from usv_drake.systems.environment import Environment, EnvironmentParams, environment_at
+from usv_drake.systems.environment import Environment
 from usv_drake.systems.otter_plant import OtterPlant
 
 MODEL = otter_model()
@@ -243,10 +244,7 @@ def test_propellers_off_the_vessel_drifts_with_the_current():
 
 def test_slowly_varying_current_is_followed():
     params = EnvironmentParams(
-        current_speed=0.4,
-        current_direction=0.5,
-        current_direction_amplitude=0.5,
-        current_period=300.0,
+        current=CurrentParams(speed=0.4, direction=0.5, direction_amplitude=0.5, period=300.0)
     )
     np.testing.assert_allclose(
         environment_at(params, 0.0)[:2], [0.4 * math.cos(0.5), 0.4 * math.sin(0.5)]

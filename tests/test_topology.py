@@ -56,7 +56,7 @@ def test_no_spanning_tree_names_unreachable_vessels():
     matrix = np.array(EQ_25)
     matrix[4] = [0, 0, 1, 0, 0, 0]  # usv_5 listens to usv_3 instead
     matrix[2] = [0, 0, 0, 0, 1, 0]  # and usv_3 to usv_5: a cycle the leader never reaches
-    with pytest.raises(TopologyError, match=r"cannot reach usv_3, usv_5$"):
+    with pytest.raises(TopologyError, match=r"cannot reach usv_3, usv_5 \("):
         make_topology(matrix, NAMES)
 
 
@@ -70,7 +70,7 @@ def test_matrix_must_be_square_of_fleet_size():
 def test_two_roots_need_a_named_leader():
     matrix = np.array(EQ_25)
     matrix[0] = 0
-    with pytest.raises(TopologyError, match="exactly one vessel with zero in-degree.*usv_1, usv_6"):
+    with pytest.raises(TopologyError, match="usv_1, usv_6 listen to no one"):
         make_topology(matrix, NAMES)
 
 
@@ -79,5 +79,7 @@ def test_named_leader_must_exist_and_negative_weights_refused():
         make_topology(EQ_25, NAMES, leader="boss")
     matrix = np.array(EQ_25, float)
     matrix[0, 5] = -1
-    with pytest.raises(TopologyError, match="negative weight at \\[0\\]\\[5\\]"):
+    with pytest.raises(
+        TopologyError, match=r"adjacency\[0\]\[5\]: must be a link weight ≥ 0, got -1.0"
+    ):
         make_topology(matrix, NAMES)

@@ -1,10 +1,12 @@
 """From a scenario's vessel-model sections to the parameters the Otter systems take."""
 
+import copy
+
+from usv_drake.model.environment import EnvironmentParams
 from usv_drake.model.otter_autopilot import AutopilotParams
 from usv_drake.model.otter_dynamics import OtterModel, OtterParams
 from usv_drake.model.otter_dynamics import otter_model as derive_otter_model
 from usv_drake.scenario.schema import Scenario
-from usv_drake.systems.environment import EnvironmentParams
 
 
 def otter_model(scenario: Scenario) -> OtterModel:
@@ -53,13 +55,4 @@ def environment_params(scenario: Scenario) -> EnvironmentParams:
     Returns:
         The parameters.
     """
-    current, wind = scenario.environment.current, scenario.environment.wind
-    return EnvironmentParams(
-        current_speed=current.speed,
-        current_direction=current.direction,
-        current_speed_amplitude=current.speed_amplitude,
-        current_direction_amplitude=current.direction_amplitude,
-        current_period=current.period,
-        wind_speed=wind.speed,
-        wind_direction=wind.direction,
-    )
+    return copy.deepcopy(scenario.environment)  # the built system keeps its own

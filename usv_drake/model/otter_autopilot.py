@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from usv_drake.model.constraints import not_negative, positive
 from usv_drake.model.otter_dynamics import (
     OtterModel,
     propeller_speed_for_thrust,
@@ -31,27 +32,28 @@ from usv_drake.model.otter_dynamics import (
 )
 
 
-@dataclass(frozen=True)
+@dataclass
 class AutopilotParams:
-    """Gains and limits of the Otter's autopilot.
+    """Gains and limits of the Otter's autopilot; also the scenario's ``autopilot`` section.
 
     Attributes:
         heading_gain: ``K_ψ`` (1/s): desired turn rate per radian of heading error.
         max_turn_rate: ``r_max`` (rad/s): the turn-rate limit.
         yaw_rate_bandwidth: ``ω_r`` (1/s) of the yaw-rate loop.
         surge_bandwidth: ``ω_u`` (1/s) of the surge-speed loop.
-        max_speed: ``U_max`` (m/s): the largest surge speed asked for.
+        max_speed: ``U_max`` (m/s): the largest surge speed asked for; at most the Otter's
+            top speed, 3.09 m/s.
         min_speed: Commands slower than this (m/s) hold the heading and stop.
         current_compensation: Subtract the current from the command (the current is
             taken as known, e.g. estimated from GNSS and the speed log).
     """
 
-    heading_gain: float = 1.0
-    max_turn_rate: float = 0.35
-    yaw_rate_bandwidth: float = 2.0
-    surge_bandwidth: float = 1.0
-    max_speed: float = 2.5
-    min_speed: float = 0.05
+    heading_gain: float = positive(1.0)
+    max_turn_rate: float = positive(0.35)
+    yaw_rate_bandwidth: float = positive(2.0)
+    surge_bandwidth: float = positive(1.0)
+    max_speed: float = positive(2.5)
+    min_speed: float = not_negative(0.05)
     current_compensation: bool = True
 
 

@@ -1,16 +1,31 @@
-"""The communication graph of a fleet: degrees, Laplacian, leader and spanning tree.
+"""The communication graph of a fleet: its rules, degrees, Laplacian, leader and spanning tree.
 
 ``adjacency[i][j] = a_ij > 0`` means vessel ``i`` receives vessel ``j``'s state (an edge
 ``j → i``). Indices are 0-based here; messages name vessels by their names.
 """
 
+import difflib
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
+from usv_drake.errors import Problem
+
 
 class TopologyError(ValueError):
-    """The adjacency matrix cannot drive a formation (shape, signs, leader, reachability)."""
+    """The adjacency matrix cannot drive a formation (shape, signs, leader, reachability).
+
+    Args:
+        problems: Everything wrong, each keyed ``adjacency…`` or ``leader``.
+
+    Attributes:
+        problems: The same.
+    """
+
+    def __init__(self, problems: list[Problem]):
+        self.problems = list(problems)
+        super().__init__("; ".join(p.describe("") for p in self.problems))
 
 
 @dataclass(frozen=True)
@@ -91,10 +106,63 @@ def unreachable(adjacency: np.ndarray, root: int) -> list[int]:
     return [i for i in range(len(adjacency)) if i not in reached]
 
 
+def check_topology(
+    adjacency: np.ndarray | list, names: list[str], leader: str | None = None
+) -> tuple[Topology | None, list[Problem]]:
+    """Every rule a communication graph must follow, checked once: its topology or its problems.
+
+    The rules: ``A`` is ``N × N`` (one row and column per vessel) of finite weights ≥ 0
+    with a zero diagonal; the leader is the named vessel or else the one vessel that
+    listens to no one; and a chain of links reaches every vessel from the leader (a
+    directed spanning tree rooted at it). Problems name where they are by the arguments'
+    names, as a scenario's keys do: ``adjacency``, ``adjacency[i]`` (a row),
+    ``adjacency[i][j]`` (an entry) or ``leader``.
+
+    Args:
+        adjacency: The matrix, a NumPy array or a list of rows.
+        names: The ``N`` vessel names.
+        leader: The leader's name; when ``None`` it is the one vessel with zero in-degree.
+
+    Returns:
+        ``(topology, [])`` when the graph can drive a formation (the topology's adjacency
+        is a read-only array), else ``(None, problems)``.
+    """
+    matrix, problems = _as_matrix(adjacency, len(names))
+    if matrix is None:
+        return None, problems
+    for i, j in np.argwhere(~np.isfinite(matrix) | (matrix < 0)):
+        problems.append(
+            Problem(f"adjacency[{i}][{j}]", f"must be a link weight ≥ 0, got {matrix[i, j]}")
+        )
+    for i in np.flatnonzero(np.diag(matrix) != 0):
+        problems.append(
+            Problem(
+                f"adjacency[{i}][{i}]", f"{names[i]} cannot listen to itself; the diagonal is 0"
+            )
+        )
+    if problems:
+        return None, problems
+    leader_index, problems = _leader_index(matrix, names, leader)
+    if leader_index is None:
+        return None, problems
+    missing = unreachable(matrix, leader_index)
+    if missing:
+        listed = ", ".join(names[i] for i in missing)
+        return None, [
+            Problem(
+                "adjacency",
+                f"has no directed spanning tree rooted at the leader {names[leader_index]}: it "
+                f"cannot reach {listed} (no chain of links carries the leader's state to them)",
+            )
+        ]
+    matrix.setflags(write=False)  # the topology is shared and cached: nobody may edit it
+    return Topology(adjacency=matrix, names=tuple(names), leader=leader_index), []
+
+
 def make_topology(
     adjacency: np.ndarray | list, names: list[str], leader: str | None = None
 ) -> Topology:
-    """Checks an adjacency matrix and returns its :class:`Topology`.
+    """Checks an adjacency matrix and returns its :class:`Topology` (see :func:`check_topology`).
 
     Args:
         adjacency: ``N × N`` matrix of non-negative weights with a zero diagonal.
@@ -105,44 +173,92 @@ def make_topology(
         The topology.
 
     Raises:
-        TopologyError: With a message that names the problem and the vessels involved.
+        TopologyError: With every problem, each naming where it is and the vessels involved.
     """
-    try:
-        matrix = np.array(adjacency, dtype=float)
-    except (TypeError, ValueError) as error:
-        raise TopologyError(f"is not a numeric matrix ({error})") from None
-    size = len(names)
-    if matrix.ndim != 2 or matrix.shape != (size, size):
-        shape = "×".join(str(n) for n in matrix.shape) if matrix.ndim else "a scalar"
-        raise TopologyError(f"must be {size}×{size} (one row and column per vessel), got {shape}")
-    if not np.all(np.isfinite(matrix)):
-        raise TopologyError("has entries that are not finite numbers")
-    if np.any(matrix < 0):
-        i, j = np.argwhere(matrix < 0)[0]
-        raise TopologyError(f"has a negative weight at [{i}][{j}]; weights must be ≥ 0")
-    if np.any(np.diag(matrix) != 0):
-        i = int(np.flatnonzero(np.diag(matrix) != 0)[0])
-        raise TopologyError(f"has a self-loop at [{i}][{i}] ({names[i]}); the diagonal must be 0")
+    topology, problems = check_topology(adjacency, names, leader)
+    if topology is None:
+        raise TopologyError(problems)
+    return topology
 
-    roots = [i for i in range(size) if matrix[i].sum() == 0]
-    if leader is None:
-        if len(roots) != 1:
-            found = ", ".join(names[i] for i in roots) or "none"
-            raise TopologyError(
-                "must have exactly one vessel with zero in-degree (the leader) unless the "
-                f"leader is named; vessels that receive from no one: {found}"
-            )
-        leader_index = roots[0]
+
+def _as_matrix(adjacency: object, size: int) -> tuple[np.ndarray | None, list[Problem]]:
+    """The adjacency as an ``N × N`` float array (one conversion), or why it is not one."""
+    expected = f"must be {size}×{size} (one row and column per vessel)"
+    if isinstance(adjacency, np.ndarray):
+        rows = list(adjacency) if adjacency.ndim == 2 else None
+        if rows is None or adjacency.shape != (size, size):
+            shape = "×".join(str(n) for n in adjacency.shape) if adjacency.ndim else "a scalar"
+            return None, [Problem("adjacency", f"{expected}, got {shape}")]
+    elif isinstance(adjacency, list | tuple):
+        rows = adjacency
     else:
-        if leader not in names:
-            raise TopologyError(f"names leader {leader!r}, which is not a vessel")
-        leader_index = names.index(leader)
+        return None, [Problem("adjacency", f"{expected}, got {adjacency!r}")]
+    if len(rows) == 0:
+        return None, [
+            Problem(
+                "adjacency",
+                f"is missing: give the {size}×{size} matrix of links "
+                "(row i lists the vessels that vessel i listens to)",
+            )
+        ]
+    problems = [
+        Problem(f"adjacency[{i}]", f"must be a list of {size} link weights, got {row!r}")
+        for i, row in enumerate(rows)
+        if not isinstance(row, list | tuple | np.ndarray)
+    ]
+    if problems:
+        return None, problems
+    widths = {len(row) for row in rows}
+    # A wrong row count, or every row equally wrong: one message about the shape.
+    if len(rows) != size or (len(widths) == 1 and widths != {size}):
+        shape = f"{len(rows)}×{widths.pop()}" if len(widths) == 1 else f"{len(rows)} rows"
+        return None, [Problem("adjacency", f"{expected}, got {shape}")]
+    problems = [
+        Problem(f"adjacency[{i}]", f"has {len(row)} entries; it needs {size}, one per vessel")
+        for i, row in enumerate(rows)
+        if len(row) != size
+    ]
+    if problems:
+        return None, problems
+    try:
+        return np.array(adjacency, dtype=float), []
+    except (TypeError, ValueError):
+        pass
+    for i, row in enumerate(rows):
+        for j, weight in enumerate(row):
+            if isinstance(weight, bool) or not isinstance(weight, numbers.Real):
+                problems.append(
+                    Problem(f"adjacency[{i}][{j}]", f"must be a number, got {weight!r}")
+                )
+    return None, problems or [Problem("adjacency", "must hold numbers only")]
 
-    missing = unreachable(matrix, leader_index)
-    if missing:
-        listed = ", ".join(names[i] for i in missing)
-        raise TopologyError(
-            f"has no directed spanning tree rooted at the leader {names[leader_index]}: "
-            f"it cannot reach {listed}"
-        )
-    return Topology(adjacency=matrix, names=tuple(names), leader=leader_index)
+
+def _leader_index(
+    matrix: np.ndarray, names: list[str], leader: str | None
+) -> tuple[int | None, list[Problem]]:
+    """The leader's index: the named vessel, or the one vessel that listens to no one."""
+    if leader is not None:
+        if leader not in names:
+            close = difflib.get_close_matches(leader, names, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else f"; vessels: {', '.join(names)}"
+            return None, [Problem("leader", f"{leader!r} is not a vessel{hint}")]
+        return names.index(leader), []
+    roots = [int(i) for i in np.flatnonzero(matrix.sum(axis=1) == 0)]
+    if not roots:
+        return None, [
+            Problem(
+                "adjacency",
+                "every vessel listens to another, so none is the leader (the vessel with "
+                "no incoming links): name the leader with the 'leader' key, or clear its row",
+            )
+        ]
+    if len(roots) > 1:
+        listed = ", ".join(names[i] for i in roots)
+        return None, [
+            Problem(
+                "adjacency",
+                f"{listed} listen to no one, but only the leader may: give each "
+                "follower among them a link (a row with a non-zero entry)",
+            )
+        ]
+    return roots[0], []

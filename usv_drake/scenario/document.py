@@ -10,6 +10,10 @@ It understands the types scenarios use: ``float``, ``int``, ``bool``, ``str``, `
 unions, say) is passed through unchecked, for ``yaml_load_typed`` to judge. Numbers given as
 text (PyYAML reads ``1e-3`` as a string; Drake's loader would parse it) are converted in
 place, so that what is checked is what is loaded.
+
+List lengths come from the constraints the dataclass fields declare
+(``usv_drake.model.constraints``); the other constraints are validation's to check, once the
+document has loaded.
 """
 
 import dataclasses
@@ -18,11 +22,11 @@ import math
 import re
 import types
 import typing
-from dataclasses import dataclass
 
 import numpy as np
 
 from usv_drake.errors import Problem
+from usv_drake.model.constraints import Constraint, constraint_of
 
 #: Largest integer accepted (Drake and NumPy hold integers in 64 bits).
 MAX_INTEGER = 2**63 - 1
@@ -31,24 +35,8 @@ MAX_INTEGER = 2**63 - 1
 _NUMBER_TEXT = re.compile(r"^[-+]?(\.[0-9]+|[0-9][0-9_]*(\.[0-9_]*)?)([eE][-+]?[0-9]+)?$")
 
 
-@dataclass(frozen=True)
-class FixedLength:
-    """A list field that must have exactly ``length`` entries.
-
-    Attributes:
-        length: How many entries.
-        reads: How the user should write it, for messages (``[x, y, theta]``).
-    """
-
-    length: int
-    reads: str
-
-
 def check_document(
-    document: object,
-    schema: type,
-    fixed_lengths: dict[tuple[type, str], FixedLength] | None = None,
-    ignore_private_root_keys: bool = True,
+    document: object, schema: type, ignore_private_root_keys: bool = True
 ) -> list[Problem]:
     """Everything in a document that does not fit a dataclass schema.
 
@@ -56,14 +44,13 @@ def check_document(
         document: What ``yaml.safe_load`` returned; numbers written as text are converted
             in place (``"1e-3"`` becomes ``0.001``).
         schema: The dataclass the document describes.
-        fixed_lengths: List fields with a fixed number of entries, by ``(dataclass, field)``.
         ignore_private_root_keys: Skip root keys that start with ``_`` (``yaml_load_typed``
             drops them too: they hold anchors and templates).
 
     Returns:
         The problems, each with its key path; empty when the document fits.
     """
-    checker = _Checker(fixed_lengths or {})
+    checker = _Checker()
     if not isinstance(document, dict):
         return [Problem("", f"must be a mapping of scenario keys, got {describe_value(document)}")]
     checker.dataclass_(document, schema, "", root=ignore_private_root_keys)
@@ -73,8 +60,7 @@ def check_document(
 class _Checker:
     """Walks a document beside its schema, collecting problems."""
 
-    def __init__(self, fixed_lengths: dict[tuple[type, str], FixedLength]):
-        self.fixed_lengths = fixed_lengths
+    def __init__(self):
         self.problems: list[Problem] = []
 
     def add(self, path: str, message: str) -> None:
@@ -82,7 +68,8 @@ class _Checker:
 
     def dataclass_(self, node: dict, schema: type, path: str, root: bool = False) -> None:
         hints = typing.get_type_hints(schema)
-        fields = [f.name for f in dataclasses.fields(schema)]
+        constraints = {f.name: constraint_of(f) for f in dataclasses.fields(schema)}
+        fields = list(constraints)
         for key in list(node):
             if root and isinstance(key, str) and key.startswith("_"):
                 continue
@@ -97,10 +84,9 @@ class _Checker:
                 )
                 self.add(key_path, f"is not a known key{hint}")
                 continue
-            fixed = self.fixed_lengths.get((schema, key))
-            node[key] = self.value(node[key], hints[key], key_path, fixed)
+            node[key] = self.value(node[key], hints[key], key_path, constraints[key])
 
-    def value(self, node: object, schema: object, path: str, fixed: FixedLength | None = None):
+    def value(self, node: object, schema: object, path: str, fixed: Constraint | None = None):
         """Checks one value; returns it (converted where a number was written as text)."""
         optional = _optional_of(schema)
         if optional is not None:
@@ -165,17 +151,15 @@ class _Checker:
             return node
         return int(node) if integer else float(node)
 
-    def list_(self, node: object, item: object, path: str, fixed: FixedLength | None) -> object:
+    def list_(self, node: object, item: object, path: str, fixed: Constraint | None) -> object:
+        """Checks a list, and its length when its field's constraint fixes one."""
         if not isinstance(node, list):
-            reads = f" {fixed.reads}" if fixed else ""
+            reads = f" {fixed.reads}" if fixed is not None and fixed.reads else ""
             self.add(path, f"must be a list{reads}, got {describe_value(node)}")
             return node
-        if fixed is not None and len(node) != fixed.length:
-            self.add(
-                path,
-                f"must be {fixed.reads} ({fixed.length} numbers), got {len(node)} "
-                f"entr{'y' if len(node) == 1 else 'ies'}",
-            )
+        wrong_length = fixed.length_problem(len(node)) if fixed is not None else None
+        if wrong_length:
+            self.add(path, wrong_length)
         for index in range(len(node)):
             node[index] = self.value(node[index], item, f"{path}[{index}]")
         return node

@@ -22,10 +22,12 @@ import numpy as np
 
 from usv_drake.errors import Problem
 from usv_drake.model.obstacle_fields import uniform_field
-from usv_drake.scenario.schema import ObstacleConfig, VesselConfig
-
-FORMATION_SHAPES = ("line", "wedge", "circle", "grid", "explicit")
-TOPOLOGY_KINDS = ("star", "chain", "tree", "knn", "explicit")
+from usv_drake.scenario.field_checks import field_problems
+from usv_drake.scenario.schema import (
+    Generate,
+    ObstacleConfig,
+    VesselConfig,
+)
 
 
 def formation_offsets(
@@ -164,8 +166,11 @@ def topology_matrix(
     return adjacency
 
 
-def generator_problems(generate, has_vessels: bool, has_adjacency: bool) -> list[Problem]:
+def generator_problems(generate: Generate, has_vessels: bool, has_adjacency: bool) -> list[Problem]:
     """Everything wrong with a ``generate:`` section, with key paths.
+
+    Each key's own bounds are the ones its field declares (:mod:`usv_drake.model.constraints`);
+    here are the rules that relate keys, and the section to the rest of the scenario.
 
     Args:
         generate: The scenario's :class:`usv_drake.scenario.schema.Generate` section.
@@ -175,7 +180,8 @@ def generator_problems(generate, has_vessels: bool, has_adjacency: bool) -> list
     Returns:
         The problems found.
     """
-    problems: list[Problem] = []
+    problems = field_problems(generate, "generate")
+    flagged = {p.key for p in problems}  # a refused value is not also related to others
 
     def check(condition: bool, key: str, message: str) -> None:
         if not condition:
@@ -184,11 +190,6 @@ def generator_problems(generate, has_vessels: bool, has_adjacency: bool) -> list
     formation = generate.formation
     if formation is not None:
         check(not has_vessels, "formation", "cannot be used together with a vessels list")
-        check(
-            formation.shape in FORMATION_SHAPES,
-            "formation.shape",
-            f"must be one of {', '.join(FORMATION_SHAPES)}, got {formation.shape!r}",
-        )
         if formation.shape == "explicit":
             rows = formation.offsets
             check(
@@ -202,25 +203,9 @@ def generator_problems(generate, has_vessels: bool, has_adjacency: bool) -> list
                     "formation.offsets",
                     f"the first offset is the leader's and must be [0, 0], got {rows[0]}",
                 )
-        else:
-            check(formation.count >= 1, "formation.count", f"must be ≥ 1, got {formation.count}")
-            check(
-                math.isfinite(formation.spacing) and formation.spacing > 0,
-                "formation.spacing",
-                f"must be a positive number, got {formation.spacing}",
-            )
-            check(formation.columns >= 0, "formation.columns", "must be ≥ 0 (0: automatic)")
-        check(len(formation.start) == 2, "formation.start", "must be [x, y]")
     topology = generate.topology
     if topology is not None:
         check(not has_adjacency, "topology", "cannot be used together with an adjacency matrix")
-        check(
-            topology.kind in TOPOLOGY_KINDS,
-            "topology.kind",
-            f"must be one of {', '.join(TOPOLOGY_KINDS)}, got {topology.kind!r}",
-        )
-        check(topology.branching >= 1, "topology.branching", "must be ≥ 1")
-        check(topology.neighbours >= 1, "topology.neighbours", "must be ≥ 1")
         if topology.kind == "explicit":
             check(bool(topology.matrix), "topology.matrix", "must be given for kind explicit")
     field = generate.obstacles
@@ -230,28 +215,19 @@ def generator_problems(generate, has_vessels: bool, has_adjacency: bool) -> list
             "obstacles",
             "must give exactly one of count and density",
         )
-        if field.count is not None:
-            check(field.count >= 0, "obstacles.count", f"must be ≥ 0, got {field.count}")
-        if field.density is not None:
+        region, radius = field.region, field.radius
+        if "generate.obstacles.region" not in flagged:
             check(
-                math.isfinite(field.density) and field.density >= 0,
-                "obstacles.density",
-                f"must be a number ≥ 0 (obstacles per m²), got {field.density}",
+                region[0] < region[2] and region[1] < region[3],
+                "obstacles.region",
+                "must be [x_min, y_min, x_max, y_max] with x_min < x_max and y_min < y_max",
             )
-        check(
-            len(field.region) == 4
-            and all(math.isfinite(v) for v in field.region)
-            and field.region[0] < field.region[2]
-            and field.region[1] < field.region[3],
-            "obstacles.region",
-            "must be [x_min, y_min, x_max, y_max] with x_min < x_max and y_min < y_max",
-        )
-        check(
-            len(field.radius) == 2 and 0 <= field.radius[0] <= field.radius[1],
-            "obstacles.radius",
-            "must be [r_min, r_max] with 0 ≤ r_min ≤ r_max",
-        )
-        check(field.clearance >= 0, "obstacles.clearance", "must be ≥ 0")
+        if "generate.obstacles.radius" not in flagged:
+            check(
+                0 <= radius[0] <= radius[1],
+                "obstacles.radius",
+                "must be [r_min, r_max] with 0 ≤ r_min ≤ r_max",
+            )
     return problems
 
 

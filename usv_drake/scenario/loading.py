@@ -9,7 +9,7 @@ from pydrake.common.yaml import yaml_load_typed
 from usv_drake.errors import InputError, Problem
 from usv_drake.scenario import expansion
 from usv_drake.scenario.document import check_document, describe_value
-from usv_drake.scenario.schema import FIXED_LENGTHS, Scenario
+from usv_drake.scenario.schema import Scenario
 from usv_drake.scenario.validation import validate
 
 MAX_FILE_BYTES = 20_000_000
@@ -72,7 +72,7 @@ def scenario_from_yaml(
         )
     for override in overrides:
         _apply_override(document, override)
-    problems = check_document(document, Scenario, FIXED_LENGTHS)
+    problems = check_document(document, Scenario)
     if problems:
         raise InputError(source, problems)
     # Root keys starting with "_" hold anchors and templates; yaml_load_typed drops them.

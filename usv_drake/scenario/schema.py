@@ -1,8 +1,10 @@
-"""Scenario files: typed dataclasses loaded with Drake's ``yaml_load_typed``, and validation.
+"""The scenario schema: typed dataclasses, loaded with Drake's ``yaml_load_typed``.
 
 A scenario says everything a run needs: the fleet, the communication graph, the goal, the
 obstacles, the gains and limits, sensing, avoidance, escape, communication and timing.
-Every field has the reference program's value as its default (ALGORITHM.md §2).
+Every field has the reference program's value as its default (ALGORITHM.md §2), and
+declares the values it accepts in its metadata (``usv_drake.model.constraints``): the
+document check and validation both read them there.
 """
 
 # No ``from __future__ import annotations`` here: yaml_load_typed reads the real types.
@@ -11,8 +13,35 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from usv_drake.model import LAWS, RepulsionParams
+from usv_drake.model.constraints import SANE_BOUND as SANE_BOUND  # the monitor's bound too
+from usv_drake.model.constraints import (
+    at_least,
+    between,
+    finite,
+    not_negative,
+    one_of,
+    positive,
+    vector,
+)
+from usv_drake.model.environment import EnvironmentParams
+from usv_drake.model.otter_autopilot import AutopilotParams
+from usv_drake.model.otter_dynamics import OtterParams
 from usv_drake.model.topology import Topology, make_topology
-from usv_drake.scenario.document import FixedLength
+
+AVOIDANCE_LAWS = tuple(LAWS)
+ESCAPE_STRATEGIES = ("none", "random_kick", "tangent")
+FORMATION_SHAPES = ("line", "wedge", "circle", "grid", "explicit")
+TOPOLOGY_KINDS = ("star", "chain", "tree", "knn", "explicit")
+
+#: How a fleet becomes a diagram: one set of systems per vessel, a few array systems for the
+#: whole fleet, or the faster of the two for the fleet's size.
+FLEET_MODES = ("per_vessel", "vectorized", "auto")
+
+#: ``fleet_mode: auto`` builds the per-vessel diagram up to this many vessels.
+AUTO_PER_VESSEL_MAX = 12
+
+#: Largest seed of the escape's MT19937 generator (``numpy.random.RandomState`` takes 32 bits).
+MAX_SEED = 2**32 - 1
 
 
 def vessel_tag(name: str) -> str:
@@ -32,8 +61,8 @@ class VesselConfig:
     """
 
     name: str = ""
-    pose: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
-    offset: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    pose: list[float] = vector([0.0, 0.0, 0.0], "[x, y, theta]")
+    offset: list[float] = vector([0.0, 0.0], "[dx, dy]")
 
 
 @dataclass
@@ -45,8 +74,8 @@ class ObstacleConfig:
         radius: Radius (m); distances are measured to the surface.
     """
 
-    position: list[float] = field(default_factory=lambda: [0.0, 0.0])
-    radius: float = 0.0
+    position: list[float] = vector([0.0, 0.0], "[x, y]")
+    radius: float = not_negative(0.0, bounded=True, unit="m")
 
 
 @dataclass
@@ -62,11 +91,11 @@ class Gains:
             saturated at this length.
     """
 
-    goal: float = 0.2
-    consensus: float = 0.5
-    leader_feedforward: float = 1.0
-    repulsion: float = 10.0
-    saturation_length: float = 2.0
+    goal: float = not_negative(0.2)
+    consensus: float = not_negative(0.5)
+    leader_feedforward: float = not_negative(1.0)
+    repulsion: float = not_negative(10.0)
+    saturation_length: float = positive(2.0)
 
 
 @dataclass
@@ -78,8 +107,8 @@ class Limits:
         max_acceleration: ``a_max`` (m/s²) per axis.
     """
 
-    max_speed: float = 0.5
-    max_acceleration: float = 0.5
+    max_speed: float = positive(0.5)
+    max_acceleration: float = positive(0.5)
 
 
 @dataclass
@@ -93,7 +122,7 @@ class Sensing:
         followers_see_vessels: Followers treat every other vessel as an obstacle.
     """
 
-    detection_range: float = 1.0
+    detection_range: float = positive(1.0)
     leader_sees_vessels: bool = False
     followers_see_vessels: bool = True
 
@@ -114,11 +143,11 @@ class Avoidance:
             repulsion; unset means 1 m (the paper's unscaled ``ρ_g^n``).
     """
 
-    law: str = "traditional"
-    gain: float = 1.0
-    influence_range: float | None = None
-    exponent: float = 2.0
-    reference_length: float | None = None
+    law: str = one_of("traditional", LAWS)
+    gain: float = not_negative(1.0)
+    influence_range: float | None = positive(None)
+    exponent: float = not_negative(2.0)
+    reference_length: float | None = positive(None)
 
 
 @dataclass
@@ -133,9 +162,9 @@ class Escape:
             trap (m).
     """
 
-    strategy: str = "random_kick"
-    stall_speed: float = 0.1
-    min_goal_distance: float = 1.0
+    strategy: str = one_of("random_kick", ESCAPE_STRATEGIES)
+    stall_speed: float = not_negative(0.1)
+    min_goal_distance: float = not_negative(1.0)
 
 
 @dataclass
@@ -148,11 +177,11 @@ class Communication:
             unset means unlimited.
     """
 
-    delay_steps: int = 1
-    range: float | None = None
+    delay_steps: int = at_least(1, 1)
+    range: float | None = positive(None)
 
 
-# --- Realistic vessels (issue 7): the Otter plant, its autopilot and the environment. ---
+# --- Realistic vessels: the Otter plant (its autopilot and environment are in model/). ---
 
 
 @dataclass
@@ -165,88 +194,15 @@ class OtterConfig:
         substeps: Fixed RK4 steps inside each control period.
     """
 
-    payload_mass: float = 25.0
-    propeller_time_constant: float = 1.0
-    substeps: int = 2
-
-
-@dataclass
-class AutopilotConfig:
-    """The Otter's autopilot (see ``usv_drake.model.otter_autopilot``).
-
-    Attributes:
-        heading_gain: Desired turn rate per radian of heading error (1/s).
-        max_turn_rate: Turn-rate limit (rad/s).
-        yaw_rate_bandwidth: Bandwidth of the yaw-rate loop (1/s).
-        surge_bandwidth: Bandwidth of the surge-speed loop (1/s).
-        max_speed: Largest surge speed asked for (m/s); at most the Otter's 3.09 m/s.
-        min_speed: Commands slower than this hold the heading and stop (m/s).
-        current_compensation: Subtract the (known) current from the command.
-    """
-
-    heading_gain: float = 1.0
-    max_turn_rate: float = 0.35
-    yaw_rate_bandwidth: float = 2.0
-    surge_bandwidth: float = 1.0
-    max_speed: float = 2.5
-    min_speed: float = 0.05
-    current_compensation: bool = True
-
-
-@dataclass
-class CurrentConfig:
-    """An ocean current, constant or varying slowly (sinusoidally) in speed and direction.
-
-    Attributes:
-        speed: Mean speed (m/s).
-        direction: Mean direction it flows toward (rad, counter-clockwise from +x).
-        speed_amplitude: Amplitude of the speed's oscillation (m/s).
-        direction_amplitude: Amplitude of the direction's oscillation (rad).
-        period: Period of the oscillation (s).
-    """
-
-    speed: float = 0.0
-    direction: float = 0.0
-    speed_amplitude: float = 0.0
-    direction_amplitude: float = 0.0
-    period: float = 600.0
-
-
-@dataclass
-class WindConfig:
-    """A constant wind.
-
-    Attributes:
-        speed: Speed (m/s).
-        direction: Direction it blows toward (rad, counter-clockwise from +x).
-    """
-
-    speed: float = 0.0
-    direction: float = 0.0
-
-
-@dataclass
-class EnvironmentConfig:
-    """What the water and the air do (acts on the Otter plant only).
-
-    Attributes:
-        current: The ocean current.
-        wind: The wind.
-    """
-
-    current: CurrentConfig = field(default_factory=CurrentConfig)
-    wind: WindConfig = field(default_factory=WindConfig)
-
-    def is_calm(self) -> bool:
-        """No current and no wind."""
-        c = self.current
-        return c.speed == 0 and c.speed_amplitude == 0 and self.wind.speed == 0
+    payload_mass: float = not_negative(OtterParams.payload_mass)
+    propeller_time_constant: float = positive(OtterParams.propeller_time_constant)
+    substeps: int = at_least(2, 1)
 
 
 PLANTS = ("kinematic", "otter")
 
 
-# --- Generators (issue 5): a compact description of a fleet, expanded at load time. ---
+# --- Generators: a compact description of a fleet, expanded at load time. ---
 
 
 @dataclass
@@ -263,13 +219,13 @@ class FormationGenerator:
         heading: Direction of travel (rad) that turns the shape; unset: toward the goal.
     """
 
-    shape: str = "wedge"
-    count: int = 6
-    spacing: float = 1.5
-    columns: int = 0
+    shape: str = one_of("wedge", FORMATION_SHAPES)
+    count: int = at_least(6, 1)
+    spacing: float = positive(1.5)
+    columns: int = at_least(0, 0)
     offsets: list[list[float]] = field(default_factory=list)
-    start: list[float] = field(default_factory=lambda: [0.0, 0.0])
-    heading: float | None = None
+    start: list[float] = vector([0.0, 0.0], "[x, y]")
+    heading: float | None = finite(None)
 
 
 @dataclass
@@ -283,9 +239,9 @@ class TopologyGenerator:
         matrix: The ``explicit`` matrix.
     """
 
-    kind: str = "star"
-    branching: int = 2
-    neighbours: int = 3
+    kind: str = one_of("star", TOPOLOGY_KINDS)
+    branching: int = at_least(2, 1)
+    neighbours: int = at_least(3, 1)
     matrix: list[list[float]] = field(default_factory=list)
 
 
@@ -302,12 +258,12 @@ class ObstacleFieldGenerator:
         clearance: Free surface distance kept around every vessel's start and the goal (m).
     """
 
-    count: int | None = None
-    density: float | None = None
-    region: list[float] = field(default_factory=list)
-    radius: list[float] = field(default_factory=lambda: [0.0, 0.0])
-    seed: int = 0
-    clearance: float = 1.5
+    count: int | None = at_least(None, 0)
+    density: float | None = not_negative(None, unit="obstacles per m²")
+    region: list[float] = vector([], "[x_min, y_min, x_max, y_max]", length=4)
+    radius: list[float] = vector([0.0, 0.0], "[r_min, r_max]")
+    seed: int = at_least(0, 0)
+    clearance: float = not_negative(1.5)
 
 
 @dataclass
@@ -323,14 +279,6 @@ class Generate:
     formation: FormationGenerator | None = None
     topology: TopologyGenerator | None = None
     obstacles: ObstacleFieldGenerator | None = None
-
-
-#: How a fleet becomes a diagram: one set of systems per vessel, a few array systems for the
-#: whole fleet, or the faster of the two for the fleet's size.
-FLEET_MODES = ("per_vessel", "vectorized", "auto")
-
-#: ``fleet_mode: auto`` builds the per-vessel diagram up to this many vessels.
-AUTO_PER_VESSEL_MAX = 12
 
 
 @dataclass
@@ -371,8 +319,8 @@ class Scenario:
     vessels: list[VesselConfig] = field(default_factory=list)
     adjacency: list[list[float]] = field(default_factory=list)
     leader: str | None = None
-    goal: list[float] = field(default_factory=lambda: [0.0, 0.0])
-    goal_tolerance: float = 0.5
+    goal: list[float] = vector([0.0, 0.0], "[x, y]")
+    goal_tolerance: float = positive(0.5)
     obstacles: list[ObstacleConfig] = field(default_factory=list)
     gains: Gains = field(default_factory=Gains)
     limits: Limits = field(default_factory=Limits)
@@ -380,17 +328,17 @@ class Scenario:
     avoidance: Avoidance = field(default_factory=Avoidance)
     escape: Escape = field(default_factory=Escape)
     communication: Communication = field(default_factory=Communication)
-    hull_radius: float = 0.25
-    time_step: float = 0.1
-    steps: int = 1000
+    hull_radius: float = positive(0.25)
+    time_step: float = positive(0.1)
+    steps: int = at_least(1000, 1)
     stop_at_goal: bool = True
-    seed: int = 5489
+    seed: int = between(5489, 0, MAX_SEED)
     plant: str = "kinematic"
     otter: OtterConfig = field(default_factory=OtterConfig)
-    autopilot: AutopilotConfig = field(default_factory=AutopilotConfig)
-    environment: EnvironmentConfig = field(default_factory=EnvironmentConfig)
+    autopilot: AutopilotParams = field(default_factory=AutopilotParams)
+    environment: EnvironmentParams = field(default_factory=EnvironmentParams)
     generate: Generate | None = None
-    fleet_mode: str = "auto"
+    fleet_mode: str = one_of("auto", FLEET_MODES)
 
     # Derived views, computed from the fields (not part of the file format).
 
@@ -401,7 +349,11 @@ class Scenario:
 
     @property
     def topology(self) -> Topology:
-        """The validated communication graph."""
+        """The communication graph.
+
+        Raises:
+            TopologyError: When the adjacency, the names and the leader make no valid graph.
+        """
         return make_topology(self.adjacency, self.names, self.leader)
 
     @property
@@ -442,24 +394,3 @@ class Scenario:
             exponent=self.avoidance.exponent,
             reference_length=1.0 if reference is None else reference,
         )
-
-
-AVOIDANCE_LAWS = tuple(LAWS)
-ESCAPE_STRATEGIES = ("none", "random_kick", "tangent")
-
-#: Any coordinate beyond this (m, or m/s) is implausible: validation refuses such inputs and
-#: the simulation monitor stops a run whose state leaves it.
-SANE_BOUND = 1e6
-
-#: Largest seed of the escape's MT19937 generator (``numpy.random.RandomState`` takes 32 bits).
-MAX_SEED = 2**32 - 1
-
-#: Lists whose length is fixed, and how a user writes them.
-FIXED_LENGTHS = {
-    (VesselConfig, "pose"): FixedLength(3, "[x, y, theta]"),
-    (VesselConfig, "offset"): FixedLength(2, "[dx, dy]"),
-    (ObstacleConfig, "position"): FixedLength(2, "[x, y]"),
-    (Scenario, "goal"): FixedLength(2, "[x, y]"),
-}
-
-#: Scenario files larger than this are refused before parsing (a YAML bomb, not a fleet).
