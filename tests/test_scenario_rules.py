@@ -1,18 +1,25 @@
-"""Each scenario rule is said once.
+"""Each scenario rule is said once, and a valid scenario is validated once while unchanged.
 
 The constraints live in the dataclass fields' metadata: the document check (YAML) and
 validation (a scenario built or edited in Python) must give the same message for the same
-defect.
+defect. The validated view is keyed on the scenario's content: an unchanged scenario is not
+checked again, and any change, however deep, is.
 """
 
+import copy
 import dataclasses
+import pickle
 import typing
 
+import numpy as np
 import pytest
 
-from usv_drake import InputError, Scenario, TopologyError, load_scenario
+from usv_drake import InputError, Scenario, TopologyError, build_fleet, load_scenario, simulate
 from usv_drake.model.constraints import constraint_of
-from usv_drake.scenario.validation import validate
+from usv_drake.scenario import validation
+from usv_drake.scenario.loading import scenario_from_yaml
+from usv_drake.scenario.snapshot import current_view
+from usv_drake.scenario.validation import require_valid, validate
 
 from .conftest import SCENARIOS
 
@@ -130,3 +137,68 @@ def test_every_row_equally_short_is_one_problem_with_the_shape():
             f"must be {size}×{size} (one row and column per vessel), got {size}×{size - 1}",
         )
     ]
+
+
+def _count_validations(monkeypatch) -> list:
+    calls = []
+    real = validation.check_topology
+    monkeypatch.setattr(
+        validation, "check_topology", lambda *args: calls.append(args) or real(*args)
+    )
+    return calls
+
+
+def test_an_unchanged_scenario_is_validated_once_from_load_to_result(monkeypatch):
+    calls = _count_validations(monkeypatch)
+    scenario = load_scenario(BASE)
+    fleet = build_fleet(scenario)
+    simulate(scenario, steps=3, fleet=fleet)
+    simulate(scenario, steps=3)
+    assert scenario.topology is scenario.topology is fleet.scenario.topology
+    assert len(calls) == 1
+
+
+def test_any_change_is_validated_again_however_deep(monkeypatch):
+    scenario = load_scenario(BASE)
+    leader = scenario.leader_index
+    calls = _count_validations(monkeypatch)
+    follower = next(i for i, row in enumerate(scenario.adjacency) if sum(row) > 0)
+    senders = [j for j, a in enumerate(scenario.adjacency[follower]) if a > 0]
+    for j in senders:  # in place, inside a nested list: cut the follower off
+        scenario.adjacency[follower][j] = 0.0
+    with pytest.raises(InputError, match="listen to no one"):
+        require_valid(scenario)
+    assert len(calls) == 1
+    for j in senders:  # back to the content that was validated: its view holds again
+        scenario.adjacency[follower][j] = 1.0
+    require_valid(scenario)
+    assert len(calls) == 1
+    scenario.adjacency[follower][leader] = 2.0  # a new weight: a new topology
+    assert scenario.topology.adjacency[follower, leader] == 2.0
+    require_valid(scenario)
+    assert len(calls) == 2 and current_view(scenario) is not None
+
+
+def test_the_view_is_frozen_and_stays_with_its_scenario():
+    scenario = load_scenario(BASE)
+    topology = scenario.topology
+    with pytest.raises(ValueError, match="read-only"):
+        topology.adjacency[1, 0] = 5.0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        topology.leader = 3
+    for twin in (copy.deepcopy(scenario), pickle.loads(pickle.dumps(scenario))):
+        assert twin == scenario and current_view(twin) is None
+        np.testing.assert_array_equal(twin.topology.adjacency, topology.adjacency)
+    replaced = dataclasses.replace(scenario, seed=7)  # shares the nested lists
+    assert current_view(replaced) is None and validate(replaced) == []
+    assert current_view(scenario) is not None
+
+
+def test_zero_and_minus_zero_are_different_content():
+    scenario = scenario_from_yaml(
+        "vessels: [{pose: [0, 0, 0]}, {pose: [-1, 0, 0], offset: [-1, 0]}]\n"
+        "adjacency: [[0, 0], [1, 0]]\n"
+    )
+    assert current_view(scenario) is not None
+    scenario.vessels[0].pose[2] = -0.0  # equal as numbers, not as content: checked again
+    assert current_view(scenario) is None

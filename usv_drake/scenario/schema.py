@@ -27,6 +27,7 @@ from usv_drake.model.environment import EnvironmentParams
 from usv_drake.model.otter_autopilot import AutopilotParams
 from usv_drake.model.otter_dynamics import OtterParams
 from usv_drake.model.topology import Topology, make_topology
+from usv_drake.scenario.snapshot import VIEW_ATTRIBUTE, current_view
 
 AVOIDANCE_LAWS = tuple(LAWS)
 ESCAPE_STRATEGIES = ("none", "random_kick", "tangent")
@@ -340,6 +341,12 @@ class Scenario:
     generate: Generate | None = None
     fleet_mode: str = one_of("auto", FLEET_MODES)
 
+    def __getstate__(self) -> dict:
+        """The fields only: a copy or a pickle leaves the validated view behind."""
+        state = dict(self.__dict__)
+        state.pop(VIEW_ATTRIBUTE, None)
+        return state
+
     # Derived views, computed from the fields (not part of the file format).
 
     @property
@@ -349,11 +356,14 @@ class Scenario:
 
     @property
     def topology(self) -> Topology:
-        """The communication graph.
+        """The communication graph; computed once while a validated scenario is unchanged.
 
         Raises:
             TopologyError: When the adjacency, the names and the leader make no valid graph.
         """
+        view = current_view(self)
+        if view is not None:
+            return view.topology
         return make_topology(self.adjacency, self.names, self.leader)
 
     @property

@@ -6,6 +6,10 @@ stage looks at values one by one: every field against the constraint it declares
 relation stage runs only on a sound structure and relates several values: the
 communication graph (its rules are ``usv_drake.model.topology``'s), the formation slots
 and the starts and goal in the plane (:mod:`usv_drake.scenario.placement`).
+
+A valid scenario keeps what validation derived (its topology) in a frozen view keyed on
+its content (:mod:`usv_drake.scenario.snapshot`): checking it again while it is unchanged
+costs one fingerprint, and a changed scenario is validated afresh.
 """
 
 import math
@@ -17,6 +21,7 @@ from usv_drake.model.topology import Topology, check_topology
 from usv_drake.scenario.field_checks import field_problems
 from usv_drake.scenario.placement import formation_problems, start_and_goal_problems
 from usv_drake.scenario.schema import PLANTS, Scenario, vessel_tag
+from usv_drake.scenario.snapshot import ValidatedView, current_view, fingerprint, remember
 
 
 def validate(scenario: Scenario) -> list[Problem]:
@@ -28,7 +33,13 @@ def validate(scenario: Scenario) -> list[Problem]:
     Returns:
         The problems found (empty when the scenario can run).
     """
-    return _problems_and_topology(scenario)[1]
+    key = fingerprint(scenario)
+    if current_view(scenario, key) is not None:
+        return []
+    topology, problems = _problems_and_topology(scenario)
+    if topology is not None and not problems and key is not None:
+        remember(scenario, ValidatedView(fingerprint=key, topology=topology))
+    return problems
 
 
 def require_valid(scenario: Scenario, source: str | None = None) -> None:
@@ -36,6 +47,7 @@ def require_valid(scenario: Scenario, source: str | None = None) -> None:
 
     A scenario loaded from a file was validated already; one built or changed in Python
     (``scenario.vessels[0].offset = [1, 0]``) is checked here too, so it cannot run wrong.
+    An unchanged valid scenario is not checked twice.
 
     Args:
         scenario: The scenario.
