@@ -3,7 +3,8 @@
 A scenario's optional ``generate:`` section is expanded here, at load time, into the plain
 ``vessels``, ``adjacency`` and ``obstacles`` every other part of usv_drake reads, so a
 generated scenario is an ordinary scenario once loaded. All of it is NumPy; random obstacle
-fields come from ``numpy.random.default_rng(seed)`` and are identical for identical input.
+fields come from :func:`usv_drake.model.obstacle_fields.uniform_field` and are identical for
+identical input.
 
 Conventions:
 
@@ -18,13 +19,15 @@ Conventions:
 import math
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from usv_drake.errors import Problem
-from usv_drake.scenario.schema import ObstacleConfig, VesselConfig
-
-FORMATION_SHAPES = ("line", "wedge", "circle", "grid", "explicit")
-TOPOLOGY_KINDS = ("star", "chain", "tree", "knn", "explicit")
+from usv_drake.model.obstacle_fields import uniform_field
+from usv_drake.scenario.field_checks import field_problems
+from usv_drake.scenario.schema import (
+    Generate,
+    ObstacleConfig,
+    VesselConfig,
+)
 
 
 def formation_offsets(
@@ -163,53 +166,11 @@ def topology_matrix(
     return adjacency
 
 
-def random_obstacle_field(
-    region: np.ndarray,
-    count: int,
-    radius_range: tuple[float, float],
-    seed: int,
-    keep_clear: np.ndarray,
-    clearance: float,
-) -> np.ndarray:
-    """Circular obstacles scattered uniformly over a rectangle, away from given points.
-
-    Candidates are drawn in batches from ``default_rng(seed)``; one whose surface comes
-    within ``clearance`` of a point of ``keep_clear`` (the vessels' starts and the goal) is
-    rejected, so no vessel starts on an obstacle and the goal is free. (Followers' slots at
-    the goal are not kept free: a large formation's slots cover the whole field.) At most
-    ``50 · count`` candidates are tried.
-
-    Args:
-        region: ``[x_min, y_min, x_max, y_max]`` (m).
-        count: Number of obstacles wanted.
-        radius_range: ``(r_min, r_max)`` (m); radii are uniform in it.
-        seed: Seed of the generator.
-        keep_clear: Points to keep free, shape ``(P, 2)``.
-        clearance: Smallest surface distance from an obstacle to any of those points (m).
-
-    Returns:
-        Rows ``(x, y, radius)``, shape ``(≤ count, 3)``.
-    """
-    rng = np.random.default_rng(seed)
-    tree = cKDTree(keep_clear) if len(keep_clear) else None
-    kept: list[np.ndarray] = []
-    tried = 0
-    while sum(len(k) for k in kept) < count and tried < 50 * max(count, 1):
-        batch = max(count, 16)
-        tried += batch
-        xy = rng.uniform(region[:2], region[2:], size=(batch, 2))
-        radii = rng.uniform(radius_range[0], radius_range[1], size=batch)
-        if tree is not None:
-            nearest, _ = tree.query(xy)
-            keep = nearest - radii > clearance
-            xy, radii = xy[keep], radii[keep]
-        kept.append(np.column_stack([xy, radii]))
-    field = np.vstack(kept) if kept else np.zeros((0, 3))
-    return field[:count]
-
-
-def generator_problems(generate, has_vessels: bool, has_adjacency: bool) -> list[Problem]:
+def generator_problems(generate: Generate, has_vessels: bool, has_adjacency: bool) -> list[Problem]:
     """Everything wrong with a ``generate:`` section, with key paths.
+
+    Each key's own bounds are the ones its field declares (:mod:`usv_drake.model.constraints`);
+    here are the rules that relate keys, and the section to the rest of the scenario.
 
     Args:
         generate: The scenario's :class:`usv_drake.scenario.schema.Generate` section.
@@ -219,7 +180,8 @@ def generator_problems(generate, has_vessels: bool, has_adjacency: bool) -> list
     Returns:
         The problems found.
     """
-    problems: list[Problem] = []
+    problems = field_problems(generate, "generate")
+    flagged = {p.key for p in problems}  # a refused value is not also related to others
 
     def check(condition: bool, key: str, message: str) -> None:
         if not condition:
@@ -228,11 +190,6 @@ def generator_problems(generate, has_vessels: bool, has_adjacency: bool) -> list
     formation = generate.formation
     if formation is not None:
         check(not has_vessels, "formation", "cannot be used together with a vessels list")
-        check(
-            formation.shape in FORMATION_SHAPES,
-            "formation.shape",
-            f"must be one of {', '.join(FORMATION_SHAPES)}, got {formation.shape!r}",
-        )
         if formation.shape == "explicit":
             rows = formation.offsets
             check(
@@ -246,25 +203,9 @@ def generator_problems(generate, has_vessels: bool, has_adjacency: bool) -> list
                     "formation.offsets",
                     f"the first offset is the leader's and must be [0, 0], got {rows[0]}",
                 )
-        else:
-            check(formation.count >= 1, "formation.count", f"must be ≥ 1, got {formation.count}")
-            check(
-                math.isfinite(formation.spacing) and formation.spacing > 0,
-                "formation.spacing",
-                f"must be a positive number, got {formation.spacing}",
-            )
-            check(formation.columns >= 0, "formation.columns", "must be ≥ 0 (0: automatic)")
-        check(len(formation.start) == 2, "formation.start", "must be [x, y]")
     topology = generate.topology
     if topology is not None:
         check(not has_adjacency, "topology", "cannot be used together with an adjacency matrix")
-        check(
-            topology.kind in TOPOLOGY_KINDS,
-            "topology.kind",
-            f"must be one of {', '.join(TOPOLOGY_KINDS)}, got {topology.kind!r}",
-        )
-        check(topology.branching >= 1, "topology.branching", "must be ≥ 1")
-        check(topology.neighbours >= 1, "topology.neighbours", "must be ≥ 1")
         if topology.kind == "explicit":
             check(bool(topology.matrix), "topology.matrix", "must be given for kind explicit")
     field = generate.obstacles
@@ -274,28 +215,19 @@ def generator_problems(generate, has_vessels: bool, has_adjacency: bool) -> list
             "obstacles",
             "must give exactly one of count and density",
         )
-        if field.count is not None:
-            check(field.count >= 0, "obstacles.count", f"must be ≥ 0, got {field.count}")
-        if field.density is not None:
+        region, radius = field.region, field.radius
+        if "generate.obstacles.region" not in flagged:
             check(
-                math.isfinite(field.density) and field.density >= 0,
-                "obstacles.density",
-                f"must be a number ≥ 0 (obstacles per m²), got {field.density}",
+                region[0] < region[2] and region[1] < region[3],
+                "obstacles.region",
+                "must be [x_min, y_min, x_max, y_max] with x_min < x_max and y_min < y_max",
             )
-        check(
-            len(field.region) == 4
-            and all(math.isfinite(v) for v in field.region)
-            and field.region[0] < field.region[2]
-            and field.region[1] < field.region[3],
-            "obstacles.region",
-            "must be [x_min, y_min, x_max, y_max] with x_min < x_max and y_min < y_max",
-        )
-        check(
-            len(field.radius) == 2 and 0 <= field.radius[0] <= field.radius[1],
-            "obstacles.radius",
-            "must be [r_min, r_max] with 0 ≤ r_min ≤ r_max",
-        )
-        check(field.clearance >= 0, "obstacles.clearance", "must be ≥ 0")
+        if "generate.obstacles.radius" not in flagged:
+            check(
+                0 <= radius[0] <= radius[1],
+                "obstacles.radius",
+                "must be [r_min, r_max] with 0 ≤ r_min ≤ r_max",
+            )
     return problems
 
 
@@ -344,7 +276,7 @@ def expand(scenario) -> list[Problem]:
         poses = np.array([v.pose for v in scenario.vessels], dtype=float).reshape(-1, 3)
         goal = np.asarray(scenario.goal, dtype=float).reshape(1, 2)
         keep_clear = np.vstack([poses[:, :2], goal])
-        field = random_obstacle_field(
+        field = uniform_field(
             region, count, (o.radius[0], o.radius[1]), o.seed, keep_clear, o.clearance
         )
         if len(field) < count:
