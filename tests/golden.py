@@ -6,7 +6,7 @@ import tempfile
 from pathlib import Path
 
 from usv_drake import load_scenario, simulate
-from usv_drake.outputs.export import write_metrics, write_trajectory
+from usv_drake.outputs.results import write_metrics, write_trajectory
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = sorted((ROOT / "scenarios").glob("*.yaml"))

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from usv_drake.analysis.metrics import collision_count, fleet_arrival_step
+from usv_drake.analysis.measures import collision_count, fleet_arrival_step
 from usv_drake.model import (
     LAWS,
     RepulsionParams,
@@ -170,7 +170,7 @@ def test_fleet_arrival_needs_every_vessel_in_its_slot():
 
 
 def test_collision_count_of_large_fleets_equals_the_all_pairs_count():
-    from usv_drake.analysis.metrics import _collision_count_large
+    from usv_drake.analysis.measures import _collision_count_large
 
     rng = np.random.default_rng(3)
     # 40 steps of 30 vessels jostling in a 6 m square among 8 obstacles: many contacts

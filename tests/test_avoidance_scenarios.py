@@ -1,5 +1,7 @@
 """What the avoidance laws and escapes do on the shipped scenarios (measured, not assumed)."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -183,7 +185,9 @@ def test_compare_prints_the_table_and_writes_the_figure(tmp_path):
     )
     assert done.returncode == 0, done.stderr
     lines = done.stdout.splitlines()
-    rows = {line[:32].strip(): line[32:].split() for line in lines if " + " in line[:32]}
+    # Columns are two or more spaces apart; labels have single spaces.
+    cells = [re.split(r"\s{2,}", line.strip()) for line in lines if " + " in line]
+    rows = {label: values for label, *values in cells}
     assert list(rows) == [
         "traditional + none",
         "traditional + tangent",

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from usv_drake.cli.app import main
+from usv_drake.cli import main
 
 HERE = Path(__file__).resolve().parent / "bad_scenarios"
 BASE = HERE / "valid_base.yaml"

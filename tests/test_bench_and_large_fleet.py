@@ -6,8 +6,9 @@ import sys
 
 import numpy as np
 
-from usv_drake import load_scenario
-from usv_drake.studies.speed_bench import scaling_scenario
+from usv_drake import build_fleet, load_scenario
+from usv_drake.studies import speed_bench
+from usv_drake.studies.speed_bench import scaling_scenario, speed_report
 
 from .conftest import ROOT, SCENARIOS
 
@@ -26,6 +27,24 @@ def test_scaling_scenarios_are_the_same_fleet_in_both_modes():
     per_vessel, vectorized = scaling_scenario(50, "per_vessel"), scaling_scenario(50, "vectorized")
     assert len(per_vessel.vessels) == 50 and per_vessel.vessels == vectorized.vessels
     assert per_vessel.obstacles == vectorized.obstacles and len(per_vessel.obstacles) > 0
+
+
+def test_bench_speed_builds_the_fleet_once_and_names_the_mode_it_ran(monkeypatch):
+    built = []
+
+    def counting_build(scenario, *args, **kwargs):
+        built.append(scenario.name)
+        return build_fleet(scenario, *args, **kwargs)
+
+    monkeypatch.setattr(speed_bench, "build_fleet", counting_build)
+    report = speed_report(scaling_scenario(20, "auto"), steps=5, repeats=2)
+    assert built == ["scaling_20"]  # timed once, and that same fleet is the one run
+    assert report.splitlines()[0] == (
+        "scenario scaling_20: 20 vessels, 5 steps, 2 runs (vectorized mode, fleet_mode auto)"
+    )
+    built.clear()
+    report = speed_report(scaling_scenario(8, "per_vessel"), steps=5, repeats=1)
+    assert built == ["scaling_8"] and report.splitlines()[0].endswith("runs (per-vessel mode)")
 
 
 def test_bench_speed_table_lists_both_modes_and_their_ratio():

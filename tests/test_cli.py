@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from usv_drake.cli.app import main
+from usv_drake.cli import main
 
 from .conftest import ROOT, SCENARIOS
 
@@ -122,7 +122,7 @@ def test_diagram_command_writes_dot_and_svg(tmp_path):
 def test_committed_diagrams_are_up_to_date():
     """`make diagrams` regenerates diagrams/; this fails when a graph is stale."""
     from usv_drake import build_fleet, load_scenario
-    from usv_drake.outputs.export import diagram_dot
+    from usv_drake.outputs.graphs import diagram_dot
 
     shipped = sorted(SCENARIOS.glob("*.yaml"))
     assert shipped

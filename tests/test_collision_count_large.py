@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from usv_drake.analysis import metrics
+from usv_drake.analysis import measures
 
 
 def wandering_fleet(seed):
@@ -16,28 +16,28 @@ def wandering_fleet(seed):
 def test_the_tree_count_equals_the_dense_count(monkeypatch):
     for seed in range(3):
         positions, obstacles = wandering_fleet(seed)
-        fast = metrics._collision_count_large(positions, obstacles, 0.25)
-        alone = metrics._collision_count_large(positions, np.zeros((0, 3)), 0.25)
+        fast = measures._collision_count_large(positions, obstacles, 0.25)
+        alone = measures._collision_count_large(positions, np.zeros((0, 3)), 0.25)
         # The same fleet through the dense path, which it would not take by default.
-        monkeypatch.setattr(metrics, "ALL_PAIRS_MAX_VESSELS", 10**9)
-        monkeypatch.setattr(metrics, "LARGE_CLEARANCE_PAIRS", 10**12)
-        dense = metrics.collision_count(positions, obstacles, 0.25)
+        monkeypatch.setattr(measures, "ALL_PAIRS_MAX_VESSELS", 10**9)
+        monkeypatch.setattr(measures, "LARGE_CLEARANCE_PAIRS", 10**12)
+        dense = measures.collision_count(positions, obstacles, 0.25)
         assert fast == dense and dense > 100  # many contacts, starting and ending
-        assert alone == metrics.collision_count(positions, np.zeros((0, 3)), 0.25) > 50
+        assert alone == measures.collision_count(positions, np.zeros((0, 3)), 0.25) > 50
         monkeypatch.undo()
 
 
 def test_a_large_fleet_takes_the_tree_path_and_counts_one_touch(monkeypatch):
     calls = []
-    tree_count = metrics._collision_count_large
+    tree_count = measures._collision_count_large
 
     def spy(*args):
         calls.append(args[0].shape)
         return tree_count(*args)
 
-    monkeypatch.setattr(metrics, "_collision_count_large", spy)
+    monkeypatch.setattr(measures, "_collision_count_large", spy)
     positions = np.zeros((3, 1000, 2))
     positions[:, :, 0] = np.arange(1000) * 0.6  # 0.6 m apart: no contact at 0.25 m hulls
     positions[1, 1, 0] = 0.9  # vessels 2 and 3 touch at step 1 only
-    assert metrics.collision_count(positions, np.array([[-5.0, 0.0, 1.0]]), 0.25) == 1
+    assert measures.collision_count(positions, np.array([[-5.0, 0.0, 1.0]]), 0.25) == 1
     assert calls == [(3, 1000, 2)]

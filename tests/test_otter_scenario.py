@@ -151,7 +151,7 @@ def test_unknown_otter_key_is_refused():
 def test_compare_plants_command(tmp_path):
     import json
 
-    from usv_drake.cli.app import main
+    from usv_drake.cli import main
 
     figure, summary = tmp_path / "plants.png", tmp_path / "plants.json"
     status = main(
@@ -176,7 +176,7 @@ def test_compare_plants_command(tmp_path):
 
 
 def test_compare_plants_refuses_a_current_for_the_kinematic_plant(capsys):
-    from usv_drake.cli.app import main
+    from usv_drake.cli import main
 
     status = main(
         ["compare-plants", str(OTTER), "--set", "environment.current.speed=0.2", "--set", "steps=5"]

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from usv_drake.analysis import plots
-from usv_drake.analysis.metrics import formation_errors
+from usv_drake.analysis.measures import formation_errors
+from usv_drake.outputs import figures
 from usv_drake.palette import LEADER_COLOR, vessel_colors
 
 
@@ -27,7 +28,7 @@ def patches_by_gid(figure) -> dict:
 
 
 def test_every_figure_is_written_as_png_and_svg(tmp_path, reference_result):
-    written = plots.write_figures(reference_result, tmp_path)
+    written = figures.write_figures(reference_result, tmp_path)
     assert [p.name for p in written] == [
         f"{name}.{ext}" for name in plots.FIGURES for ext in ("png", "svg")
     ]
@@ -173,7 +174,7 @@ def test_a_lone_vessel_without_obstacles_still_gets_every_figure(tmp_path):
     result = simulate(scenario, progress=False)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no "no artists" or "inf" complaints from matplotlib
-        written = plots.write_figures(result, tmp_path, formats=("png",))
+        written = figures.write_figures(result, tmp_path, formats=("png",))
     assert len(written) == len(plots.FIGURES) and all(p.stat().st_size > 5000 for p in written)
     trajectory = lines_by_gid(plots.figure_trajectories(result))["trajectory:usv_1"]
     np.testing.assert_array_equal(trajectory.get_xdata(), result.states[:, 0, 0])

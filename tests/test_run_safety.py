@@ -17,8 +17,8 @@ from usv_drake import (
     scenario_from_yaml,
     simulate,
 )
-from usv_drake.cli.app import main
-from usv_drake.outputs.export import MANIFEST, output_folder
+from usv_drake.cli import main
+from usv_drake.outputs.files import MANIFEST, output_folder
 
 from .conftest import ROOT, SCENARIOS
 
@@ -102,7 +102,7 @@ def test_the_cli_reports_a_diverged_run_in_one_line_and_writes_nothing(
     def diverges(scenario, **_):
         raise SimulationDivergedError("usv_3", "vy", 41, 4.1, float("inf"))
 
-    monkeypatch.setattr("usv_drake.cli.app.simulate", diverges)
+    monkeypatch.setattr("usv_drake.cli.run.simulate", diverges)
     out = tmp_path / "never"
     assert main(["run", str(REFERENCE), "--out", str(out)]) == 1
     err = capsys.readouterr().err.strip()
@@ -119,7 +119,7 @@ def test_internal_errors_exit_1_and_debug_shows_the_traceback(tmp_path, monkeypa
     def broken(scenario):
         raise ZeroDivisionError("a bug")
 
-    monkeypatch.setattr("usv_drake.cli.app.build_fleet", broken)
+    monkeypatch.setattr("usv_drake.cli.diagram.build_fleet", broken)
     args = ["diagram", str(REFERENCE), "--out", str(tmp_path / "never.dot")]
     assert main(args) == 1
     err = capsys.readouterr().err

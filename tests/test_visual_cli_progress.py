@@ -8,7 +8,7 @@ import pytest
 
 from usv_drake import simulate
 from usv_drake.analysis.plots import FIGURES
-from usv_drake.cli.app import main
+from usv_drake.cli import main
 from usv_drake.progress import ProgressBar, render_bar
 
 from .conftest import SCENARIOS

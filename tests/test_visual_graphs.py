@@ -9,8 +9,8 @@ import sys
 import pytest
 
 from usv_drake import build_fleet
-from usv_drake.cli.app import main
-from usv_drake.outputs.export import (
+from usv_drake.cli import main
+from usv_drake.outputs.graphs import (
     BROADCAST_EDGE_STYLE,
     LINK_EDGE_STYLE,
     MAX_RENDERED_SYSTEMS,
@@ -73,7 +73,7 @@ def test_graph_text_is_identical_across_processes():
     script = (
         "import sys\n"
         "from usv_drake import build_fleet, load_scenario\n"
-        "from usv_drake.outputs.export import diagram_dot\n"
+        "from usv_drake.outputs.graphs import diagram_dot\n"
         "sys.stdout.write(diagram_dot(build_fleet(load_scenario(sys.argv[1])).diagram, 2))\n"
     )
     runs = [
@@ -109,7 +109,7 @@ def test_diagram_writes_an_svg_beside_the_dot_when_graphviz_is_installed(tmp_pat
 
 
 def test_without_graphviz_the_diagram_says_why_there_is_no_svg(tmp_path, monkeypatch):
-    monkeypatch.setattr("usv_drake.outputs.export.shutil.which", lambda name: None)
+    monkeypatch.setattr("usv_drake.outputs.graphs.shutil.which", lambda name: None)
     why = render_svg("digraph { a -> b }", tmp_path / "g.svg", 3)
     assert why == "Graphviz's dot is not installed (Debian package graphviz)"
     assert not (tmp_path / "g.svg").exists()

@@ -4,9 +4,11 @@ Typical use::
 
     from usv_drake import load_scenario, simulate
     result = simulate(load_scenario("scenarios/paper_reference.yaml"))
-    print(result.metrics["arrival_step"])
+    print(result.metrics.arrival_step)
 """
 
+from usv_drake.analysis.columns import Column, register_column
+from usv_drake.analysis.metrics import Metric, RunMetrics, register_metric, summarize
 from usv_drake.analysis.result import SimulationResult
 from usv_drake.build.fleet import build_fleet
 from usv_drake.build.per_vessel import Fleet
@@ -17,9 +19,12 @@ from usv_drake.scenario.schema import Scenario
 from usv_drake.simulation import SimulationDivergedError, simulate
 
 __all__ = [
+    "Column",
     "Fleet",
     "InputError",
+    "Metric",
     "Problem",
+    "RunMetrics",
     "Scenario",
     "SimulationDivergedError",
     "SimulationResult",
@@ -28,6 +33,9 @@ __all__ = [
     "build_fleet",
     "load_scenario",
     "make_topology",
+    "register_column",
+    "register_metric",
     "scenario_from_yaml",
     "simulate",
+    "summarize",
 ]

@@ -7,7 +7,6 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
-from usv_drake.analysis.metrics import summarize
 from usv_drake.analysis.result import SimulationResult
 from usv_drake.build.fleet import build_fleet
 from usv_drake.build.per_vessel import Fleet
@@ -69,7 +68,8 @@ def simulate(
             ``stop_at_goal``.
 
     Returns:
-        The result: every vessel's state at every step, and the metrics.
+        The result: every vessel's state at every step, and the escapes; its ``metrics``
+        are computed on first use.
 
     Raises:
         InputError: When the scenario is not valid.
@@ -139,7 +139,6 @@ def simulate(
             meshcat.PublishRecording()
 
     simulating = time.perf_counter() - simulation_start
-    metrics_start = time.perf_counter()
     log = fleet.fleet_log.FindLog(root)
     t = log.sample_times().copy()
     states = log.data().T.reshape(len(t), len(names), STATE_SIZE).copy()
@@ -153,19 +152,7 @@ def simulate(
         onsets = active[:, 1:] & ~active[:, :-1]
         escapes = {names[i]: int(onsets[i].sum()) for i in range(len(names))}
         escape_steps = [int(k) + 2 for k in np.flatnonzero(onsets[leader])]
-    metrics = summarize(
-        t,
-        names,
-        states,
-        scenario.offsets,
-        leader,
-        goal,
-        scenario.goal_tolerance,
-        scenario.obstacle_array,
-        escape_steps,
-        hull_radius=scenario.hull_radius,
-        escapes=escapes,
-    )
+    # The metrics are not computed here: result.metrics computes them on first use.
     return SimulationResult(
         t=t,
         names=names,
@@ -175,9 +162,9 @@ def simulate(
         goal=goal,
         obstacles=scenario.obstacle_array,
         escape_steps=escape_steps,
-        metrics=metrics,
+        escapes=escapes,
         scenario=scenario,
-        wall_time={"simulating": simulating, "metrics": time.perf_counter() - metrics_start},
+        wall_time={"simulating": simulating},
     )
 
 

@@ -1,308 +1,234 @@
-"""Figures of merit of a run, computed from its arrays (no Drake)."""
+"""The metrics of a run: one typed :class:`RunMetrics`, computed by :func:`summarize`.
+
+The built-in figures of merit are the fields of :class:`RunMetrics`; ``metrics.json`` is
+:meth:`RunMetrics.as_dict` under the scenario's name. More metrics are added without
+editing the package by registering a :class:`Metric`::
+
+    register_metric(Metric("peak_speed", lambda result: float(abs(result.states[..., 3]).max())))
+
+Every run summarised afterwards carries it: ``result.metrics["peak_speed"]``, and a key of
+``metrics.json`` after the built-in ones. How a metric reads in tables and CSV files is
+said once, in :mod:`usv_drake.analysis.columns`.
+"""
+
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass, field, fields
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.spatial import cKDTree
+
+from usv_drake.analysis.measures import (
+    arrival_step,
+    collision_count,
+    finite_or_none,
+    fleet_arrival_step,
+    min_clearance,
+    min_separation,
+    path_lengths,
+)
+
+if TYPE_CHECKING:  # the result holds its metrics, so it imports this module
+    from usv_drake.analysis.result import SimulationResult
+
+#: What a metric's value may be: plain JSON data.
+Json = None | bool | int | float | str | list | dict
 
 
-def formation_errors(positions: np.ndarray, offsets: np.ndarray, leader: int) -> np.ndarray:
-    """Each vessel's formation error ``e_i = p_L + δ_i - p_i`` (paper, Figure 10).
+@dataclass(frozen=True)
+class RunMetrics(Mapping):
+    """The figures of merit of one run (errors and distances in m, times in s).
+
+    It reads two ways: typed attributes (``metrics.arrival_step``) and, like
+    ``metrics.json``, by key (``metrics["arrival_step"]``), which also reaches registered
+    metrics. Per-follower figures are keyed by vessel name.
+
+    Attributes:
+        steps: Control steps run.
+        duration: Time of the last state.
+        arrived: Whether the leader came within the goal tolerance.
+        arrival_step: The first step it was (``None`` when never).
+        arrival_time: The time of that step.
+        leader: The leader's name.
+        final_leader_position: The leader's last ``(x, y)``.
+        final_formation_error: Each follower's ``‖p_L + δ_i − p_i‖`` at the end.
+        max_formation_error: Each follower's largest formation error.
+        rms_formation_error: Each follower's RMS formation error over the run.
+        min_separation: Smallest centre distance between two vessels (``None``: one vessel).
+        min_clearance: Smallest distance from a centre to an obstacle's surface (``None``:
+            no obstacles).
+        path_length: Distance sailed by each vessel.
+        escape_steps: Steps whose computation used the leader's escape.
+        fleet_arrived: Whether every vessel came within the tolerance of its goal slot.
+        fleet_arrival_step: The first step they all were.
+        fleet_arrival_time: The time of that step.
+        hull_radius: The hull radius the collisions were counted with.
+        collisions: Contact onsets, hull with obstacle or hull with hull.
+        escapes: With the tangent escape, how many escapes each vessel began (else ``None``,
+            and no key in ``metrics.json``).
+        extra: The registered metrics' values, by name, in registration order.
+    """
+
+    steps: int
+    duration: float
+    arrived: bool
+    arrival_step: int | None
+    arrival_time: float | None
+    leader: str
+    final_leader_position: tuple[float, float]
+    final_formation_error: dict[str, float]
+    max_formation_error: dict[str, float]
+    rms_formation_error: dict[str, float]
+    min_separation: float | None
+    min_clearance: float | None
+    path_length: dict[str, float]
+    escape_steps: tuple[int, ...]
+    fleet_arrived: bool
+    fleet_arrival_step: int | None
+    fleet_arrival_time: float | None
+    hull_radius: float
+    collisions: int
+    escapes: dict[str, int] | None = None
+    extra: dict[str, Json] = field(default_factory=dict)
+
+    @property
+    def vessels(self) -> int:
+        """Number of vessels (every one has a path length)."""
+        return len(self.path_length)
+
+    @property
+    def worst_final_formation_error(self) -> float:
+        """The worst follower's final formation error (0 without followers)."""
+        return _worst(self.final_formation_error)
+
+    @property
+    def worst_max_formation_error(self) -> float:
+        """The worst follower's largest formation error (0 without followers)."""
+        return _worst(self.max_formation_error)
+
+    @property
+    def worst_rms_formation_error(self) -> float:
+        """The worst follower's RMS formation error (0 without followers)."""
+        return _worst(self.rms_formation_error)
+
+    @property
+    def mean_rms_formation_error(self) -> float:
+        """The followers' mean RMS formation error (0 without followers)."""
+        values = list(self.rms_formation_error.values())
+        return float(np.mean(values)) if values else 0.0
+
+    def as_dict(self) -> dict[str, Json]:
+        """The metrics as plain JSON data, keyed and ordered as in ``metrics.json``."""
+        return {key: self[key] for key in self}
+
+    def __getitem__(self, key: str) -> Json:
+        if key in self.extra:
+            return self.extra[key]
+        if key not in _BUILT_IN or (key == "escapes" and self.escapes is None):
+            raise KeyError(key)
+        value = getattr(self, key)
+        return list(value) if isinstance(value, tuple) else value
+
+    def __iter__(self) -> Iterator[str]:
+        for key in _BUILT_IN:
+            if key != "escapes" or self.escapes is not None:
+                yield key
+        yield from self.extra
+
+    def __len__(self) -> int:
+        return sum(1 for _ in self)
+
+
+#: The built-in keys, in ``metrics.json`` order (the fields' order).
+_BUILT_IN = tuple(f.name for f in fields(RunMetrics) if f.name != "extra")
+
+
+def _worst(per_follower: dict[str, float]) -> float:
+    """The largest per-follower figure: "worst follower" is said here only."""
+    return max(per_follower.values(), default=0.0)
+
+
+@dataclass(frozen=True)
+class Metric:
+    """A figure of merit that every run summarised after its registration carries.
+
+    Attributes:
+        name: Its key in ``metrics.json`` and in ``result.metrics``.
+        compute: Its value from a finished run (a :class:`SimulationResult`): plain JSON
+            data; NumPy scalars and arrays are converted.
+    """
+
+    name: str
+    compute: Callable[["SimulationResult"], Json]
+
+
+#: The registered metrics, by name, in registration order (computed in that order).
+METRICS: dict[str, Metric] = {}
+
+
+def register_metric(metric: Metric) -> Metric:
+    """Adds a metric to every run summarised from now on.
 
     Args:
-        positions: Shape ``(T, N, 2)``.
-        offsets: Formation offsets, shape ``(N, 2)``.
-        leader: Index of the leader (its error is zero by definition).
+        metric: The metric.
 
     Returns:
-        The errors, shape ``(T, N, 2)``.
+        The metric (so that registration can be an expression).
+
+    Raises:
+        ValueError: When the name is empty, is a built-in key or ``scenario``, or is taken.
     """
-    return positions[:, leader : leader + 1, :] + offsets[None, :, :] - positions
+    if not metric.name or metric.name in (*_BUILT_IN, "scenario"):
+        raise ValueError(f"metric name {metric.name!r} is empty or built in")
+    if metric.name in METRICS:
+        raise ValueError(f"a metric named {metric.name!r} is already registered")
+    METRICS[metric.name] = metric
+    return metric
 
 
-#: Fleets larger than this find their nearest pairs with a k-d tree instead of all pairs.
-ALL_PAIRS_MAX_VESSELS = 64
-
-#: Largest number of (step, vessel, obstacle) distances held in memory at once.
-CHUNK_ELEMENTS = 4_000_000
-
-#: Above this many (vessel, obstacle) pairs, clearances go through a k-d tree of obstacles.
-LARGE_CLEARANCE_PAIRS = 4_000
-
-
-def min_separation(positions: np.ndarray) -> np.ndarray:
-    """Smallest centre-to-centre distance between any two vessels at each step.
-
-    Large fleets find each vessel's nearest neighbour with a k-d tree (``O(N log N)`` a
-    step instead of ``N²``); the distance is then computed with the same formula as for
-    small fleets, so both paths give the same numbers.
+def summarize(result: "SimulationResult") -> RunMetrics:
+    """The metrics of a finished run (the built-in ones, then every registered one).
 
     Args:
-        positions: Shape ``(T, N, 2)``.
+        result: The run.
 
     Returns:
-        Shape ``(T,)``; infinite for a fleet of one.
+        Its metrics.
     """
-    count = positions.shape[1]
-    if count < 2:
-        return np.full(positions.shape[0], np.inf)
-    if count > ALL_PAIRS_MAX_VESSELS:
-        result = np.empty(positions.shape[0])
-        for step, points in enumerate(positions):
-            _, nearest = cKDTree(points).query(points, k=2)
-            gaps = points - points[nearest[:, 1]]
-            result[step] = np.sqrt(np.sum(gaps * gaps, axis=-1)).min()
-        return result
-    rows, cols = np.triu_indices(count, k=1)
-    gaps = positions[:, rows, :] - positions[:, cols, :]
-    return np.sqrt(np.sum(gaps * gaps, axis=-1)).min(axis=1)
-
-
-def min_clearance(positions: np.ndarray, obstacles: np.ndarray) -> np.ndarray:
-    """Smallest distance from any vessel's centre to any obstacle's surface at each step.
-
-    Steps are taken in chunks so that a thousand vessels among hundreds of obstacles do not
-    need gigabytes at once.
-
-    Args:
-        positions: Shape ``(T, N, 2)``.
-        obstacles: Rows ``(x, y, radius)``, shape ``(M, 3)``.
-
-    Returns:
-        Shape ``(T,)``; infinite when there are no obstacles.
-    """
-    if len(obstacles) == 0:
-        return np.full(positions.shape[0], np.inf)
-    if positions.shape[1] * len(obstacles) > LARGE_CLEARANCE_PAIRS:
-        return _min_clearance_large(positions, obstacles)
-    gaps = positions[:, :, None, :] - obstacles[None, None, :, :2]
-    surface = np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[None, None, :, 2]
-    return surface.min(axis=(1, 2))
-
-
-def _min_clearance_large(positions: np.ndarray, obstacles: np.ndarray) -> np.ndarray:
-    """:func:`min_clearance` for many vessels and obstacles, with the same numbers.
-
-    A k-d tree of obstacle centres gives every (step, vessel) its nearest centre. The
-    surface distance to that obstacle bounds the step's minimum from above; only vessels
-    whose nearest centre minus the largest radius lies below that bound can hold the
-    minimum, and only those are measured against every obstacle, in chunks.
-    """
-    steps, count = positions.shape[:2]
-    points = positions.reshape(-1, 2)
-    centre_distance, nearest = cKDTree(obstacles[:, :2]).query(points)
-    gaps = points - obstacles[nearest, :2]
-    upper = (np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[nearest, 2]).reshape(steps, count)
-    bound = upper.min(axis=1)
-    lower = (centre_distance - obstacles[:, 2].max()).reshape(steps, count)
-    # A margin covers the tree's own rounding of the centre distance.
-    suspects = np.flatnonzero((lower <= bound[:, None] + 1e-9).ravel())
-    result = np.full(steps, np.inf)
-    chunk = max(1, CHUNK_ELEMENTS // len(obstacles))
-    for start in range(0, len(suspects), chunk):
-        index = suspects[start : start + chunk]
-        gaps = points[index, None, :] - obstacles[None, :, :2]
-        surface = (np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[None, :, 2]).min(axis=1)
-        np.minimum.at(result, index // count, surface)
-    return result
-
-
-def path_lengths(positions: np.ndarray) -> np.ndarray:
-    """Distance sailed by each vessel.
-
-    Args:
-        positions: Shape ``(T, N, 2)``.
-
-    Returns:
-        Shape ``(N,)``.
-    """
-    steps = np.diff(positions, axis=0)
-    return np.sqrt(np.sum(steps * steps, axis=-1)).sum(axis=0)
-
-
-def arrival_step(leader_positions: np.ndarray, goal: np.ndarray, tolerance: float) -> int | None:
-    """First step at which the leader is closer to the goal than ``tolerance``.
-
-    Args:
-        leader_positions: Shape ``(T, 2)``.
-        goal: Shape ``(2,)``.
-        tolerance: The goal tolerance (m).
-
-    Returns:
-        The step index, or ``None`` when it never arrives.
-    """
-    distance = np.linalg.norm(leader_positions - goal, axis=1)
-    hits = np.flatnonzero(distance < tolerance)
-    return int(hits[0]) if hits.size else None
-
-
-def slot_errors(positions: np.ndarray, offsets: np.ndarray, goal: np.ndarray) -> np.ndarray:
-    """Each vessel's distance to its slot at the goal, ``|g + δ_i - p_i|``.
-
-    Args:
-        positions: Shape ``(T, N, 2)``.
-        offsets: Formation offsets, shape ``(N, 2)``.
-        goal: The leader's goal, shape ``(2,)``.
-
-    Returns:
-        Shape ``(T, N)``.
-    """
-    return np.linalg.norm(np.asarray(goal)[None, None, :] + offsets[None] - positions, axis=-1)
-
-
-def fleet_arrival_step(
-    positions: np.ndarray, offsets: np.ndarray, goal: np.ndarray, tolerance: float
-) -> int | None:
-    """First step at which every vessel is within ``tolerance`` of its slot at the goal.
-
-    Args:
-        positions: Shape ``(T, N, 2)``.
-        offsets: Formation offsets, shape ``(N, 2)``.
-        goal: The leader's goal.
-        tolerance: The goal tolerance (m).
-
-    Returns:
-        The step index, or ``None`` when the fleet never gets there.
-    """
-    hits = np.flatnonzero((slot_errors(positions, offsets, goal) < tolerance).all(axis=1))
-    return int(hits[0]) if hits.size else None
-
-
-def collision_count(positions: np.ndarray, obstacles: np.ndarray, hull_radius: float) -> int:
-    """Number of collisions: times a hull starts to overlap an obstacle or another hull.
-
-    A contact that lasts several steps counts once; each vessel–obstacle and each
-    vessel–vessel pair is counted separately.
-
-    Args:
-        positions: Shape ``(T, N, 2)``.
-        obstacles: Rows ``(x, y, radius)``, shape ``(M, 3)``.
-        hull_radius: Radius of every hull (m).
-
-    Returns:
-        The number of contact onsets.
-    """
-    count = positions.shape[1]
-    if count > ALL_PAIRS_MAX_VESSELS or count * len(obstacles) > LARGE_CLEARANCE_PAIRS:
-        return _collision_count_large(positions, obstacles, hull_radius)
-    contacts = []
-    if len(obstacles):
-        gaps = positions[:, :, None, :] - obstacles[None, None, :, :2]
-        surface = np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[None, None, :, 2]
-        contacts.append((surface < hull_radius).reshape(len(positions), -1))
-    if count > 1:
-        rows, cols = np.triu_indices(count, k=1)
-        pair_gaps = positions[:, rows, :] - positions[:, cols, :]
-        distance = np.sqrt(np.sum(pair_gaps * pair_gaps, axis=-1))
-        contacts.append(distance < 2.0 * hull_radius)
-    if not contacts:
-        return 0
-    touching = np.concatenate(contacts, axis=1)
-    onsets = touching[1:] & ~touching[:-1]
-    return int(touching[0].sum() + onsets.sum())
-
-
-def _collision_count_large(positions: np.ndarray, obstacles: np.ndarray, hull_radius: float) -> int:
-    """:func:`collision_count` for large fleets, with the same count.
-
-    The dense count holds every (step, pair) at once: for 1000 vessels over 2000 steps,
-    10⁹ pairs, which no machine here has memory for. Each step's candidate contacts come
-    from k-d trees instead (``O(N log N)``), and are then tested with the dense formula,
-    so borderline pairs are decided the same way.
-    """
-    count = positions.shape[1]
-    obstacle_tree = cKDTree(obstacles[:, :2]) if len(obstacles) else None
-    # Query radii a hair wider than the contact distance: the trees round differently.
-    reach = (obstacles[:, 2].max() if len(obstacles) else 0.0) + hull_radius
-    reach = reach * (1 + 1e-9) + 1e-12
-    vessel_reach = 2.0 * hull_radius * (1 + 1e-9) + 1e-12
-    previous: set[tuple[int, int]] = set()
-    total = 0
-    for points in positions:
-        touching = set()
-        if obstacle_tree is not None:
-            for vessel, near in enumerate(obstacle_tree.query_ball_point(points, reach)):
-                if near:
-                    near = np.asarray(near)
-                    gaps = points[vessel] - obstacles[near, :2]
-                    surface = np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[near, 2]
-                    touching.update((vessel, -1 - int(k)) for k in near[surface < hull_radius])
-        if count > 1:
-            pairs = cKDTree(points).query_pairs(vessel_reach, output_type="ndarray")
-            if len(pairs):
-                gaps = points[pairs[:, 0]] - points[pairs[:, 1]]
-                close = np.sqrt(np.sum(gaps * gaps, axis=-1)) < 2.0 * hull_radius
-                touching.update(map(tuple, pairs[close].tolist()))
-        total += len(touching - previous)
-        previous = touching
-    return total
-
-
-def summarize(
-    t: np.ndarray,
-    names: list[str],
-    states: np.ndarray,
-    offsets: np.ndarray,
-    leader: int,
-    goal: np.ndarray,
-    goal_tolerance: float,
-    obstacles: np.ndarray,
-    escape_steps: list[int],
-    hull_radius: float | None = None,
-    escapes: dict[str, int] | None = None,
-) -> dict:
-    """The metrics of a run, as plain data ready for JSON.
-
-    Args:
-        t: Times, shape ``(T,)``.
-        names: Vessel names.
-        states: Shape ``(T, N, 5)``.
-        offsets: Formation offsets, shape ``(N, 2)``.
-        leader: Leader index.
-        goal: Goal position.
-        goal_tolerance: Arrival tolerance (m).
-        obstacles: Rows ``(x, y, radius)``.
-        escape_steps: Steps whose computation used the escape.
-        hull_radius: Radius of every hull (m); when given, collisions are counted.
-        escapes: With the tangent escape, how many times each vessel began one.
-
-    Returns:
-        A dictionary of metrics (see the README for their meaning).
-    """
-    positions = states[:, :, :2]
-    errors = np.linalg.norm(formation_errors(positions, offsets, leader), axis=-1)
+    scenario = result.scenario
+    names, leader, t = result.names, result.leader, result.t
+    positions = result.positions
+    goal = np.asarray(result.goal)
+    errors = np.linalg.norm(result.formation_errors(), axis=-1)
     followers = [i for i in range(len(names)) if i != leader]
-    arrived = arrival_step(positions[:, leader], np.asarray(goal), goal_tolerance)
-    separation = min_separation(positions)
-    clearance = min_clearance(positions, obstacles)
-    metrics = {
-        "steps": int(len(t) - 1),
-        "duration": float(t[-1]),
-        "arrived": arrived is not None,
-        "arrival_step": arrived,
-        "arrival_time": None if arrived is None else float(t[arrived]),
-        "leader": names[leader],
-        "final_leader_position": [float(v) for v in positions[-1, leader]],
-        "final_formation_error": {names[i]: float(errors[-1, i]) for i in followers},
-        "max_formation_error": {names[i]: float(errors[:, i].max()) for i in followers},
-        "rms_formation_error": {
+    arrived = arrival_step(positions[:, leader], goal, scenario.goal_tolerance)
+    fleet_arrived = fleet_arrival_step(positions, result.offsets, goal, scenario.goal_tolerance)
+    return RunMetrics(
+        steps=int(len(t) - 1),
+        duration=float(t[-1]),
+        arrived=arrived is not None,
+        arrival_step=arrived,
+        arrival_time=None if arrived is None else float(t[arrived]),
+        leader=names[leader],
+        final_leader_position=tuple(float(v) for v in positions[-1, leader]),
+        final_formation_error={names[i]: float(errors[-1, i]) for i in followers},
+        max_formation_error={names[i]: float(errors[:, i].max()) for i in followers},
+        rms_formation_error={
             names[i]: float(np.sqrt(np.mean(errors[:, i] ** 2))) for i in followers
         },
-        "min_separation": _finite_or_none(separation.min()),
-        "min_clearance": _finite_or_none(clearance.min()),
-        "path_length": {names[i]: float(v) for i, v in enumerate(path_lengths(positions))},
-        "escape_steps": [int(k) for k in escape_steps],
-    }
-    fleet_arrived = fleet_arrival_step(positions, offsets, np.asarray(goal), goal_tolerance)
-    metrics["fleet_arrived"] = fleet_arrived is not None
-    metrics["fleet_arrival_step"] = fleet_arrived
-    metrics["fleet_arrival_time"] = None if fleet_arrived is None else float(t[fleet_arrived])
-    if hull_radius is not None:
-        metrics["hull_radius"] = float(hull_radius)
-        metrics["collisions"] = collision_count(positions, obstacles, hull_radius)
-    if escapes is not None:
-        metrics["escapes"] = {name: int(n) for name, n in escapes.items()}
-    return metrics
+        min_separation=finite_or_none(min_separation(positions).min()),
+        min_clearance=finite_or_none(min_clearance(positions, result.obstacles).min()),
+        path_length={names[i]: float(v) for i, v in enumerate(path_lengths(positions))},
+        escape_steps=tuple(int(k) for k in result.escape_steps),
+        fleet_arrived=fleet_arrived is not None,
+        fleet_arrival_step=fleet_arrived,
+        fleet_arrival_time=None if fleet_arrived is None else float(t[fleet_arrived]),
+        hull_radius=float(scenario.hull_radius),
+        collisions=collision_count(positions, result.obstacles, scenario.hull_radius),
+        escapes=None if result.escapes is None else dict(result.escapes),
+        extra={name: _plain(metric.compute(result)) for name, metric in METRICS.items()},
+    )
 
 
-def _finite_or_none(value: float) -> float | None:
-    """JSON has no infinity: an absent minimum (no obstacles, one vessel) is ``None``."""
-    return float(value) if np.isfinite(value) else None
+def _plain(value) -> Json:
+    """NumPy scalars and arrays as the Python numbers and lists ``json`` writes."""
+    return value.tolist() if isinstance(value, np.ndarray | np.generic) else value

@@ -12,26 +12,17 @@ leader its own. Artists that carry the result's data have a ``gid`` (``trajector
 - Separation and clearance against time, with the hull-contact thresholds.
 """
 
-import os
-import tempfile
 from collections.abc import Callable
-from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyArrowPatch, Polygon
 
-from usv_drake.analysis.metrics import min_clearance, min_separation
+from usv_drake.analysis.measures import min_clearance, min_separation
 from usv_drake.analysis.result import SimulationResult
 from usv_drake.model import LAWS, goal_attraction_potential
 from usv_drake.palette import EDGE_COLOR, GOAL_COLOR, OBSTACLE_COLOR, vessel_colors
 from usv_drake.systems.visualizer import POINT_OBSTACLE_RADIUS, hull_outline
-
-#: Image formats written by :func:`write_figures`.
-FORMATS = ("png", "svg")
-
-#: Resolution of the PNGs (dots per inch).
-DPI = 150
 
 
 def _colors(result: SimulationResult) -> list[str]:
@@ -111,7 +102,7 @@ def _plane_axes(axes, title: str, adjustable: str = "datalim") -> None:
 
 
 def _arrival_step(result: SimulationResult) -> int:
-    step = result.metrics.get("arrival_step")
+    step = result.metrics.arrival_step
     return len(result.t) - 1 if step is None else int(step)
 
 
@@ -209,7 +200,7 @@ def figure_arrival(result: SimulationResult) -> Figure:
     axes.plot([], [], color=EDGE_COLOR, label="link (sender → receiver)")
     _followers_entry(axes, result)
     _draw_obstacles(axes, result)
-    when = "arrival" if result.metrics.get("arrival_step") is not None else "end of run"
+    when = "arrival" if result.metrics.arrival_step is not None else "end of run"
     _plane_axes(axes, f"Fleet at {when}: step {step}, t = {result.t[step]:.1f} s")
     axes.legend(loc="upper left", fontsize="small")
     return figure
@@ -379,46 +370,3 @@ FIGURES: dict[str, Callable[[SimulationResult], Figure]] = {
     "fig10_formation_error": figure_formation_error,
     "separation_clearance": figure_separation,
 }
-
-
-def save_figure(figure: Figure, path: Path) -> None:
-    """Saves a figure atomically (a temporary file beside ``path``, then a rename).
-
-    Args:
-        figure: The figure.
-        path: The destination; its suffix picks the format.
-    """
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(handle)
-    try:
-        # No date in the metadata: the same run gives the same SVG.
-        metadata = {"Date": None} if path.suffix == ".svg" else None
-        figure.savefig(temporary, format=path.suffix[1:], dpi=DPI, metadata=metadata)
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
-
-
-def write_figures(
-    result: SimulationResult, folder: Path, formats: tuple[str, ...] = FORMATS
-) -> list[Path]:
-    """Draws every figure of :data:`FIGURES` and writes it in each format.
-
-    Args:
-        result: A finished run.
-        folder: Where the files go (``<figure name>.<format>``).
-        formats: Image formats.
-
-    Returns:
-        The files written, in order.
-    """
-    written = []
-    for name, draw in FIGURES.items():
-        figure = draw(result)
-        for extension in formats:
-            path = Path(folder) / f"{name}.{extension}"
-            save_figure(figure, path)
-            written.append(path)
-    return written

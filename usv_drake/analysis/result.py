@@ -1,10 +1,12 @@
 """A finished run as plain arrays: what analysis, outputs and studies read."""
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
-from usv_drake.analysis.metrics import formation_errors
+from usv_drake.analysis.measures import formation_errors
+from usv_drake.analysis.metrics import RunMetrics, summarize
 from usv_drake.scenario.schema import Scenario
 
 
@@ -22,10 +24,11 @@ class SimulationResult:
         obstacles: Rows ``(x, y, radius)``, shape ``(M, 3)``.
         escape_steps: Steps ``k`` whose computation (from the state after ``k - 1`` steps)
             used the escape.
-        metrics: Figures of merit (see :func:`usv_drake.analysis.metrics.summarize`).
+        escapes: With the tangent escape, how many escapes each vessel began, by name
+            (``None`` with the other strategies, which keep no escape state).
         scenario: The scenario that was run.
-        wall_time: Seconds spent ``simulating`` (``Initialize`` + ``AdvanceTo``) and computing
-            the ``metrics`` of this run (for benchmarks; not part of the results).
+        wall_time: Seconds spent ``simulating`` (``Initialize`` + ``AdvanceTo``), for
+            benchmarks; not part of the results.
     """
 
     t: np.ndarray
@@ -36,9 +39,17 @@ class SimulationResult:
     goal: np.ndarray
     obstacles: np.ndarray
     escape_steps: list[int]
-    metrics: dict
+    escapes: dict[str, int] | None
     scenario: Scenario
     wall_time: dict[str, float] = field(default_factory=dict)
+
+    @cached_property
+    def metrics(self) -> RunMetrics:
+        """The run's figures of merit (:func:`usv_drake.analysis.metrics.summarize`).
+
+        Computed on first use, with the metrics registered by then, and kept.
+        """
+        return summarize(self)
 
     @property
     def positions(self) -> np.ndarray:

@@ -1,5 +1,5 @@
-"""The ``usv-drake`` command line: one module per command."""
+"""The ``usv-drake`` command line: one module per command, the parser in ``main``."""
 
-from usv_drake.cli.app import main
+from usv_drake.cli.main import main
 
 __all__ = ["main"]

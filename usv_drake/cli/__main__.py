@@ -2,6 +2,6 @@
 
 import sys
 
-from usv_drake.cli.app import main
+from usv_drake.cli.main import main
 
 sys.exit(main())

@@ -1,1 +1,1 @@
-"""studies."""
+"""Many runs side by side: laws and escapes, vessel models, benchmarks, sweeps."""

@@ -8,6 +8,7 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
+from usv_drake.analysis.columns import columns, csv_cell
 from usv_drake.scenario.schema import ESCAPE_STRATEGIES, Scenario
 from usv_drake.simulation import simulate
 from usv_drake.studies.compare import Variant, variants, with_variant
@@ -15,18 +16,25 @@ from usv_drake.studies.obstacle_fields import scenario_with_field
 
 #: The combinations the benchmark runs on every field.
 LAWS_BENCHED = ("traditional", "improved", "sensor_weighted")
-COLUMNS = (
+
+#: What each run records of its metrics (names of :data:`usv_drake.analysis.columns.COLUMNS`).
+BENCH_METRICS = (
+    "fleet_arrived",
+    "fleet_arrival_time",
+    "collisions",
+    "min_clearance",
+    "worst_rms_formation_error",
+)
+
+#: The CSV header: what was run, whether it succeeded, then the metrics.
+CSV_COLUMNS = (
     "field_seed",
     "law",
     "escape",
     "obstacles",
     "goal_distance",
     "success",
-    "fleet_arrived",
-    "arrival_time",
-    "collisions",
-    "min_clearance",
-    "rms_formation_error",
+    *BENCH_METRICS,
 )
 
 
@@ -42,22 +50,16 @@ def run_one(job: tuple[Scenario, int, Variant]) -> dict:
     """
     base, field_seed, variant = job
     scenario = with_variant(scenario_with_field(base, field_seed), variant)
-    result = simulate(scenario, until_fleet_arrives=True)
-    m = result.metrics
+    m = simulate(scenario, until_fleet_arrives=True).metrics
     leader_start = scenario.initial_poses[scenario.leader_index, :2]
-    success = bool(m["fleet_arrived"] and m["collisions"] == 0)
     return {
         "field_seed": field_seed,
         "law": variant.law,
         "escape": variant.escape,
         "obstacles": len(scenario.obstacles),
         "goal_distance": float(np.hypot(*(np.asarray(scenario.goal) - leader_start))),
-        "success": success,
-        "fleet_arrived": bool(m["fleet_arrived"]),
-        "arrival_time": m["fleet_arrival_time"],
-        "collisions": int(m["collisions"]),
-        "min_clearance": m["min_clearance"],
-        "rms_formation_error": max(m["rms_formation_error"].values(), default=0.0),
+        "success": m.fleet_arrived and m.collisions == 0,
+        **{column.name: column.read(m) for column in columns(BENCH_METRICS)},
     }
 
 
@@ -96,7 +98,7 @@ def summarize_rows(rows: list[dict]) -> list[dict]:
         groups.setdefault((row["law"], row["escape"]), []).append(row)
     summary = []
     for (law, escape), group in groups.items():
-        arrivals = [r["arrival_time"] for r in group if r["success"]]
+        arrivals = [r["fleet_arrival_time"] for r in group if r["success"]]
         clearances = [r["min_clearance"] for r in group if r["min_clearance"] is not None]
         summary.append(
             {
@@ -108,18 +110,20 @@ def summarize_rows(rows: list[dict]) -> list[dict]:
                 "runs_with_collision": sum(r["collisions"] > 0 for r in group),
                 "min_clearance": min(clearances) if clearances else None,
                 "mean_arrival_time": statistics.fmean(arrivals) if arrivals else None,
-                "rms_formation_error": statistics.fmean(r["rms_formation_error"] for r in group),
+                "rms_formation_error": statistics.fmean(
+                    r["worst_rms_formation_error"] for r in group
+                ),
             }
         )
     return summary
 
 
 def rows_csv(rows: list[dict]) -> str:
-    """The per-run rows as CSV."""
+    """The per-run rows as CSV (cells as :func:`usv_drake.analysis.columns.csv_cell` writes)."""
     buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=COLUMNS, lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(rows)
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(CSV_COLUMNS)
+    writer.writerows([csv_cell(row[name]) for name in CSV_COLUMNS] for row in rows)
     return buffer.getvalue()
 
 

@@ -10,7 +10,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Circle
 
+from usv_drake.analysis.columns import columns, metrics_table
 from usv_drake.analysis.result import SimulationResult
+from usv_drake.outputs.figures import save_figure
 from usv_drake.scenario.schema import Scenario
 from usv_drake.simulation import simulate
 
@@ -59,49 +61,35 @@ def run_variants(scenario: Scenario, chosen: list[Variant]) -> list[SimulationRe
     return [simulate(with_variant(scenario, v), until_fleet_arrives=True) for v in chosen]
 
 
-def summary_row(variant: Variant, result: SimulationResult) -> dict:
-    """The figures ``compare`` prints for one run.
+#: The figures ``compare`` shows per variant (names of :data:`COLUMNS`).
+COMPARE_COLUMNS = (
+    "fleet_arrived",
+    "fleet_arrival_time",
+    "collisions",
+    "min_clearance",
+    "min_separation",
+    "worst_final_formation_error",
+    "worst_rms_formation_error",
+)
+
+
+def format_table(
+    chosen: list[Variant],
+    results: list[SimulationResult],
+    names: tuple[str, ...] = COMPARE_COLUMNS,
+) -> str:
+    """The variants' figures side by side as an aligned text table.
 
     Args:
-        variant: What was run.
-        result: Its result.
+        chosen: The variants.
+        results: Their results, in the same order.
+        names: The columns to show.
 
     Returns:
-        ``variant, arrived, arrival_time, collisions, min_clearance, min_separation,
-        final_formation_error, rms_formation_error`` (worst follower for the last two).
+        The table.
     """
-    m = result.metrics
-    return {
-        "variant": variant.label,
-        "arrived": m["fleet_arrived"],
-        "arrival_time": m["fleet_arrival_time"],
-        "collisions": m["collisions"],
-        "min_clearance": m["min_clearance"],
-        "min_separation": m["min_separation"],
-        "final_formation_error": max(m["final_formation_error"].values(), default=0.0),
-        "rms_formation_error": max(m["rms_formation_error"].values(), default=0.0),
-    }
-
-
-def format_table(rows: list[dict]) -> str:
-    """The rows of :func:`summary_row` as an aligned text table."""
-    header = (
-        f"{'variant':32s} {'arrived':>7s} {'time s':>7s} {'coll.':>5s} {'clear. m':>8s} "
-        f"{'sep. m':>7s} {'final e m':>9s} {'RMS e m':>8s}"
-    )
-    lines = [header, "-" * len(header)]
-
-    def number(value, width, digits):
-        return f"{'—':>{width}s}" if value is None else f"{value:{width}.{digits}f}"
-
-    for row in rows:
-        lines.append(
-            f"{row['variant']:32s} {'yes' if row['arrived'] else 'no':>7s} "
-            f"{number(row['arrival_time'], 7, 1)} {row['collisions']:5d} "
-            f"{number(row['min_clearance'], 8, 3)} {number(row['min_separation'], 7, 3)} "
-            f"{row['final_formation_error']:9.3f} {row['rms_formation_error']:8.3f}"
-        )
-    return "\n".join(lines)
+    labels = [variant.label for variant in chosen]
+    return metrics_table(("variant", labels), [r.metrics for r in results], columns(names))
 
 
 def write_trajectories_figure(
@@ -139,17 +127,16 @@ def write_trajectories_figure(
         axis.plot(*result.goal, marker="*", ms=14, color="red", ls="none")
         m = result.metrics
         status = (
-            f"arrived {m['fleet_arrival_time']:.1f} s"
-            if m["fleet_arrived"]
-            else f"not arrived in {m['duration']:.0f} s"
+            f"arrived {m.fleet_arrival_time:.1f} s"
+            if m.fleet_arrived
+            else f"not arrived in {m.duration:.0f} s"
         )
-        axis.set_title(f"{variant.label}\n{status}, {m['collisions']} collisions", fontsize=9)
+        axis.set_title(f"{variant.label}\n{status}, {m.collisions} collisions", fontsize=9)
         axis.set_xlim(low[0], high[0])
         axis.set_ylim(low[1], high[1])
         axis.set_aspect("equal")
         axis.grid(alpha=0.3)
     axes[0][0].legend(fontsize=7, loc="best")
     figure.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, dpi=110)
+    save_figure(figure, path, dpi=110)
     plt.close(figure)

@@ -1,7 +1,7 @@
 """The same scenario sailed by different vessel models (``usv-drake compare-plants``).
 
 Each run loads the scenario with ``plant`` overridden, so everything else (geometry, gains,
-limits, seed) is the same; the figures of merit are those of ``metrics.py``.
+limits, seed) is the same; the figures of merit are the registered metric columns.
 """
 
 import time
@@ -12,7 +12,9 @@ import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 
+from usv_drake.analysis.columns import columns, metrics_table
 from usv_drake.analysis.result import SimulationResult
+from usv_drake.outputs.figures import save_figure
 from usv_drake.scenario.loading import load_scenario
 from usv_drake.scenario.schema import PLANTS
 from usv_drake.simulation import simulate
@@ -65,36 +67,40 @@ def compare_plants(
     return runs
 
 
-def comparison_table(runs: list[PlantRun]) -> str:
-    """A plain-text table of the runs' figures of merit (errors in m, worst follower).
+#: The figures ``compare-plants`` shows per vessel model (names of :data:`COLUMNS`).
+PLANT_COLUMNS = (
+    "arrived",
+    "arrival_step",
+    "arrival_time",
+    "worst_final_formation_error",
+    "worst_rms_formation_error",
+    "worst_max_formation_error",
+    "min_separation",
+    "min_clearance",
+)
+
+
+def comparison_table(runs: list[PlantRun], names: tuple[str, ...] = PLANT_COLUMNS) -> str:
+    """The runs' figures of merit side by side, and each run's wall time.
 
     Args:
         runs: The runs.
+        names: The metric columns to show.
 
     Returns:
         Printable lines.
     """
-    header = (
-        f"{'plant':<10} {'arrival':>8} {'time s':>7} {'final err':>9} {'RMS err':>8} "
-        f"{'max err':>8} {'min sep':>8} {'min clear':>9} {'wall s':>7}"
+    return metrics_table(
+        ("plant", [run.plant for run in runs]),
+        [run.result.metrics for run in runs],
+        columns(names),
+        trailing=[("wall s", [f"{run.wall_time:.2f}" for run in runs])],
     )
-    lines = [header]
-    for run in runs:
-        m = run.result.metrics
-        arrival = str(m["arrival_step"]) if m["arrived"] else "never"
-        arrival_time = f"{m['arrival_time']:.1f}" if m["arrived"] else "-"
-        lines.append(
-            f"{run.plant:<10} {arrival:>8} {arrival_time:>7} "
-            f"{_worst(m['final_formation_error']):>9.3f} {_worst(m['rms_formation_error']):>8.3f} "
-            f"{_worst(m['max_formation_error']):>8.3f} {_number(m['min_separation']):>8} "
-            f"{_number(m['min_clearance']):>9} {run.wall_time:>7.2f}"
-        )
-    return "\n".join(lines)
 
 
 def comparison_summary(runs: list[PlantRun]) -> dict:
     """The runs' metrics as plain data, keyed by plant (for JSON)."""
-    return {run.plant: {**run.result.metrics, "wall_time": run.wall_time} for run in runs}
+    return {run.plant: {**run.result.metrics.as_dict(), "wall_time": run.wall_time} for run in runs}
 
 
 def write_comparison_figure(runs: list[PlantRun], path: Path) -> None:
@@ -131,17 +137,8 @@ def write_comparison_figure(runs: list[PlantRun], path: Path) -> None:
         errors.grid(alpha=0.3)
         errors.legend(fontsize=7)
     figure.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, dpi=90)
+    save_figure(figure, path, dpi=90)
     plt.close(figure)
-
-
-def _worst(per_follower: dict) -> float:
-    return max(per_follower.values(), default=0.0)
-
-
-def _number(value: float | None) -> str:
-    return "-" if value is None else f"{value:.3f}"
 
 
 __all__ = [

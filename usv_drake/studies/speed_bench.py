@@ -6,7 +6,8 @@ import statistics
 import time
 from concurrent.futures import ProcessPoolExecutor
 
-from usv_drake.build.fleet import build_fleet
+from usv_drake.analysis.metrics import summarize
+from usv_drake.build.fleet import build_fleet, resolved_fleet_mode
 from usv_drake.scenario.loading import scenario_from_yaml
 from usv_drake.scenario.schema import Scenario
 from usv_drake.simulation import simulate
@@ -16,7 +17,7 @@ def time_steps(scenario: Scenario, steps: int, repeats: int) -> list[float]:
     """Wall times of ``repeats`` runs of ``steps`` control steps (stop rule off).
 
     The diagram is built once; each run makes a fresh ``Simulator`` and context, so the
-    figure is the simulation alone.
+    figure is the simulation and its metrics, not the building.
 
     Args:
         scenario: What to simulate.
@@ -39,20 +40,22 @@ def timed_runs(scenario: Scenario, fleet, steps: int, repeats: int) -> tuple[lis
         repeats: Number of runs.
 
     Returns:
-        ``(whole, simulating)``: the wall time of each ``simulate()`` call, and of its
-        ``Simulator`` alone (s).
+        ``(whole, simulating)``: the wall time of each ``simulate()`` call with its
+        metrics (computed on first use, so asked for here), and of its ``Simulator``
+        alone (s).
     """
     whole, simulating = [], []
     for _ in range(repeats):
         start = time.perf_counter()
         result = simulate(scenario, steps=steps, stop_at_goal=False, fleet=fleet)
+        summarize(result)
         whole.append(time.perf_counter() - start)
         simulating.append(result.wall_time["simulating"])
     return whole, simulating
 
 
 def speed_report(scenario: Scenario, steps: int = 1000, repeats: int = 7) -> str:
-    """The ``bench speed`` table for one scenario.
+    """The ``bench speed`` table for one scenario, in the fleet mode it resolves to.
 
     Args:
         scenario: What to simulate.
@@ -63,14 +66,16 @@ def speed_report(scenario: Scenario, steps: int = 1000, repeats: int = 7) -> str
         Printable lines.
     """
     build_start = time.perf_counter()
-    build_fleet(scenario)
+    fleet = build_fleet(scenario)
     build_time = time.perf_counter() - build_start
-    times, simulating = timed_runs(scenario, build_fleet(scenario), steps, repeats)
+    times, simulating = timed_runs(scenario, fleet, steps, repeats)
     median = statistics.median(times)
     size = len(scenario.vessels)
+    mode = resolved_fleet_mode(scenario)
+    asked = "" if scenario.fleet_mode == mode else f", fleet_mode {scenario.fleet_mode}"
     lines = [
         f"scenario {scenario.name}: {size} vessels, {steps} steps, {repeats} runs "
-        "(per-vessel mode)",
+        f"({mode.replace('_', '-')} mode{asked})",
         f"  build diagram          {build_time * 1e3:8.1f} ms",
         f"  simulate, median       {median:8.3f} s  (min {min(times):.3f}, max {max(times):.3f})",
         f"  Simulator alone        {statistics.median(simulating):8.3f} s  (median; the rest "
@@ -80,7 +85,7 @@ def speed_report(scenario: Scenario, steps: int = 1000, repeats: int = 7) -> str
     return "\n".join(lines)
 
 
-# --- Issue 5: how the cost grows with the fleet, in both fleet modes. ---
+# How the cost grows with the fleet, in both fleet modes.
 
 
 def scaling_scenario(size: int, fleet_mode: str) -> Scenario:

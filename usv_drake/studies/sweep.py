@@ -40,8 +40,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from usv_drake.analysis.columns import columns
 from usv_drake.errors import InputError, Problem
-from usv_drake.outputs.export import write_atomically
+from usv_drake.outputs.files import write_atomically
 from usv_drake.progress import ProgressBar
 from usv_drake.scenario.loading import scenario_from_yaml
 from usv_drake.simulation import simulate
@@ -49,7 +50,8 @@ from usv_drake.simulation import simulate
 #: The columns every sweep CSV starts with; the varied parameters follow, then METRIC_COLUMNS.
 LEAD_COLUMNS = ("run", "status", "error")
 
-#: One number (or flag) per run, summarising its metrics.
+#: One number (or flag) per run, summarising its metrics (names of
+#: :data:`usv_drake.analysis.columns.COLUMNS`).
 METRIC_COLUMNS = (
     "vessels",
     "steps",
@@ -261,44 +263,12 @@ def run_one(spec: RunSpec) -> dict[str, str]:
     row = {"run": str(spec.run), "status": "ok", "error": "", **spec.values}
     try:
         scenario = scenario_from_yaml(spec.scenario_text, spec.source, spec.overrides)
-        row.update(metric_row(simulate(scenario).metrics, len(scenario.vessels)))
+        metrics = simulate(scenario).metrics
+        row.update({column.name: column.csv(metrics) for column in columns(METRIC_COLUMNS)})
     except Exception as error:  # noqa: BLE001 (a failed run is recorded, not raised)
         row["status"] = "failed"
         row["error"] = f"{type(error).__name__}: {error}".replace("\n", "; ")
     return row
-
-
-def metric_row(metrics: dict, vessels: int) -> dict[str, str]:
-    """The per-run summary of a run's metrics, as CSV text (floats at full precision)."""
-    final = list(metrics["final_formation_error"].values())
-    largest = list(metrics["max_formation_error"].values())
-    rms = list(metrics["rms_formation_error"].values())
-    values = {
-        "vessels": vessels,
-        "steps": metrics["steps"],
-        "arrived": metrics["arrived"],
-        "arrival_step": metrics["arrival_step"],
-        "arrival_time": metrics["arrival_time"],
-        "final_leader_x": metrics["final_leader_position"][0],
-        "final_leader_y": metrics["final_leader_position"][1],
-        "worst_final_formation_error": max(final) if final else 0.0,
-        "worst_max_formation_error": max(largest) if largest else 0.0,
-        "mean_rms_formation_error": float(np.mean(rms)) if rms else 0.0,
-        "min_separation": metrics["min_separation"],
-        "min_clearance": metrics["min_clearance"],
-        "escapes": len(metrics["escape_steps"]),
-    }
-    return {key: _cell(value) for key, value in values.items()}
-
-
-def _cell(value) -> str:
-    if value is None:
-        return ""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        return repr(value)
-    return str(value)
 
 
 # --- The CSV: append as runs finish, resume, and a final sort. ---

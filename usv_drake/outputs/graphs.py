@@ -1,150 +1,16 @@
-"""Writing results to disk: trajectory CSV, metrics JSON and diagram graphs, atomically."""
+"""Diagram graphs: Graphviz source that is identical for identical diagrams, and its SVG."""
 
-import csv
-import io
-import json
-import os
 import re
 import shutil
 import subprocess
-import tempfile
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 from pydrake.systems.framework import Diagram
 
-from usv_drake.analysis.result import SimulationResult
-from usv_drake.errors import InputError, Problem
+from usv_drake.outputs.files import write_atomically
 
 #: Graphviz does not finish laying out diagrams much larger than this many systems.
 MAX_RENDERED_SYSTEMS = 400
-
-STATE_COLUMNS = ("x", "y", "theta", "vx", "vy")
-
-
-def write_atomically(path: Path, text: str) -> None:
-    """Writes ``text`` to a temporary file beside ``path`` and moves it into place.
-
-    An interrupted run therefore never leaves a half-written file under the final name.
-
-    Args:
-        path: The destination.
-        text: The content.
-    """
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8", newline="") as stream:
-            stream.write(text)
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
-
-
-#: Lists the files a run wrote into its output folder, so that a later ``--force`` run
-#: removes exactly those (a stale ``diagram.svg`` must not pass for the new run's) and never
-#: touches other files the user keeps there.
-MANIFEST = ".usv-drake-files"
-
-
-@contextmanager
-def output_folder(folder: Path, force: bool = False) -> Iterator[Path]:
-    """A staging folder whose files move into ``folder`` only when the block succeeds.
-
-    Everything is written into a hidden folder beside ``folder`` (same file system, so the
-    moves are renames). If the block raises, or the run is interrupted, the staging folder
-    is deleted and ``folder`` is left exactly as it was: no half-written results, and the
-    previous run's results intact. A folder that already holds files is refused unless
-    ``force`` is set; then the files of the previous run (as its manifest lists them) are
-    replaced and any other files are left alone.
-
-    Args:
-        folder: The output folder.
-        force: Replace the results of an earlier run in ``folder``.
-
-    Yields:
-        The staging folder to write into.
-
-    Raises:
-        InputError: ``folder`` is a file, or holds files and ``force`` is not set, or cannot
-            be created.
-    """
-    folder = Path(folder)
-    if folder.exists() and not folder.is_dir():
-        raise InputError("--out", [Problem(str(folder), "exists and is not a folder")])
-    if folder.is_dir() and any(folder.iterdir()) and not force:
-        raise InputError(
-            "--out", [Problem(str(folder), "already has files; use --force to replace them")]
-        )
-    try:
-        folder.parent.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}.partial-"))
-    except OSError as error:
-        raise InputError(
-            "--out", [Problem(str(folder), f"cannot be created ({error.strerror})")]
-        ) from None
-    try:
-        yield staging
-        _publish(staging, folder)
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
-
-
-def _publish(staging: Path, folder: Path) -> None:
-    """Moves the staged files into ``folder``, replacing the previous run's files."""
-    names = sorted(p.name for p in staging.iterdir() if p.name != MANIFEST)
-    (staging / MANIFEST).write_text("".join(f"{n}\n" for n in names), encoding="utf-8")
-    if folder.is_dir() and not any(folder.iterdir()):
-        folder.rmdir()
-    if not folder.exists():
-        os.rename(staging, folder)  # one rename: the folder appears complete or not at all
-        return
-    for name in _previous_outputs(folder):
-        old = folder / name
-        if old.is_dir() and not old.is_symlink():
-            shutil.rmtree(old)  # a folder of outputs (os.replace cannot overwrite it)
-        elif name not in names:
-            old.unlink(missing_ok=True)
-    for name in [*names, MANIFEST]:
-        os.replace(staging / name, folder / name)
-
-
-def _previous_outputs(folder: Path) -> list[str]:
-    """Plain file names listed by ``folder``'s manifest (nothing outside the folder)."""
-    try:
-        listed = (folder / MANIFEST).read_text(encoding="utf-8").splitlines()
-    except OSError:
-        return []
-    return [n for n in listed if n and "/" not in n and "\\" not in n and n not in (".", "..")]
-
-
-def trajectory_csv(result: SimulationResult) -> str:
-    """The trajectory as CSV: ``t``, then ``<vessel>.x, .y, .theta, .vx, .vy`` per vessel.
-
-    Numbers are written with ``repr`` precision, so reading them back gives the same floats.
-    """
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(["t"] + [f"{n}.{c}" for n in result.names for c in STATE_COLUMNS])
-    flat = result.states.reshape(len(result.t), -1)
-    # Floats need no CSV quoting; joining their reprs directly is several times faster
-    # than csv.writer on NumPy scalars (it matters at a thousand vessels), same bytes.
-    for time, row in zip(result.t.tolist(), flat.tolist(), strict=True):
-        buffer.write(repr(time) + "," + ",".join(map(repr, row)) + "\n")
-    return buffer.getvalue()
-
-
-def write_trajectory(result: SimulationResult, path: Path) -> None:
-    """Writes :func:`trajectory_csv` to ``path`` atomically."""
-    write_atomically(path, trajectory_csv(result))
-
-
-def write_metrics(result: SimulationResult, path: Path) -> None:
-    """Writes the run's metrics as JSON atomically."""
-    document = {"scenario": result.scenario.name, **result.metrics}
-    write_atomically(path, json.dumps(document, indent=2) + "\n")
 
 
 def diagram_dot(diagram: Diagram, max_depth: int = 1) -> str:
@@ -176,7 +42,7 @@ def canonical_ids(dot_text: str) -> str:
     return _sort_edge_runs(renumbered)
 
 
-# --- readable graphs: one box per vessel, the communication visible (issue 4) -------------
+# Readable graphs: one box per vessel, the communication visible.
 
 #: Systems that belong to one vessel: ``usv_3``, ``leader_6``, ``follower_3``, ``sensor_3``.
 _VESSEL_SYSTEM = re.compile(r"^(usv|leader|follower|sensor)_(.+)$")

@@ -1,0 +1,87 @@
+"""``usv-drake compare`` (laws and escapes) and ``compare-plants`` (vessel models)."""
+
+import argparse
+import json
+from pathlib import Path
+
+from usv_drake.cli.arguments import EXIT_OK, add_scenario_arguments, load
+from usv_drake.outputs.files import write_atomically
+from usv_drake.scenario.schema import AVOIDANCE_LAWS, ESCAPE_STRATEGIES
+from usv_drake.studies.compare import (
+    format_table,
+    run_variants,
+    variants,
+    write_trajectories_figure,
+)
+from usv_drake.studies.plant_comparison import (
+    compare_plants,
+    comparison_summary,
+    comparison_table,
+    write_comparison_figure,
+)
+
+
+def add_commands(commands) -> None:
+    """Adds ``compare`` and ``compare-plants`` to the command line's subcommands."""
+    compare = commands.add_parser(
+        "compare", help="run a scenario under several laws/escapes and compare them"
+    )
+    add_scenario_arguments(compare)
+    compare.add_argument(
+        "--law", action="append", choices=AVOIDANCE_LAWS, help="a repulsion law (repeatable)"
+    )
+    compare.add_argument(
+        "--escape",
+        action="append",
+        choices=ESCAPE_STRATEGIES,
+        help="an escape strategy (repeatable; default: the scenario's)",
+    )
+    compare.add_argument("--out", type=Path, help="output folder (default out/compare_<name>)")
+    compare.set_defaults(handler=compare_command)
+
+    plants = commands.add_parser(
+        "compare-plants", help="sail one scenario with several vessel models and compare"
+    )
+    add_scenario_arguments(plants)
+    plants.add_argument(
+        "--plant",
+        dest="plants",
+        action="append",
+        choices=("kinematic", "otter"),
+        help="a vessel model to run (repeatable; default: kinematic and otter)",
+    )
+    plants.add_argument("--figure", type=Path, help="write paths and formation errors (PNG)")
+    plants.add_argument("--json", type=Path, help="write every run's metrics as JSON")
+    plants.set_defaults(handler=compare_plants_command)
+
+
+def compare_command(args: argparse.Namespace) -> int:
+    """Runs every law × escape asked for; prints and writes the table and the figure."""
+    scenario = load(args)
+    laws = args.law or [scenario.avoidance.law]
+    escapes = args.escape or [scenario.escape.strategy]
+    chosen = variants(laws, escapes)
+    results = run_variants(scenario, chosen)
+    table = format_table(chosen, results)
+    print(f"{scenario.name}: whole fleet in its slots at the goal, within {scenario.steps} steps")
+    print(table)
+    out = args.out or Path("out") / f"compare_{scenario.name or args.scenario.stem}"
+    write_atomically(out / "compare.txt", table + "\n")
+    write_trajectories_figure(chosen, results, out / "compare.png")
+    print(f"wrote {out / 'compare.txt'}")
+    print(f"wrote {out / 'compare.png'}")
+    return EXIT_OK
+
+
+def compare_plants_command(args: argparse.Namespace) -> int:
+    """Runs the scenario once per vessel model; prints the table, writes JSON and figure."""
+    plants = args.plants or ["kinematic", "otter"]
+    runs = compare_plants(args.scenario, plants, args.overrides)
+    print(comparison_table(runs))
+    if args.json:
+        write_atomically(args.json, json.dumps(comparison_summary(runs), indent=2) + "\n")
+        print(f"wrote {args.json}")
+    if args.figure:
+        write_comparison_figure(runs, args.figure)
+        print(f"wrote {args.figure}")
+    return EXIT_OK

@@ -1,0 +1,180 @@
+"""``usv-drake run``: simulate a scenario and write its results, figures and replay."""
+
+import argparse
+import logging
+import sys
+import time
+from pathlib import Path
+
+from pydrake.geometry import Meshcat, MeshcatParams
+
+from usv_drake.analysis.result import SimulationResult
+from usv_drake.build.fleet import build_fleet
+from usv_drake.cli.arguments import EXIT_OK, add_scenario_arguments, check_at_least, load
+from usv_drake.errors import InputError, Problem
+from usv_drake.outputs.figures import write_figures
+from usv_drake.outputs.files import output_folder, write_atomically
+from usv_drake.outputs.graphs import write_diagram
+from usv_drake.outputs.results import write_metrics, write_trajectory
+from usv_drake.scenario.schema import Scenario
+from usv_drake.simulation import simulate
+from usv_drake.systems.visualizer import VisualizerOptions
+
+#: Fleets larger than this get no replay.html unless ``--replay`` asks for it: the file grows
+#: by about 1.5 KB and the run by about 0.3 ms per vessel per step.
+MAX_REPLAY_VESSELS = 100
+
+
+def add_command(commands) -> None:
+    """Adds ``run`` to the command line's subcommands."""
+    run = commands.add_parser("run", help="simulate a scenario and write its results")
+    add_scenario_arguments(run)
+    run.add_argument("--out", type=Path, help="output folder (default out/<scenario name>)")
+    run.add_argument("--steps", type=int, help="control steps at most (default: the scenario's)")
+    run.add_argument("--force", action="store_true", help="replace an existing output folder")
+    run.add_argument(
+        "--meshcat",
+        action="store_true",
+        help="serve a live 3D view on localhost, print its URL and wait for a browser",
+    )
+    run.add_argument(
+        "--realtime",
+        type=float,
+        default=0.0,
+        metavar="RATE",
+        help="run no faster than RATE times real time (e.g. 1 to watch live; default: flat out)",
+    )
+    run.add_argument(
+        "--no-wait",
+        action="store_true",
+        help="with --meshcat: start at once and exit when done, without waiting for a browser",
+    )
+    run.add_argument(
+        "--view-3d", action="store_true", help="perspective 3D view instead of top-down"
+    )
+    run.add_argument(
+        "--no-replay",
+        action="store_true",
+        help="do not record replay.html (drawing costs about 0.3 ms per vessel per step)",
+    )
+    run.add_argument(
+        "--replay",
+        action="store_true",
+        help=f"record replay.html even for fleets of more than {MAX_REPLAY_VESSELS} vessels",
+    )
+    run.set_defaults(handler=run_command)
+
+
+def run_command(args: argparse.Namespace) -> int:
+    """Simulates, then writes every result into the output folder at once."""
+    scenario = load(args)
+    check_at_least("--steps", args.steps)
+    out = args.out or Path("out") / (scenario.name or args.scenario.stem)
+    if _replay_too_large(scenario, args):
+        print(
+            f"note: no replay.html: {len(scenario.vessels)} vessels are more than the "
+            f"{MAX_REPLAY_VESSELS} a replay holds in reasonable size and time "
+            "(about 1.5 KB and 0.3 ms per vessel per step); --replay forces it",
+            file=sys.stderr,
+        )
+        args.no_replay = True
+    meshcat = _open_meshcat(args)  # checks --realtime before anything is written
+    # Results are staged and moved into `out` only when all are written: an interrupted or
+    # failed run leaves `out` as it was.
+    with output_folder(out, args.force) as staging:
+        options = VisualizerOptions(top_down=not args.view_3d)
+        fleet = build_fleet(scenario, meshcat=meshcat, visualizer_options=options)
+        _wait_for_viewer(meshcat, args)
+        result = simulate(
+            scenario, steps=args.steps, fleet=fleet, meshcat=meshcat, realtime_rate=args.realtime
+        )
+        written = [staging / "trajectory.csv", staging / "metrics.json", staging / "diagram.dot"]
+        write_trajectory(result, written[0])
+        write_metrics(result, written[1])
+        why_not_svg = write_diagram(fleet.diagram, written[2])
+        if why_not_svg is None:
+            written.append(staging / "diagram.svg")
+        else:
+            print(f"note: no diagram.svg: {why_not_svg}", file=sys.stderr)
+        written += _write_views(result, meshcat, staging)
+        names = [path.relative_to(staging) for path in written]
+    print(run_summary(result))
+    for name in names:
+        print(f"wrote {out / name}")
+    _keep_serving(meshcat, args)
+    return EXIT_OK
+
+
+def run_summary(result: SimulationResult) -> str:
+    """One line: arrival, the leader's last position, the worst final formation error."""
+    m = result.metrics
+    if m.arrived:
+        arrival = f"arrived after {m.arrival_step} steps ({m.arrival_time:.1f} s)"
+    else:
+        arrival = f"did not arrive within {m.steps} steps"
+    x, y = m.final_leader_position
+    return (
+        f"{result.scenario.name}: {arrival}; leader at ({x:.3f}, {y:.3f}); "
+        f"worst final formation error {m.worst_final_formation_error:.4f} m"
+    )
+
+
+def _replay_too_large(scenario: Scenario, args: argparse.Namespace) -> bool:
+    """Whether the default replay of this run would be unreasonably large."""
+    wanted = not args.no_replay and not args.meshcat and not args.replay
+    return wanted and len(scenario.vessels) > MAX_REPLAY_VESSELS
+
+
+def _open_meshcat(args: argparse.Namespace) -> Meshcat | None:
+    """A Meshcat for this run: served for the user with --meshcat, a quiet recorder otherwise.
+
+    Every run records its animation to write ``replay.html``, so every run needs one, unless
+    ``--no-replay`` says not to (``None`` then).
+    """
+    if args.realtime < 0 or args.realtime != args.realtime:
+        raise InputError("--realtime", [Problem("", f"must be ≥ 0, got {args.realtime}")])
+    if args.meshcat:
+        return Meshcat(MeshcatParams(host="localhost"))
+    if args.no_replay:
+        return None
+    # Only the recording is wanted: an unannounced server on a free local port.
+    drake_log = logging.getLogger("drake")
+    level = drake_log.level
+    drake_log.setLevel(logging.WARNING)
+    try:
+        return Meshcat(MeshcatParams(host="localhost", port=0))
+    finally:
+        drake_log.setLevel(level)
+
+
+def _wait_for_viewer(meshcat: Meshcat | None, args: argparse.Namespace) -> None:
+    """With --meshcat: prints the URL and waits until a browser has it open."""
+    if not args.meshcat:
+        return
+    print(f"Meshcat: open {meshcat.web_url()} in a browser", flush=True)
+    if args.no_wait:
+        return
+    print("waiting for a browser to connect (Ctrl+C to stop; --no-wait to skip)", flush=True)
+    while meshcat.GetNumActiveConnections() == 0:
+        time.sleep(0.1)
+    time.sleep(1.0)  # let the page draw the scene before the fleet starts moving
+
+
+def _keep_serving(meshcat: Meshcat | None, args: argparse.Namespace) -> None:
+    """With --meshcat (and waiting): keeps the live view up until the user presses Enter."""
+    if not args.meshcat or args.no_wait or not sys.stdin.isatty():
+        return
+    try:
+        input(f"the run is done; {meshcat.web_url()} still shows it. Press Enter to quit. ")
+    except EOFError:
+        pass
+
+
+def _write_views(result: SimulationResult, meshcat: Meshcat | None, out: Path) -> list[Path]:
+    """Writes ``replay.html`` (self-contained, plays offline) and the figures."""
+    figures = write_figures(result, out)
+    if meshcat is None:  # --no-replay
+        return figures
+    replay = out / "replay.html"
+    write_atomically(replay, meshcat.StaticHtml())
+    return [replay, *figures]

@@ -1,0 +1,64 @@
+"""``usv-drake sweep``: a parameter sweep, one CSV row of metrics per run."""
+
+import argparse
+import sys
+from pathlib import Path
+
+from usv_drake.cli.arguments import EXIT_OK, check_at_least
+from usv_drake.progress import ProgressBar
+from usv_drake.studies.sweep import load_sweep, progress_callback, run_sweep
+
+
+def add_command(commands) -> None:
+    """Adds ``sweep`` to the command line's subcommands."""
+    sweep = commands.add_parser(
+        "sweep", help="run a parameter sweep, one CSV row of metrics per run"
+    )
+    sweep.add_argument("sweep", type=Path, help="sweep YAML file (base scenario + what to vary)")
+    sweep.add_argument("--out", type=Path, help="the CSV (default out/<sweep name>.csv)")
+    sweep.add_argument(
+        "--workers", type=int, default=None, help="worker processes (default: the cores)"
+    )
+    sweep.add_argument(
+        "--runs-per-worker",
+        type=int,
+        default=20,
+        help="a local worker process is replaced after this many runs",
+    )
+    sweep.add_argument("--executor", choices=("process", "dask"), default="process")
+    sweep.add_argument("--address", help="Dask scheduler address (default: a local cluster)")
+    sweep.add_argument(
+        "--force", action="store_true", help="discard an existing CSV and start over"
+    )
+    sweep.add_argument(
+        "--retry-failed", action="store_true", help="run again the runs recorded as failed"
+    )
+    sweep.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sweep.set_defaults(handler=sweep_command)
+
+
+def sweep_command(args: argparse.Namespace) -> int:
+    """Runs what the CSV does not hold yet and prints what was done."""
+    sweep = load_sweep(args.sweep)
+    check_at_least("--workers", args.workers)
+    check_at_least("--runs-per-worker", args.runs_per_worker)
+    out = args.out or Path("out") / f"{args.sweep.stem}.csv"
+    if args.force:
+        out.unlink(missing_ok=True)
+    show = not args.no_progress and sys.stderr.isatty()
+    bar = ProgressBar(len(sweep.runs), label="runs", delay=0.0) if show else None
+    summary = run_sweep(
+        sweep,
+        out,
+        executor=args.executor,
+        workers=args.workers,
+        runs_per_worker=args.runs_per_worker,
+        address=args.address,
+        retry_failed=args.retry_failed,
+        progress=progress_callback(bar) if bar else None,
+    )
+    print(
+        f"{args.sweep}: {summary.total} runs ({summary.skipped} already done, {summary.done} "
+        f"run now in {summary.seconds:.1f} s), {summary.failed} failed; wrote {out}"
+    )
+    return EXIT_OK
