@@ -35,7 +35,11 @@ is computed on NumPy scalars, which cost a tenth of 0-d arrays: this runs per ve
 per step in the per-vessel diagram.
 """
 
+from typing import Protocol
+
 import numpy as np
+
+from usv_drake.registry import Registry
 
 
 def should_escape(
@@ -256,6 +260,99 @@ def next_escape_state(
     entered = _vectors(np.ones_like(side), side, target_distance)
     state = _pick_rows(leave, np.zeros_like(state), state)
     return _pick_rows(enter, entered, state)
+
+
+# --- The strategies a scenario chooses from (``escape.strategy``), as objects. ---
+
+
+class EscapeStrategy(Protocol):
+    """What a controller needs to know of an escape strategy to wire and run it.
+
+    Attributes:
+        name: The name scenarios use (``escape.strategy``).
+        state_size: Entries of escape state each controller keeps (0: none). With state,
+            every controller has an ``escape_state`` output, and the fleet logs them all.
+        followers: Whether followers escape too (otherwise only the leader does).
+        draws_per_kick: Uniform draws one escape takes from the seeded stream (0: the
+            strategy is deterministic); the leader counts them in its ``draws_taken``.
+    """
+
+    name: str
+    state_size: int
+    followers: bool
+    draws_per_kick: int
+
+
+class NoEscape:
+    """No escape: a trapped vessel stays trapped."""
+
+    name = "none"
+    state_size = 0
+    followers = False
+    draws_per_kick = 0
+
+
+class RandomKick:
+    """The reference program's escape, for the leader only.
+
+    A stalled command (:func:`should_escape`) is replaced by a random one
+    (:func:`random_kick`) drawn from the seeded stream (:func:`uniform_draws`).
+    """
+
+    name = "random_kick"
+    state_size = 0
+    followers = False
+    draws_per_kick = 2
+
+    def kick(
+        self,
+        command: np.ndarray,
+        attraction_length: float,
+        min_length: float,
+        stall_speed: float,
+        seed: int,
+        taken: int,
+    ) -> np.ndarray | None:
+        """The command replacing a trapped one, or ``None`` when the leader is not trapped.
+
+        Args:
+            command: The leader's plain command, shape ``(2,)``.
+            attraction_length: ``min(ρ_g, d_max)`` (m).
+            min_length: Saturated distance above which a stall counts as a trap (m).
+            stall_speed: Per-axis stall threshold (m/s).
+            seed: Seed of the stream of draws.
+            taken: Draws taken from it so far.
+
+        Returns:
+            The kick, shape ``(2,)``, or ``None``.
+        """
+        if not should_escape(command, attraction_length, min_length, stall_speed):
+            return None
+        return random_kick(uniform_draws(seed, taken, self.draws_per_kick))
+
+
+class TangentEscape:
+    """The deterministic tangent rule (see the module's description), for every vessel.
+
+    Its state is :data:`ESCAPE_STATE_SIZE` entries ``[active, side, entry distance]``.
+    """
+
+    name = "tangent"
+    state_size = ESCAPE_STATE_SIZE
+    followers = True
+    draws_per_kick = 0
+
+    #: The command while escaping.
+    command = staticmethod(escape_command)
+    #: One period of the state machine.
+    next_state = staticmethod(next_escape_state)
+
+
+#: Every selectable escape strategy, by the name scenarios use (``escape.strategy``).
+ESCAPES: Registry[EscapeStrategy] = Registry("escape strategy")
+ESCAPES.register(NoEscape())
+ESCAPES.register(RandomKick())
+ESCAPES.register(TangentEscape())
 
 
 # --- One vessel or many: the helpers that let every function above take either. ---

@@ -22,12 +22,10 @@ class Detections(NamedTuple):
     Attributes:
         rows: Detected obstacles as rows ``(x, y, radius)``, shape ``(N, K, 3)``; other
             vessels are points (radius 0). Padding rows are zero.
-        mask: Which rows are real, shape ``(N, K)``.
         counts: Number of detections per vessel, shape ``(N,)``.
     """
 
     rows: np.ndarray
-    mask: np.ndarray
     counts: np.ndarray
 
 
@@ -119,16 +117,13 @@ class NeighbourSearch:
         slot = np.arange(len(holder)) - starts[holder]
         width = int(counts.max())
         padded = np.zeros((size, width, 3))
-        mask = np.zeros((size, width), dtype=bool)
         padded[holder, slot] = row
-        mask[holder, slot] = True
-        return Detections(rows=padded, mask=mask, counts=counts)
+        return Detections(rows=padded, counts=counts)
 
 
 def _empty(size: int) -> Detections:
     """No detections for any of ``size`` vessels."""
     return Detections(
         rows=np.zeros((size, 0, 3)),
-        mask=np.zeros((size, 0), dtype=bool),
         counts=np.zeros(size, dtype=np.intp),
     )

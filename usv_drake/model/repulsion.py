@@ -1,10 +1,11 @@
 """Obstacle repulsion laws and their potentials (paper Eq. 16-17, 20-21 and 22)."""
 
-from collections.abc import Callable
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Protocol
 
 import numpy as np
+
+from usv_drake.registry import Registry
 
 # Below this surface distance (m) the repulsion is evaluated as if at this distance, so that
 # a vessel exactly on an obstacle gets a large finite push instead of a division by zero.
@@ -277,66 +278,114 @@ class RepulsionParams:
     reference_length: float = 1.0
 
 
-class RepulsionLaw(NamedTuple):
+class RepulsionLaw(Protocol):
     """A repulsion law: its force and the potential whose negative gradient it is.
 
-    Both are called as ``f(position, obstacles, goal, params, mask=None)`` and broadcast
-    over leading axes, so one call serves one vessel or a whole fleet:
+    Both are called as ``law.force(position, obstacles, goal, params, mask=None)`` (and
+    ``law.potential`` alike) and broadcast over leading axes, so one call serves one vessel
+    or a whole fleet:
 
     - ``position``: shape ``(..., 2)``;
     - ``obstacles``: rows ``(x, y, radius)``, shape ``(..., M, 3)``;
-    - ``goal``: the vessel's own goal, shape ``(..., 2)``;
-    - ``params``: :class:`RepulsionParams`;
+    - ``goal``: the vessel's own goal, shape ``(..., 2)`` (a law may ignore it);
+    - ``params``: :class:`RepulsionParams` (each law reads the fields it needs);
     - ``mask``: optional, shape ``(..., M)``, False for padding rows.
 
     The force returns shape ``(..., 2)``, the potential shape ``(...)``.
+
+    Attributes:
+        name: The name scenarios use (``avoidance.law``).
     """
 
-    force: Callable[..., np.ndarray]
-    potential: Callable[..., np.ndarray]
+    name: str
+
+    def force(self, position, obstacles, goal, params, mask=None) -> np.ndarray:
+        """The repulsive force, shape ``(..., 2)``."""
+        ...
+
+    def potential(self, position, obstacles, goal, params, mask=None) -> np.ndarray:
+        """The potential, shape ``(...)``."""
+        ...
+
+
+class _ForceAndPotential:
+    """Lets a law unpack as ``force, potential = LAWS[name]``, as the former pair did."""
+
+    def __iter__(self):
+        return iter((self.force, self.potential))
+
+
+class TraditionalLaw(_ForceAndPotential):
+    """The traditional field (Eq. 16-17): :func:`traditional_repulsion` and its potential."""
+
+    name = "traditional"
+
+    def force(self, position, obstacles, goal, params, mask=None) -> np.ndarray:
+        """:func:`traditional_repulsion` with ``k`` and ``ρ₀`` from ``params``."""
+        return traditional_repulsion(position, obstacles, params.gain, params.influence_range, mask)
+
+    def potential(self, position, obstacles, goal, params, mask=None) -> np.ndarray:
+        """:func:`traditional_repulsion_potential` with ``k`` and ``ρ₀`` from ``params``."""
+        return traditional_repulsion_potential(
+            position, obstacles, params.gain, params.influence_range, mask
+        )
+
+
+class ImprovedLaw(_ForceAndPotential):
+    """The paper's improved field (Eq. 20-21), which vanishes at the vessel's own goal."""
+
+    name = "improved"
+
+    def force(self, position, obstacles, goal, params, mask=None) -> np.ndarray:
+        """:func:`improved_repulsion` with ``k``, ``ρ₀``, ``n`` and ``ρ_ref`` from ``params``."""
+        return improved_repulsion(
+            position,
+            obstacles,
+            goal,
+            params.gain,
+            params.influence_range,
+            params.exponent,
+            params.reference_length,
+            mask,
+        )
+
+    def potential(self, position, obstacles, goal, params, mask=None) -> np.ndarray:
+        """:func:`improved_repulsion_potential` with the same parameters."""
+        return improved_repulsion_potential(
+            position,
+            obstacles,
+            goal,
+            params.gain,
+            params.influence_range,
+            params.exponent,
+            params.reference_length,
+            mask,
+        )
+
+
+class SensorWeightedLaw(_ForceAndPotential):
+    """The sensor-weighted field (Eq. 22): bounded, linear in the sensed distance."""
+
+    name = "sensor_weighted"
+
+    def force(self, position, obstacles, goal, params, mask=None) -> np.ndarray:
+        """:func:`sensor_weighted_repulsion` with ``k`` and ``d_M = ρ₀`` from ``params``."""
+        return sensor_weighted_repulsion(
+            position, obstacles, params.gain, params.influence_range, mask
+        )
+
+    def potential(self, position, obstacles, goal, params, mask=None) -> np.ndarray:
+        """:func:`sensor_weighted_repulsion_potential` with the same parameters."""
+        return sensor_weighted_repulsion_potential(
+            position, obstacles, params.gain, params.influence_range, mask
+        )
 
 
 #: Every selectable repulsion law, by the name scenarios use (``avoidance.law``).
-LAWS: dict[str, RepulsionLaw] = {
-    "traditional": RepulsionLaw(
-        force=lambda p, obstacles, goal, prm, mask=None: traditional_repulsion(
-            p, obstacles, prm.gain, prm.influence_range, mask
-        ),
-        potential=lambda p, obstacles, goal, prm, mask=None: traditional_repulsion_potential(
-            p, obstacles, prm.gain, prm.influence_range, mask
-        ),
-    ),
-    "improved": RepulsionLaw(
-        force=lambda p, obstacles, goal, prm, mask=None: improved_repulsion(
-            p,
-            obstacles,
-            goal,
-            prm.gain,
-            prm.influence_range,
-            prm.exponent,
-            prm.reference_length,
-            mask,
-        ),
-        potential=lambda p, obstacles, goal, prm, mask=None: improved_repulsion_potential(
-            p,
-            obstacles,
-            goal,
-            prm.gain,
-            prm.influence_range,
-            prm.exponent,
-            prm.reference_length,
-            mask,
-        ),
-    ),
-    "sensor_weighted": RepulsionLaw(
-        force=lambda p, obstacles, goal, prm, mask=None: sensor_weighted_repulsion(
-            p, obstacles, prm.gain, prm.influence_range, mask
-        ),
-        potential=lambda p, obstacles, goal, prm, mask=None: sensor_weighted_repulsion_potential(
-            p, obstacles, prm.gain, prm.influence_range, mask
-        ),
-    ),
-}
+LAWS: Registry[RepulsionLaw] = Registry("repulsion law")
+LAWS.register(TraditionalLaw())
+LAWS.register(ImprovedLaw())
+LAWS.register(SensorWeightedLaw())
 
 
 def repulsion(

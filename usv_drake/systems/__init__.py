@@ -1,4 +1,4 @@
-"""Thin Drake ``LeafSystem`` wrappers, one concept a file; the mathematics is in ``laws/``."""
+"""Thin Drake ``LeafSystem`` wrappers, one concept a file; the mathematics is in ``model/``."""
 
 from usv_drake.systems.comm_link import CommLink
 from usv_drake.systems.follower import FollowerController

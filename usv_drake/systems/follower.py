@@ -6,8 +6,7 @@ import numpy as np
 from pydrake.common.value import Value
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from usv_drake.model import RepulsionParams, confine, consensus_term, repulsion, saturate
-from usv_drake.model.escape import ESCAPE_STATE_SIZE, escape_command, next_escape_state
+from usv_drake.model import ESCAPES, RepulsionParams, confine, consensus_term, repulsion, saturate
 from usv_drake.systems.comm_link import MESSAGE_SIZE
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.ports import input_view
@@ -33,9 +32,9 @@ class FollowerParams:
         max_speed: Per-axis speed limit (m/s).
         max_acceleration: Per-axis acceleration limit (m/s²).
         time_step: Control period (s).
-        escape: ``tangent`` gives the follower the deterministic escape of
-            ``usv_drake.model.escape``; any other strategy leaves it without one (the
-            reference program's followers have none).
+        escape: The escape strategy's name (a key of ``usv_drake.model.ESCAPES``); only a
+            strategy for followers (``tangent``) gives the follower one (the reference
+            program's followers have none).
         stall_speed: Per-axis command at or below which the follower stalls (m/s).
         min_slot_distance: A stall is a trap only farther than this from the slot (m).
     """
@@ -101,8 +100,10 @@ class FollowerController(LeafSystem):
         self._escape_index = None
         self.escape_state_port = None
         self._plan = None
-        if params.escape == "tangent":
-            self._escape_index = self.DeclareDiscreteState(BasicVector(np.zeros(ESCAPE_STATE_SIZE)))
+        escape = ESCAPES[params.escape]
+        self._escape = escape if escape.followers else None
+        if self._escape is not None:
+            self._escape_index = self.DeclareDiscreteState(BasicVector(np.zeros(escape.state_size)))
             prerequisites.add(self.discrete_state_ticket(self._escape_index))
             # The command output and the escape update share one cached plan, so the law
             # runs once per step (as the leader's decision).
@@ -113,7 +114,7 @@ class FollowerController(LeafSystem):
         self.command_port = self.DeclareVectorOutputPort(
             "velocity_command", 2, self._calc_command, prerequisites_of_calc=prerequisites
         )
-        if params.escape == "tangent":
+        if self._escape is not None:
             self.escape_state_port = self.DeclareStateOutputPort("escape_state", self._escape_index)
             self.DeclarePeriodicDiscreteUpdateEvent(params.time_step, 0.0, self._update_escape)
 
@@ -157,13 +158,7 @@ class FollowerController(LeafSystem):
         # The consensus velocity can exceed what the vessel can sail; the tangential push
         # is held to the speed limit so it cannot outrun the pull toward the slot.
         speed = min(float(np.hypot(ideal[0], ideal[1])), self._params.max_speed)
-        return escape_command(ideal, push, speed, state[1]), ideal, push
-
-    def compute(self, context) -> np.ndarray:
-        """The velocity command, from the context."""
-        if self._plan is None:
-            return self._plain_command(context)[0]
-        return self._plan.Eval(context)[0]
+        return self._escape.command(ideal, push, speed, state[1]), ideal, push
 
     def _slot_distance(self, context) -> float:
         """Distance from this follower to its slot beside the leader, ``|p_L + δ_i - p_i|``."""
@@ -175,13 +170,16 @@ class FollowerController(LeafSystem):
         value.set_value(self._escaping_command(context))
 
     def _calc_command(self, context, output) -> None:
-        output.set_value(self.compute(context))
+        if self._plan is None:
+            output.set_value(self._plain_command(context)[0])
+        else:
+            output.set_value(self._plan.Eval(context)[0])
 
     def _update_escape(self, context, discrete_state) -> None:
         p = self._params
         _, ideal, push = self._plan.Eval(context)
         state = context.get_discrete_state(self._escape_index).get_value()
-        new_state = next_escape_state(
+        new_state = self._escape.next_state(
             state,
             input_view(self.state_port, context)[3:5],
             ideal,

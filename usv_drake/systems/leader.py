@@ -7,13 +7,7 @@ import numpy as np
 from pydrake.common.value import Value
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from usv_drake.model import RepulsionParams, goal_attraction, random_kick, repulsion, should_escape
-from usv_drake.model.escape import (
-    ESCAPE_STATE_SIZE,
-    escape_command,
-    next_escape_state,
-    uniform_draws,
-)
+from usv_drake.model import ESCAPES, RepulsionParams, goal_attraction, repulsion
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.ports import input_view
 from usv_drake.systems.sensor import unpack_detections
@@ -30,7 +24,7 @@ class LeaderParams:
         repulsion_weight: ``β``.
         law: The repulsion law's name (a key of ``usv_drake.model.LAWS``).
         repulsion: The law's parameters.
-        escape: ``none``, ``random_kick`` or ``tangent`` (see ``usv_drake.model.escape``).
+        escape: The escape strategy's name (a key of ``usv_drake.model.ESCAPES``).
         stall_speed: Per-axis stall threshold of the escape (m/s).
         min_goal_distance: Saturated goal distance above which a stall is a trap (m).
         seed: Seed of the escape's draws.
@@ -94,6 +88,7 @@ class LeaderController(LeafSystem):
         super().__init__()
         self._params = params
         self._goal = np.array(params.goal, dtype=float)
+        self._escape = escape = ESCAPES[params.escape]
         self.state_port = self.DeclareVectorInputPort("state", STATE_SIZE)
         self.obstacles_port = self.DeclareVectorInputPort("obstacles", sensor_size)
         draws_index = self.DeclareDiscreteState(BasicVector([0.0]))
@@ -103,8 +98,8 @@ class LeaderController(LeafSystem):
             self.discrete_state_ticket(draws_index),
         }
         self._escape_index = None
-        if params.escape == "tangent":
-            self._escape_index = self.DeclareDiscreteState(BasicVector(np.zeros(ESCAPE_STATE_SIZE)))
+        if escape.state_size:
+            self._escape_index = self.DeclareDiscreteState(BasicVector(np.zeros(escape.state_size)))
             prerequisites.add(self.discrete_state_ticket(self._escape_index))
         # The decision (command, whether the escape acted, and the pieces the tangent rule's
         # update needs) is computed once per context and cached: the command output and the
@@ -124,9 +119,9 @@ class LeaderController(LeafSystem):
         )
         self.draws_port = self.DeclareStateOutputPort("draws_taken", draws_index)
         self.escape_state_port = None
-        if params.escape == "random_kick":
+        if escape.draws_per_kick:
             self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._count_draws)
-        elif params.escape == "tangent":
+        elif escape.state_size:
             self.escape_state_port = self.DeclareStateOutputPort("escape_state", self._escape_index)
             self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update_escape)
 
@@ -139,33 +134,24 @@ class LeaderController(LeafSystem):
         push = p.repulsion_weight * repulsion(p.law, position, obstacles, self._goal, p.repulsion)
         return position, attraction, push, attraction + push
 
-    def decision(self, context) -> LeaderDecision:
-        """The leader's decision in this context (cached: computed once per context)."""
-        return self._decision.Eval(context)
-
-    def compute(self, context) -> tuple[np.ndarray, bool]:
-        """The command and whether the escape replaced or changed it, from the context."""
-        decision = self._decision.Eval(context)
-        return decision.command, decision.escaped
-
     def _decide(self, context) -> LeaderDecision:
         """Computes the decision from the context (see :class:`LeaderDecision`)."""
         p = self._params
         position, attraction, push, command = self._plain_command(context)
-        if p.escape == "tangent":
+        if self._escape_index is not None:  # a state machine (the tangent rule)
             state = context.get_discrete_state(self._escape_index).get_value()
             if state[0] <= 0.5:
                 return LeaderDecision(command, False, position, attraction, push)
             speed = float(np.hypot(attraction[0], attraction[1]))
-            escaped = escape_command(attraction, push, speed, state[1])
+            escaped = self._escape.command(attraction, push, speed, state[1])
             return LeaderDecision(escaped, True, position, attraction, push)
-        if p.escape != "random_kick":
+        if not self._escape.draws_per_kick:  # no escape at all
             return LeaderDecision(command, False, position, attraction, push)
         length = min(float(np.linalg.norm(self._goal - position)), p.saturation_length)
-        if not should_escape(command, length, p.min_goal_distance, p.stall_speed):
-            return LeaderDecision(command, False, position, attraction, push)
         taken = int(context.get_discrete_state(0).GetAtIndex(0))
-        kick = random_kick(uniform_draws(p.seed, taken, 2))
+        kick = self._escape.kick(command, length, p.min_goal_distance, p.stall_speed, p.seed, taken)
+        if kick is None:
+            return LeaderDecision(command, False, position, attraction, push)
         return LeaderDecision(kick, True, position, attraction, push)
 
     def _calc_decision(self, context, value) -> None:
@@ -177,7 +163,7 @@ class LeaderController(LeafSystem):
     def _count_draws(self, context, discrete_state) -> None:
         if self._decision.Eval(context).escaped:
             taken = context.get_discrete_state(0).GetAtIndex(0)
-            discrete_state.get_mutable_vector(0).SetAtIndex(0, taken + 2)
+            discrete_state.get_mutable_vector(0).SetAtIndex(0, taken + self._escape.draws_per_kick)
 
     def _update_escape(self, context, discrete_state) -> None:
         p = self._params
@@ -185,7 +171,7 @@ class LeaderController(LeafSystem):
         velocity = input_view(self.state_port, context)[3:5]
         state = context.get_discrete_state(self._escape_index).get_value()
         distance = float(np.linalg.norm(self._goal - decision.position))
-        new_state = next_escape_state(
+        new_state = self._escape.next_state(
             state,
             velocity,
             decision.attraction,

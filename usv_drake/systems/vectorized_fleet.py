@@ -1,7 +1,7 @@
 """The vectorised fleet: a whole fleet's plants, sensing, links and followers as array systems.
 
 Each system here does for all ``N`` vessels at once what ``N`` per-vessel systems do, with
-the same ``laws/`` functions on arrays of shape ``(N, …)``, so a step costs a few Python
+the same ``model/`` functions on arrays of shape ``(N, …)``, so a step costs a few Python
 callbacks instead of a few per vessel. The leader keeps its own ``LeaderController`` (and
 ``ObstacleSensor``): it is one vessel, and sharing the class keeps both modes' leaders the
 same by construction.
@@ -17,8 +17,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from usv_drake.model import LAWS, RepulsionParams, confine, consensus_term, saturate
-from usv_drake.model.escape import ESCAPE_STATE_SIZE, escape_command, next_escape_state
+from usv_drake.model import ESCAPES, LAWS, RepulsionParams, confine, consensus_term, saturate
 from usv_drake.model.neighbours import Detections, NeighbourSearch
 from usv_drake.systems.plant import STATE_SIZE
 
@@ -113,7 +112,7 @@ class FleetSensor(LeafSystem):
 
 
 def _no_detections(size: int) -> Detections:
-    return Detections(np.zeros((size, 0, 3)), np.zeros((size, 0), bool), np.zeros(size, int))
+    return Detections(np.zeros((size, 0, 3)), np.zeros(size, int))
 
 
 class FleetCommLink(LeafSystem):
@@ -208,9 +207,9 @@ class FleetFollowerParams:
         max_speed: Per-axis speed limit (m/s).
         max_acceleration: Per-axis acceleration limit (m/s²).
         time_step: Control period (s).
-        escape: ``tangent`` gives every follower the deterministic escape of
-            ``usv_drake.model.escape``; any other strategy leaves them without one (as in
-            the per-vessel diagram: the random kick is the leader's alone).
+        escape: The escape strategy's name (a key of ``usv_drake.model.ESCAPES``); only a
+            strategy for followers (``tangent``) gives them one (as in the per-vessel
+            diagram: the random kick is the leader's alone).
         stall_speed: Per-axis speed at or below which a follower stalls (m/s).
         min_slot_distance: A stall is a trap only farther than this from the slot (m).
     """
@@ -289,7 +288,6 @@ class FleetFollowerController(LeafSystem):
         self._relative_offsets = offsets[self._neighbour] - offsets[:, None, :]
         self._present = self._link_of >= 0
         self._goals = np.asarray(params.goals, dtype=float)
-        self.edge_count = len(receivers)
         self.fleet_state_port = self.DeclareVectorInputPort("fleet_state", STATE_SIZE * size)
         self.positions_port = self.DeclareVectorInputPort("positions", 2 * size)
         self.delivered_port = self.DeclareVectorInputPort("delivered", len(receivers))
@@ -309,9 +307,12 @@ class FleetFollowerController(LeafSystem):
         self._plain_cache = None
         self.leader_escape_state_port = None
         self.escape_states_port = None
-        if params.escape == "tangent":
+        escape = ESCAPES[params.escape]
+        self._escape = escape if escape.followers else None
+        self._escape_state_size = escape.state_size
+        if self._escape is not None:
             self._escape_index = self.DeclareDiscreteState(
-                BasicVector(np.zeros(ESCAPE_STATE_SIZE * size))
+                BasicVector(np.zeros(escape.state_size * size))
             )
             prerequisites.add(self.discrete_state_ticket(self._escape_index))
             # The command and the escape update both need the plain terms of the same
@@ -327,11 +328,11 @@ class FleetFollowerController(LeafSystem):
                 prerequisites_of_calc={port.ticket() for port in inputs},
             )
             self.leader_escape_state_port = self.DeclareVectorInputPort(
-                "leader_escape_state", ESCAPE_STATE_SIZE
+                "leader_escape_state", escape.state_size
             )
             self.escape_states_port = self.DeclareVectorOutputPort(
                 "escape_states",
-                ESCAPE_STATE_SIZE * size,
+                escape.state_size * size,
                 self._calc_escape_states,
                 prerequisites_of_calc={
                     self.discrete_state_ticket(self._escape_index),
@@ -346,7 +347,7 @@ class FleetFollowerController(LeafSystem):
             prerequisites_of_calc=prerequisites,
         )
 
-    def compute(self, context) -> np.ndarray:
+    def _commands(self, context) -> np.ndarray:
         """Every vessel's velocity command, shape ``(N, 2)``, from the context."""
         p = self._params
         f = self._followers
@@ -361,7 +362,7 @@ class FleetFollowerController(LeafSystem):
                 # As per vessel: the tangential push is held to the speed limit so it
                 # cannot outrun the pull toward the slot.
                 speed = np.minimum(np.hypot(attraction[:, 0], attraction[:, 1]), p.max_speed)
-                commands[f[escaping]] = escape_command(
+                commands[f[escaping]] = self._escape.command(
                     attraction, push[escaping], speed, escape[escaping, 1]
                 )
         commands[p.leader] = self.leader_command_port.Eval(context)
@@ -430,10 +431,10 @@ class FleetFollowerController(LeafSystem):
     def _escape_states(self, context) -> np.ndarray:
         """The followers' escape states in the context, shape ``(N, 3)`` (a view)."""
         state = context.get_discrete_state(self._escape_index).value()
-        return state.reshape(-1, ESCAPE_STATE_SIZE)
+        return state.reshape(-1, self._escape_state_size)
 
     def _calc_commands(self, context, output) -> None:
-        output.set_value(self.compute(context).ravel())
+        output.set_value(self._commands(context).ravel())
 
     def _calc_escape_states(self, context, output) -> None:
         states = self._escape_states(context).copy()
@@ -452,7 +453,7 @@ class FleetFollowerController(LeafSystem):
         slot = state[p.leader, :2] + self._offsets[f]
         slot_distance = np.hypot(slot[:, 0] - position[:, 0], slot[:, 1] - position[:, 1])
         escape = self._escape_states(context).copy()
-        escape[f] = next_escape_state(
+        escape[f] = self._escape.next_state(
             escape[f],
             velocity,
             ideal,
