@@ -63,11 +63,12 @@ def test_otter_fleet_wiring_and_names():
     names = {system.get_name() for system in fleet.diagram.GetSystems()}
     for expected in ("usv_6", "autopilot_6", "leader_6", "follower_3", "environment"):
         assert expected in names
-    assert len(fleet.autopilots) == 6 and fleet.environment is not None
+    assert sum(name.startswith("autopilot_") for name in fleet.systems) == 6
+    assert "environment" in fleet.systems
     kinematic = build_fleet(load_scenario(OTTER, overrides=["plant=kinematic"]))
     kinematic_names = {system.get_name() for system in kinematic.diagram.GetSystems()}
     assert not any(n.startswith("autopilot_") for n in kinematic_names)
-    assert "environment" not in kinematic_names and kinematic.autopilots == []
+    assert "environment" not in kinematic_names and "environment" not in kinematic.systems
 
 
 CROSS_CURRENT = """

@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from usv_drake import build_fleet, load_scenario, simulate
-from usv_drake.build.vectorized import VectorizedFleet
 
 from .conftest import ROOT, SCENARIOS
 
@@ -133,7 +132,7 @@ def test_modes_agree_under_other_settings(overrides):
 def test_vectorized_diagram_has_a_few_systems_whatever_the_fleet_size():
     scenario = load_scenario(GENERATED_30, overrides=["fleet_mode=vectorized"])
     fleet = build_fleet(scenario)
-    assert isinstance(fleet, VectorizedFleet)
+    assert fleet.mode == "vectorized"
     names = sorted(s.get_name() for s in fleet.diagram.GetSystems())
     assert names == [
         "escape_log",
@@ -145,19 +144,20 @@ def test_vectorized_diagram_has_a_few_systems_whatever_the_fleet_size():
         "sensor_1",
         "usv_fleet",
     ]
-    assert not fleet.plant.HasDirectFeedthrough(0, 0)  # commands → state: none
-    assert not fleet.links.HasAnyDirectFeedthrough()
+    assert sorted(fleet.systems) == names
+    assert not fleet.systems["usv_fleet"].HasDirectFeedthrough(0, 0)  # commands → state: none
+    assert not fleet.systems["fleet_links"].HasAnyDirectFeedthrough()
 
 
 def test_auto_mode_picks_per_vessel_for_small_fleets_and_vectorized_for_large():
     small = load_scenario(SCENARIOS / "paper_reference.yaml")
     assert small.fleet_mode == "auto"
-    assert not isinstance(build_fleet(small), VectorizedFleet)
+    assert build_fleet(small).mode == "per_vessel"
     large = load_scenario(GENERATED_30, overrides=["fleet_mode=auto"])
-    assert isinstance(build_fleet(large), VectorizedFleet)
+    assert build_fleet(large).mode == "vectorized"
     # The tangent escape no longer keeps a large fleet per vessel, nor a small one vectorised.
-    assert isinstance(build_fleet(load_scenario(GENERATED_TANGENT_36)), VectorizedFleet)
-    assert not isinstance(build_fleet(load_scenario(SCENARIOS / "paper.yaml")), VectorizedFleet)
+    assert build_fleet(load_scenario(GENERATED_TANGENT_36)).mode == "vectorized"
+    assert build_fleet(load_scenario(SCENARIOS / "paper.yaml")).mode == "per_vessel"
 
 
 def test_vectorized_tangent_scenarios_validate():

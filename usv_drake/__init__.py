@@ -5,29 +5,75 @@ Typical use::
     from usv_drake import load_scenario, simulate
     result = simulate(load_scenario("scenarios/paper_reference.yaml"))
     print(result.metrics["arrival_step"])
+
+Composing, Drake style::
+
+    from pydrake.systems.framework import DiagramBuilder
+    from usv_drake import add_fleet, load_scenario, simulate
+
+    scenario = load_scenario("scenarios/paper.yaml")
+    builder = DiagramBuilder()
+    fleet = add_fleet(builder, scenario)   # then add and connect systems of your own
+    result = simulate(scenario, fleet=fleet, diagram=builder.Build())
+
+Extension points: :func:`register_vessel_model` (``plant:``), :func:`register_controllers`
+(``controller:``), and the law objects of :data:`LAWS` and :data:`ESCAPES`.
 """
 
 from usv_drake.analysis.result import SimulationResult
-from usv_drake.build.fleet import build_fleet
-from usv_drake.build.per_vessel import Fleet
+from usv_drake.build.fleet import add_fleet, build_fleet, resolved_fleet_mode
+from usv_drake.build.handles import Fleet
 from usv_drake.errors import InputError, Problem
+from usv_drake.model import ESCAPES, LAWS, EscapeStrategy, RepulsionLaw, RepulsionParams
 from usv_drake.model.topology import Topology, TopologyError, make_topology
+from usv_drake.registry import Registry, UnknownNameError
+from usv_drake.scenario.controller import (
+    CONTROLLERS,
+    ControllerPair,
+    register_controllers,
+    resolve_controllers,
+)
 from usv_drake.scenario.loading import load_scenario, scenario_from_yaml
 from usv_drake.scenario.schema import Scenario
+from usv_drake.scenario.vessel_model import (
+    VESSEL_MODELS,
+    VectorizedPlant,
+    VesselModel,
+    VesselPlants,
+    register_vessel_model,
+)
 from usv_drake.simulation import SimulationDivergedError, simulate
 
 __all__ = [
+    "CONTROLLERS",
+    "ESCAPES",
+    "LAWS",
+    "VESSEL_MODELS",
+    "ControllerPair",
+    "EscapeStrategy",
     "Fleet",
     "InputError",
     "Problem",
+    "Registry",
+    "RepulsionLaw",
+    "RepulsionParams",
     "Scenario",
     "SimulationDivergedError",
     "SimulationResult",
     "Topology",
     "TopologyError",
+    "UnknownNameError",
+    "VectorizedPlant",
+    "VesselModel",
+    "VesselPlants",
+    "add_fleet",
     "build_fleet",
     "load_scenario",
     "make_topology",
+    "register_controllers",
+    "register_vessel_model",
+    "resolve_controllers",
+    "resolved_fleet_mode",
     "scenario_from_yaml",
     "simulate",
 ]

@@ -5,12 +5,12 @@ import time
 import numpy as np
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import EventStatus
+from pydrake.systems.framework import Diagram, EventStatus
 
 from usv_drake.analysis.metrics import summarize
 from usv_drake.analysis.result import SimulationResult
 from usv_drake.build.fleet import build_fleet
-from usv_drake.build.per_vessel import Fleet
+from usv_drake.build.handles import Fleet
 from usv_drake.progress import ProgressBar
 from usv_drake.scenario.schema import SANE_BOUND, Scenario
 from usv_drake.scenario.validation import require_valid
@@ -43,6 +43,7 @@ def simulate(
     stop_at_goal: bool | None = None,
     meshcat: Meshcat | None = None,
     fleet: Fleet | None = None,
+    diagram: Diagram | None = None,
     progress: bool | ProgressBar | None = None,
     realtime_rate: float = 0.0,
     until_fleet_arrives: bool = False,
@@ -58,12 +59,13 @@ def simulate(
             Meshcat's animation (``StaticHtml()`` afterwards gives the offline replay).
         fleet: A fleet already built from ``scenario`` (built here when ``None``; with
             ``meshcat`` it must have been built with that same ``meshcat``).
+        diagram: The diagram to run, when it is not ``fleet.diagram``: yours, built after
+            :func:`usv_drake.build.fleet.add_fleet` added the fleet to your builder.
         progress: A progress bar on stderr: ``None`` shows one when stderr is a terminal
             and the run takes more than a few seconds, ``False`` never, ``True`` always
             (after the same delay), or a :class:`ProgressBar` to draw on.
         realtime_rate: Run no faster than this multiple of real time (0: as fast as
             possible), for watching live.
-        fleet: A fleet already built from ``scenario`` (built here when ``None``).
         until_fleet_arrives: End when every vessel is within the goal tolerance of its slot
             at the goal (``g + δ_i``) instead of when the leader arrives; it overrides
             ``stop_at_goal``.
@@ -75,29 +77,37 @@ def simulate(
         InputError: When the scenario is not valid.
         SimulationDivergedError: When a state becomes non-finite or implausibly large; the message
             names the vessel, the step and the value.
-        ValueError: When ``meshcat`` is given with a ``fleet`` not built with it.
+        ValueError: When ``meshcat`` is given with a ``fleet`` not built with it, or the
+            diagram to run is missing or does not contain the fleet.
     """
     require_valid(scenario)  # also when it was changed in Python after loading
     steps = scenario.steps if steps is None else int(steps)
     stop_at_goal = scenario.stop_at_goal if stop_at_goal is None else bool(stop_at_goal)
     if fleet is None:
+        if diagram is not None:
+            raise ValueError("simulate(diagram=…) needs the fleet=… that add_fleet returned")
         fleet = build_fleet(scenario, meshcat=meshcat)
     elif meshcat is not None and (
         fleet.visualizer is None or fleet.visualizer.meshcat is not meshcat
     ):
         raise ValueError("simulate(meshcat=…) needs a fleet built with build_fleet(…, meshcat)")
-    diagram = fleet.diagram
+    diagram = fleet.diagram if diagram is None else diagram
+    if diagram is None:
+        raise ValueError("a fleet from add_fleet has no diagram: pass diagram=builder.Build()")
     dt = scenario.time_step
     goal = np.asarray(scenario.goal, dtype=float)
     leader = fleet.leader
     names = scenario.names
-    fleet_state = fleet.state_system.get_output_port(0)
+    fleet_state = fleet.fleet_state_port
     slots = goal[None, :] + scenario.offsets
 
     simulator = Simulator(diagram)
     simulator.set_target_realtime_rate(realtime_rate)
     root = simulator.get_mutable_context()
-    fleet_state_context = fleet.state_system.GetMyContextFromRoot(root)
+    try:
+        fleet_state_context = fleet.state_system.GetMyContextFromRoot(root)
+    except RuntimeError:
+        raise ValueError("the diagram does not contain this fleet's systems") from None
 
     if isinstance(progress, ProgressBar):
         bar = progress

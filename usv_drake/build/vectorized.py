@@ -12,89 +12,54 @@ The diagram has six systems whatever the fleet's size, with stable names:
 plus the loggers ``fleet_log``, ``escape_log`` and, with the ``tangent`` escape,
 ``escape_state_log`` (every vessel's escape state, laid out as in the per-vessel diagram).
 :func:`usv_drake.simulation.simulate` runs it exactly as it runs the per-vessel diagram.
+The plant comes from the vessel model, the controllers from the controller pair (its
+``fleet_followers``), whose ports are connected by name.
 """
-
-from dataclasses import dataclass
 
 import numpy as np
 from pydrake.geometry import Meshcat
-from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
+from pydrake.systems.framework import DiagramBuilder, System
+from pydrake.systems.primitives import LogVectorOutput
 
-from usv_drake.build.per_vessel import leader_params, scene_spec
-from usv_drake.scenario.schema import vessel_tag
+from usv_drake.build.handles import Fleet
+from usv_drake.build.per_vessel import scene_spec
 from usv_drake.model.neighbours import NeighbourSearch
-from usv_drake.scenario.schema import Scenario
-from usv_drake.systems import STATE_SIZE, LeaderController, ObstacleSensor
-from usv_drake.systems.vectorized_fleet import (
-    FleetCommLink,
-    FleetFollowerController,
-    FleetFollowerParams,
-    FleetPlant,
-    FleetSensor,
+from usv_drake.scenario.controller import (
+    COMMAND,
+    DRAWS,
+    ESCAPE_STATE,
+    OBSTACLES,
+    STATE,
+    ControllerPair,
 )
+from usv_drake.scenario.schema import Scenario, vessel_tag
+from usv_drake.scenario.vessel_model import VesselModel
+from usv_drake.systems import STATE_SIZE, ObstacleSensor
+from usv_drake.systems.vectorized_fleet import FleetCommLink, FleetSensor
 from usv_drake.systems.visualizer import FleetVisualizer, VisualizerOptions
 
 
-@dataclass
-class VectorizedFleet:
-    """A built vectorised fleet: the diagram and handles to its systems.
-
-    Attributes:
-        diagram: The Drake diagram, ready for a ``Simulator``.
-        scenario: The scenario it was built from.
-        plant: Every vessel's plant.
-        sensors: Every follower's sensor.
-        links: Every communication link.
-        followers: Every follower's controller.
-        leader_controller: The leader's controller.
-        leader_sensor: The leader's sensor.
-        fleet_log: Logger of every vessel's state at every control step.
-        draws_log: Logger of the leader's count of escape draws.
-        visualizer: The Meshcat visualiser, when the fleet was built with one.
-        escape_state_log: With the ``tangent`` escape, logger of every vessel's escape
-            state ``[active, side, entry]`` (``None`` otherwise).
-    """
-
-    diagram: Diagram
-    scenario: Scenario
-    plant: FleetPlant
-    sensors: FleetSensor
-    links: FleetCommLink
-    followers: FleetFollowerController
-    leader_controller: LeaderController
-    leader_sensor: ObstacleSensor
-    fleet_log: VectorLogSink
-    draws_log: VectorLogSink
-    visualizer: FleetVisualizer | None = None
-    escape_state_log: VectorLogSink | None = None
-
-    @property
-    def leader(self) -> int:
-        """Index of the leader."""
-        return self.scenario.leader_index
-
-    @property
-    def state_system(self) -> LeafSystem:
-        """The system whose first output is every vessel's state side by side (``5N``)."""
-        return self.plant
-
-
-def build_vectorized_fleet(
+def add_vectorized_fleet(
+    builder: DiagramBuilder,
     scenario: Scenario,
+    vessel_model: VesselModel,
+    controllers: ControllerPair,
     meshcat: Meshcat | None = None,
     visualizer_options: VisualizerOptions | None = None,
-) -> VectorizedFleet:
-    """Builds the vectorised diagram of a scenario.
+) -> Fleet:
+    """Adds a scenario's vectorised fleet to ``builder``.
 
     Args:
+        builder: The caller's diagram builder.
         scenario: A validated scenario.
+        vessel_model: A model that ``supports_vectorized``.
+        controllers: A pair with ``fleet_followers``.
         meshcat: When given, a ``visualizer`` draws the fleet there (as in the per-vessel
             diagram; it only reads the state).
         visualizer_options: How the visualiser draws.
 
     Returns:
-        The fleet, with its diagram and handles.
+        The fleet's handles (``diagram`` unset).
     """
     topology = scenario.topology
     size = topology.size
@@ -102,15 +67,15 @@ def build_vectorized_fleet(
     tag = vessel_tag(scenario.names[leader])
     dt = scenario.time_step
     poses = scenario.initial_poses
-    offsets = scenario.offsets
     obstacles = scenario.obstacle_array
     sensing = scenario.sensing
-    builder = DiagramBuilder()
 
-    plant = builder.AddNamedSystem(
-        "usv_fleet",
-        FleetPlant(poses, leader, scenario.limits.max_speed, scenario.limits.max_acceleration, dt),
-    )
+    vessels = vessel_model.add_vectorized_plant(builder, scenario)
+    systems: dict[str, System] = dict(vessels.systems)
+
+    def add(name: str, system: System) -> System:
+        systems[name] = builder.AddNamedSystem(name, system)
+        return system
 
     is_follower = np.arange(size) != leader
     search = NeighbourSearch(
@@ -119,15 +84,15 @@ def build_vectorized_fleet(
         sees_vessels=np.full(size, sensing.followers_see_vessels),
         active=is_follower,
     )
-    sensors = builder.AddNamedSystem("fleet_sensors", FleetSensor(search, size))
-    builder.Connect(plant.state_port, sensors.fleet_state_port)
+    sensors = add("fleet_sensors", FleetSensor(search, size))
+    builder.Connect(vessels.state_port, sensors.fleet_state_port)
 
     edges = topology.edges()  # (sender, receiver), by receiver then sender
     senders = np.array([j for j, _ in edges], dtype=np.intp)
     receivers = np.array([i for _, i in edges], dtype=np.intp)
     initial_states = np.zeros((size, STATE_SIZE))
     initial_states[:, :3] = poses
-    links = builder.AddNamedSystem(
+    links = add(
         "fleet_links",
         FleetCommLink(
             initial_states,
@@ -138,78 +103,65 @@ def build_vectorized_fleet(
             scenario.communication.range,
         ),
     )
-    builder.Connect(plant.state_port, links.fleet_state_port)
+    builder.Connect(vessels.state_port, links.fleet_state_port)
 
     leader_sensor = ObstacleSensor(
         obstacles, sensing.detection_range, leader, size, sensing.leader_sees_vessels
     )
-    leader_sensor = builder.AddNamedSystem(f"sensor_{tag}", leader_sensor)
-    builder.Connect(plant.leader_state_port, leader_sensor.state_port)
+    leader_sensor = add(f"sensor_{tag}", leader_sensor)
+    builder.Connect(vessels.leader_state_port, leader_sensor.state_port)
     if sensing.leader_sees_vessels:
-        builder.Connect(plant.state_port, leader_sensor.fleet_state_port)
-    leader_controller = builder.AddNamedSystem(
+        builder.Connect(vessels.state_port, leader_sensor.fleet_state_port)
+    leader_controller = add(
         f"leader_{tag}",
-        LeaderController(leader_params(scenario), leader_sensor.obstacles_port.size(), dt),
+        controllers.leader(scenario, leader, leader_sensor.obstacles_port.size()),
     )
-    builder.Connect(plant.leader_state_port, leader_controller.state_port)
-    builder.Connect(leader_sensor.obstacles_port, leader_controller.obstacles_port)
+    builder.Connect(vessels.leader_state_port, leader_controller.GetInputPort(STATE))
+    builder.Connect(leader_sensor.obstacles_port, leader_controller.GetInputPort(OBSTACLES))
 
-    gains = scenario.gains
-    params = FleetFollowerParams(
-        leader=leader,
-        offsets=offsets,
-        adjacency=topology.adjacency,
-        goals=np.asarray(scenario.goal, dtype=float) + offsets,
-        consensus_gain=gains.consensus,
-        leader_feedforward=gains.leader_feedforward,
-        saturation_length=gains.saturation_length,
-        repulsion_weight=gains.repulsion,
-        law=scenario.avoidance.law,
-        repulsion=scenario.repulsion_params,
-        max_speed=scenario.limits.max_speed,
-        max_acceleration=scenario.limits.max_acceleration,
-        time_step=dt,
-        escape=scenario.escape.strategy,
-        stall_speed=scenario.escape.stall_speed,
-        min_slot_distance=scenario.escape.min_goal_distance,
+    followers = add("followers", controllers.fleet_followers(scenario))
+    builder.Connect(vessels.state_port, followers.GetInputPort("fleet_state"))
+    builder.Connect(links.positions_port, followers.GetInputPort("positions"))
+    builder.Connect(links.delivered_port, followers.GetInputPort("delivered"))
+    builder.Connect(sensors.detections_port, followers.GetInputPort("detections"))
+    builder.Connect(
+        leader_controller.GetOutputPort(COMMAND), followers.GetInputPort("leader_command")
     )
-    followers = builder.AddNamedSystem("followers", FleetFollowerController(params))
-    builder.Connect(plant.state_port, followers.fleet_state_port)
-    builder.Connect(links.positions_port, followers.positions_port)
-    builder.Connect(links.delivered_port, followers.delivered_port)
-    builder.Connect(sensors.detections_port, followers.detections_port)
-    builder.Connect(leader_controller.command_port, followers.leader_command_port)
-    builder.Connect(followers.command_port, plant.command_port)
+    builder.Connect(followers.GetOutputPort("velocity_commands"), vessels.command_port)
 
-    fleet_log = LogVectorOutput(plant.state_port, builder, publish_period=dt)
+    fleet_log = LogVectorOutput(vessels.state_port, builder, publish_period=dt)
     fleet_log.set_name("fleet_log")
-    draws_log = LogVectorOutput(leader_controller.draws_port, builder, publish_period=dt)
+    systems["fleet_log"] = fleet_log
+    draws_log = LogVectorOutput(leader_controller.GetOutputPort(DRAWS), builder, publish_period=dt)
     draws_log.set_name("escape_log")
+    systems["escape_log"] = draws_log
     escape_state_log = None
-    if followers.escape_states_port is not None:  # the tangent escape
-        builder.Connect(leader_controller.escape_state_port, followers.leader_escape_state_port)
-        escape_state_log = LogVectorOutput(followers.escape_states_port, builder, publish_period=dt)
+    if followers.HasOutputPort("escape_states"):  # the tangent escape
+        builder.Connect(
+            leader_controller.GetOutputPort(ESCAPE_STATE),
+            followers.GetInputPort("leader_escape_state"),
+        )
+        escape_state_log = LogVectorOutput(
+            followers.GetOutputPort("escape_states"), builder, publish_period=dt
+        )
         escape_state_log.set_name("escape_state_log")
+        systems["escape_state_log"] = escape_state_log
     visualizer = None
     if meshcat is not None:
         spec = scene_spec(scenario, dict.fromkeys(edges))
-        visualizer = builder.AddNamedSystem(
-            "visualizer", FleetVisualizer(meshcat, spec, visualizer_options)
-        )
-        builder.Connect(plant.state_port, visualizer.fleet_state_port)
-    diagram = builder.Build()
-    diagram.set_name(scenario.name or "fleet")
-    return VectorizedFleet(
-        diagram=diagram,
+        visualizer = add("visualizer", FleetVisualizer(meshcat, spec, visualizer_options))
+        builder.Connect(vessels.state_port, visualizer.fleet_state_port)
+    return Fleet(
         scenario=scenario,
-        plant=plant,
-        sensors=sensors,
-        links=links,
-        followers=followers,
-        leader_controller=leader_controller,
-        leader_sensor=leader_sensor,
+        mode="vectorized",
+        systems=systems,
+        plants=[vessels.plant],
+        controllers=[leader_controller, followers],
+        sensors=[leader_sensor, sensors],
+        links=dict.fromkeys(edges, links),
+        fleet_state_port=vessels.state_port,
         fleet_log=fleet_log,
         draws_log=draws_log,
-        visualizer=visualizer,
         escape_state_log=escape_state_log,
+        visualizer=visualizer,
     )

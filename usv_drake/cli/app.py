@@ -28,6 +28,7 @@ from usv_drake.outputs.export import (
 from usv_drake.progress import ProgressBar
 from usv_drake.scenario.loading import load_scenario
 from usv_drake.scenario.schema import AVOIDANCE_LAWS, ESCAPE_STRATEGIES, Scenario
+from usv_drake.scenario.vessel_model import VESSEL_MODELS
 from usv_drake.simulation import SimulationDivergedError, simulate
 from usv_drake.studies.avoidance_bench import (
     rows_csv,
@@ -164,8 +165,8 @@ def _add_compare_plants_command(commands) -> None:
         "--plant",
         dest="plants",
         action="append",
-        choices=("kinematic", "otter"),
-        help="a vessel model to run (repeatable; default: kinematic and otter)",
+        choices=VESSEL_MODELS.names(),
+        help="a vessel model to run (repeatable; default: every registered one)",
     )
     compare.add_argument("--figure", type=Path, help="write paths and formation errors (PNG)")
     compare.add_argument("--json", type=Path, help="write every run's metrics as JSON")
@@ -174,7 +175,7 @@ def _add_compare_plants_command(commands) -> None:
 
 def _compare_plants(args: argparse.Namespace) -> int:
 
-    plants = args.plants or ["kinematic", "otter"]
+    plants = args.plants or list(VESSEL_MODELS.names())
     runs = compare_plants(args.scenario, plants, args.overrides)
     print(comparison_table(runs))
     if args.json:

@@ -8,6 +8,7 @@ from pydrake.common.yaml import yaml_load_typed
 
 from usv_drake.errors import InputError, Problem
 from usv_drake.scenario import expansion
+from usv_drake.scenario.controller import scenario_folder
 from usv_drake.scenario.document import check_document, describe_value
 from usv_drake.scenario.schema import FIXED_LENGTHS, Scenario
 from usv_drake.scenario.validation import validate
@@ -39,7 +40,8 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ())
         raise InputError(
             source, [Problem("", f"is not UTF-8 text (byte {error.start} cannot be decoded)")]
         ) from None
-    return scenario_from_yaml(text, source=source, overrides=overrides)
+    with scenario_folder(Path(path).parent):  # a `controller: module:attr` may live there
+        return scenario_from_yaml(text, source=source, overrides=overrides)
 
 
 def scenario_from_yaml(

@@ -364,6 +364,10 @@ class Scenario:
         environment: Current and wind (``plant: otter``).
         generate: Generators expanded at load time into vessels, adjacency and obstacles.
         fleet_mode: ``per_vessel``, ``vectorized`` or ``auto`` (per-vessel for small fleets).
+        controller: The leader and follower controllers: a registered pair (``paper``, the
+            paper's laws) or an import path ``module:attribute`` of a
+            ``usv_drake.ControllerPair``, looked up in the scenario file's folder and the
+            working directory.
     """
 
     name: str = ""
@@ -391,6 +395,7 @@ class Scenario:
     environment: EnvironmentConfig = field(default_factory=EnvironmentConfig)
     generate: Generate | None = None
     fleet_mode: str = "auto"
+    controller: str = "paper"
 
     # Derived views, computed from the fields (not part of the file format).
 

@@ -7,18 +7,18 @@ import re
 import numpy as np
 
 from usv_drake.errors import InputError, Problem
-from usv_drake.model.otter_dynamics import KNOT, OtterParams
 from usv_drake.model.topology import TopologyError, make_topology, unreachable
+from usv_drake.scenario.controller import check_controller
 from usv_drake.scenario.schema import (
     AVOIDANCE_LAWS,
     ESCAPE_STRATEGIES,
     FLEET_MODES,
     MAX_SEED,
-    PLANTS,
     SANE_BOUND,
     Scenario,
     vessel_tag,
 )
+from usv_drake.scenario.vessel_model import check_vessel_model
 
 # --- Validation ---------------------------------------------------------------------------
 #
@@ -381,98 +381,8 @@ def _positive_numbers(scenario: Scenario) -> list[tuple[str, float]]:
     return pairs
 
 
-def _check_fleet_mode_plant(scenario: Scenario) -> list[Problem]:
-    """The vectorised fleet simulates the kinematic plant only (and every escape)."""
-    if scenario.fleet_mode != "vectorized":
-        return []
-    if scenario.plant != "kinematic":
-        message = f"vectorized supports plant: kinematic only, not {scenario.plant!r}"
-        return [Problem("fleet_mode", message + "; use per_vessel or auto")]
-    return []
-
-
-def validate_vessel_model(scenario: Scenario) -> list[Problem]:
-    """Problems with the plant choice, the Otter, its autopilot and the environment.
-
-    Args:
-        scenario: A type-checked scenario.
-
-    Returns:
-        The problems found.
-    """
-    problems: list[Problem] = []
-    if scenario.plant not in PLANTS:
-        problems.append(
-            Problem("plant", f"must be one of {', '.join(PLANTS)}, got {scenario.plant!r}")
-        )
-        return problems
-    if scenario.plant == "kinematic":
-        if not scenario.environment.is_calm():
-            problems.append(
-                Problem(
-                    "environment",
-                    "current and wind act on the otter plant only; set plant: otter",
-                )
-            )
-        return problems
-    otter, pilot = scenario.otter, scenario.autopilot
-    current, wind = scenario.environment.current, scenario.environment.wind
-    positive = [
-        ("otter.propeller_time_constant", otter.propeller_time_constant),
-        ("autopilot.heading_gain", pilot.heading_gain),
-        ("autopilot.max_turn_rate", pilot.max_turn_rate),
-        ("autopilot.yaw_rate_bandwidth", pilot.yaw_rate_bandwidth),
-        ("autopilot.surge_bandwidth", pilot.surge_bandwidth),
-        ("autopilot.max_speed", pilot.max_speed),
-        ("environment.current.period", current.period),
-    ]
-    not_negative = [
-        ("otter.payload_mass", otter.payload_mass),
-        ("autopilot.min_speed", pilot.min_speed),
-        ("environment.current.speed", current.speed),
-        ("environment.current.speed_amplitude", current.speed_amplitude),
-        ("environment.wind.speed", wind.speed),
-    ]
-    finite = [
-        ("environment.current.direction", current.direction),
-        ("environment.current.direction_amplitude", current.direction_amplitude),
-        ("environment.wind.direction", wind.direction),
-    ]
-    for key, value in positive:
-        if not (math.isfinite(value) and value > 0):
-            problems.append(Problem(key, f"must be a positive number, got {value}"))
-    for key, value in not_negative:
-        if not (math.isfinite(value) and value >= 0):
-            problems.append(Problem(key, f"must be a number ≥ 0, got {value}"))
-    for key, value in finite:
-        if not math.isfinite(value):
-            problems.append(Problem(key, f"must be a finite number, got {value}"))
-    if otter.substeps < 1:
-        problems.append(Problem("otter.substeps", f"must be at least 1, got {otter.substeps}"))
-    if current.speed_amplitude > current.speed:
-        problems.append(
-            Problem(
-                "environment.current.speed_amplitude",
-                f"must not exceed the mean speed {current.speed} (the speed would turn negative)",
-            )
-        )
-    top_speed = OTTER_MAX_SPEED
-    if math.isfinite(pilot.max_speed) and pilot.max_speed > top_speed:
-        problems.append(
-            Problem(
-                "autopilot.max_speed",
-                f"must not exceed the Otter's top speed {top_speed:.3f} m/s, got {pilot.max_speed}",
-            )
-        )
-    return problems
-
-
-#: The Otter's top speed (6 knots), the most its autopilot may ask for.
-OTTER_MAX_SPEED = OtterParams().max_speed_knots * KNOT
-
-
 # The checkers validate() runs, in order (defined last: they name functions from the whole
-# module, the vessel-model block included).
+# module). The vessel model and the controller pair check what they read themselves.
 STRUCTURE_CHECKS = (
     _check_vessels,
     _check_names,
@@ -481,7 +391,7 @@ STRUCTURE_CHECKS = (
     _check_gains,
     _check_counts,
     _check_choices,
-    validate_vessel_model,
-    _check_fleet_mode_plant,
+    check_vessel_model,
+    check_controller,
 )
 RELATION_CHECKS = (_check_topology, _check_formation, _check_start_and_goal)

@@ -1,0 +1,108 @@
+"""The paper's controllers, the default pair ``paper``.
+
+Goal attraction for the leader, consensus on formation slots for the followers, both with
+obstacle repulsion and the scenario's escape.
+
+Registered with :func:`usv_drake.register_controllers`, as a user's pair is.
+"""
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from usv_drake.scenario.controller import ControllerPair, register_controllers
+from usv_drake.scenario.schema import Scenario
+from usv_drake.systems.follower import FollowerController, FollowerParams
+from usv_drake.systems.leader import LeaderController, LeaderParams
+from usv_drake.systems.vectorized_fleet import FleetFollowerController, FleetFollowerParams
+
+
+def leader_params(scenario: Scenario) -> LeaderParams:
+    """The leader controller's parameters (the same in both fleet modes)."""
+    gains = scenario.gains
+    return LeaderParams(
+        goal=tuple(scenario.goal),
+        goal_gain=gains.goal,
+        saturation_length=gains.saturation_length,
+        repulsion_weight=gains.repulsion,
+        law=scenario.avoidance.law,
+        repulsion=scenario.repulsion_params,
+        escape=scenario.escape.strategy,
+        stall_speed=scenario.escape.stall_speed,
+        min_goal_distance=scenario.escape.min_goal_distance,
+        seed=scenario.seed,
+    )
+
+
+def follower_params(scenario: Scenario, index: int) -> FollowerParams:
+    """Follower ``index``'s parameters: its slot, its neighbours and the gains."""
+    topology = scenario.topology
+    names = scenario.names
+    offsets = scenario.offsets
+    gains = scenario.gains
+    neighbours = topology.neighbours(index)
+    return FollowerParams(
+        offset=tuple(offsets[index]),
+        neighbour_names=tuple(names[j] for j in neighbours),
+        neighbour_offsets=tuple(tuple(offsets[j]) for j in neighbours),
+        neighbour_weights=tuple(float(topology.adjacency[index, j]) for j in neighbours),
+        consensus_gain=gains.consensus,
+        leader_feedforward=gains.leader_feedforward,
+        saturation_length=gains.saturation_length,
+        repulsion_weight=gains.repulsion,
+        law=scenario.avoidance.law,
+        repulsion=scenario.repulsion_params,
+        goal=tuple(np.asarray(scenario.goal, dtype=float) + offsets[index]),
+        max_speed=scenario.limits.max_speed,
+        max_acceleration=scenario.limits.max_acceleration,
+        time_step=scenario.time_step,
+        escape=scenario.escape.strategy,
+        stall_speed=scenario.escape.stall_speed,
+        min_slot_distance=scenario.escape.min_goal_distance,
+    )
+
+
+def paper_leader(scenario: Scenario, index: int, sensor_size: int) -> LeafSystem:
+    """The leader's controller (:class:`usv_drake.systems.LeaderController`)."""
+    return LeaderController(leader_params(scenario), sensor_size, scenario.time_step)
+
+
+def paper_follower(scenario: Scenario, index: int, sensor_size: int) -> LeafSystem:
+    """Follower ``index``'s controller (:class:`usv_drake.systems.FollowerController`)."""
+    return FollowerController(follower_params(scenario, index), sensor_size)
+
+
+def paper_fleet_followers(scenario: Scenario) -> LeafSystem:
+    """Every follower's controller in one system, for the vectorised fleet."""
+    gains = scenario.gains
+    offsets = scenario.offsets
+    return FleetFollowerController(
+        FleetFollowerParams(
+            leader=scenario.leader_index,
+            offsets=offsets,
+            adjacency=scenario.topology.adjacency,
+            goals=np.asarray(scenario.goal, dtype=float) + offsets,
+            consensus_gain=gains.consensus,
+            leader_feedforward=gains.leader_feedforward,
+            saturation_length=gains.saturation_length,
+            repulsion_weight=gains.repulsion,
+            law=scenario.avoidance.law,
+            repulsion=scenario.repulsion_params,
+            max_speed=scenario.limits.max_speed,
+            max_acceleration=scenario.limits.max_acceleration,
+            time_step=scenario.time_step,
+            escape=scenario.escape.strategy,
+            stall_speed=scenario.escape.stall_speed,
+            min_slot_distance=scenario.escape.min_goal_distance,
+        )
+    )
+
+
+#: The paper's pair, the default ``controller``.
+PAPER = register_controllers(
+    ControllerPair(
+        name="paper",
+        leader=paper_leader,
+        follower=paper_follower,
+        fleet_followers=paper_fleet_followers,
+    )
+)

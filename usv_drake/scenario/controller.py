@@ -1,0 +1,185 @@
+"""Controller pairs (``controller:``): what a pair provides, the registry, import paths.
+
+A pair makes the leader's controller and each follower's controller, as Drake systems. The
+paper's laws are the pair ``paper`` (``usv_drake.build.controllers``), registered with
+:func:`register_controllers` exactly as a user's pair is. A scenario names a registered
+pair (``controller: paper``, the default) or an import path ``controller: module:attribute``,
+looked up with the scenario file's folder and the working directory importable.
+
+The ports the fleet connects, by name (:class:`ControllerPair` says when each is made):
+
+Inputs, each connected when the system declares it:
+
+- ``state`` (5): the vessel's own ``[x, y, θ, vx, vy]``;
+- ``obstacles`` (the sensor's size): what its sensor reports (``usv_drake.systems.sensor``);
+- ``leader_state`` (5), followers: the leader's state, as it is now;
+- one input per neighbour, named after the neighbour vessel (6): the link's message
+  ``[x, y, θ, vx, vy, delivered]``, late by the link's delay; a follower that declares
+  none for a neighbour gets no link from it.
+
+Outputs:
+
+- ``velocity_command`` (2), required: the command ``[vx, vy]`` sent to the vessel model;
+- ``draws_taken`` (1), leader, optional: random draws used so far (logged as the escape
+  record: a rise marks a random kick); without it the fleet records none;
+- ``escape_state`` (the strategy's state size, 3 for ``tangent``), optional, when the
+  scenario's escape keeps state (and, for followers, is one followers use): logged for
+  the escape counts; without it the vessel counts as never escaping.
+"""
+
+import contextlib
+import contextvars
+import importlib
+import sys
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+from pydrake.systems.framework import System
+
+from usv_drake.errors import Problem
+from usv_drake.registry import Registry, UnknownNameError
+from usv_drake.scenario.schema import Scenario
+
+#: Port names of the conventions above.
+STATE, OBSTACLES, LEADER_STATE = "state", "obstacles", "leader_state"
+COMMAND, DRAWS, ESCAPE_STATE = "velocity_command", "draws_taken", "escape_state"
+
+
+@dataclass(frozen=True)
+class ControllerPair:
+    """The leader's and the followers' controllers, chosen by a scenario's ``controller``.
+
+    Each factory is called once per vessel while the fleet is built, and returns a new
+    Drake system with the ports of the conventions above.
+
+    Attributes:
+        name: The value of ``controller`` that selects the pair once it is registered.
+        leader: ``leader(scenario, index, sensor_size)``: the controller of vessel
+            ``index``, the leader; ``sensor_size`` is the size of its ``obstacles`` input.
+        follower: ``follower(scenario, index, sensor_size)``: the controller of follower
+            ``index`` (``scenario.topology.neighbours(index)`` are the vessels it hears).
+        fleet_followers: ``fleet_followers(scenario)``: every follower's controller as one
+            system, for the vectorised fleet (ports as
+            :class:`usv_drake.systems.vectorized_fleet.FleetFollowerController`); ``None``
+            when the pair has none, so the fleet is built per vessel.
+    """
+
+    name: str
+    leader: Callable[[Scenario, int, int], System]
+    follower: Callable[[Scenario, int, int], System]
+    fleet_followers: Callable[[Scenario], System] | None = None
+
+    @property
+    def supports_vectorized(self) -> bool:
+        """Whether the pair can run the vectorised fleet."""
+        return self.fleet_followers is not None
+
+
+#: The controller pairs scenarios can name in ``controller``.
+CONTROLLERS: Registry[ControllerPair] = Registry("controller pair")
+
+
+def register_controllers(pair: ControllerPair, *, replace: bool = False) -> ControllerPair:
+    """Makes ``pair`` available to scenarios as ``controller: <pair.name>``.
+
+    Args:
+        pair: The pair.
+        replace: Replace a pair registered under the same name.
+
+    Returns:
+        The pair.
+
+    Raises:
+        ValueError: When the name is taken (and ``replace`` is not set) or not a plain name.
+    """
+    return CONTROLLERS.register(pair, replace=replace)
+
+
+class ControllerError(LookupError):
+    """A ``controller`` value that names no pair; the message says why."""
+
+
+_folder: contextvars.ContextVar[Path | None] = contextvars.ContextVar("folder", default=None)
+
+
+@contextlib.contextmanager
+def scenario_folder(folder: Path) -> Iterator[None]:
+    """Within the block, import paths are also looked up in ``folder`` (a scenario's)."""
+    token = _folder.set(Path(folder).resolve())
+    try:
+        yield
+    finally:
+        _folder.reset(token)
+
+
+def resolve_controllers(spec: str) -> ControllerPair:
+    """The pair a ``controller`` value names: a registered name or ``module:attribute``.
+
+    An import path is imported with the scenario's folder (inside :func:`scenario_folder`)
+    and the working directory added to the end of ``sys.path``; they stay there, so worker
+    processes started later find the module too.
+
+    Args:
+        spec: The value.
+
+    Returns:
+        The pair.
+
+    Raises:
+        ControllerError: When it names no pair.
+    """
+    if ":" not in spec:
+        try:
+            return CONTROLLERS.lookup(spec)
+        except UnknownNameError as error:
+            raise ControllerError(f"{error.message}, or an import path module:attribute") from None
+    module_name, _, attribute = spec.partition(":")
+    if not module_name or not attribute:
+        raise ControllerError(f"{spec!r} is not an import path module:attribute")
+    folders = [f for f in (_folder.get(), Path.cwd().resolve()) if f is not None]
+    for folder in folders:
+        if str(folder) not in sys.path:
+            sys.path.append(str(folder))
+    try:
+        module = importlib.import_module(module_name)
+    except ModuleNotFoundError as error:
+        where = " or ".join(str(f) for f in folders)
+        raise ControllerError(
+            f"cannot import {module_name!r} ({error}; looked in {where})"
+        ) from None
+    except Exception as error:  # the user's module failed while importing: say how
+        raise ControllerError(
+            f"importing {module_name!r} failed: {type(error).__name__}: {error}"
+        ) from None
+    pair = module
+    for part in attribute.split("."):
+        if not hasattr(pair, part):
+            raise ControllerError(f"{module_name!r} has no attribute {attribute!r}")
+        pair = getattr(pair, part)
+    if not (callable(getattr(pair, "leader", None)) and callable(getattr(pair, "follower", None))):
+        raise ControllerError(
+            f"{spec!r} is a {type(pair).__name__}, not a controller pair "
+            "(usv_drake.ControllerPair: a leader and a follower factory)"
+        )
+    return pair
+
+
+def check_controller(scenario: Scenario) -> list[Problem]:
+    """The ``controller`` names a pair, and the pair suits the fleet mode.
+
+    Args:
+        scenario: A type-checked scenario.
+
+    Returns:
+        The problems found.
+    """
+    try:
+        pair = resolve_controllers(scenario.controller)
+    except ControllerError as error:
+        return [Problem("controller", str(error))]
+    if scenario.fleet_mode == "vectorized" and getattr(pair, "fleet_followers", None) is None:
+        name = getattr(pair, "name", scenario.controller)
+        message = f"vectorized needs a controller pair with fleet followers, and {name!r}"
+        return [Problem("fleet_mode", message + " has none; use per_vessel or auto")]
+    return []
