@@ -74,24 +74,30 @@ class Registry[T](Mapping[str, T]):
         Raises:
             UnknownNameError: When there is none; the message lists the known names.
         """
-        try:
-            return self._entries[name]
-        except (KeyError, TypeError):
-            raise UnknownNameError(name, self.unknown(name)) from None
+        return self[name]
 
-    def unknown(self, name: object) -> str:
-        """What to say about a name that is not registered: the known names, a suggestion."""
+    def unknown(self, name: object, alternative: str = "") -> str:
+        """What to say about a name that is not registered: the known names, a suggestion.
+
+        Args:
+            name: The name.
+            alternative: What else would have been accepted (``an import path``).
+        """
         names = self.names()
         close = difflib.get_close_matches(name, names, n=1) if isinstance(name, str) else []
         hint = f" (did you mean {close[0]!r}?)" if close else ""
-        return f"must be one of {', '.join(names)}, got {name!r}{hint}"
+        choices = ", ".join(names) + (f" or {alternative}" if alternative else "")
+        return f"must be one of {choices}, got {name!r}{hint}"
 
     def names(self) -> tuple[str, ...]:
         """The registered names, in registration order."""
         return tuple(self._entries)
 
     def __getitem__(self, name: str) -> T:
-        return self.lookup(name)
+        try:
+            return self._entries[name]
+        except (KeyError, TypeError):
+            raise UnknownNameError(name, self.unknown(name)) from None
 
     def __contains__(self, name: object) -> bool:
         return name in self._entries

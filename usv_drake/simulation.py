@@ -106,6 +106,7 @@ def simulate(
     root = simulator.get_mutable_context()
     try:
         fleet_state_context = fleet.state_system.GetMyContextFromRoot(root)
+        fleet.state_system.ValidateContext(fleet_state_context)
     except RuntimeError:
         raise ValueError("the diagram does not contain this fleet's systems") from None
 

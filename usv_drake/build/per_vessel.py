@@ -125,7 +125,7 @@ def add_per_vessel_fleet(
     fleet_log = LogVectorOutput(fleet_state.get_output_port(), builder, publish_period=dt)
     fleet_log.set_name("fleet_log")
     systems["fleet_log"] = fleet_log
-    draws = _output_or_zeros(builder, systems, controller_list[leader], DRAWS, 1)
+    draws = output_or_zeros(builder, systems, controller_list[leader], DRAWS, 1)
     draws_log = LogVectorOutput(draws, builder, publish_period=dt)
     draws_log.set_name("escape_log")
     systems["escape_log"] = draws_log
@@ -141,7 +141,7 @@ def add_per_vessel_fleet(
         # Every controller's escape state side by side, logged once per step.
         escape_states = add("fleet_escape_state", Multiplexer([escape.state_size] * size))
         for i, controller in enumerate(controller_list):
-            port = _output_or_zeros(builder, systems, controller, ESCAPE_STATE, escape.state_size)
+            port = output_or_zeros(builder, systems, controller, ESCAPE_STATE, escape.state_size)
             builder.Connect(port, escape_states.get_input_port(i))
         escape_state_log = LogVectorOutput(
             escape_states.get_output_port(), builder, publish_period=dt
@@ -164,10 +164,14 @@ def add_per_vessel_fleet(
     )
 
 
-def _output_or_zeros(
+def output_or_zeros(
     builder: DiagramBuilder, systems: dict[str, System], controller: System, name: str, size: int
 ) -> OutputPort:
-    """The controller's output ``name``, or zeros when it has none (an optional output)."""
+    """The controller's output ``name``, or zeros when it has none (an optional output).
+
+    The zeros come from a ``<controller>_no_<name>`` source, added to ``builder`` and
+    ``systems``.
+    """
     if controller.HasOutputPort(name):
         return controller.GetOutputPort(name)
     source = f"{controller.get_name()}_no_{name}"

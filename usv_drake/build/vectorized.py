@@ -22,7 +22,7 @@ from pydrake.systems.framework import DiagramBuilder, System
 from pydrake.systems.primitives import LogVectorOutput
 
 from usv_drake.build.handles import Fleet
-from usv_drake.build.per_vessel import scene_spec
+from usv_drake.build.per_vessel import output_or_zeros, scene_spec
 from usv_drake.model.neighbours import NeighbourSearch
 from usv_drake.scenario.controller import (
     COMMAND,
@@ -117,7 +117,8 @@ def add_vectorized_fleet(
         controllers.leader(scenario, leader, leader_sensor.obstacles_port.size()),
     )
     builder.Connect(vessels.leader_state_port, leader_controller.GetInputPort(STATE))
-    builder.Connect(leader_sensor.obstacles_port, leader_controller.GetInputPort(OBSTACLES))
+    if leader_controller.HasInputPort(OBSTACLES):
+        builder.Connect(leader_sensor.obstacles_port, leader_controller.GetInputPort(OBSTACLES))
 
     followers = add("followers", controllers.fleet_followers(scenario))
     builder.Connect(vessels.state_port, followers.GetInputPort("fleet_state"))
@@ -132,15 +133,17 @@ def add_vectorized_fleet(
     fleet_log = LogVectorOutput(vessels.state_port, builder, publish_period=dt)
     fleet_log.set_name("fleet_log")
     systems["fleet_log"] = fleet_log
-    draws_log = LogVectorOutput(leader_controller.GetOutputPort(DRAWS), builder, publish_period=dt)
+    draws = output_or_zeros(builder, systems, leader_controller, DRAWS, 1)
+    draws_log = LogVectorOutput(draws, builder, publish_period=dt)
     draws_log.set_name("escape_log")
     systems["escape_log"] = draws_log
     escape_state_log = None
     if followers.HasOutputPort("escape_states"):  # the tangent escape
-        builder.Connect(
-            leader_controller.GetOutputPort(ESCAPE_STATE),
-            followers.GetInputPort("leader_escape_state"),
+        escape_size = followers.GetInputPort("leader_escape_state").size()
+        leader_escape = output_or_zeros(
+            builder, systems, leader_controller, ESCAPE_STATE, escape_size
         )
+        builder.Connect(leader_escape, followers.GetInputPort("leader_escape_state"))
         escape_state_log = LogVectorOutput(
             followers.GetOutputPort("escape_states"), builder, publish_period=dt
         )

@@ -8,9 +8,9 @@ looked up with the scenario file's folder and the working directory importable.
 
 The ports the fleet connects, by name (:class:`ControllerPair` says when each is made):
 
-Inputs, each connected when the system declares it:
+Inputs (all but ``state`` are connected only when the system declares them):
 
-- ``state`` (5): the vessel's own ``[x, y, θ, vx, vy]``;
+- ``state`` (5), required: the vessel's own ``[x, y, θ, vx, vy]``;
 - ``obstacles`` (the sensor's size): what its sensor reports (``usv_drake.systems.sensor``);
 - ``leader_state`` (5), followers: the leader's state, as it is now;
 - one input per neighbour, named after the neighbour vessel (6): the link's message
@@ -38,7 +38,7 @@ from pathlib import Path
 from pydrake.systems.framework import System
 
 from usv_drake.errors import Problem
-from usv_drake.registry import Registry, UnknownNameError
+from usv_drake.registry import Registry
 from usv_drake.scenario.schema import Scenario
 
 #: Port names of the conventions above.
@@ -130,10 +130,9 @@ def resolve_controllers(spec: str) -> ControllerPair:
         ControllerError: When it names no pair.
     """
     if ":" not in spec:
-        try:
-            return CONTROLLERS.lookup(spec)
-        except UnknownNameError as error:
-            raise ControllerError(f"{error.message}, or an import path module:attribute") from None
+        if spec not in CONTROLLERS:
+            raise ControllerError(CONTROLLERS.unknown(spec, "an import path module:attribute"))
+        return CONTROLLERS[spec]
     module_name, _, attribute = spec.partition(":")
     if not module_name or not attribute:
         raise ControllerError(f"{spec!r} is not an import path module:attribute")
