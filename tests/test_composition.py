@@ -57,6 +57,7 @@ def test_a_registry_refuses_a_taken_name_unless_told_to_replace():
         registry.register(Named("round"))
     second = registry.register(Named("round"), replace=True)
     assert registry["round"] is second
+    assert registry.unregister("round") is second and registry.names() == ()
     for bad in ("", "a:b", None):
         with pytest.raises(ValueError, match="needs a name attribute"):
             registry.register(Named(bad))
@@ -170,9 +171,11 @@ class DriftingModel:
         )
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def drifting():
-    return register_vessel_model(DriftingModel(), replace=True)
+    model = register_vessel_model(DriftingModel())
+    yield model
+    VESSEL_MODELS.unregister(model.name)  # other tests see only the built-ins
 
 
 DRIFT = (SCENARIOS / "paper_reference.yaml").read_text() + (
@@ -228,13 +231,18 @@ class SteadyFollower(LeafSystem):
         self.DeclareVectorOutputPort("velocity_command", 2, lambda c, o: o.set_value([0.1, 0.0]))
 
 
-def test_a_pair_without_optional_outputs_runs_under_the_tangent_escape():
+@pytest.fixture
+def steady():
     pair = ControllerPair(
         name="steady",
         leader=CONTROLLERS["paper"].leader,
         follower=lambda scenario, index, sensor_size: SteadyFollower(),
     )
-    CONTROLLERS.register(pair, replace=True)
+    yield CONTROLLERS.register(pair)
+    CONTROLLERS.unregister(pair.name)
+
+
+def test_a_pair_without_optional_outputs_runs_under_the_tangent_escape(steady):
     scenario = load_scenario(SCENARIOS / "paper.yaml", overrides=["controller=steady"])
     fleet = build_fleet(scenario)
     # No links (the followers hear no one), and zeros where an escape state would be.

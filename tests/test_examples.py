@@ -10,7 +10,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from usv_drake import load_scenario, register_controllers, scenario_from_yaml, simulate
+from usv_drake import (
+    CONTROLLERS,
+    load_scenario,
+    register_controllers,
+    scenario_from_yaml,
+    simulate,
+)
 from usv_drake.model.limits import confine
 
 from .conftest import ROOT
@@ -86,9 +92,12 @@ def test_custom_followers_sail_their_own_law_beside_the_papers_leader(
 
 def test_a_registered_pair_is_named_like_a_built_in_one(examples, custom_result):
     custom_follower, _ = examples
-    register_controllers(custom_follower.SLOT_TRACKING)
+    pair = register_controllers(custom_follower.SLOT_TRACKING)
     text = CUSTOM.read_text().replace("custom_follower:SLOT_TRACKING", "slot_tracking")
-    by_name = simulate(scenario_from_yaml(text, source="by_name.yaml"))
+    try:
+        by_name = simulate(scenario_from_yaml(text, source="by_name.yaml"))
+    finally:
+        CONTROLLERS.unregister(pair.name)  # other tests see only the built-ins
     np.testing.assert_array_equal(by_name.states, custom_result.states)
 
 

@@ -68,6 +68,16 @@ class Registry[T](Mapping[str, T]):
         self._entries[name] = entry
         return entry
 
+    def unregister(self, name: str) -> T:
+        """Removes the entry called ``name`` and returns it.
+
+        Raises:
+            UnknownNameError: When there is none.
+        """
+        entry = self[name]
+        del self._entries[name]
+        return entry
+
     def lookup(self, name: str) -> T:
         """The entry called ``name``.
 
