@@ -7,6 +7,7 @@ from pathlib import Path
 from usv_drake.cli.arguments import EXIT_OK, add_scenario_arguments, load
 from usv_drake.outputs.files import write_atomically
 from usv_drake.scenario.schema import AVOIDANCE_LAWS, ESCAPE_STRATEGIES
+from usv_drake.scenario.vessel_model import VESSEL_MODELS
 from usv_drake.studies.compare import (
     format_table,
     run_variants,
@@ -47,8 +48,8 @@ def add_commands(commands) -> None:
         "--plant",
         dest="plants",
         action="append",
-        choices=("kinematic", "otter"),
-        help="a vessel model to run (repeatable; default: kinematic and otter)",
+        choices=VESSEL_MODELS.names(),
+        help="a vessel model to run (repeatable; default: every registered one)",
     )
     plants.add_argument("--figure", type=Path, help="write paths and formation errors (PNG)")
     plants.add_argument("--json", type=Path, help="write every run's metrics as JSON")
@@ -75,7 +76,7 @@ def compare_command(args: argparse.Namespace) -> int:
 
 def compare_plants_command(args: argparse.Namespace) -> int:
     """Runs the scenario once per vessel model; prints the table, writes JSON and figure."""
-    plants = args.plants or ["kinematic", "otter"]
+    plants = args.plants or list(VESSEL_MODELS.names())
     runs = compare_plants(args.scenario, plants, args.overrides)
     print(comparison_table(runs))
     if args.json:

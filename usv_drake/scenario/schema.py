@@ -200,9 +200,6 @@ class OtterConfig:
     substeps: int = at_least(2, 1)
 
 
-PLANTS = ("kinematic", "otter")
-
-
 # --- Generators: a compact description of a fleet, expanded at load time. ---
 
 
@@ -313,6 +310,10 @@ class Scenario:
         environment: Current and wind (``plant: otter``).
         generate: Generators expanded at load time into vessels, adjacency and obstacles.
         fleet_mode: ``per_vessel``, ``vectorized`` or ``auto`` (per-vessel for small fleets).
+        controller: The leader and follower controllers: a registered pair (``paper``, the
+            paper's laws) or an import path ``module:attribute`` of a
+            ``usv_drake.ControllerPair``, looked up in the scenario file's folder and the
+            working directory.
     """
 
     name: str = ""
@@ -340,6 +341,7 @@ class Scenario:
     environment: EnvironmentParams = field(default_factory=EnvironmentParams)
     generate: Generate | None = None
     fleet_mode: str = one_of("auto", FLEET_MODES)
+    controller: str = "paper"
 
     def __getstate__(self) -> dict:
         """The fields only: a copy or a pickle leaves the validated view behind."""

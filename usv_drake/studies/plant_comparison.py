@@ -16,7 +16,6 @@ from usv_drake.analysis.columns import columns, metrics_table
 from usv_drake.analysis.result import SimulationResult
 from usv_drake.outputs.figures import save_figure
 from usv_drake.scenario.loading import load_scenario
-from usv_drake.scenario.schema import PLANTS
 from usv_drake.simulation import simulate
 
 
@@ -142,7 +141,6 @@ def write_comparison_figure(runs: list[PlantRun], path: Path) -> None:
 
 
 __all__ = [
-    "PLANTS",
     "PlantRun",
     "compare_plants",
     "comparison_summary",

@@ -1,0 +1,138 @@
+"""The vessel model ``otter``: Fossen's 3-DOF Otter USV, steered by an autopilot.
+
+Each vessel is an :class:`~usv_drake.systems.otter_plant.OtterPlant` (``usv_3``) driven by
+an :class:`~usv_drake.systems.autopilot.OtterAutopilot` (``autopilot_3``) that turns the
+formation controller's velocity command into propeller commands; one ``environment``
+(current and wind) acts on every plant and autopilot. Its sections of a scenario are
+``otter``, ``autopilot`` and ``environment``.
+"""
+
+import copy
+import math
+
+from pydrake.systems.framework import DiagramBuilder
+
+from usv_drake.errors import Problem
+from usv_drake.model.environment import EnvironmentParams
+from usv_drake.model.otter_autopilot import AutopilotParams
+from usv_drake.model.otter_dynamics import KNOT, OtterModel, OtterParams
+from usv_drake.model.otter_dynamics import otter_model as derive_otter_model
+from usv_drake.scenario.schema import Scenario, vessel_tag
+from usv_drake.scenario.vessel_model import VesselPlants, register_vessel_model
+from usv_drake.systems.autopilot import OtterAutopilot
+from usv_drake.systems.environment import Environment
+from usv_drake.systems.otter_plant import OtterPlant
+
+#: The Otter's top speed (6 knots), the most its autopilot may ask for.
+OTTER_MAX_SPEED = OtterParams().max_speed_knots * KNOT
+
+
+class OtterVesselModel:
+    """The Otter USV with its autopilot, in a current and a wind (per-vessel fleets only)."""
+
+    name = "otter"
+    supports_vectorized = False
+
+    def validate(self, scenario: Scenario) -> list[Problem]:
+        """Problems with the ``otter``, ``autopilot`` and ``environment`` sections.
+
+        Args:
+            scenario: A type-checked scenario.
+
+        Returns:
+            The problems found.
+        """
+        # Signs, finiteness and integer bounds are declared on the fields themselves
+        # (usv_drake.scenario.schema); what is left relates several values.
+        problems: list[Problem] = []
+        pilot, current = scenario.autopilot, scenario.environment.current
+        if current.speed_amplitude > current.speed:
+            problems.append(
+                Problem(
+                    "environment.current.speed_amplitude",
+                    f"must not exceed the mean speed {current.speed} (the speed would turn "
+                    "negative)",
+                )
+            )
+        top_speed = OTTER_MAX_SPEED
+        if math.isfinite(pilot.max_speed) and pilot.max_speed > top_speed:
+            problems.append(
+                Problem(
+                    "autopilot.max_speed",
+                    f"must not exceed the Otter's top speed {top_speed:.3f} m/s, got "
+                    f"{pilot.max_speed}",
+                )
+            )
+        return problems
+
+    def add_plants(self, builder: DiagramBuilder, scenario: Scenario) -> VesselPlants:
+        """Adds one Otter plant and autopilot per vessel, and the environment they share.
+
+        Each autopilot reads its plant's state and body velocities and the environment and
+        drives the plant's propellers; its velocity command input is the vessel's command.
+
+        Args:
+            builder: The diagram builder.
+            scenario: A validated scenario with ``plant: otter``.
+
+        Returns:
+            The plants, their state ports, the autopilots' command inputs, and every system.
+        """
+        model = otter_model(scenario)
+        pilot = autopilot_params(scenario)
+        environment = builder.AddNamedSystem(
+            "environment", Environment(environment_params(scenario))
+        )
+        systems = {"environment": environment}
+        plants, autopilots = [], []
+        for i, name in enumerate(scenario.names):
+            tag = vessel_tag(name)
+            plant = OtterPlant(
+                scenario.initial_poses[i], model, scenario.time_step, scenario.otter.substeps
+            )
+            plant = builder.AddNamedSystem(f"usv_{tag}", plant)
+            autopilot = builder.AddNamedSystem(f"autopilot_{tag}", OtterAutopilot(model, pilot))
+            builder.Connect(environment.environment_port, plant.environment_port)
+            builder.Connect(environment.environment_port, autopilot.environment_port)
+            builder.Connect(plant.state_port, autopilot.state_port)
+            builder.Connect(plant.body_velocity_port, autopilot.body_velocity_port)
+            builder.Connect(autopilot.propeller_command_port, plant.command_port)
+            systems[plant.get_name()] = plant
+            systems[autopilot.get_name()] = autopilot
+            plants.append(plant)
+            autopilots.append(autopilot)
+        return VesselPlants(
+            plants=plants,
+            state_ports=[plant.state_port for plant in plants],
+            command_ports=[autopilot.velocity_command_port for autopilot in autopilots],
+            systems=systems,
+        )
+
+
+def otter_model(scenario: Scenario) -> OtterModel:
+    """The Otter's coefficients with the scenario's payload and propeller lag.
+
+    Args:
+        scenario: A validated scenario.
+
+    Returns:
+        The derived model.
+    """
+    params = OtterParams(
+        payload_mass=scenario.otter.payload_mass,
+        propeller_time_constant=scenario.otter.propeller_time_constant,
+    )
+    return derive_otter_model(params)
+
+
+def autopilot_params(scenario: Scenario) -> AutopilotParams:
+    """The autopilot's gains and limits from the scenario (a copy the system keeps)."""
+    return copy.deepcopy(scenario.autopilot)
+
+
+def environment_params(scenario: Scenario) -> EnvironmentParams:
+    """The current and the wind from the scenario (a copy the system keeps)."""
+    return copy.deepcopy(scenario.environment)
+
+
+OTTER = register_vessel_model(OtterVesselModel())
