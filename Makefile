@@ -8,7 +8,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 SCENARIO ?= scenarios/paper.yaml
 
-.PHONY: run test lint format diagrams bench clean
+.PHONY: run test lint format diagrams docs bench clean
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -24,17 +24,22 @@ test: $(STAMP)
 	$(BIN)/python -m pytest -q -n auto
 
 lint: $(STAMP)
-	$(BIN)/ruff check usv_drake tests examples
-	$(BIN)/ruff format --check usv_drake tests examples
+	$(BIN)/ruff check usv_drake tests examples tools
+	$(BIN)/ruff format --check usv_drake tests examples tools
 	$(BIN)/lint-imports
 
 format: $(STAMP)
-	$(BIN)/ruff format usv_drake tests examples
-	$(BIN)/ruff check --fix usv_drake tests examples
+	$(BIN)/ruff format usv_drake tests examples tools
+	$(BIN)/ruff check --fix usv_drake tests examples tools
 
 # Regenerates the committed diagram graphs in diagrams/ (a test fails when they are stale).
 diagrams: $(STAMP)
 	$(BIN)/usv-drake diagrams --out diagrams
+
+# Regenerates docs/scenario_reference.md from the schema's docstrings (a test fails when it
+# is stale).
+docs: $(STAMP)
+	$(BIN)/python tools/scenario_reference.py
 
 bench: $(STAMP)
 	$(BIN)/usv-drake bench speed
