@@ -4,6 +4,8 @@ It shares no code with usv_drake on purpose: the project's Drake diagram must ag
 at every step, and both must match the checkpoints printed in ALGORITHM.md.
 """
 
+import math
+
 import numpy as np
 
 GOAL = np.array([12.0, 12.0])
@@ -33,60 +35,100 @@ ADJACENCY = np.array(
 LEADER = 5
 
 
-def run(steps=1000, stop_at_goal=True, seed=5489):
-    """Returns (positions (T, 6, 2), velocities (T, 6, 2), escape steps)."""
+def run(
+    steps=1000,
+    stop_at_goal=True,
+    seed=5489,
+    *,
+    goal=GOAL,
+    obstacles=OBSTACLES,
+    adjacency=ADJACENCY,
+    leader=LEADER,
+    initial=INITIAL,
+    offsets=OFFSETS,
+):
+    """Returns (positions (T, N, 2), velocities (T, N, 2), escape steps).
+
+    The keywords replace the paper's inputs, as a user would edit the original program:
+    another goal, other point obstacles, another graph with its leader (whose own row of
+    the adjacency matrix is never read) and other initial poses and offsets.
+    """
     kn, gamma, k0, beta, dmax, r = 0.2, 0.5, 1.0, 10.0, 2.0, 1.0
     vmax, amax, dt = 0.5, 0.5, 0.1
-    n = len(INITIAL)
+    n = len(initial)
+    # Plain Python floats, one axis at a time: + - × / and √ round as IEEE says in any
+    # code, so the result does not depend on how numpy vectorises. The transcendental
+    # functions are numpy's, as the project's. Vectors are (x, y) tuples.
+    goal = (float(goal[0]), float(goal[1]))
+    obstacles = [(float(x), float(y)) for x, y in obstacles]
+    offsets = [(float(x), float(y)) for x, y in offsets]
+    links = [[(j, float(adjacency[i][j])) for j in range(n) if adjacency[i][j]] for i in range(n)]
 
-    def confine(v, u):
-        u = np.clip(u, v - amax * dt, v + amax * dt)
-        return np.clip(u, -vmax, vmax)
+    def confine(v, u):  # per axis: within a_max·Δt of v first, then within ±v_max
+        x = min(max(u[0], v[0] - amax * dt), v[0] + amax * dt)
+        y = min(max(u[1], v[1] - amax * dt), v[1] + amax * dt)
+        return min(max(x, -vmax), vmax), min(max(y, -vmax), vmax)
+
+    def norm(x, y):
+        return math.sqrt(x * x + y * y)
 
     def repulse(p, points):
-        force = np.zeros(2)
-        for q in points:
-            d = np.linalg.norm(p - q)
+        # ALGORITHM.md: Σ (1/d - 1/R) / d³ · (p - q), term by term, with d³ = d·d·d (numpy's
+        # ** 3 is pow, which rounds differently in scalar and array code).
+        fx = fy = 0.0
+        for qx, qy in points:
+            dx, dy = p[0] - qx, p[1] - qy
+            d = norm(dx, dy)
             if d <= r:
-                force += (1 / d - 1 / r) / d**3 * (p - q)
-        return force
+                c = (1 / d - 1 / r) / (d * d * d)
+                fx, fy = fx + c * dx, fy + c * dy
+        return fx, fy
 
     def sat(s):
-        length = np.linalg.norm(s)
-        return s if length == 0 else min(length, dmax) * s / length
+        length = norm(*s)
+        if length == 0:
+            return s
+        m = min(length, dmax)
+        return m * s[0] / length, m * s[1] / length
 
     rng = np.random.RandomState(seed)
-    p = INITIAL[:, :2].copy()
-    v = np.zeros((n, 2))
-    previous = p.copy()
-    positions, velocities, escapes = [p.copy()], [v.copy()], []
+    p = [(float(x), float(y)) for x, y, _ in initial]
+    v = [(0.0, 0.0)] * n
+    previous = p
+    positions, velocities, escapes = [p], [v], []
     for k in range(steps):
-        u = np.zeros((n, 2))
-        to_goal = GOAL - p[LEADER]
-        dist = min(np.linalg.norm(to_goal), dmax)
-        th = np.arctan2(to_goal[1], to_goal[0])
-        u_leader = kn * dist * np.array([np.cos(th), np.sin(th)]) + beta * repulse(
-            p[LEADER], OBSTACLES
+        u = [None] * n
+        tx, ty = goal[0] - p[leader][0], goal[1] - p[leader][1]
+        dist = min(norm(tx, ty), dmax)
+        th = np.arctan2(ty, tx)
+        fx, fy = repulse(p[leader], obstacles)
+        u_leader = (
+            kn * dist * float(np.cos(th)) + beta * fx,
+            kn * dist * float(np.sin(th)) + beta * fy,
         )
         if dist > 1 and abs(u_leader[0]) <= 0.1 and abs(u_leader[1]) <= 0.1:
-            u_leader = np.array([-1 + 2 * rng.random_sample(), -1 + 2 * rng.random_sample()])
+            u_leader = (-1 + 2 * rng.random_sample(), -1 + 2 * rng.random_sample())
             escapes.append(k + 1)
-        u[LEADER] = u_leader
+        u[leader] = u_leader
         for i in range(n):
-            if i == LEADER:
+            if i == leader:
                 continue
-            s = np.zeros(2)
-            for j in range(n):
-                if ADJACENCY[i, j]:
-                    e = (previous[j] - p[i]) - (OFFSETS[j] - OFFSETS[i])
-                    s += ADJACENCY[i, j] * (2 - np.exp(-(e @ e))) * e
-            ideal = k0 * v[LEADER] + gamma * sat(s)
-            others = [p[j] for j in range(n) if j != i] + list(OBSTACLES)
-            u[i] = confine(v[i], ideal) + beta * repulse(p[i], others)
-        v = np.array([confine(v[i], u[i]) for i in range(n)])
-        previous, p = p, p + dt * v
-        positions.append(p.copy())
-        velocities.append(v.copy())
-        if stop_at_goal and np.linalg.norm(p[LEADER] - GOAL) < 0.5:
+            sx = sy = 0.0
+            for j, a in links[i]:
+                ex = (previous[j][0] - p[i][0]) - (offsets[j][0] - offsets[i][0])
+                ey = (previous[j][1] - p[i][1]) - (offsets[j][1] - offsets[i][1])
+                c = a * (2 - float(np.exp(-(ex * ex + ey * ey))))
+                sx, sy = sx + c * ex, sy + c * ey
+            satx, saty = sat((sx, sy))
+            ideal = (k0 * v[leader][0] + gamma * satx, k0 * v[leader][1] + gamma * saty)
+            others = [p[j] for j in range(n) if j != i] + obstacles
+            cx, cy = confine(v[i], ideal)
+            fx, fy = repulse(p[i], others)
+            u[i] = (cx + beta * fx, cy + beta * fy)
+        v = [confine(v[i], u[i]) for i in range(n)]
+        previous, p = p, [(p[i][0] + dt * v[i][0], p[i][1] + dt * v[i][1]) for i in range(n)]
+        positions.append(p)
+        velocities.append(v)
+        if stop_at_goal and norm(p[leader][0] - goal[0], p[leader][1] - goal[1]) < 0.5:
             break
     return np.array(positions), np.array(velocities), escapes

@@ -56,10 +56,12 @@ def test_every_law_broadcasts_over_a_fleet_with_padding_masks(law):
 
 
 def test_improved_law_with_exponent_zero_is_the_traditional_law():
+    # Equal to rounding only: the traditional law is evaluated in ALGORITHM.md's order.
     for point in map(np.array, POINTS):
-        np.testing.assert_array_equal(
+        np.testing.assert_allclose(
             improved_repulsion(point, OBSTACLES, GOAL, 1.0, 1.0, 0.0, 3.0),
             traditional_repulsion(point, OBSTACLES, 1.0, 1.0),
+            rtol=1e-14,
         )
 
 

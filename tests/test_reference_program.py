@@ -1,9 +1,13 @@
 """Simulator-based regression: the Drake diagram reproduces ALGORITHM.md §2 exactly."""
 
+import json
+import math
+
 import numpy as np
 import pytest
 
 from usv_drake import simulate
+from usv_drake.model import consensus_term, saturate, traditional_repulsion
 from usv_drake.scenario.loading import scenario_from_yaml
 
 from . import reference_program
@@ -130,3 +134,168 @@ def test_communication_range_cuts_links_when_vessels_drift_apart():
     # With the link cut the follower has no neighbour and no feed-forward: it never moves.
     np.testing.assert_array_equal(cut.positions[:, 1], np.tile([-5.0, 0.0], (41, 1)))
     assert linked.positions[-1, 1, 0] > -4.0
+
+
+# --- The reference program on other inputs -------------------------------------------------
+#
+# Seeded random variants of the reference scenario, as a user would edit the original
+# program: 3-8 point obstacles near the leader's route, another goal, another connected
+# graph with a named leader (whose own row of the adjacency matrix is filled in and must be
+# ignored, as the original ignores it), weighted links in some, the stop rule on and off.
+
+VARIANTS = 50
+
+
+def reference_variant(index):
+    """The inputs of variant ``index``, as keywords of :func:`reference_program.run`."""
+    rng = np.random.default_rng(20260 + index)
+    n = len(reference_program.INITIAL)
+    leader = int(rng.integers(n))
+    initial = reference_program.INITIAL.copy()
+    offsets = reference_program.OFFSETS - reference_program.OFFSETS[leader]
+    goal = rng.uniform([6.0, 6.0], [16.0, 16.0])
+    start = initial[leader, :2]
+    route = goal - start
+    normal = np.array([-route[1], route[0]]) / np.linalg.norm(route)
+    count = int(rng.integers(3, 9))
+    along = rng.uniform(0.15, 0.9, count)
+    across = rng.uniform(-1.2, 1.2, count)
+    obstacles = start + along[:, None] * route + across[:, None] * normal
+    # A spanning tree rooted at the leader, then a few more links (cycles among followers
+    # allowed), some of them weighted.
+    adjacency = np.zeros((n, n))
+    reached = [leader]
+    for follower in rng.permutation([i for i in range(n) if i != leader]):
+        adjacency[follower, rng.choice(reached)] = 1.0
+        reached.append(int(follower))
+    extra = rng.random((n, n)) < 0.15
+    adjacency[extra] = 1.0
+    if index % 3 == 0:
+        adjacency *= rng.choice([0.5, 1.0, 1.5], size=(n, n))
+    np.fill_diagonal(adjacency, 0.0)
+    adjacency[leader] = 0.0
+    if index % 2 == 1:  # the original never reads the leader's row: fill it in
+        adjacency[leader, [i for i in range(n) if i != leader][: 1 + index % 3]] = 1.0
+    return {
+        "goal": goal,
+        "obstacles": obstacles,
+        "adjacency": adjacency,
+        "leader": leader,
+        "initial": initial,
+        "offsets": offsets,
+        "stop_at_goal": index % 4 < 2,
+        "seed": 5489 if index % 5 else 1000 + index,
+    }
+
+
+def variant_scenario(variant, fleet_mode):
+    """The project's scenario for a variant (JSON is YAML; floats keep every bit)."""
+    names = [f"usv_{i + 1}" for i in range(len(variant["initial"]))]
+    document = {
+        "vessels": [
+            {"name": name, "pose": [float(v) for v in pose], "offset": [float(v) for v in offset]}
+            for name, pose, offset in zip(
+                names, variant["initial"], variant["offsets"], strict=True
+            )
+        ],
+        "adjacency": variant["adjacency"].tolist(),
+        "leader": names[variant["leader"]],
+        "goal": [float(v) for v in variant["goal"]],
+        "goal_tolerance": 0.5,
+        "obstacles": [{"position": [float(x), float(y)]} for x, y in variant["obstacles"]],
+        "gains": {
+            "goal": 0.2,
+            "consensus": 0.5,
+            "leader_feedforward": 1.0,
+            "repulsion": 10.0,
+            "saturation_length": 2.0,
+        },
+        "limits": {"max_speed": 0.5, "max_acceleration": 0.5},
+        "sensing": {
+            "detection_range": 1.0,
+            "leader_sees_vessels": False,
+            "followers_see_vessels": True,
+        },
+        "avoidance": {"law": "traditional", "gain": 1.0},
+        "escape": {"strategy": "random_kick", "stall_speed": 0.1, "min_goal_distance": 1.0},
+        "communication": {"delay_steps": 1},
+        "time_step": 0.1,
+        "steps": 1000,
+        "stop_at_goal": variant["stop_at_goal"],
+        "seed": variant["seed"],
+        "fleet_mode": fleet_mode,
+    }
+    return scenario_from_yaml(json.dumps(document), source=f"variant ({fleet_mode})")
+
+
+def test_variants_cover_what_they_claim():
+    variants = [reference_variant(i) for i in range(VARIANTS)]
+    assert {len(v["obstacles"]) for v in variants} == set(range(3, 9))
+    assert len({v["leader"] for v in variants}) == 6
+    assert {v["stop_at_goal"] for v in variants} == {True, False}
+    assert any(np.any(v["adjacency"][v["leader"]]) for v in variants)
+    assert any(set(np.unique(v["adjacency"])) - {0.0, 1.0} for v in variants)
+    assert len({tuple(v["goal"]) for v in variants}) == VARIANTS
+
+
+def test_the_laws_round_as_the_specification_writes_them():
+    # Term by term in plain floats, ALGORITHM.md's order: the fleet-shaped (vectorised)
+    # and the one-vessel calls must give these exact bits.
+    rng = np.random.default_rng(3)
+    positions = rng.uniform(-1, 1, (40, 2))
+    points = rng.uniform(-1, 1, (40, 7, 2))
+    obstacles = np.concatenate([points, np.zeros((40, 7, 1))], axis=-1)
+    fleet = traditional_repulsion(positions, obstacles, 1.0, 1.0)
+    neighbours, offsets = points[:, :3], rng.uniform(-1, 1, (40, 3, 2))
+    weights = rng.choice([0.5, 1.0, 2.0], (40, 3))
+    consensus = consensus_term(positions, neighbours, offsets, weights)
+    long_or_short = rng.uniform(-3, 3, (40, 2))
+    saturated = saturate(long_or_short, 2.0)
+    for i, (x, y) in enumerate(positions.tolist()):
+        fx = fy = 0.0
+        for qx, qy in points[i].tolist():
+            dx, dy = x - qx, y - qy
+            d = math.sqrt(dx * dx + dy * dy)
+            if d <= 1.0:
+                c = (1 / d - 1 / 1.0) / (d * d * d)
+                fx, fy = fx + c * dx, fy + c * dy
+        assert (
+            (fx, fy)
+            == tuple(fleet[i])
+            == tuple(traditional_repulsion(positions[i], obstacles[i], 1.0, 1.0))
+        )
+        sx = sy = 0.0
+        for (nx, ny), (ox, oy), a in zip(
+            neighbours[i].tolist(), offsets[i].tolist(), weights[i].tolist(), strict=True
+        ):
+            ex, ey = (nx - x) - ox, (ny - y) - oy
+            c = a * (2 - float(np.exp(-(ex * ex + ey * ey))))
+            sx, sy = sx + c * ex, sy + c * ey
+        assert (sx, sy) == tuple(consensus[i])
+        sx, sy = long_or_short[i].tolist()
+        length = math.sqrt(sx * sx + sy * sy)
+        m = min(length, 2.0)
+        assert (m * sx / length, m * sy / length) == tuple(saturated[i])
+    assert np.count_nonzero(np.any(fleet != 0, axis=1)) > 20  # most see an obstacle in range
+
+
+@pytest.mark.parametrize("index", range(VARIANTS))
+def test_a_variant_agrees_with_the_transcription_at_every_step(index):
+    variant = reference_variant(index)
+    fleet = simulate(variant_scenario(variant, "vectorized"))
+    positions, velocities, escapes = reference_program.run(**variant)
+    assert fleet.states.shape[0] == len(positions)
+    if not variant["stop_at_goal"]:
+        assert len(positions) == 1001
+    np.testing.assert_allclose(fleet.positions, positions, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(fleet.states[:, :, 3:5], velocities, rtol=0, atol=1e-12)
+    assert fleet.escape_steps == escapes
+    if index % 5 == 0:  # the per-vessel diagram, on every fifth variant
+        single = simulate(variant_scenario(variant, "per_vessel"))
+        # Positions and velocities bit for bit; the derived heading to an ulp (the
+        # per-vessel plant takes math.atan2, the fleet numpy's, which round differently).
+        np.testing.assert_array_equal(
+            single.states[..., [0, 1, 3, 4]], fleet.states[..., [0, 1, 3, 4]]
+        )
+        np.testing.assert_array_max_ulp(single.states[..., 2], fleet.states[..., 2], maxulp=1)
+        assert single.escape_steps == fleet.escape_steps

@@ -122,7 +122,11 @@ def build_vectorized_fleet(
     sensors = builder.AddNamedSystem("fleet_sensors", FleetSensor(search, size))
     builder.Connect(plant.state_port, sensors.fleet_state_port)
 
-    edges = topology.edges()  # (sender, receiver), by receiver then sender
+    # (sender, receiver), by receiver then sender. The leader listens to no one: a row the
+    # scenario fills in for a named leader is ignored, as in the per-vessel diagram.
+    edges = [(j, i) for j, i in topology.edges() if i != leader]
+    adjacency = topology.adjacency.copy()
+    adjacency[leader] = 0.0
     senders = np.array([j for j, _ in edges], dtype=np.intp)
     receivers = np.array([i for _, i in edges], dtype=np.intp)
     initial_states = np.zeros((size, STATE_SIZE))
@@ -158,7 +162,7 @@ def build_vectorized_fleet(
     params = FleetFollowerParams(
         leader=leader,
         offsets=offsets,
-        adjacency=topology.adjacency,
+        adjacency=adjacency,
         goals=np.asarray(scenario.goal, dtype=float) + offsets,
         consensus_gain=gains.consensus,
         leader_feedforward=gains.leader_feedforward,

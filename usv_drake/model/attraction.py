@@ -21,7 +21,9 @@ def goal_attraction(
         The attraction, same shape as ``position``; zero at the goal.
     """
     to_goal = np.asarray(goal, dtype=float) - position
-    distance = np.hypot(to_goal[..., 0:1], to_goal[..., 1:2])
+    # √(x·x + y·y) rather than hypot: it rounds as the reference program's transcription.
+    x, y = to_goal[..., 0:1], to_goal[..., 1:2]
+    distance = np.sqrt(x * x + y * y)
     heading = np.arctan2(to_goal[..., 1:2], to_goal[..., 0:1])
     magnitude = gain * np.minimum(distance, max_length)
     # The reference program goes through the angle (cos, sin of atan2); so do we, to stay

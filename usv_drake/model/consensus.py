@@ -27,10 +27,13 @@ def saturate(vector: np.ndarray, max_length: float) -> np.ndarray:
     Returns:
         ``min(|s|, max_length) * s / |s|``, same shape.
     """
-    length = np.hypot(vector[..., 0:1], vector[..., 1:2])
-    # Vectors already short enough (zero among them) are returned unscaled.
-    scale = max_length / np.maximum(length, max_length)
-    return vector * scale
+    # Evaluated as ALGORITHM.md writes it, (min(|s|, d) · s) / |s| with |s| = √(x·x + y·y),
+    # so that it rounds as the reference program does (a short vector comes back within an
+    # ulp of itself, not necessarily equal); the zero vector stays zero.
+    x, y = vector[..., 0:1], vector[..., 1:2]
+    length = np.sqrt(x * x + y * y)
+    safe = np.where(length == 0.0, 1.0, length)
+    return np.minimum(length, max_length) * vector / safe
 
 
 def consensus_term(
@@ -56,6 +59,10 @@ def consensus_term(
         The consensus term, shape ``(..., 2)``.
     """
     errors = (neighbour_positions - position[..., None, :]) - relative_offsets
-    coefficients = weights * edge_weight(errors)
-    # (..., 1, M) @ (..., M, 2): for one follower this is the same product as ``c @ errors``.
-    return np.matmul(coefficients[..., None, :], errors)[..., 0, :]
+    terms = (weights * edge_weight(errors))[..., None] * errors
+    # Summed one neighbour at a time, in order, as ALGORITHM.md's Σ and the reference
+    # program do: a matrix product may fuse or reorder the additions and round otherwise.
+    total = np.zeros(np.broadcast_shapes(position.shape, terms.shape[:-2] + (2,)))
+    for j in range(terms.shape[-2]):
+        total = total + terms[..., j, :]
+    return total

@@ -55,7 +55,16 @@ def traditional_repulsion(
     """Traditional APF repulsion ``Σ k (1/ρ - 1/ρ₀) / ρ² · unit(p - q)`` over ``ρ ≤ ρ₀``.
 
     ``ρ`` is the distance to the obstacle's surface (its centre for a point obstacle). With
-    ``k = 1`` and ``ρ₀ = R`` this is the reference program's ``compute_repulsion``.
+    ``k = 1`` and ``ρ₀ = R`` this is the reference program's ``repulse``.
+
+    It is evaluated in the order ALGORITHM.md writes it, ``(1/d - 1/R) / d³ · (p - q)``,
+    generalised to a radius as ``k ((1/ρ - 1/ρ₀) / (ρ·ρ·d)) · (p - q)`` with ``d = |p - q|``
+    (for a point ``ρ = d``). Only IEEE operations that round the same everywhere are used
+    (``d = √(Δx·Δx + Δy·Δy)``, ``d³ = d·d·d``; no hypot, pow or dot, whose results
+    differ between scalar and array code by an ulp), and the terms are added one obstacle
+    at a time in the given order. The reference program's dynamics near obstacles amplify a
+    1-ulp difference to millimetres, so this order is what lets a transcription of the
+    original, one vessel or a whole fleet, agree to the last bit.
 
     Args:
         position: Position(s), shape ``(..., 2)``: one vessel, or a fleet.
@@ -67,11 +76,22 @@ def traditional_repulsion(
     Returns:
         The repulsive force, shape ``(..., 2)``; zero beyond ``ρ₀``.
     """
-    distance, away = _surface_geometry(position, obstacles)
+    delta = position[..., None, :] - obstacles[..., :2]
+    dx, dy = delta[..., 0], delta[..., 1]
+    centre_distance = np.sqrt(dx * dx + dy * dy)
+    # Exactly on a centre there is no direction: push along +x, as the other laws do.
+    on_centre = centre_distance == 0.0
+    direction = np.where(on_centre[..., None], [1.0, 0.0], delta)
+    length = np.where(on_centre, 1.0, centre_distance)
+    distance = centre_distance - obstacles[..., 2]
     rho = np.maximum(distance, _distance_floor(influence_range))
-    magnitude = gain * (1.0 / rho - 1.0 / influence_range) / rho**2
-    magnitude = np.where(_active(distance, influence_range, mask), magnitude, 0.0)
-    return np.matmul(magnitude[..., None, :], away)[..., 0, :]
+    scale = gain * ((1.0 / rho - 1.0 / influence_range) / (rho * rho * length))
+    scale = np.where(_active(distance, influence_range, mask), scale, 0.0)
+    terms = scale[..., None] * direction
+    force = np.zeros(np.broadcast_shapes(position.shape, terms.shape[:-2] + (2,)))
+    for j in range(terms.shape[-2]):
+        force = force + terms[..., j, :]
+    return force
 
 
 def traditional_repulsion_potential(
