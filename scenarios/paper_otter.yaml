@@ -1,11 +1,14 @@
-# The paper's scenario sailed by Otter USVs (Fossen's 3-DOF model, 2 m long, 80 kg) with
-# an autopilot each. Geometry is the reference program's scaled by 4 (offsets 6 m,
-# obstacles 4x as far apart, detection range 4 m); speeds by 3 (1.5 m/s per axis, about
-# the Otter's cruise speed), so times scale by 4/3 and gains are re-tuned to match.
+# The paper's scenario sailed by Otter USVs (Fossen's model reduced to 3 DOF, 2 m long,
+# 80 kg) with an autopilot each. Geometry is the reference program's scaled by 8 (offsets
+# 12 m, obstacles 8x as far apart, detection range 8 m: the Otter's 5 m turning circle must
+# fit inside it as the point vessel's 0.5 m does inside 1 m); speeds by 3 (1.5 m/s per
+# axis, about the Otter's cruise speed), so times scale by 8/3 and the gains with them
+# (K_N and gamma x 3/8, repulsion gain k x 3 * 8^3 = 1536, stall speed x 3). The formation
+# law's acceleration limit is lifted: the hull's own inertia limits it.
 name: paper_otter
 description: >
-  The paper's reference scenario at the Otter's scale: leader usv_6 sails from (-10, -12)
-  to (48, 48) past five obstacles; followers keep their slots by consensus (Eq. 25).
+  The paper's reference scenario at the Otter's scale: leader usv_6 sails from (-20, -24)
+  to (96, 96) past five obstacles; followers keep their slots by consensus (Eq. 25).
 plant: otter
 vessels:
   - {name: usv_1, pose: [-32.0, -12.0, 0.0], offset: [-12.0, 12.0]}

@@ -2,8 +2,9 @@
 
 Reference figures are Fossen's (Handbook of Marine Craft Hydrodynamics and Motion Control,
 2021, and the Python Vehicle Simulator's ``otter.py``): X_u = 24.4 g / U_max with
-U_max = 6 kn, so a constant total thrust T gives the steady surge speed T / X_u; one
-propeller at full speed turns the Otter on a circle of about 5 m at about 1.5 m/s.
+U_max = 6 kn; a constant total thrust T gives the steady surge speed at which X_u u, less
+the push of the payload's trim, equals T. Against Fossen's own program's output see
+tests/test_otter_fidelity.py.
 """
 
 import math
@@ -26,21 +27,26 @@ from usv_drake.model.otter_dynamics import (
     otter_step,
     propeller_speed_for_thrust,
     propeller_thrust,
+    steady_surge_speed,
+    surge_resistance,
+    trim_angle,
+    trim_force,
     wind_load,
 )
 from usv_drake.systems.environment import Environment, EnvironmentParams, environment_at
 from usv_drake.systems.otter_plant import OtterPlant
 
 MODEL = otter_model()
+BARE = otter_model(OtterParams(quasi_static_trim=False))  # the 3-DOF reduction alone
 CALM = np.zeros(2)
 DT = 0.1
 
 
-def sail(state, command, seconds, current=CALM, wind=CALM, substeps=2):
+def sail(state, command, seconds, current=CALM, wind=CALM, substeps=2, model=MODEL):
     """Advances one Otter with a constant propeller command; returns every state."""
     states = [np.asarray(state, dtype=float)]
     for _ in range(round(seconds / DT)):
-        states.append(otter_step(states[-1], command, current, wind, MODEL, DT, substeps))
+        states.append(otter_step(states[-1], command, current, wind, model, DT, substeps))
     return np.array(states)
 
 
@@ -52,23 +58,75 @@ def test_surge_damping_is_fossens():
     expected = 24.4 * GRAVITY / (6 * KNOT)
     assert MODEL.surge_damping == pytest.approx(expected, rel=1e-14)
     assert MODEL.surge_damping == pytest.approx(77.55, abs=0.01)
-    # Mass and inertia of the horizontal plane, from the published parameters.
+
+
+def test_mass_matrix_and_damping_from_hull_and_payload_positions():
+    # The CG of the 55 kg hull at x = 0.2 m and the 25 kg payload at x = 0.05 m.
+    x_g = (55 * 0.2 + 25 * 0.05) / 80
+    assert MODEL.cg[0] == pytest.approx(0.153125, rel=1e-15)
+    assert MODEL.cg[2] == pytest.approx((55 * -0.2 + 25 * -0.35) / 80, rel=1e-15)
+    # Fossen's dyadic, yaw entry: the hull's radius of gyration 0.25 L, the hull moved by
+    # the combined CG, the payload by its own position; then about the origin.
+    i_z = 55 * (0.25 * 2.0) ** 2 + 55 * x_g**2 + 25 * 0.05**2
+    m33 = i_z + 80 * x_g**2 + 1.7 * i_z
     np.testing.assert_allclose(
-        MODEL.mass_matrix, [[85.5, 0, 0], [0, 162.5, 11.0], [0, 11.0, 41.445078125]], rtol=1e-12
+        MODEL.mass_matrix,
+        [[80 + 5.5, 0, 0], [0, 80 + 82.5, 80 * x_g], [0, 80 * x_g, m33]],
+        rtol=1e-14,
     )
+    np.testing.assert_allclose(MODEL.mass_matrix, MODEL.mass_matrix.T, rtol=0, atol=0)
+    assert m33 == pytest.approx(42.6514502, abs=1e-7)
+    # Linear sway and yaw damping from 1 s time constants (Y_v is not zero).
+    assert MODEL.sway_damping == pytest.approx(162.5, rel=1e-15)
+    assert MODEL.yaw_damping == pytest.approx(m33, rel=1e-15)
+    # Draft from the displacement, and Hoerner's coefficient at B/2T = 0.64.
+    assert MODEL.draft == pytest.approx(80 / 1025 / (2 * 0.4 * 0.25 * 2.0), rel=1e-15)
+    assert MODEL.crossflow_coefficient == pytest.approx(1.00418, abs=1e-5)
+    assert MODEL.params.propeller_time_constant == 0.1
 
 
-@pytest.mark.parametrize(("thrust", "speed"), [(60.0, 0.77), (120.0, 1.55), (200.0, 2.58)])
-def test_steady_surge_speed_is_thrust_over_x_u(thrust, speed):
+def test_trim_is_the_straight_running_equilibrium_of_the_6dof_model():
+    u = np.linspace(-1.5, 3.3, 9)
+    theta = trim_angle(u, MODEL)
+    p = MODEL.params
+    # Its own equation, to rounding: payload moment about the centre of flotation, pitch
+    # restoring, the Munk and the heave damping moments.
+    munk = 55.0 - 5.5
+    residual = (
+        MODEL.payload_weight * (p.flotation_centre_x - 0.05) * np.cos(theta)
+        + MODEL.payload_weight * 0.35 * np.sin(theta)
+        - MODEL.pitch_stiffness * theta
+        + (munk * u**2 - p.flotation_centre_x * MODEL.heave_damping * u) * np.tan(theta)
+    )
+    np.testing.assert_allclose(residual, 0.0, atol=1e-12)
+    assert np.all(theta < 0)  # bow down: the payload sits ahead of the centre of flotation
+    # Fossen's README: about 0.028 rad at half thrust; the push is W_p sin|θ| forward.
+    assert trim_angle(np.array(0.859), MODEL) == pytest.approx(-0.0277, abs=2e-4)
+    np.testing.assert_allclose(trim_force(u, MODEL), -25 * GRAVITY * np.sin(theta))
+    np.testing.assert_array_equal(trim_force(u, BARE), 0.0)
+    # Held beyond the range where the 6-DOF hull keeps a pitch equilibrium.
+    assert trim_angle(np.array(8.0), MODEL) == trim_angle(np.array(6.0), MODEL)
+    assert np.isfinite(trim_angle(np.array(1e3), MODEL))
+
+
+@pytest.mark.parametrize(
+    ("thrust", "speed", "bare_speed"),
+    [(60.0, 0.861, 0.774), (120.0, 1.643, 1.547), (200.0, 2.695, 2.579)],
+)
+def test_steady_surge_speed_balances_thrust_damping_and_trim(thrust, speed, bare_speed):
     n = float(propeller_speed_for_thrust(np.array(thrust / 2), MODEL))
     assert 2 * float(propeller_thrust(np.array(n), MODEL)) == pytest.approx(thrust, rel=1e-12)
-    states = sail(at_rest(), np.array([n, n]), 60.0)
-    final = states[-1]
-    # Straight ahead, no sway or yaw, and the speed of the linear damping law.
-    assert final[3] == pytest.approx(thrust / MODEL.surge_damping, rel=1e-9)
-    assert final[3] == pytest.approx(speed, abs=0.005)
+    final = sail(at_rest(), np.array([n, n]), 60.0)[-1]
+    # Straight ahead, no sway or yaw, at the speed where X_u u less the trim's push is T.
+    assert float(surge_resistance(np.array(final[3]), MODEL)) == pytest.approx(thrust, rel=1e-9)
+    assert final[3] == pytest.approx(float(steady_surge_speed(thrust, MODEL)), rel=1e-9)
+    assert final[3] == pytest.approx(speed, abs=0.001)
     assert abs(final[4]) < 1e-12 and abs(final[5]) < 1e-12
     assert final[1] == 0.0 and final[2] == 0.0
+    # Without the trim: the linear damping law, T / X_u.
+    bare = sail(at_rest(), np.array([n, n]), 60.0, model=BARE)[-1]
+    assert bare[3] == pytest.approx(thrust / BARE.surge_damping, rel=1e-9)
+    assert bare[3] == pytest.approx(bare_speed, abs=0.001)
 
 
 def test_steady_surge_through_the_drake_plant():
@@ -85,7 +143,7 @@ def test_steady_surge_through_the_drake_plant():
     context = plant.GetMyContextFromRoot(simulator.get_context())
     x, y, theta, vx, vy = plant.state_port.Eval(context)
     u, v, r = plant.body_velocity_port.Eval(context)
-    assert u == pytest.approx(120.0 / MODEL.surge_damping, rel=1e-9)
+    assert u == pytest.approx(float(steady_surge_speed(120.0, MODEL)), rel=1e-9)
     # Heading north: the world velocity is the surge speed along +y.
     assert theta == pytest.approx(math.pi / 2)
     assert vy == pytest.approx(u, rel=1e-12) and abs(vx) < 1e-12
@@ -109,8 +167,9 @@ def turning_circle():
 def test_one_propeller_at_full_speed_turns_a_circle_of_about_5_m():
     radius, speed, yaw_rate, steady = turning_circle()
     print(f"turning circle: radius {radius:.3f} m at {speed:.3f} m/s, r = {yaw_rate:.4f} rad/s")
-    assert radius == pytest.approx(5.0, rel=0.25)
-    assert speed == pytest.approx(1.5, rel=0.25)
+    # Fossen's otter.py: 5.02 m at 1.545 m/s (tests/test_otter_fidelity.py compares closely).
+    assert radius == pytest.approx(5.02, rel=0.05)
+    assert speed == pytest.approx(1.545, rel=0.05)
     # The left propeller pushes the bow to starboard: clockwise, r < 0, with z up.
     assert yaw_rate < 0
     # A steady turn: speed over the circle is the yaw rate times the radius.
@@ -119,33 +178,46 @@ def test_one_propeller_at_full_speed_turns_a_circle_of_about_5_m():
 
 
 def test_rk4_substeps_agree():
-    # A hard manoeuvre (full turn, then reversing one propeller) in a current and a wind.
+    # A hard manoeuvre (a full turn from rest) in a current and a wind: the default two
+    # substeps against eight (measured: 1.8e-4 m and 5e-6 m/s apart after 30 s; one
+    # substep, h = T_n, is 3.7e-3 m off).
     command = np.array([MODEL.n_max, 0.0])
     current, wind = np.array([0.2, -0.1]), np.array([-4.0, 3.0])
-    one = sail(at_rest(), command, 30.0, current=current, wind=wind, substeps=1)
-    four = sail(at_rest(), command, 30.0, current=current, wind=wind, substeps=4)
-    np.testing.assert_allclose(one[-1, :2], four[-1, :2], atol=1e-5)
-    np.testing.assert_allclose(one[-1, 3:6], four[-1, 3:6], atol=1e-6)
+    two = sail(at_rest(), command, 30.0, current=current, wind=wind, substeps=2)
+    eight = sail(at_rest(), command, 30.0, current=current, wind=wind, substeps=8)
+    np.testing.assert_allclose(two[-1, :2], eight[-1, :2], atol=3e-4)
+    np.testing.assert_allclose(two[-1, 3:6], eight[-1, 3:6], atol=1e-5)
 
 
 def test_propeller_and_speed_limits_hold():
     # Commanding twice the largest shaft speed: the propellers saturate at n_max and the
-    # Otter tops out at U_max = 6 kn.
+    # Otter tops out at Fossen's 3.220 m/s (6 kn, 3.086 m/s, without the trim's push).
     states = sail(at_rest(), np.array([2 * MODEL.n_max, 2 * MODEL.n_max]), 60.0)
     assert np.all(states[:, 6:8] <= MODEL.n_max + 1e-9)
-    assert np.all(states[:, 3] <= 6 * KNOT + 1e-9)
-    assert states[-1, 3] == pytest.approx(6 * KNOT, rel=1e-9)
+    assert np.all(states[:, 3] <= MODEL.max_speed + 1e-9)
+    assert states[-1, 3] == pytest.approx(MODEL.max_speed, rel=1e-9)
+    assert MODEL.max_speed == pytest.approx(3.2197, abs=1e-4)
+    assert BARE.max_speed == pytest.approx(6 * KNOT, rel=1e-12)
     reverse = sail(at_rest(), np.array([-2 * MODEL.n_max, -2 * MODEL.n_max]), 60.0)
     assert np.all(reverse[:, 6:8] >= MODEL.n_min - 1e-9)
     # Reverse bollard pull is 13.6 kg·g against 24.4 kg·g forward.
-    assert reverse[-1, 3] == pytest.approx(-13.6 / 24.4 * 6 * KNOT, rel=1e-9)
+    expected = float(steady_surge_speed(-13.6 * GRAVITY, MODEL))
+    assert reverse[-1, 3] == pytest.approx(expected, rel=1e-9)
+    bare = sail(at_rest(), np.array([-2 * BARE.n_max, -2 * BARE.n_max]), 60.0, model=BARE)
+    assert bare[-1, 3] == pytest.approx(-13.6 / 24.4 * 6 * KNOT, rel=1e-9)
 
 
 def test_propeller_lag_is_first_order():
-    states = sail(at_rest(), np.array([50.0, -50.0]), 1.0)
+    slow = otter_model(OtterParams(propeller_time_constant=1.0))
+    states = sail(at_rest(), np.array([50.0, -50.0]), 1.0, model=slow)
     # After one time constant (1 s) the shaft speed is 1 - 1/e of the step.
     np.testing.assert_allclose(
         states[-1, 6:8], [50 * (1 - math.exp(-1)), -50 * (1 - math.exp(-1))], rtol=1e-6
+    )
+    # Fossen's 0.1 s, integrated with the default substeps: within 1e-4 of the law.
+    fast = sail(at_rest(), np.array([50.0, -50.0]), 0.1, substeps=2)
+    np.testing.assert_allclose(
+        fast[-1, 6:8], [50 * (1 - math.exp(-1)), -50 * (1 - math.exp(-1))], rtol=1e-3
     )
 
 
@@ -175,14 +247,14 @@ def test_autopilot_turn_rate_limit_holds_in_a_u_turn():
 def test_autopilot_speed_limit_and_tracking():
     params = AutopilotParams(max_speed=2.0)
     states = autopilot_sail([3.0, 3.0], 60.0, params)
-    # The surge loop overshoots its set point by 1.2 % (the propellers lag by 1 s).
-    print(f"speed limit 2.0: peak surge {states[:, 3].max():.4f} m/s")
-    assert np.all(states[:, 3] <= 2.0 * 1.015)
+    # The surge loop's feed-forward is the resistance at the set point (damping less the
+    # trim's push) and the propellers lag 0.1 s: no overshoot to speak of.
+    print(f"speed limit 2.0: peak surge {states[:, 3].max():.6f} m/s")
+    assert np.all(states[:, 3] <= 2.0 * 1.001)
     assert states[-1, 2] == pytest.approx(math.pi / 4, abs=1e-3)
     assert states[-1, 3] == pytest.approx(2.0, abs=1e-5)
-    # Sway has no linear damping in Fossen's model (Y_v = 0): what is left of the turn's
-    # side-slip decays slowly, by cross-flow drag alone.
-    assert abs(states[-1, 4]) < 0.01
+    # Sway is damped linearly (Y_v = M₂₂ / 1 s): the turn's side-slip is gone.
+    assert abs(states[-1, 4]) < 1e-6
 
 
 def test_autopilot_compensates_a_known_current():
@@ -222,23 +294,31 @@ def ground_velocity(state):
 
 
 def test_propellers_off_the_vessel_drifts_with_the_current():
+    # The bare 3-DOF model: moving with the water is an equilibrium, it drifts exactly
+    # with the current.
     direction = 1.0
     current = 0.5 * np.array([math.cos(direction), math.sin(direction)])
-    # Moving with the water is an equilibrium: it drifts exactly with the current.
     drifting = np.array([0.0, 0.0, 0.3, *(0.5 * np.array([math.cos(0.7), math.sin(0.7)])), 0, 0, 0])
-    states = sail(drifting, np.zeros(2), 30.0, current=current)
+    states = sail(drifting, np.zeros(2), 30.0, current=current, model=BARE)
     np.testing.assert_allclose(ground_velocity(states[-1]), current, atol=1e-12)
     np.testing.assert_allclose(states[-1, :2], 30.0 * current, atol=1e-10)
     # At rest, bow into the current's direction: surge damping carries it up to the current.
-    aligned = sail(at_rest(direction), np.zeros(2), 60.0, current=current)
+    aligned = sail(at_rest(direction), np.zeros(2), 60.0, current=current, model=BARE)
     np.testing.assert_allclose(ground_velocity(aligned[-1]), current, atol=1e-9)
-    # Spinning and sailing through the water: it stops spinning and ends up with the water.
+    # Spinning and sailing through the water: it stops spinning and ends up with the water
+    # (sway and yaw are damped with 1 s time constants).
     start = np.array([0.0, 0.0, 0.3, 1.0, -0.2, 0.3, 0.0, 0.0])
-    spun = sail(start, np.zeros(2), 120.0, current=current)
+    spun = sail(start, np.zeros(2), 120.0, current=current, model=BARE)
     relative = [np.linalg.norm(ground_velocity(s) - current) for s in spun]
-    assert abs(spun[-1, 5]) < 1e-4
-    # The relative speed falls to 1 cm/s; sway, with no linear damping (Y_v = 0), goes last.
-    assert relative[-1] < 0.01 and relative[-1] < 0.01 * relative[0]
+    assert abs(spun[-1, 5]) < 1e-9
+    assert relative[-1] < 1e-9
+    # With Fossen's trim the payload's weight pushes a trimmed hull ahead through the
+    # water, propellers off: 8 cm/s along the bow, as his 6-DOF model's equilibrium.
+    creep = float(steady_surge_speed(0.0, MODEL))
+    assert creep == pytest.approx(0.0826, abs=1e-4)
+    trimmed = sail(at_rest(direction), np.zeros(2), 60.0, current=current)
+    bow = np.array([math.cos(direction), math.sin(direction)])
+    np.testing.assert_allclose(ground_velocity(trimmed[-1]), current + creep * bow, atol=1e-9)
 
 
 def test_slowly_varying_current_is_followed():
@@ -258,25 +338,28 @@ def test_slowly_varying_current_is_followed():
     worst = 0.0
     for k in range(1500):
         environment = environment_at(params, k * DT)
-        state = otter_step(state, np.zeros(2), environment[:2], CALM, MODEL, DT, 2)
+        state = otter_step(state, np.zeros(2), environment[:2], CALM, BARE, DT, 2)
         if k > 300:
             worst = max(worst, float(np.linalg.norm(ground_velocity(state) - environment[:2])))
-    # The hull lags the turning current sideways, where only cross-flow drag acts: in a
-    # quasi-steady balance M₂₂ a = ½ ρ T C_d L v² with a the current's largest sideways
-    # acceleration 0.4 · 0.5 · 2π/300 m/s².
-    p = MODEL.params
+    # The (bare) hull lags the turning current sideways: in a quasi-steady balance
+    # M₂₂ a = Y_v v + ½ ρ T C_d L' v², with a the current's largest sideways acceleration
+    # 0.4 · 0.5 · 2π/300 m/s² and L' = 1.05 L (Fossen's 21 stations, L/20 each).
+    p = BARE.params
     acceleration = 0.4 * 0.5 * 2 * math.pi / 300.0
-    drag = 0.5 * p.water_density * MODEL.draft * p.crossflow_drag_coefficient * p.length
-    expected = math.sqrt(MODEL.mass_matrix[1, 1] * acceleration / drag)
-    print(f"varying current: worst lag {worst:.4f} m/s, quasi-steady estimate {expected:.4f}")
-    assert worst == pytest.approx(expected, rel=0.3)
+    drag = 0.5 * p.crossflow_water_density * BARE.draft * BARE.crossflow_coefficient * 1.05 * 2.0
+    damping = BARE.sway_damping
+    expected = (
+        -damping + math.sqrt(damping**2 + 4 * drag * BARE.mass_matrix[1, 1] * acceleration)
+    ) / (2 * drag)
+    print(f"varying current: worst lag {worst:.5f} m/s, quasi-steady estimate {expected:.5f}")
+    assert worst == pytest.approx(expected, rel=0.1)
 
 
 def test_wind_from_astern_balances_the_surge_damping():
     wind = np.array([5.0, 0.0])
-    states = sail(at_rest(), np.zeros(2), 120.0, wind=wind)
+    states = sail(at_rest(), np.zeros(2), 120.0, wind=wind, model=BARE)
     u = states[-1, 3]
-    p = MODEL.params
+    p = BARE.params
     coefficient = 0.5 * p.air_density * p.wind_coefficients[0] * p.frontal_wind_area
     # c (V - u)² = X_u u, the root below V.
     a, b, c = coefficient, -(2 * coefficient * 5.0 + MODEL.surge_damping), coefficient * 25.0
@@ -322,10 +405,12 @@ def test_dynamics_broadcast_over_a_fleet():
     )
 
 
-def test_payload_changes_the_mass_but_not_the_top_speed():
+def test_payload_changes_the_mass_and_through_the_trim_the_top_speed():
     light = otter_model(OtterParams(payload_mass=0.0))
     assert light.mass == 55.0 and light.mass_matrix[0, 0] == pytest.approx(60.5)
-    assert light.max_speed == pytest.approx(MODEL.max_speed)
+    # No payload, no trim's push: the top speed is U_max, as without the trim.
+    assert light.max_speed == pytest.approx(BARE.max_speed, rel=1e-12)
+    assert MODEL.max_speed > light.max_speed
     with pytest.raises(ValueError, match="hull_mass"):
         otter_model(OtterParams(hull_mass=0.0))
 
@@ -353,6 +438,9 @@ def test_autopilot_commands_are_finite_and_within_the_propeller_limits(
     )
     assert np.all(np.isfinite(n))
     assert np.all(n <= MODEL.n_max + 1e-9) and np.all(n >= MODEL.n_min - 1e-9)
-    # At rest in still water, a zero command leaves the propellers stopped.
+    # At rest in still water, a zero command holds the hull still: both propellers pull
+    # back, evenly, the push of the payload's trim.
     if command == (0.0, 0.0) and current == (0.0, 0.0) and body == (0.0, 0.0, 0.0):
-        np.testing.assert_array_equal(n, [0.0, 0.0])
+        assert n[0] == n[1] < 0
+        total = 2 * float(propeller_thrust(n[0], MODEL))
+        assert total == pytest.approx(-float(trim_force(np.array(0.0), MODEL)), rel=1e-12)

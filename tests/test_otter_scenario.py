@@ -96,11 +96,11 @@ def test_the_environment_reaches_the_plants_and_the_autopilot_compensates():
     )
     assert compensated.states[-1, 0, 0] > 50.0
     # Compensated, it crabs into the current (bow south of east) and holds the line. It
-    # starts at rest over ground, so sliding south through the water at 0.3 m/s; with no
-    # linear sway damping in Fossen's model (Y_v = 0) that side-slip takes a minute to go,
-    # and costs 1.3 m.
+    # starts at rest over ground, so sliding south through the water at 0.3 m/s; sway is
+    # damped with Fossen's 1 s time constant, so that side-slip is gone within seconds and
+    # costs 0.13 m.
     assert compensated.states[-1, 0, 2] == pytest.approx(-np.arctan2(0.3, 1.0), abs=0.01)
-    assert abs(north_compensated) < 1.5
+    assert abs(north_compensated) < 0.2
     assert abs(compensated.states[-1, 0, 4]) < 0.01
     # Without, it points at the goal and is set north until the goal attraction turns it.
     assert north_drifting > 10.0
@@ -141,6 +141,22 @@ def test_bad_otter_keys_name_their_path():
         "autopilot.max_speed",
         "environment.current.speed_amplitude",
     } <= keys
+
+
+def test_a_payload_beyond_the_models_range_is_refused():
+    # Fossen's restoring is linear in the trim: 60 kg trims the hull by 0.3 rad at full
+    # speed (and pushes it 70 % faster); without the trim the hull still floats upright.
+    found = problems_of(BASE + "plant: otter\notter: {payload_mass: 60}\n")
+    ((key, message),) = found
+    assert key == "otter.payload_mass"
+    assert message.startswith("a payload of 60 kg trims the hull by 0.298 rad at full speed")
+    assert message.endswith("keep it under about 44 kg, or turn quasi_static_trim off")
+    scenario_from_yaml(BASE + "plant: otter\notter: {payload_mass: 60, quasi_static_trim: false}\n")
+    scenario_from_yaml(BASE + "plant: otter\notter: {payload_mass: 43}\n")
+    ((key, message),) = problems_of(
+        BASE + "plant: otter\notter: {payload_mass: 500, quasi_static_trim: false}\n"
+    )
+    assert key == "otter.payload_mass" and "would not float upright" in message
 
 
 def test_unknown_otter_key_is_refused():

@@ -8,7 +8,7 @@ from usv_drake.systems.environment import EnvironmentParams
 
 
 def otter_model(scenario: Scenario) -> OtterModel:
-    """The Otter's coefficients with the scenario's payload and propeller lag.
+    """The Otter's coefficients with the scenario's payload, propeller lag and trim.
 
     Args:
         scenario: A validated scenario.
@@ -19,6 +19,7 @@ def otter_model(scenario: Scenario) -> OtterModel:
     params = OtterParams(
         payload_mass=scenario.otter.payload_mass,
         propeller_time_constant=scenario.otter.propeller_time_constant,
+        quasi_static_trim=scenario.otter.quasi_static_trim,
     )
     return derive_otter_model(params)
 

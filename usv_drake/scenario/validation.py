@@ -7,7 +7,7 @@ import re
 import numpy as np
 
 from usv_drake.errors import InputError, Problem
-from usv_drake.model.otter_dynamics import KNOT, OtterParams
+from usv_drake.model.otter_dynamics import KNOT, OtterParams, otter_model
 from usv_drake.model.topology import TopologyError, make_topology, unreachable
 from usv_drake.scenario.schema import (
     AVOIDANCE_LAWS,
@@ -449,6 +449,15 @@ def validate_vessel_model(scenario: Scenario) -> list[Problem]:
             problems.append(Problem(key, f"must be a finite number, got {value}"))
     if otter.substeps < 1:
         problems.append(Problem("otter.substeps", f"must be at least 1, got {otter.substeps}"))
+    if math.isfinite(otter.payload_mass) and otter.payload_mass >= 0:
+        try:  # the hull must float upright, and trim within the model's range
+            otter_model(
+                OtterParams(
+                    payload_mass=otter.payload_mass, quasi_static_trim=otter.quasi_static_trim
+                )
+            )
+        except ValueError as error:
+            problems.append(Problem("otter.payload_mass", str(error)))
     if current.speed_amplitude > current.speed:
         problems.append(
             Problem(
