@@ -16,6 +16,7 @@ from pydrake.geometry import Meshcat, MeshcatParams
 
 from usv_drake.analysis.plots import write_figures
 from usv_drake.build.fleet import build_fleet
+from usv_drake.cli.fidelity import add_fidelity_command
 from usv_drake.errors import InputError, Problem
 from usv_drake.outputs.export import (
     diagram_dot,
@@ -151,6 +152,7 @@ def _make_parser() -> argparse.ArgumentParser:
     _add_bench_speed_table_arguments(speed)
     _add_sweep_command(commands)
     _add_avoidance_commands(commands, benches)
+    add_fidelity_command(commands)
     return parser
 
 
