@@ -22,9 +22,11 @@ from usv_drake.model.otter_dynamics import (
     GRAVITY,
     KNOT,
     OtterParams,
+    heel_angle,
     otter_derivative,
     otter_model,
     otter_step,
+    payload_load,
     propeller_speed_for_thrust,
     propeller_thrust,
     steady_surge_speed,
@@ -37,7 +39,7 @@ from usv_drake.systems.environment import Environment, EnvironmentParams, enviro
 from usv_drake.systems.otter_plant import OtterPlant
 
 MODEL = otter_model()
-BARE = otter_model(OtterParams(quasi_static_trim=False))  # the 3-DOF reduction alone
+BARE = otter_model(OtterParams(quasi_static_attitude=False))  # the bare 3-DOF reduction
 CALM = np.zeros(2)
 DT = 0.1
 
@@ -107,6 +109,28 @@ def test_trim_is_the_straight_running_equilibrium_of_the_6dof_model():
     # Held beyond the range where the 6-DOF hull keeps a pitch equilibrium.
     assert trim_angle(np.array(8.0), MODEL) == trim_angle(np.array(6.0), MODEL)
     assert np.isfinite(trim_angle(np.array(1e3), MODEL))
+
+
+def test_heel_in_a_turn_is_outward_and_moves_the_payloads_weight():
+    # A starboard turn (clockwise, r < 0 here) at 1.5 m/s: the CG above the water heels the
+    # hull outward, to port (φ < 0, starboard down positive), by m z_g r u / (G44 + z_p W).
+    u, r = np.array(1.5), np.array(-0.3)
+    heel = float(heel_angle(u, r, MODEL))
+    z_g = (55 * -0.2 + 25 * -0.35) / 80
+    assert heel == pytest.approx(
+        80 * z_g * 0.3 * 1.5 / (MODEL.roll_stiffness - 0.35 * 25 * GRAVITY)
+    )
+    assert -0.02 < heel < 0
+    x, y, n = payload_load(u, r, MODEL)
+    theta = float(trim_angle(u, MODEL))
+    # The weight leans toward the low (port, +y) side and, 0.05 m ahead, turns the bow there.
+    assert float(y) == pytest.approx(-25 * GRAVITY * math.sin(heel) * math.cos(theta))
+    assert float(y) > 0 and float(n) == pytest.approx(0.05 * float(y))
+    assert float(x) == pytest.approx(float(trim_force(u, MODEL)))
+    # Mirror: the port turn heels to starboard by as much.
+    assert float(heel_angle(u, -r, MODEL)) == -heel
+    assert all(float(f) == 0.0 for f in payload_load(u, r, BARE))
+    assert MODEL.roll_stiffness == pytest.approx(967.27, abs=0.01)  # ρ g ∇ GM_T, GM_T 1.23 m
 
 
 @pytest.mark.parametrize(

@@ -92,7 +92,7 @@ def test_straight_full_speed_within_3_percent(runs):
 
 @pytest.mark.parametrize(
     ("name", "radius_error", "rate_error"),
-    [("turn_left_full_right_off", 0.012, 0.007), ("turn_left_full_right_half", 0.017, 0.011)],
+    [("turn_left_full_right_off", 0.003, 0.002), ("turn_left_full_right_half", 0.003, 0.002)],
 )
 def test_turning_radius_and_yaw_rate_within_5_percent(runs, name, radius_error, rate_error):
     ref, ours = runs[name]
@@ -105,20 +105,20 @@ def test_turning_radius_and_yaw_rate_within_5_percent(runs, name, radius_error, 
     )
     assert radius == pytest.approx(ref_radius, rel=0.05)
     assert rate == pytest.approx(ref_rate, rel=0.05)
-    # What it measures today (1.1 and 1.6 % on the radius, 0.6 and 1.0 % on the rate):
-    # a change of the model shows here first.
+    # What it measures today (0.12 % on both radii, 0.03 % and less on the rates; 1.1 and
+    # 1.6 %, 0.6 and 1.0 % without the heel): a change of the model shows here first.
     assert radius == pytest.approx(ref_radius, rel=radius_error)
     assert rate == pytest.approx(ref_rate, rel=rate_error)
     assert rate < 0  # the left propeller pushes the bow to starboard: clockwise
-    assert speed == pytest.approx(ref_speed, rel=0.01)
+    assert speed == pytest.approx(ref_speed, rel=0.003)
 
 
 @pytest.mark.parametrize(
     ("name", "largest_gap"),
     [
         ("straight_full", 0.12),
-        ("turn_left_full_right_off", 0.25),
-        ("turn_left_full_right_half", 0.5),
+        ("turn_left_full_right_off", 0.07),
+        ("turn_left_full_right_half", 0.07),
     ],
 )
 def test_path_over_the_first_30_s(runs, name, largest_gap):
@@ -129,14 +129,15 @@ def test_path_over_the_first_30_s(runs, name, largest_gap):
     heading_gap = np.abs(np.angle(np.exp(1j * (ours[at, 2] - ref["psi"][first]))))
     sailed = np.sum(np.hypot(*np.diff(ref["xy"][first], axis=0).T))
     print(f"{name}: paths {gap.max():.3f} m apart at most over {sailed:.1f} m sailed")
-    # Measured 0.10, 0.22 and 0.46 m over 92, 45 and 55 m: the 6-DOF hull trims over its
-    # first second while this one trims at once, and the turns differ by 1 % in rate.
+    # Measured 0.10, 0.05 and 0.05 m over 92, 45 and 55 m: the 6-DOF hull trims and heels
+    # over its first second, this one at once.
+    print(f"{name}: headings {heading_gap.max():.4f} rad apart at most")
     assert gap.max() < largest_gap
-    assert heading_gap.max() < 0.12
+    assert heading_gap.max() < 0.01
 
 
 def test_without_the_trim_it_is_the_bare_3dof_reduction():
-    bare = otter_model(OtterParams(quasi_static_trim=False))
+    bare = otter_model(OtterParams(quasi_static_attitude=False))
     states = sail((bare.n_max, bare.n_max), 60.0, bare)
     # Full bollard pull against X_u alone: U_max = 6 kn, 4.1 % short of Fossen's 3.220.
     assert states[-1, 3] == pytest.approx(6 * 0.5144, rel=1e-9)
@@ -164,13 +165,15 @@ def test_fidelity_command_prints_the_side_by_side_table(capsys):
     out = capsys.readouterr().out
     lines = {line.split(" | ")[0].strip("| "): line for line in out.splitlines()}
     off = lines["turn_left_full_right_off"]
-    assert "| 1.545 | 1.552 | +0.5 % |" in off
-    assert "| 0.308 | 0.306 | -0.6 % |" in off
-    assert "| 5.02 | 5.07 | +1.1 % |" in off
+    assert "| 1.545 | 1.546 | +0.1 % |" in off
+    assert "| 0.308 | 0.308 | -0.0 % |" in off
+    assert "| 5.02 | 5.02 | +0.1 % |" in off
+    assert off.endswith("| 0.05 m of 45 m |")
     assert "| 3.220 | 3.220 |" in lines["straight_full"]
-    assert "| 6.48 | 6.58 | +1.6 % |" in lines["turn_left_full_right_half"]
-    assert main(["fidelity", "otter", "--no-trim"]) == 0
-    assert "| 3.220 | 3.086 | -4.1 % |" in capsys.readouterr().out
+    assert "| 6.48 | 6.49 | +0.1 % |" in lines["turn_left_full_right_half"]
+    assert main(["fidelity", "otter", "--bare"]) == 0
+    bare = capsys.readouterr().out
+    assert "| 3.220 | 3.086 | -4.1 % |" in bare and "| 5.02 | 4.86 | -3.1 % |" in bare
 
 
 def test_fidelity_command_refuses_bad_reference_files(tmp_path, capsys):

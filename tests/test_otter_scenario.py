@@ -150,11 +150,13 @@ def test_a_payload_beyond_the_models_range_is_refused():
     ((key, message),) = found
     assert key == "otter.payload_mass"
     assert message.startswith("a payload of 60 kg trims the hull by 0.298 rad at full speed")
-    assert message.endswith("keep it under about 44 kg, or turn quasi_static_trim off")
-    scenario_from_yaml(BASE + "plant: otter\notter: {payload_mass: 60, quasi_static_trim: false}\n")
+    assert message.endswith("keep it under about 44 kg, or turn quasi_static_attitude off")
+    scenario_from_yaml(
+        BASE + "plant: otter\notter: {payload_mass: 60, quasi_static_attitude: false}\n"
+    )
     scenario_from_yaml(BASE + "plant: otter\notter: {payload_mass: 43}\n")
     ((key, message),) = problems_of(
-        BASE + "plant: otter\notter: {payload_mass: 500, quasi_static_trim: false}\n"
+        BASE + "plant: otter\notter: {payload_mass: 500, quasi_static_attitude: false}\n"
     )
     assert key == "otter.payload_mass" and "would not float upright" in message
 

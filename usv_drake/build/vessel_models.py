@@ -19,7 +19,7 @@ def otter_model(scenario: Scenario) -> OtterModel:
     params = OtterParams(
         payload_mass=scenario.otter.payload_mass,
         propeller_time_constant=scenario.otter.propeller_time_constant,
-        quasi_static_trim=scenario.otter.quasi_static_trim,
+        quasi_static_attitude=scenario.otter.quasi_static_attitude,
     )
     return derive_otter_model(params)
 

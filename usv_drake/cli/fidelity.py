@@ -25,7 +25,9 @@ def add_fidelity_command(commands) -> None:
         "--substeps", type=int, default=2, help="RK4 steps per 0.1 s, as otter.substeps"
     )
     otter.add_argument(
-        "--no-trim", action="store_true", help="the bare 3-DOF model, without the payload's trim"
+        "--bare",
+        action="store_true",
+        help="the bare 3-DOF reduction, without the quasi-static trim and heel",
     )
     otter.set_defaults(handler=_otter)
 
@@ -34,7 +36,7 @@ def _otter(args: argparse.Namespace) -> int:
     if args.substeps < 1:
         raise InputError("--substeps", [Problem("", f"must be at least 1, got {args.substeps}")])
     manoeuvres = load_manoeuvres(args.reference)
-    params = dataclasses.replace(OtterParams(), quasi_static_trim=not args.no_trim)
+    params = dataclasses.replace(OtterParams(), quasi_static_attitude=not args.bare)
     print(comparison_table(compare_with_fossen(otter_model(params), manoeuvres, args.substeps)))
     print(
         "\nSteady figures over the last 60 s; yaw rate clockwise positive (Fossen's NED); "

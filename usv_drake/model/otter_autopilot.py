@@ -6,14 +6,14 @@ of the paper's point vessel. A real hull cannot move sideways, so this law
 1. subtracts the current (when compensating for it) to get the velocity wanted through
    the water, and points the bow along it: the desired heading ``ψ_d``;
 2. turns toward it at a limited rate, ``r_d = sat(K_ψ · wrap(ψ_d − ψ), r_max)``, and asks
-   the yaw moment ``τ_N = N_r (1 + q|r_d|) r_d − N_cf(v_r, r_d) − N_C(u_r, v_r, r_d) +
-   M₃₃ ω_r (r_d − r)``: what holds the desired rate at the measured surge and sway through
-   the water (the damping, less the cross-flow drag's and the Coriolis and Munk moments)
-   plus a rate loop of bandwidth ``ω_r``;
+   the yaw moment ``τ_N = N_r (1 + q|r_d|) r_d − N_cf(v_r, r_d) − N_C(u_r, v_r, r_d) −
+   N_p(u_r, r_d) + M₃₃ ω_r (r_d − r)``: what holds the desired rate at the measured surge
+   and sway through the water (the damping, less the cross-flow drag's, the Coriolis and
+   Munk and the heeled payload's moments) plus a rate loop of bandwidth ``ω_r``;
 3. asks for the surge speed ``u_d = min(|w|, U_max) · max(cos e_ψ, 0)`` (slow down while
    pointing the wrong way, never reverse) with the force
    ``τ_X = R(u_d) + M₁₁ ω_u (u_d − u_r)``, with ``R`` the thrust that holds ``u_d``
-   straight ahead (the surge damping less the trim's push, see
+   straight ahead (the surge damping less the trimmed payload's push, see
    :func:`~usv_drake.model.otter_dynamics.surge_resistance`);
 4. allocates ``τ_X`` and ``τ_N`` to the two propellers
    (``T_l + T_r = τ_X``, ``l (T_r − T_l) = τ_N``), saturating with priority to the yaw
@@ -31,6 +31,7 @@ from usv_drake.model.otter_dynamics import (
     OtterModel,
     coriolis_force,
     crossflow_drag,
+    payload_load,
     propeller_speed_for_thrust,
     surge_resistance,
     world_to_body,
@@ -128,16 +129,14 @@ def autopilot_command(
     mass = model.mass_matrix
     quadratic = model.params.yaw_quadratic_factor
     # The yaw moment that holds r_d at the measured surge and sway: the damping, less the
-    # cross-flow drag's and the Coriolis (Munk) moments there; then the rate loop.
+    # cross-flow drag's, the Coriolis (Munk) and the heeled payload's moments there; then
+    # the rate loop.
     _, crossflow = crossflow_drag(relative_sway, desired_rate, model)
     _, _, coriolis = coriolis_force(mass, relative_surge, relative_sway, desired_rate)
+    _, _, payload = payload_load(relative_surge, desired_rate, model)
     hold = model.yaw_damping * (1.0 + quadratic * np.abs(desired_rate)) * desired_rate
-    yaw_moment = (
-        hold
-        - crossflow
-        - coriolis
-        + mass[2, 2] * params.yaw_rate_bandwidth * (desired_rate - yaw_rate)
-    )
+    rate_loop = mass[2, 2] * params.yaw_rate_bandwidth * (desired_rate - yaw_rate)
+    yaw_moment = hold - crossflow - coriolis - payload + rate_loop
     surge_force = surge_resistance(desired_surge, model) + mass[0, 0] * params.surge_bandwidth * (
         desired_surge - relative_surge
     )

@@ -8,8 +8,11 @@ Control*, 2nd ed., Wiley 2021, and ``vehicles/otter.py`` of his Python Vehicle S
 2025) is a 6-DOF model. It is reduced here the way it is built: the 6×6 rigid-body mass
 matrix from the hull's and the payload's positions and Fossen's inertia dyadic, "best
 practice" added mass, and from the 6-DOF matrices the rows and columns of surge, sway and
-yaw. Heave, roll and pitch are left out as degrees of freedom; their one steady effect on
-the horizontal plane, the trim (see :func:`trim_angle`), is kept as a quasi-static term.
+yaw. Heave, roll and pitch are left out as degrees of freedom; their steady effect on the
+horizontal plane is kept as a quasi-static attitude: the hull trims and heels at once to
+the 6-DOF model's equilibrium (see :func:`trim_angle` and :func:`heel_angle`), and the
+payload's weight, which Fossen lets act in the body frame, then has a component in surge
+and sway (:func:`payload_load`).
 
 Frames. The world frame is the project's: ``x, y`` with the heading ``ψ`` measured
 counter-clockwise from ``+x`` (z up). The body frame has ``x`` forward and ``y`` to port.
@@ -26,7 +29,7 @@ The equations of motion are written in the velocity relative to the water,
 ``ν_r = ν − ν_c`` with ``ν_c`` the current in the body frame (Fossen 2021, on currents;
 it holds for an irrotational current, constant over the integration step)::
 
-    M ν̇_r + C(ν_r) ν_r + D ν_r + d(ν_r) = τ_propellers + τ_trim(u_r) + τ_wind
+    M ν̇_r + C(ν_r) ν_r + D ν_r + d(ν_r) = τ_propellers + τ_payload(u_r, r) + τ_wind
     ν̇ = ν̇_r + [r v_c, −r u_c, 0]          (the current seen from a turning hull)
     η̇ = [R(ψ) (u, v), r]
     ṅ_i = (sat(n_i,cmd) − n_i) / T_n        (first-order propeller lag)
@@ -134,9 +137,9 @@ class OtterParams:
         max_forward_thrust: Bollard pull of one propeller forward (N): sets ``n_max``.
         max_reverse_thrust: Bollard pull of one propeller in reverse (N): sets ``n_min``.
         propeller_time_constant: ``T_n`` (s) of the first-order propeller lag.
-        quasi_static_trim: Keep the payload's trim in surge (see :func:`trim_angle`); off,
-            the model is the bare 3-DOF reduction (full thrust then gives 3.086 m/s, not
-            Fossen's 3.220 m/s).
+        quasi_static_attitude: Keep the payload's weight at the hull's quasi-static trim and
+            heel (see :func:`payload_load`); off, the model is the bare 3-DOF reduction
+            (full thrust then gives 3.086 m/s, not Fossen's 3.220 m/s).
         air_density: ``ρ_air`` (kg/m³); not in Fossen's model (it has no air load).
         frontal_wind_area: Projected frontal area above water (m²), an estimate.
         lateral_wind_area: Projected lateral area above water (m²), an estimate.
@@ -171,7 +174,7 @@ class OtterParams:
     max_forward_thrust: float = 0.5 * 24.4 * GRAVITY
     max_reverse_thrust: float = 0.5 * 13.6 * GRAVITY
     propeller_time_constant: float = 0.1
-    quasi_static_trim: bool = True
+    quasi_static_attitude: bool = True
     air_density: float = 1.226
     frontal_wind_area: float = 0.4
     lateral_wind_area: float = 0.7
@@ -203,6 +206,7 @@ class OtterModel:
         strip_width: Weight ``L / n`` of each station (m).
         payload_weight: ``W_p = m_p g`` (N).
         pitch_stiffness: ``G₅₅ = ρ g ∇ GM_L`` (N·m/rad).
+        roll_stiffness: ``G₄₄ = ρ g ∇ GM_T`` (N·m/rad).
         heave_damping: ``−Z_w`` (N·s/m).
         heave_added_mass: ``−Z_ẇ`` (kg).
         n_max: Largest propeller speed (rad/s).
@@ -226,6 +230,7 @@ class OtterModel:
     strip_width: float
     payload_weight: float
     pitch_stiffness: float
+    roll_stiffness: float
     heave_damping: float
     heave_added_mass: float
     n_max: float
@@ -313,26 +318,34 @@ def otter_model(params: OtterParams | None = None) -> OtterModel:
     # 24.4·g / U_max ≈ 77.55 N·s/m for the defaults.
     surge_damping = 2.0 * p.max_forward_thrust / (p.max_speed_knots * KNOT)
 
-    # Hydrostatics of the two pontoons (Fossen 2021, ch. 4), for the trim.
+    # Hydrostatics of the two pontoons (Fossen 2021, ch. 4), for the trim and the heel.
     displaced_volume = mass / p.water_density
     draft = displaced_volume / (2.0 * p.block_coefficient * p.pontoon_beam * p.length)
-    waterplane_area = 2.0 * p.waterplane_coefficient * p.length * p.pontoon_beam
+    cw = p.waterplane_coefficient
+    waterplane_area = 2.0 * cw * p.length * p.pontoon_beam
     longitudinal_moment = 0.8 * 2.0 * p.pontoon_beam * p.length**3 / 12.0
+    transverse_moment = (
+        2.0 / 12.0 * p.length * p.pontoon_beam**3 * 6.0 * cw**3 / ((1.0 + cw) * (1.0 + 2.0 * cw))
+        + waterplane_area * p.pontoon_offset**2
+    )
     keel_to_buoyancy = (2.5 * draft - 0.5 * displaced_volume / (p.length * p.pontoon_beam)) / 3.0
     keel_to_gravity = draft - cg[2]
     metacentric_height = keel_to_buoyancy + longitudinal_moment / displaced_volume - keel_to_gravity
+    transverse_height = keel_to_buoyancy + transverse_moment / displaced_volume - keel_to_gravity
     pitch_stiffness = p.water_density * GRAVITY * displaced_volume * metacentric_height
+    roll_stiffness = p.water_density * GRAVITY * displaced_volume * transverse_height
     heave_added_mass = a_w * hull
     heave_stiffness = p.water_density * GRAVITY * waterplane_area
     heave_mass = rigid_6[2, 2] + heave_added_mass
     heave_damping = (
         2.0 * p.heave_damping_ratio * math.sqrt(heave_stiffness / heave_mass) * heave_mass
     )
-    if not pitch_stiffness > 0:
-        raise ValueError(
-            f"a payload of {payload:g} kg leaves a longitudinal metacentric height of "
-            f"{metacentric_height:.3f} m: the hull would not float upright (GM_L must be > 0)"
-        )
+    for axis, height in (("longitudinal", metacentric_height), ("transverse", transverse_height)):
+        if not height > 0:
+            raise ValueError(
+                f"a payload of {payload:g} kg leaves a {axis} metacentric height of "
+                f"{height:.3f} m: the hull would not float upright (GM must be > 0)"
+            )
 
     coefficient = p.crossflow_drag_coefficient
     if coefficient is None:
@@ -358,19 +371,20 @@ def otter_model(params: OtterParams | None = None) -> OtterModel:
         strip_width=strip_width,
         payload_weight=payload * GRAVITY,
         pitch_stiffness=pitch_stiffness,
+        roll_stiffness=roll_stiffness,
         heave_damping=heave_damping,
         heave_added_mass=heave_added_mass,
         n_max=math.sqrt(p.max_forward_thrust / p.thrust_coefficient_forward),
         n_min=-math.sqrt(p.max_reverse_thrust / p.thrust_coefficient_reverse),
     )
-    if p.quasi_static_trim and payload > 0:
+    if p.quasi_static_attitude and payload > 0:
         trim = float(trim_angle(np.array(model.max_speed), model))
         if not abs(trim) <= MAX_TRIM:
             raise ValueError(
                 f"a payload of {payload:g} kg trims the hull by {abs(trim):.3f} rad at full "
                 f"speed, beyond the {MAX_TRIM} rad of Fossen's linear hydrostatics (and its "
                 "weight would push the hull ahead): keep it under about 44 kg, or turn "
-                "quasi_static_trim off"
+                "quasi_static_attitude off"
             )
     return model
 
@@ -421,21 +435,70 @@ def trim_angle(relative_surge: np.ndarray, model: OtterModel) -> np.ndarray:
     return theta
 
 
-def trim_force(relative_surge: np.ndarray, model: OtterModel) -> np.ndarray:
-    """The surge force of the trim, ``−W_p sin θ(u_r)`` (N): forward when the bow is down.
+def heel_angle(relative_surge: np.ndarray, yaw_rate: np.ndarray, model: OtterModel) -> np.ndarray:
+    """The roll ``φ`` (rad, starboard side down positive, in either frame) of a steady turn.
 
-    Zero when :attr:`OtterParams.quasi_static_trim` is off. See :func:`trim_angle`.
+    The roll row of Fossen's 6-DOF model in a steady turn (``p = q = 0``): the rigid-body
+    Coriolis moment of a CG above the waterline, ``m z_g r u``, against the restoring
+    ``G₄₄ φ`` less the payload's heeling moment ``−z_p W_p φ`` (small angles)::
+
+        φ = m z_g r_NED u / (G₄₄ + z_p W_p)
+
+    The hull heels outward; with ``r = −r_NED`` in the project's frame. What the trim
+    and the heave and roll rates add (a few per cent of it) is left out.
+
+    Args:
+        relative_surge: ``u_r`` (m/s), any shape.
+        yaw_rate: ``r`` (rad/s, counter-clockwise), same shape.
+        model: The Otter model.
+
+    Returns:
+        ``φ``, same shape.
+    """
+    z_g, z_p = model.cg[2], model.params.payload_position[2]
+    stiffness = model.roll_stiffness + z_p * model.payload_weight
+    return -model.mass * z_g * yaw_rate * relative_surge / stiffness
+
+
+def payload_load(relative_surge: np.ndarray, yaw_rate: np.ndarray, model: OtterModel):
+    """The payload's weight in the body frame at the quasi-static trim and heel.
+
+    Fossen's model lets the payload's weight ``W_p`` act along the body axes as the hull
+    trims by ``θ`` and heels by ``φ`` (its buoyancy and the hull's weight stay in the linear
+    restoring, which has no horizontal component). In the project's body frame that is
+    ``X = −W_p sin θ`` (ahead when the bow is down), ``Y = −W_p sin φ cos θ`` (toward the
+    low side) and ``N = x_p Y``. Zero when :attr:`OtterParams.quasi_static_attitude` is off.
+
+    Args:
+        relative_surge: ``u_r`` (m/s), any shape.
+        yaw_rate: ``r`` (rad/s), same shape.
+        model: The Otter model.
+
+    Returns:
+        ``(X, Y, N)``: three arrays of that shape (N, N, N·m).
+    """
+    shape = np.broadcast_shapes(np.shape(relative_surge), np.shape(yaw_rate))
+    if not model.params.quasi_static_attitude or model.payload_weight == 0.0:
+        zero = np.zeros(shape)
+        return zero, zero, zero
+    trim = trim_angle(relative_surge, model)
+    heel = heel_angle(relative_surge, yaw_rate, model)
+    surge = -model.payload_weight * np.sin(trim)
+    sway = -model.payload_weight * np.sin(heel) * np.cos(trim)
+    return surge, sway, model.params.payload_position[0] * sway
+
+
+def trim_force(relative_surge: np.ndarray, model: OtterModel) -> np.ndarray:
+    """The surge force of the payload at the trim, ``−W_p sin θ(u_r)`` (N).
 
     Args:
         relative_surge: ``u_r`` (m/s), any shape.
         model: The Otter model.
 
     Returns:
-        The force, same shape.
+        The force, same shape; zero with the quasi-static attitude off.
     """
-    if not model.params.quasi_static_trim or model.payload_weight == 0.0:
-        return np.zeros(np.shape(relative_surge))
-    return -model.payload_weight * np.sin(trim_angle(relative_surge, model))
+    return payload_load(relative_surge, np.zeros(np.shape(relative_surge)), model)[0]
 
 
 def surge_resistance(relative_surge: np.ndarray, model: OtterModel) -> np.ndarray:
@@ -647,13 +710,15 @@ def otter_derivative(
     left, right = thrust[..., 0], thrust[..., 1]
     crossflow_y, crossflow_n = crossflow_drag(v_r, r, model)
     coriolis_x, coriolis_y, coriolis_n = coriolis_force(model.mass_matrix, u_r, v_r, r)
-    force_x = left + right - model.surge_damping * u_r + coriolis_x + trim_force(u_r, model)
-    force_y = crossflow_y - model.sway_damping * v_r + coriolis_y
+    payload_x, payload_y, payload_n = payload_load(u_r, r, model)
+    force_x = left + right - model.surge_damping * u_r + coriolis_x + payload_x
+    force_y = crossflow_y - model.sway_damping * v_r + coriolis_y + payload_y
     force_n = (
         p.pontoon_offset * (right - left)
         + crossflow_n
         - model.yaw_damping * (1.0 + p.yaw_quadratic_factor * np.abs(r)) * r
         + coriolis_n
+        + payload_n
     )
     # The air load acts on the wind relative to the hull. In calm air (no wind at all) it
     # is left out, as Fossen's model has no air drag (about 0.1 % of the water drag).

@@ -164,14 +164,14 @@ class OtterConfig:
         propeller_time_constant: ``T_n`` of the propellers' first-order lag (s); Fossen's
             0.1 s.
         substeps: Fixed RK4 steps inside each control period.
-        quasi_static_trim: Keep the push of the payload's trim in surge, as Fossen's 6-DOF
+        quasi_static_attitude: Keep the push of the payload's trim in surge, as Fossen's 6-DOF
             model has it (see ``usv_drake.model.otter_dynamics.trim_angle``).
     """
 
     payload_mass: float = 25.0
     propeller_time_constant: float = 0.1
     substeps: int = 2
-    quasi_static_trim: bool = True
+    quasi_static_attitude: bool = True
 
 
 @dataclass

@@ -453,7 +453,8 @@ def validate_vessel_model(scenario: Scenario) -> list[Problem]:
         try:  # the hull must float upright, and trim within the model's range
             otter_model(
                 OtterParams(
-                    payload_mass=otter.payload_mass, quasi_static_trim=otter.quasi_static_trim
+                    payload_mass=otter.payload_mass,
+                    quasi_static_attitude=otter.quasi_static_attitude,
                 )
             )
         except ValueError as error:
