@@ -33,6 +33,11 @@ def subcommands(*command: str) -> list[str]:
     return re.search(r"\{([a-z,-]+)\}", usage).group(1).split(",")
 
 
+def nested(command: str) -> bool:
+    """Whether ``usv-drake COMMAND`` is a group of subcommands (``bench``, ``fidelity``)."""
+    return re.match(rf"usage: usv-drake {command} \[-h\] \{{", help_text(command)) is not None
+
+
 def code_blocks(page: Path) -> list[str]:
     return re.findall(r"```[a-z]*\n(.*?)```", page.read_text(encoding="utf-8"), re.S)
 
@@ -54,9 +59,9 @@ def test_the_readme_lists_every_command_on_a_line_of_its_own():
     commands = subcommands()
     assert len(commands) >= 8
     for command in commands:
-        if command == "bench":
-            for sub in subcommands("bench"):
-                assert re.search(rf"^usv-drake bench {sub}\b", text, re.M), f"bench {sub}"
+        if nested(command):  # a command of commands: each gets its own line
+            for sub in subcommands(command):
+                assert re.search(rf"^usv-drake {command} {sub}\b", text, re.M), f"{command} {sub}"
         else:
             assert re.search(rf"^usv-drake {command}\b", text, re.M), command
 
@@ -69,7 +74,7 @@ def test_every_documented_option_is_an_option_of_its_command():
         words = line.split()
         command = [words[1]]
         assert command[0] in commands, f"{page.name}: {line}"
-        if command[0] == "bench":
+        if nested(command[0]):
             command.append(words[2])
         code = line.split("#")[0]
         options = set(re.findall(r"(?<![\w-])--[a-z][a-z0-9-]*", code)) - {"--help", "--debug"}

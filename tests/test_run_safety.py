@@ -25,7 +25,14 @@ from .conftest import ROOT, SCENARIOS
 REFERENCE = SCENARIOS / "paper_reference.yaml"
 
 
+def _default_interrupt() -> None:
+    # A shell running the suite as a background job starts it with SIGINT ignored, and a
+    # child inherits that; Python only turns SIGINT into KeyboardInterrupt when it is not.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def cli_process(*args, env=None, **kwargs):
+    kwargs.setdefault("preexec_fn", _default_interrupt)
     return subprocess.Popen(
         [sys.executable, "-m", "usv_drake.cli", *map(str, args)],
         stdout=subprocess.PIPE,

@@ -87,7 +87,9 @@ def add_vectorized_fleet(
     sensors = add("fleet_sensors", FleetSensor(search, size))
     builder.Connect(vessels.state_port, sensors.fleet_state_port)
 
-    edges = topology.edges()  # (sender, receiver), by receiver then sender
+    # (sender, receiver), by receiver then sender. The leader listens to no one: a row the
+    # scenario fills in for a named leader is ignored, as in the per-vessel diagram.
+    edges = [(j, i) for j, i in topology.edges() if i != leader]
     senders = np.array([j for j, _ in edges], dtype=np.intp)
     receivers = np.array([i for _, i in edges], dtype=np.intp)
     initial_states = np.zeros((size, STATE_SIZE))

@@ -8,7 +8,7 @@ import argparse
 import sys
 import traceback
 
-from usv_drake.cli import bench, compare, diagram, run, sweep, validate
+from usv_drake.cli import bench, compare, diagram, fidelity, run, sweep, validate
 from usv_drake.cli.arguments import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_OK
 from usv_drake.errors import InputError
 from usv_drake.simulation import SimulationDivergedError
@@ -59,6 +59,7 @@ def make_parser() -> argparse.ArgumentParser:
     compare.add_commands(commands)
     bench.add_command(commands)
     sweep.add_command(commands)
+    fidelity.add_command(commands)
     return parser
 
 

@@ -191,13 +191,17 @@ class OtterConfig:
 
     Attributes:
         payload_mass: Payload on top of the 55 kg hull (kg).
-        propeller_time_constant: ``T_n`` of the propellers' first-order lag (s).
+        propeller_time_constant: ``T_n`` of the propellers' first-order lag (s); Fossen's
+            0.1 s.
         substeps: Fixed RK4 steps inside each control period.
+        quasi_static_attitude: Keep the push of the payload's trim in surge, as Fossen's 6-DOF
+            model has it (see ``usv_drake.model.otter_dynamics.trim_angle``).
     """
 
     payload_mass: float = not_negative(OtterParams.payload_mass)
     propeller_time_constant: float = positive(OtterParams.propeller_time_constant)
     substeps: int = at_least(2, 1)
+    quasi_static_attitude: bool = True
 
 
 # --- Generators: a compact description of a fleet, expanded at load time. ---

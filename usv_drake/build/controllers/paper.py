@@ -75,11 +75,13 @@ def paper_fleet_followers(scenario: Scenario) -> LeafSystem:
     """Every follower's controller in one system, for the vectorised fleet."""
     gains = scenario.gains
     offsets = scenario.offsets
+    adjacency = scenario.topology.adjacency.copy()
+    adjacency[scenario.leader_index] = 0.0  # a named leader's own row is ignored
     return FleetFollowerController(
         FleetFollowerParams(
             leader=scenario.leader_index,
             offsets=offsets,
-            adjacency=scenario.topology.adjacency,
+            adjacency=adjacency,
             goals=np.asarray(scenario.goal, dtype=float) + offsets,
             consensus_gain=gains.consensus,
             leader_feedforward=gains.leader_feedforward,

@@ -45,7 +45,17 @@ class OtterVesselModel:
         # Signs, finiteness and integer bounds are declared on the fields themselves
         # (usv_drake.scenario.schema); what is left relates several values.
         problems: list[Problem] = []
-        pilot, current = scenario.autopilot, scenario.environment.current
+        otter, pilot, current = scenario.otter, scenario.autopilot, scenario.environment.current
+        if math.isfinite(otter.payload_mass) and otter.payload_mass >= 0:
+            try:  # the hull must float upright, and trim within the model's range
+                derive_otter_model(
+                    OtterParams(
+                        payload_mass=otter.payload_mass,
+                        quasi_static_attitude=otter.quasi_static_attitude,
+                    )
+                )
+            except ValueError as error:
+                problems.append(Problem("otter.payload_mass", str(error)))
         if current.speed_amplitude > current.speed:
             problems.append(
                 Problem(
@@ -121,6 +131,7 @@ def otter_model(scenario: Scenario) -> OtterModel:
     params = OtterParams(
         payload_mass=scenario.otter.payload_mass,
         propeller_time_constant=scenario.otter.propeller_time_constant,
+        quasi_static_attitude=scenario.otter.quasi_static_attitude,
     )
     return derive_otter_model(params)
 
