@@ -7,7 +7,9 @@ exact finite answer: it is the preferred point itself when feasible, otherwise t
 the perpendicular on one edge's line, or a vertex where two lines cross. Every candidate is
 computed, the infeasible ones are discarded, and the nearest feasible one is the solution.
 That is ``O(m²)`` candidates for ``m`` rows, evaluated for all vessels at once without a
-loop, and accurate to rounding (a QP solver would stop at its tolerance).
+loop, and accurate to rounding (a QP solver would stop at its tolerance). Rows that hold at
+all four corners of the box hold on all of it, so they are dropped first: what remains
+is usually a handful of rows even when hundreds were given.
 
 Arrays broadcast over leading axes: one vessel has ``point`` of shape ``(2,)`` and
 ``normals`` of shape ``(K, 2)``; a fleet ``(N, 2)`` and ``(N, K, 2)``.
@@ -59,6 +61,33 @@ def box_rows(lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return normals, offsets
 
 
+def _binding_rows(
+    normals: np.ndarray, offsets: np.ndarray, lower: np.ndarray, upper: np.ndarray, lead: tuple
+) -> tuple[np.ndarray, np.ndarray]:
+    """The rows that some corner of the box violates, padded to a common count."""
+    if normals.shape[-2] == 0:
+        return normals, offsets
+    lower = np.broadcast_to(lower, (*lead, 2))
+    upper = np.broadcast_to(upper, (*lead, 2))
+    corners = np.stack(
+        [
+            lower,
+            np.stack([upper[..., 0], lower[..., 1]], -1),
+            upper,
+            np.stack([lower[..., 0], upper[..., 1]], -1),
+        ],
+        axis=-2,
+    )
+    at_corners = np.einsum("...kc,...jc->...kj", normals, corners) - offsets[..., None]
+    needed = ~np.all(at_corners >= 0.0, axis=-1)
+    width = int(needed.sum(axis=-1).max(initial=0))
+    order = np.argsort(~needed, axis=-1, kind="stable")[..., :width]
+    keep = np.take_along_axis(needed, order, axis=-1)
+    picked_n = np.take_along_axis(normals, order[..., None], axis=-2)
+    picked_b = np.take_along_axis(offsets, order, axis=-1)
+    return np.where(keep[..., None], picked_n, 0.0), np.where(keep, picked_b, -1.0)
+
+
 def project(
     point: np.ndarray,
     normals: np.ndarray,
@@ -82,10 +111,12 @@ def project(
         The solution and whether the polygon is non-empty.
     """
     point = np.asarray(point, dtype=float)
-    box_n, box_b = box_rows(np.asarray(lower, float), np.asarray(upper, float))
+    lower, upper = np.asarray(lower, float), np.asarray(upper, float)
+    box_n, box_b = box_rows(lower, upper)
     lead = np.broadcast_shapes(point.shape[:-1], box_b.shape[:-1], np.shape(offsets)[:-1])
     normals = np.broadcast_to(normals, (*lead, *np.shape(normals)[-2:]))
     offsets = np.broadcast_to(offsets, (*lead, np.shape(offsets)[-1]))
+    normals, offsets = _binding_rows(normals, offsets, lower, upper, lead)
     # Unit normals, so that the tolerance and the parallel test are in m/s and radians.
     length = np.hypot(normals[..., 0], normals[..., 1])
     constant = length < ZERO_NORMAL

@@ -331,6 +331,68 @@ def _rows(lines: Lines) -> tuple[np.ndarray, np.ndarray]:
     return normal, np.einsum("kc,kc->k", normal, lines.point)
 
 
+def solve_rows(
+    preferred: np.ndarray,
+    hard_normals: np.ndarray,
+    hard_offsets: np.ndarray,
+    soft_normals: np.ndarray,
+    soft_offsets: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`solve_lines` on rows ``n · v ≥ b``, for many vessels at once.
+
+    Shapes: ``preferred``, ``lower``, ``upper`` ``(..., 2)``; normals ``(..., K, 2)`` and
+    offsets ``(..., K)``, padded with the always-true row ``0 · v ≥ −1``.
+
+    Returns:
+        The velocities ``(..., 2)`` and whether every row held ``(...)``.
+    """
+    normals = np.concatenate([hard_normals, soft_normals], axis=-2)
+    offsets = np.concatenate([hard_offsets, soft_offsets], axis=-1)
+    first = project(preferred, normals, offsets, lower, upper)
+    velocity, held = first.point.copy(), np.asarray(first.feasible).copy()
+    stuck = np.flatnonzero(~held.reshape(-1))
+    if len(stuck) == 0:
+        return velocity, held
+    lead = held.shape
+
+    size = int(np.prod(lead, dtype=np.intp))
+
+    def flat(a: np.ndarray, tail: int) -> np.ndarray:
+        shape = a.shape[a.ndim - tail :]
+        return np.broadcast_to(a, (*lead, *shape)).reshape(size, *shape)[stuck]
+
+    pref, lo, hi = flat(preferred, 1), flat(lower, 1), flat(upper, 1)
+    hn, hb, sn, sb = (
+        flat(hard_normals, 2),
+        flat(hard_offsets, 1),
+        flat(soft_normals, 2),
+        flat(soft_offsets, 1),
+    )
+    rows_n = np.concatenate([hn, sn], axis=-2)
+    rows_b = np.concatenate([hb, sb], axis=-1)
+    # Where even the obstacles' lines and the box conflict, every line is softened.
+    hard_ok = project(pref, hn, hb, lo, hi).feasible
+    soft = np.concatenate(
+        [np.broadcast_to(~hard_ok[:, None], hb.shape), np.ones(sb.shape, bool)], axis=-1
+    )
+    corners = np.stack(
+        [lo, np.stack([hi[:, 0], lo[:, 1]], -1), hi, np.stack([lo[:, 0], hi[:, 1]], -1)], 1
+    )
+    worst = rows_b[:, None, :] - np.einsum("nkc,njc->njk", rows_n, corners)
+    low = np.zeros(len(stuck))
+    high = np.max(np.where(soft[:, None, :], worst, -np.inf), axis=(1, 2)) + 1.0
+    for _ in range(VIOLATION_BISECTIONS):
+        middle = 0.5 * (low + high)
+        ok = project(pref, rows_n, rows_b - soft * middle[:, None], lo, hi).feasible
+        high = np.where(ok, middle, high)
+        low = np.where(ok, low, middle)
+    final = project(pref, rows_n, rows_b - soft * high[:, None], lo, hi).point
+    velocity.reshape(-1, 2)[stuck] = final
+    return velocity, held
+
+
 def solve_lines(
     preferred: np.ndarray,
     hard: Lines,
@@ -341,7 +403,8 @@ def solve_lines(
     """The velocity of the box closest to ``preferred`` on the allowed side of every line.
 
     When there is none, the ``hard`` lines (obstacles) and the box are kept and the largest
-    violation of the ``soft`` lines (neighbours) is minimised, as RVO2's third LP does.
+    violation of the ``soft`` lines (neighbours) is minimised, as RVO2's third LP does;
+    where the hard lines and the box conflict too, all lines are softened alike.
 
     Args:
         preferred: Shape ``(2,)``.
@@ -353,35 +416,19 @@ def solve_lines(
     Returns:
         The velocity and whether every line held.
     """
-    hard_n, hard_b = _rows(hard)
-    soft_n, soft_b = _rows(soft)
-    normals = np.vstack([hard_n, soft_n])
-    offsets = np.concatenate([hard_b, soft_b])
-    boxed = np.minimum(np.maximum(preferred, lower), upper)
-    if np.all(normals @ boxed >= offsets):
-        return boxed, True  # the box's closest point keeps every line: nothing to solve
-    first = project(preferred, normals, offsets, lower, upper)
-    if first.feasible:
-        return first.point, True
-    if not project(preferred, hard_n, hard_b, lower, upper).feasible:
-        # Even the obstacles cannot all be kept within the box: soften every line.
-        hard_n, hard_b, soft_n, soft_b = hard_n[:0], hard_b[:0], normals, offsets
-    corners = np.array([[x, y] for x in (lower[0], upper[0]) for y in (lower[1], upper[1])])
-    low, high = 0.0, float(np.max(soft_b[None, :] - corners @ soft_n.T)) + 1.0
-    normals = np.vstack([hard_n, soft_n])
+    velocity, held = solve_rows(preferred, *_rows(hard), *_rows(soft), lower, upper)
+    return velocity, bool(held)
 
-    def region(violation: float):
-        return project(
-            preferred, normals, np.concatenate([hard_b, soft_b - violation]), lower, upper
-        )
 
-    for _ in range(VIOLATION_BISECTIONS):
-        middle = 0.5 * (low + high)
-        if region(middle).feasible:
-            high = middle
-        else:
-            low = middle
-    return region(high).point, False
+def _padded_rows(rows: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+    """Per-vessel rows stacked to ``(N, K, 2)`` and ``(N, K)``, padded with ``0 · v ≥ −1``."""
+    width = max((len(b) for _, b in rows), default=0)
+    normals = np.zeros((len(rows), width, 2))
+    offsets = np.full((len(rows), width), -1.0)
+    for i, (n, b) in enumerate(rows):
+        normals[i, : len(b)] = n
+        offsets[i, : len(b)] = b
+    return normals, offsets
 
 
 def orca_velocities(
@@ -394,6 +441,9 @@ def orca_velocities(
     moving_velocities: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Every vessel's ORCA velocity.
+
+    The lines are built vessel by vessel (RVO2's obstacle rules are sequential); the LPs
+    of the whole fleet are then solved at once.
 
     Args:
         positions: Shape ``(N, 2)``.
@@ -411,19 +461,21 @@ def orca_velocities(
     """
     positions = np.asarray(positions, float)
     velocities = np.asarray(velocities, float)
+    preferred = np.asarray(preferred, float)
     moving = np.zeros((0, 3)) if moving is None else np.asarray(moving, float).reshape(-1, 3)
     moving_velocities = (
         np.zeros((len(moving), 2)) if moving_velocities is None else moving_velocities
     )
     count = len(positions)
-    result = np.zeros((count, 2))
-    held = np.ones(count, bool)
     lower, upper = velocity_box(
         velocities, params.max_speed, params.max_acceleration, params.time_step
     )
     reach_speed = math.sqrt(2.0) * params.max_speed
-    c, s = math.cos(params.starboard_bias), math.sin(params.starboard_bias)
-    turn = np.array([[c, s], [-s, c]])
+    others_all = np.vstack([positions, moving[:, :2]])
+    velocities_all = np.vstack([velocities, moving_velocities])
+    radius_all = np.concatenate([np.full(count, 2.0 * params.radius), params.radius + moving[:, 2]])
+    share_all = np.concatenate([np.full(count, 0.5), np.ones(len(moving))])
+    hard_rows, soft_rows = [], []
     for i in range(count):
         hard = obstacle_lines(
             positions[i],
@@ -433,30 +485,33 @@ def orca_velocities(
             params.obstacle_time_horizon,
             reach_speed,
         )
-        others = np.vstack([np.delete(positions, i, axis=0), moving[:, :2]])
-        other_v = np.vstack([np.delete(velocities, i, axis=0), moving_velocities])
-        radius = np.concatenate(
-            [np.full(count - 1, 2.0 * params.radius), params.radius + moving[:, 2]]
-        )
-        share = np.concatenate([np.full(count - 1, 0.5), np.ones(len(moving))])
-        gap = np.hypot(*(others - positions[i]).T) if len(others) else np.zeros(0)
+        gap = np.hypot(*(others_all - positions[i]).T)
+        gap[i] = np.inf
         # RVO2 orders neighbours nearest first; the order matters only to its third LP.
         near = np.flatnonzero(gap < params.neighbour_distance)
         near = near[np.argsort(gap[near], kind="stable")]
         soft = neighbour_lines(
             positions[i],
             velocities[i],
-            others[near],
-            other_v[near],
-            radius[near],
-            share[near],
+            others_all[near],
+            velocities_all[near],
+            radius_all[near],
+            share_all[near],
             params.time_horizon,
             params.time_step,
         )
-        result[i], held[i] = solve_lines(preferred[i], hard, soft, lower[i], upper[i])
-        if not params.starboard_bias or len(near) == 0:
-            continue
-        free, _ = solve_lines(preferred[i], hard, Lines(*(x[:0] for x in soft)), lower[i], upper[i])
-        if np.any(result[i] != free):
-            result[i], held[i] = solve_lines(turn @ preferred[i], hard, soft, lower[i], upper[i])
+        hard_rows.append(_rows(hard))
+        soft_rows.append(_rows(soft))
+    hard_n, hard_b = _padded_rows(hard_rows)
+    soft_n, soft_b = _padded_rows(soft_rows)
+    result, held = solve_rows(preferred, hard_n, hard_b, soft_n, soft_b, lower, upper)
+    if params.starboard_bias and soft_b.shape[-1]:
+        free = project(preferred, hard_n, hard_b, lower, upper).point
+        bound = np.any(result != free, axis=-1)
+        if np.any(bound):
+            c, s = math.cos(params.starboard_bias), math.sin(params.starboard_bias)
+            turned = preferred @ np.array([[c, s], [-s, c]]).T
+            again, again_held = solve_rows(turned, hard_n, hard_b, soft_n, soft_b, lower, upper)
+            result = np.where(bound[:, None], again, result)
+            held = np.where(bound, again_held, held)
     return result, held
