@@ -9,7 +9,7 @@ obstacles, all clear of the vessels' starts and of their slots at the goal:
   of the route, at least 2 m apart surface to surface (draws identical to it).
 - ``cup``: one or two concave arcs of buoys across the route, mouth toward the fleet
   (the textbook trap of potential fields). The buoys are closer than a hull's diameter, so
-  an arc is a wall; it spans less than a half circle, so it encloses nothing.
+  an arc is a wall; it spans 120°–200° and stays open, so it encloses nothing.
 - ``on_line``: 3–6 discs centred exactly on the start–goal line (the symmetric trap).
 - ``gap``: a wall of buoys across the route with one gap wider than a hull (by at least
   0.3 m) but narrower than the formation; the wall's ends are 8 m either side of the route.
