@@ -149,3 +149,19 @@ def test_infeasible_lines_minimise_the_largest_violation():
     )
     assert not held
     np.testing.assert_allclose(velocity, [0.0, 0.1], atol=1e-12)
+
+
+def test_one_vessel_at_a_time_gives_the_fleets_rows():
+    rng = np.random.default_rng(2)
+    positions = rng.uniform(-3, 3, (6, 2))
+    velocities = rng.uniform(-V_MAX, V_MAX, (6, 2))
+    preferred = -positions
+    polygons = disc_polygons(np.array([[0.0, 0.0, 0.8]]), 0.02)
+    moving = (np.array([[1.0, -2.0, 0.3]]), np.array([[0.0, 0.3]]))
+    fleet, held = orca_velocities(positions, velocities, preferred, PARAMS, polygons, *moving)
+    for i in range(6):
+        one, one_held = orca_velocities(
+            positions, velocities, preferred, PARAMS, polygons, *moving, only=[i]
+        )
+        np.testing.assert_array_equal(one[0], fleet[i])
+        assert one_held[0] == held[i]

@@ -439,8 +439,9 @@ def orca_velocities(
     polygons: Polygons,
     moving: np.ndarray | None = None,
     moving_velocities: np.ndarray | None = None,
+    only: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Every vessel's ORCA velocity.
+    """Every vessel's ORCA velocity (or those of ``only``).
 
     The lines are built vessel by vessel (RVO2's obstacle rules are sequential); the LPs
     of the whole fleet are then solved at once.
@@ -454,29 +455,33 @@ def orca_velocities(
         moving: Moving obstacles now, rows ``(x, y, radius)``, shape ``(M, 3)``; their
             radius should include ``margin / 2``.
         moving_velocities: Their velocities, shape ``(M, 2)``.
+        only: Indices of the vessels to compute (a per-vessel system asks for its own);
+            None: all.
 
     Returns:
-        The new velocities ``(N, 2)`` (inside each vessel's ``confine`` box) and, per
-        vessel, whether all its lines held ``(N,)``.
+        The new velocities (inside each vessel's ``confine`` box) and, per vessel, whether
+        all its lines held: shapes ``(N, 2)`` and ``(N,)``, or ``(len(only), …)``.
     """
     positions = np.asarray(positions, float)
     velocities = np.asarray(velocities, float)
     preferred = np.asarray(preferred, float)
+    chosen = np.arange(len(positions)) if only is None else np.asarray(only, np.intp).reshape(-1)
     moving = np.zeros((0, 3)) if moving is None else np.asarray(moving, float).reshape(-1, 3)
     moving_velocities = (
         np.zeros((len(moving), 2)) if moving_velocities is None else moving_velocities
     )
     count = len(positions)
     lower, upper = velocity_box(
-        velocities, params.max_speed, params.max_acceleration, params.time_step
+        velocities[chosen], params.max_speed, params.max_acceleration, params.time_step
     )
+    preferred = preferred[chosen]
     reach_speed = math.sqrt(2.0) * params.max_speed
     others_all = np.vstack([positions, moving[:, :2]])
     velocities_all = np.vstack([velocities, moving_velocities])
     radius_all = np.concatenate([np.full(count, 2.0 * params.radius), params.radius + moving[:, 2]])
     share_all = np.concatenate([np.full(count, 0.5), np.ones(len(moving))])
     hard_rows, soft_rows = [], []
-    for i in range(count):
+    for i in chosen:
         hard = obstacle_lines(
             positions[i],
             velocities[i],
