@@ -14,7 +14,7 @@ from usv_drake.model.benchmark_fields import (
     formation_width,
 )
 from usv_drake.scenario.loading import load_scenario
-from usv_drake.studies.obstacle_fields import scenario_with_field
+from usv_drake.scenario.variants import scenario_with_field
 
 SEEDS = range(25)
 STATIC = ("corridor", "cup", "on_line", "gap", "clutter")

@@ -28,6 +28,7 @@ from usv_drake import (
 )
 from usv_drake.errors import Problem
 from usv_drake.model.limits import confine
+from usv_drake.scenario.safety import SAFETY_FILTERS
 from usv_drake.scenario.schema import vessel_tag
 
 from .conftest import ROOT, SCENARIOS
@@ -66,7 +67,8 @@ def test_a_registry_refuses_a_taken_name_unless_told_to_replace():
 def test_the_built_ins_are_registered_by_the_names_scenarios_use():
     assert VESSEL_MODELS.names() == ("kinematic", "otter")
     assert CONTROLLERS.names() == ("paper",)
-    assert LAWS.names() == ("traditional", "improved", "sensor_weighted")
+    assert LAWS.names() == ("traditional", "improved", "sensor_weighted", "orca")
+    assert SAFETY_FILTERS.names() == ("none", "cbf", "orca")
     assert ESCAPES.names() == ("none", "random_kick", "tangent")
     assert [m.supports_vectorized for m in VESSEL_MODELS.values()] == [True, False]
     assert CONTROLLERS["paper"].supports_vectorized

@@ -163,6 +163,17 @@ def simulate(
         onsets = active[:, 1:] & ~active[:, :-1]
         escapes = {names[i]: int(onsets[i].sum()) for i in range(len(names))}
         escape_steps = [int(k) + 2 for k in np.flatnonzero(onsets[leader])]
+    filter_events = None
+    if fleet.event_logs:
+        # Sample k of an event log is the stage's output computed from the state after k
+        # steps, which shapes step k + 1; the last sample shaped no step.
+        filter_events = {}
+        for stage, event_log in fleet.event_logs.items():
+            flags = event_log.FindLog(root).data()[:, : len(t) - 1] > 0.5
+            samples, vessels = np.nonzero(flags.T)
+            filter_events[stage] = [
+                (int(k) + 1, names[i]) for k, i in zip(samples, vessels, strict=True)
+            ]
     # The metrics are not computed here: result.metrics computes them on first use.
     return SimulationResult(
         t=t,
@@ -174,6 +185,7 @@ def simulate(
         obstacles=scenario.obstacle_array,
         escape_steps=escape_steps,
         escapes=escapes,
+        filter_events=filter_events,
         scenario=scenario,
         wall_time={"simulating": simulating},
     )

@@ -174,3 +174,5 @@ register_column(Column("min_clearance", "min clear m", lambda m: m.min_clearance
 register_column(Column("collisions", "collisions", lambda m: m.collisions))
 # The number of the leader's escape steps (metrics.json's "escapes" counts per vessel).
 register_column(Column("escapes", "escape steps", lambda m: len(m.escape_steps)))
+# Steps at which a vessel's safety filter fell back to the brake (infeasible QPs).
+register_column(Column("filter_events", "filter events", lambda m: m.filter_event_count))

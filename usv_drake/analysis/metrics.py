@@ -65,6 +65,10 @@ class RunMetrics(Mapping):
         collisions: Contact onsets, hull with obstacle or hull with hull.
         escapes: With the tangent escape, how many escapes each vessel began (else ``None``,
             and no key in ``metrics.json``).
+        filter_events: With a stage between controllers and plants that reports events
+            (``safety.filter: cbf``: an infeasible QP, after which the vessel brakes), each
+            stage's events as ``[step, vessel]`` pairs, by stage name (else ``None``, and
+            no key in ``metrics.json``).
         extra: The registered metrics' values, by name, in registration order.
     """
 
@@ -88,12 +92,18 @@ class RunMetrics(Mapping):
     hull_radius: float
     collisions: int
     escapes: dict[str, int] | None = None
+    filter_events: dict[str, list[list]] | None = None
     extra: dict[str, Json] = field(default_factory=dict)
 
     @property
     def vessels(self) -> int:
         """Number of vessels (every one has a path length)."""
         return len(self.path_length)
+
+    @property
+    def filter_event_count(self) -> int:
+        """How many filter events the run had (0 without a filter)."""
+        return sum(len(events) for events in (self.filter_events or {}).values())
 
     @property
     def worst_final_formation_error(self) -> float:
@@ -123,14 +133,14 @@ class RunMetrics(Mapping):
     def __getitem__(self, key: str) -> Json:
         if key in self.extra:
             return self.extra[key]
-        if key not in _BUILT_IN or (key == "escapes" and self.escapes is None):
+        if key not in _BUILT_IN or (key in _OPTIONAL and getattr(self, key) is None):
             raise KeyError(key)
         value = getattr(self, key)
         return list(value) if isinstance(value, tuple) else value
 
     def __iter__(self) -> Iterator[str]:
         for key in _BUILT_IN:
-            if key != "escapes" or self.escapes is not None:
+            if key not in _OPTIONAL or getattr(self, key) is not None:
                 yield key
         yield from self.extra
 
@@ -140,6 +150,9 @@ class RunMetrics(Mapping):
 
 #: The built-in keys, in ``metrics.json`` order (the fields' order).
 _BUILT_IN = tuple(f.name for f in fields(RunMetrics) if f.name != "extra")
+
+#: The built-in keys that ``metrics.json`` leaves out when their value is ``None``.
+_OPTIONAL = ("escapes", "filter_events")
 
 
 def _worst(per_follower: dict[str, float]) -> float:
@@ -225,6 +238,9 @@ def summarize(result: "SimulationResult") -> RunMetrics:
         hull_radius=float(scenario.hull_radius),
         collisions=collision_count(positions, result.obstacles, scenario.hull_radius),
         escapes=None if result.escapes is None else dict(result.escapes),
+        filter_events=None
+        if result.filter_events is None
+        else {stage: [[k, v] for k, v in events] for stage, events in result.filter_events.items()},
         extra={name: _plain(metric.compute(result)) for name, metric in METRICS.items()},
     )
 

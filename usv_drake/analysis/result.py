@@ -26,6 +26,10 @@ class SimulationResult:
             used the escape.
         escapes: With the tangent escape, how many escapes each vessel began, by name
             (``None`` with the other strategies, which keep no escape state).
+        filter_events: Per stage between controllers and plants that reports events (the
+            ``cbf`` filter), its ``(step, vessel)`` events: step ``k``'s command, computed
+            from the state after ``k - 1`` steps, was the stage's fallback (the brake).
+            ``None`` when the fleet has no such stage.
         scenario: The scenario that was run.
         wall_time: Seconds spent ``simulating`` (``Initialize`` + ``AdvanceTo``), for
             benchmarks; not part of the results.
@@ -41,6 +45,7 @@ class SimulationResult:
     escape_steps: list[int]
     escapes: dict[str, int] | None
     scenario: Scenario
+    filter_events: dict[str, list[tuple[int, str]]] | None = None
     wall_time: dict[str, float] = field(default_factory=dict)
 
     @cached_property

@@ -35,6 +35,9 @@ class Fleet:
         escape_state_log: When the escape keeps state (``tangent``), logger of every
             vessel's escape state side by side (``None`` otherwise).
         visualizer: The Meshcat visualiser, when the fleet was added with one.
+        event_logs: Per stage between controllers and plants that reports events (the
+            ``cbf`` filter's infeasible QPs), the logger of its per-vessel events, by the
+            stage's name.
         diagram: The diagram, when :func:`usv_drake.build.fleet.build_fleet` built it
             (``None`` after ``add_fleet`` alone: the caller builds it).
     """
@@ -51,6 +54,7 @@ class Fleet:
     draws_log: VectorLogSink
     escape_state_log: VectorLogSink | None = None
     visualizer: System | None = None
+    event_logs: dict[str, VectorLogSink] = field(default_factory=dict)
     diagram: Diagram | None = field(default=None)
 
     @property

@@ -10,6 +10,7 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.framework import DiagramBuilder, OutputPort, System
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Multiplexer
 
+from usv_drake.build.command_stages import add_command_stages
 from usv_drake.build.handles import Fleet
 from usv_drake.model import ESCAPES
 from usv_drake.scenario.controller import (
@@ -119,8 +120,18 @@ def add_per_vessel_fleet(
         builder.Connect(state_ports[i], controller.GetInputPort(STATE))
         if controller.HasInputPort(OBSTACLES):
             builder.Connect(sensors[i].obstacles_port, controller.GetInputPort(OBSTACLES))
-        builder.Connect(controller.GetOutputPort(COMMAND), vessels.command_ports[i])
         controller_list.append(controller)
+
+    commands, event_logs = add_command_stages(
+        builder,
+        scenario,
+        [controller.GetOutputPort(COMMAND) for controller in controller_list],
+        fleet_state.get_output_port(),
+        systems,
+        lambda stage: stage.per_vessel,
+    )
+    for i, command in enumerate(commands):
+        builder.Connect(command, vessels.command_ports[i])
 
     fleet_log = LogVectorOutput(fleet_state.get_output_port(), builder, publish_period=dt)
     fleet_log.set_name("fleet_log")
@@ -161,6 +172,7 @@ def add_per_vessel_fleet(
         draws_log=draws_log,
         escape_state_log=escape_state_log,
         visualizer=visualizer,
+        event_logs=event_logs,
     )
 
 

@@ -21,6 +21,7 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.framework import DiagramBuilder, System
 from pydrake.systems.primitives import LogVectorOutput
 
+from usv_drake.build.command_stages import add_command_stages
 from usv_drake.build.handles import Fleet
 from usv_drake.build.per_vessel import output_or_zeros, scene_spec
 from usv_drake.model.neighbours import NeighbourSearch
@@ -128,7 +129,15 @@ def add_vectorized_fleet(
     builder.Connect(
         leader_controller.GetOutputPort(COMMAND), followers.GetInputPort("leader_command")
     )
-    builder.Connect(followers.GetOutputPort("velocity_commands"), vessels.command_port)
+    commands, event_logs = add_command_stages(
+        builder,
+        scenario,
+        followers.GetOutputPort("velocity_commands"),
+        vessels.state_port,
+        systems,
+        lambda stage: stage.vectorized,
+    )
+    builder.Connect(commands, vessels.command_port)
 
     fleet_log = LogVectorOutput(vessels.state_port, builder, publish_period=dt)
     fleet_log.set_name("fleet_log")
@@ -167,4 +176,5 @@ def add_vectorized_fleet(
         draws_log=draws_log,
         escape_state_log=escape_state_log,
         visualizer=visualizer,
+        event_logs=event_logs,
     )

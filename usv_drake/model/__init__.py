@@ -24,6 +24,7 @@ from usv_drake.model.escape import (
     tangent_push,
 )
 from usv_drake.model.limits import confine
+from usv_drake.model.orca import OrcaLaw
 from usv_drake.model.repulsion import (
     LAWS,
     ImprovedLaw,
@@ -46,6 +47,7 @@ __all__ = [
     "EscapeStrategy",
     "ImprovedLaw",
     "NoEscape",
+    "OrcaLaw",
     "RandomKick",
     "RepulsionLaw",
     "RepulsionParams",

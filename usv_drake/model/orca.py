@@ -39,6 +39,7 @@ import numpy as np
 
 from usv_drake.model.cbf import velocity_box
 from usv_drake.model.halfplanes import project
+from usv_drake.model.repulsion import LAWS
 
 #: RVO2's tolerance for "already covered" and "parallel" tests.
 RVO_EPSILON = 1e-5
@@ -520,3 +521,30 @@ def orca_velocities(
             result = np.where(bound[:, None], again, result)
             held = np.where(bound, again_held, held)
     return result, held
+
+
+class OrcaLaw:
+    """``avoidance.law: orca``: no repulsion, and ORCA between the controller and the plant.
+
+    As a repulsion law it pushes nothing, so the formation law's command is the pure
+    formation command: ORCA's preferred velocity. ``velocity_stage`` names the stage the
+    fleet adds after every controller (the safety filter registered as ``orca``), which
+    turns that preferred velocity into the ORCA velocity.
+    """
+
+    name = "orca"
+    velocity_stage = "orca"
+
+    def force(self, position, obstacles, goal, params, mask=None) -> np.ndarray:
+        """Zero, shaped like ``position``."""
+        return np.zeros(np.broadcast_shapes(np.shape(position), np.shape(goal)))
+
+    def potential(self, position, obstacles, goal, params, mask=None) -> np.ndarray:
+        """Zero, shaped like ``position`` without its last axis."""
+        return np.zeros(np.broadcast_shapes(np.shape(position), np.shape(goal))[:-1])
+
+    def __iter__(self):
+        return iter((self.force, self.potential))
+
+
+LAWS.register(OrcaLaw())

@@ -129,6 +129,29 @@ class Sensing:
 
 
 @dataclass
+class OrcaConfig:
+    """ORCA's parameters (``avoidance.law: orca``; see ``usv_drake.model.orca``).
+
+    Attributes:
+        time_horizon: ``τ`` (s): velocities are chosen to avoid other vessels this long.
+        obstacle_time_horizon: ``τ_obst`` (s): and fixed obstacles this long.
+        neighbour_distance: Vessels closer than this (m, centre to centre) count.
+        margin: Clearance kept between hulls, and between a hull and a surface (m).
+        polygon_tolerance: Round obstacles become circumscribed polygons that stand at most
+            this far outside their circle (m).
+        starboard_bias: Turn of the preferred velocity to starboard where another vessel's
+            line binds (rad), which breaks exactly symmetric encounters.
+    """
+
+    time_horizon: float = positive(4.0, unit="s")
+    obstacle_time_horizon: float = positive(2.0, unit="s")
+    neighbour_distance: float = positive(5.0, unit="m")
+    margin: float = not_negative(0.1, bounded=True, unit="m")
+    polygon_tolerance: float = positive(0.01, unit="m")
+    starboard_bias: float = not_negative(0.05, bounded=True, unit="rad")
+
+
+@dataclass
 class Avoidance:
     """The repulsive potential field.
 
@@ -142,6 +165,8 @@ class Avoidance:
         reference_length: ``ρ_ref`` (m) of the improved law: the goal distance enters as
             ``(ρ_g/ρ_ref)^n``, so at ``ρ_ref`` from its goal a vessel feels the traditional
             repulsion; unset means 1 m (the paper's unscaled ``ρ_g^n``).
+        orca: ORCA's parameters, read with ``law: orca`` (kinematic vessels): the formation
+            law's command, without repulsion, is ORCA's preferred velocity.
     """
 
     law: str = one_of("traditional", LAWS)
@@ -149,6 +174,27 @@ class Avoidance:
     influence_range: float | None = positive(None)
     exponent: float = not_negative(2.0)
     reference_length: float | None = positive(None)
+    orca: OrcaConfig = field(default_factory=OrcaConfig)
+
+
+@dataclass
+class Safety:
+    """A safety filter between every vessel's controller and its plant.
+
+    Attributes:
+        filter: ``none`` or ``cbf`` (a control-barrier-function QP that keeps ``margin``
+            between hulls and from obstacle surfaces at every step; kinematic vessels), or
+            a registered filter's name (``usv_drake.scenario.safety``).
+        margin: Clearance kept (m).
+        rate: The barrier's decay rate ``α`` (1/s); unset: the largest for which the
+            guarantee holds at the scenario's limits (``usv_drake.model.cbf.max_rate``).
+        solver: The per-vessel QP solver: ``clarabel`` or ``osqp`` (Drake's own).
+    """
+
+    filter: str = "none"
+    margin: float = not_negative(0.1, bounded=True, unit="m")
+    rate: float | None = positive(None, unit="1/s")
+    solver: str = one_of("clarabel", ("clarabel", "osqp"))
 
 
 @dataclass
@@ -298,6 +344,7 @@ class Scenario:
         avoidance: The repulsion law.
         escape: The trap escape strategy.
         communication: Delay and range of the communication links.
+        safety: The safety filter between controllers and plants (none by default).
         hull_radius: Radius of every vessel's hull (m), for collisions and clearance.
         time_step: Control period ``Δt`` (s).
         steps: Number of control steps to simulate at most.
@@ -330,6 +377,7 @@ class Scenario:
     avoidance: Avoidance = field(default_factory=Avoidance)
     escape: Escape = field(default_factory=Escape)
     communication: Communication = field(default_factory=Communication)
+    safety: Safety = field(default_factory=Safety)
     hull_radius: float = positive(0.25)
     time_step: float = positive(0.1)
     steps: int = at_least(1000, 1)
