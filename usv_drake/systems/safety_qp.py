@@ -72,12 +72,19 @@ def solve_safety_qp(
     program.AddBoundingBoxConstraint(np.asarray(lower, float), np.asarray(upper, float), u)
     normals = np.asarray(normals, dtype=float).reshape(-1, 2)
     offsets = np.asarray(offsets, dtype=float).reshape(-1)
-    constant = np.hypot(normals[:, 0], normals[:, 1]) == 0.0
+    length = np.hypot(normals[:, 0], normals[:, 1])
+    constant = length == 0.0
     if np.any(constant & (offsets > 0.0)):
         return Projection(nominal.copy(), np.bool_(False))
     if np.any(~constant):
+        # Unit normals: the barrier rows' normals are 2d, metres long, and Clarabel can stall
+        # at its iteration limit on feasible problems whose rows differ that much in scale.
+        scale = length[~constant]
         program.AddLinearConstraint(
-            normals[~constant], offsets[~constant], np.full(int((~constant).sum()), np.inf), u
+            normals[~constant] / scale[:, None],
+            offsets[~constant] / scale,
+            np.full(int((~constant).sum()), np.inf),
+            u,
         )
     result = solver.Solve(program, None, options)
     solution = result.GetSolution(u) if result.is_success() else None
