@@ -7,11 +7,13 @@ slots lie across the starts, obstacles on the route) and checks it through ``sim
 """
 
 import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 
-from tests.conftest import SCENARIOS
+from tests.conftest import ROOT, SCENARIOS
 from usv_drake import build_fleet, load_scenario, simulate
 from usv_drake.analysis.columns import COLUMNS
 from usv_drake.analysis.measures import min_clearance, min_separation
@@ -188,3 +190,20 @@ def test_validation_refuses_what_the_guarantee_cannot_cover(overrides, message):
     with pytest.raises(InputError) as caught:
         load_scenario(SCENARIOS / "paper.yaml", overrides=["safety.filter=cbf", *overrides])
     assert message in str(caught.value)
+
+
+def run_cli(*args):
+    command = [sys.executable, "-m", "usv_drake.cli", *map(str, args)]
+    return subprocess.run(command, capture_output=True, text=True, cwd=ROOT, timeout=600)
+
+
+def test_bench_speed_prints_the_cost_of_the_filter_and_of_orca_against_the_unfiltered_run():
+    done = run_cli("bench", "speed", "--avoidance", "--steps", "5", "--repeats", "1")
+    assert done.returncode == 0, done.stderr
+    rows = [line.split() for line in done.stdout.splitlines()[2:]]
+    assert [(r[0], r[1]) for r in rows] == [
+        (mode, variant)
+        for mode in ("per_vessel", "vectorized")
+        for variant in ("unfiltered", "cbf", "orca")
+    ]
+    assert all(r[-1].endswith("x") for r in rows) and rows[0][-1] == "1.00x"

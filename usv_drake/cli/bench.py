@@ -13,7 +13,7 @@ from usv_drake.studies.avoidance_bench import (
     summarize_rows,
     summary_markdown,
 )
-from usv_drake.studies.speed_bench import speed_report, speed_table
+from usv_drake.studies.speed_bench import avoidance_cost_report, speed_report, speed_table
 
 
 def add_command(commands) -> None:
@@ -38,6 +38,12 @@ def add_command(commands) -> None:
         default=200,
         help="largest fleet timed in per-vessel mode too (it costs ~60 µs per vessel-step)",
     )
+    speed.add_argument(
+        "--avoidance",
+        action="store_true",
+        help="the cost of the CBF filter and of ORCA against the unfiltered run, in both "
+        "fleet modes (SCENARIO default scenarios/paper.yaml)",
+    )
     speed.set_defaults(handler=speed_command)
 
     avoidance = benches.add_parser(
@@ -57,6 +63,8 @@ def add_command(commands) -> None:
 
 def speed_command(args: argparse.Namespace) -> int:
     """One scenario's figures, or (without SCENARIO) the scaling table of both fleet modes."""
+    if args.avoidance:
+        return _avoidance_cost(args)
     if args.scenario is None:
         return _speed_table(args)
     scenario = load_scenario(args.scenario)
@@ -64,6 +72,16 @@ def speed_command(args: argparse.Namespace) -> int:
     check_at_least("--steps", args.steps)
     check_at_least("--repeats", repeats)
     print(speed_report(scenario, steps=args.steps, repeats=repeats))
+    return EXIT_OK
+
+
+def _avoidance_cost(args: argparse.Namespace) -> int:
+    repeats = 3 if args.repeats is None else args.repeats
+    check_at_least("--steps", args.steps)
+    check_at_least("--repeats", repeats)
+    path = args.scenario or shipped_scenario("paper.yaml")
+    load_scenario(path)  # a bad scenario is reported as itself, before any variant
+    print(avoidance_cost_report(path, steps=args.steps, repeats=repeats))
     return EXIT_OK
 
 

@@ -8,7 +8,7 @@ from concurrent.futures import ProcessPoolExecutor
 
 from usv_drake.analysis.metrics import summarize
 from usv_drake.build.fleet import build_fleet, resolved_fleet_mode
-from usv_drake.scenario.loading import scenario_from_yaml
+from usv_drake.scenario.loading import load_scenario, scenario_from_yaml
 from usv_drake.scenario.schema import Scenario
 from usv_drake.simulation import simulate
 
@@ -82,6 +82,62 @@ def speed_report(scenario: Scenario, steps: int = 1000, repeats: int = 7) -> str
         "is logging and metrics)",
         f"  per vessel per step    {median / steps / size * 1e6:8.1f} µs",
     ]
+    return "\n".join(lines)
+
+
+# What avoidance between controllers and plants costs: the CBF filter and ORCA.
+
+#: The variants of ``bench speed --avoidance``: a label and the overrides that make it.
+AVOIDANCE_VARIANTS = (
+    ("unfiltered", ("safety.filter=none",)),
+    ("cbf filter", ("safety.filter=cbf",)),
+    ("orca", ("safety.filter=none", "avoidance.law=orca")),
+)
+
+
+def avoidance_cost_report(
+    scenario_path, steps: int = 1000, repeats: int = 3, modes=("per_vessel", "vectorized")
+) -> str:
+    """The cost per vessel-step of the CBF filter and of ORCA, against the unfiltered run.
+
+    Each variant of :data:`AVOIDANCE_VARIANTS` is built once per fleet mode; the timed
+    runs of the variants alternate in this one process (run 1 of each, then run 2, …), so
+    that a slower or busier moment of the machine falls on all of them alike.
+
+    Args:
+        scenario_path: The scenario file (its fleet, obstacles and laws).
+        steps: Control steps per run (stop rule off).
+        repeats: Timed runs per variant; the median is reported.
+        modes: The fleet modes timed.
+
+    Returns:
+        Printable lines.
+    """
+    lines = [
+        f"bench speed --avoidance: {steps} steps x {repeats} runs (median), variants "
+        "alternating in one process",
+        f"{'mode':<11} {'variant':<11} {'s/run':>8} {'µs/vessel/step':>15} "
+        f"{'added µs/vessel/step':>21} {'x unfiltered':>13}",
+    ]
+    for mode in modes:
+        built = []
+        for label, overrides in AVOIDANCE_VARIANTS:
+            scenario = load_scenario(scenario_path, [*overrides, f"fleet_mode={mode}"])
+            built.append((label, scenario, build_fleet(scenario)))
+        times: dict[str, list[float]] = {label: [] for label, _, _ in built}
+        for _ in range(repeats):
+            for label, scenario, fleet in built:
+                times[label] += timed_runs(scenario, fleet, steps, 1)[0]
+        size = len(built[0][1].vessels)
+        base = statistics.median(times[AVOIDANCE_VARIANTS[0][0]])
+        for label, _, _ in built:
+            median = statistics.median(times[label])
+            per = median / steps / size * 1e6
+            added = (median - base) / steps / size * 1e6
+            lines.append(
+                f"{mode:<11} {label:<11} {median:>8.3f} {per:>15.1f} {added:>21.1f} "
+                f"{median / base:>12.2f}x"
+            )
     return "\n".join(lines)
 
 
