@@ -95,8 +95,8 @@ def command_stages(scenario: Scenario) -> list[SafetyFilter]:
     return [SAFETY_FILTERS[name] for name in names if name is not None and name != NO_FILTER.name]
 
 
-def check_safety(scenario: Scenario) -> list[Problem]:
-    """``safety.filter`` names a filter, and every stage the scenario uses accepts it.
+def check_safety_names(scenario: Scenario) -> list[Problem]:
+    """``safety.filter`` names a registered filter, and the law's stage is registered.
 
     Args:
         scenario: A type-checked scenario.
@@ -118,8 +118,16 @@ def check_safety(scenario: Scenario) -> list[Problem]:
         ]
     if stage is not None and stage not in SAFETY_FILTERS:
         return [Problem("avoidance.law", f"needs the stage {stage!r}, which is not registered")]
-    problems: list[Problem] = []
-    for entry in (SAFETY_FILTERS.get(stage), SAFETY_FILTERS[name]):
-        if entry is not None:
-            problems += entry.check(scenario)
-    return problems
+    return []
+
+
+def check_safety(scenario: Scenario) -> list[Problem]:
+    """What every stage the scenario uses finds wrong with it (limits, starts, plant).
+
+    Args:
+        scenario: A scenario whose structure is sound (so its names resolve).
+
+    Returns:
+        The problems found.
+    """
+    return [p for stage in command_stages(scenario) for p in stage.check(scenario)]

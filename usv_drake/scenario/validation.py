@@ -19,7 +19,7 @@ from usv_drake.model.topology import Topology, check_topology
 from usv_drake.scenario.controller import check_controller
 from usv_drake.scenario.field_checks import field_problems
 from usv_drake.scenario.placement import formation_problems, start_and_goal_problems
-from usv_drake.scenario.safety import check_safety
+from usv_drake.scenario.safety import check_safety, check_safety_names
 from usv_drake.scenario.schema import Scenario, vessel_tag
 from usv_drake.scenario.snapshot import ValidatedView, current_view, fingerprint, remember
 from usv_drake.scenario.vessel_model import check_vessel_model
@@ -71,6 +71,7 @@ def _problems_and_topology(scenario: Scenario) -> tuple[Topology | None, list[Pr
     if topology is not None:
         problems += formation_problems(scenario, topology)
     problems += start_and_goal_problems(scenario)
+    problems += check_safety(scenario)
     return topology, problems
 
 
@@ -123,5 +124,5 @@ STRUCTURE_CHECKS = (
     _check_names,
     check_vessel_model,
     check_controller,
-    check_safety,
+    check_safety_names,
 )
