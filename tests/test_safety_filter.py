@@ -12,9 +12,18 @@ import sys
 
 import numpy as np
 import pytest
+from pydrake.systems.primitives import Gain
 
 from tests.conftest import ROOT, SCENARIOS
-from usv_drake import build_fleet, load_scenario, simulate
+from usv_drake import (
+    SAFETY_FILTERS,
+    FilterPorts,
+    SafetyFilter,
+    build_fleet,
+    load_scenario,
+    register_safety_filter,
+    simulate,
+)
 from usv_drake.analysis.columns import COLUMNS
 from usv_drake.analysis.measures import min_clearance, min_separation
 from usv_drake.build.safety_filters import cbf_params
@@ -207,3 +216,35 @@ def test_bench_speed_prints_the_cost_of_the_filter_and_of_orca_against_the_unfil
         for variant in ("unfiltered", "cbf", "orca")
     ]
     assert all(r[-1].endswith("x") for r in rows) and rows[0][-1] == "1.00x"
+
+
+def _halve_per_vessel(builder, scenario, commands, fleet_state):
+    gains = [builder.AddNamedSystem(f"half_{i}", Gain(0.5, 2)) for i in range(len(commands))]
+    for command, gain in zip(commands, gains, strict=True):
+        builder.Connect(command, gain.get_input_port())
+    return FilterPorts([g.get_output_port() for g in gains], None, {g.get_name(): g for g in gains})
+
+
+def _halve_vectorized(builder, scenario, commands, fleet_state):
+    gain = builder.AddNamedSystem("half", Gain(0.5, commands.size()))
+    builder.Connect(commands, gain.get_input_port())
+    return FilterPorts(gain.get_output_port(), None, {"half": gain})
+
+
+@pytest.fixture
+def halving():
+    entry = register_safety_filter(SafetyFilter("half", _halve_per_vessel, _halve_vectorized))
+    yield entry
+    SAFETY_FILTERS.unregister(entry.name)
+
+
+@pytest.mark.parametrize("mode", ["per_vessel", "vectorized"])
+def test_a_filter_registered_from_outside_sits_between_controllers_and_plants(halving, mode):
+    limits = ["limits.max_acceleration=1e5", "limits.max_speed=1e5"]
+    overrides = ["safety.filter=half", f"fleet_mode={mode}", *limits]
+    scenario = load_scenario(SCENARIOS / "paper.yaml", overrides=overrides)
+    result = simulate(scenario, steps=1)
+    # With the limits out of the way the first step sails half the command.
+    plain = simulate(load_scenario(SCENARIOS / "paper.yaml", overrides=overrides[1:]), steps=1)
+    np.testing.assert_allclose(result.states[1, :, 3:5], 0.5 * plain.states[1, :, 3:5], atol=1e-15)
+    assert "filter_events" not in result.metrics

@@ -17,7 +17,8 @@ Composing, Drake style::
     result = simulate(scenario, fleet=fleet, diagram=builder.Build())
 
 Extension points: :func:`register_vessel_model` (``plant:``), :func:`register_controllers`
-(``controller:``), and the law objects of :data:`LAWS` and :data:`ESCAPES`.
+(``controller:``), :func:`register_safety_filter` (``safety.filter:``), and the law objects
+of :data:`LAWS` and :data:`ESCAPES`.
 """
 
 from usv_drake.analysis.columns import Column, register_column
@@ -36,6 +37,12 @@ from usv_drake.scenario.controller import (
     resolve_controllers,
 )
 from usv_drake.scenario.loading import load_scenario, scenario_from_yaml
+from usv_drake.scenario.safety import (
+    SAFETY_FILTERS,
+    FilterPorts,
+    SafetyFilter,
+    register_safety_filter,
+)
 from usv_drake.scenario.schema import Scenario
 from usv_drake.scenario.vessel_model import (
     VESSEL_MODELS,
@@ -51,9 +58,11 @@ __all__ = [
     "CONTROLLERS",
     "ESCAPES",
     "LAWS",
+    "SAFETY_FILTERS",
     "VESSEL_MODELS",
     "ControllerPair",
     "EscapeStrategy",
+    "FilterPorts",
     "Fleet",
     "InputError",
     "Metric",
@@ -62,6 +71,7 @@ __all__ = [
     "Registry",
     "RepulsionLaw",
     "RepulsionParams",
+    "SafetyFilter",
     "Scenario",
     "SimulationDivergedError",
     "SimulationResult",
@@ -77,6 +87,7 @@ __all__ = [
     "make_topology",
     "register_column",
     "register_metric",
+    "register_safety_filter",
     "register_controllers",
     "register_vessel_model",
     "resolve_controllers",
