@@ -8,6 +8,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, EventStatus
 
 from usv_drake.analysis.result import SimulationResult
+from usv_drake.build.batched import build_batch
 from usv_drake.build.fleet import build_fleet
 from usv_drake.build.handles import Fleet
 from usv_drake.progress import ProgressBar
@@ -154,12 +155,100 @@ def simulate(
     t = log.sample_times().copy()
     states = log.data().T.reshape(len(t), len(names), STATE_SIZE).copy()
     draws = fleet.draws_log.FindLog(root).data()[0]
+    active = None
+    if fleet.escape_state_log is not None:
+        active = fleet.escape_state_log.FindLog(root).data()[0::3] > 0.5
+    return _result(scenario, t, states, draws, active, simulating)
+
+
+def simulate_batch(
+    scenarios: list[Scenario], *, until_fleet_arrives: bool = False
+) -> list[SimulationResult]:
+    """Simulates scenarios side by side in one diagram (see :mod:`usv_drake.build.batched`).
+
+    Each result is the one :func:`simulate` gives for its scenario in vectorised mode,
+    bit for bit: every member runs until its own stop rule (``until_fleet_arrives`` for
+    all, or its ``stop_at_goal`` and ``steps``) and then stays frozen.
+
+    Args:
+        scenarios: Validated scenarios that share a :func:`usv_drake.build.batched.batch_key`.
+        until_fleet_arrives: As :func:`simulate`'s.
+
+    Returns:
+        One result per scenario, in order; ``wall_time["simulating"]`` is the batch's share
+        per member (the batch's time over its size).
+
+    Raises:
+        InputError: When a scenario is not valid.
+        ValueError: When the scenarios cannot share a batch.
+        SimulationDivergedError: When a member's state diverges (naming ``member b: vessel``).
+    """
+    batch = build_batch(scenarios, until_fleet_arrives)
+    first = scenarios[0]
+    size = len(first.vessels)
+    dt = first.time_step
+    steps = max(s.steps for s in scenarios)
+    names = [f"member {b}: {name}" for b, s in enumerate(scenarios) for name in s.names]
+    simulator = Simulator(batch.diagram)
+    root = simulator.get_mutable_context()
+    plant_context = batch.plant.GetMyContextFromRoot(root)
+
+    def monitor(context) -> EventStatus:
+        flat = batch.plant.state_port.Eval(plant_context)
+        if not np.abs(flat).max() < SANE_BOUND:
+            _raise_diverged(flat.reshape(-1, STATE_SIZE), names, context.get_time(), dt)
+        if np.all(batch.plant.stopped_port.Eval(plant_context) > 0):
+            return EventStatus.ReachedTermination(batch.diagram, "every member stopped")
+        return EventStatus.Succeeded()
+
+    simulator.set_monitor(monitor)
+    start = time.perf_counter()
+    simulator.Initialize()
+    simulator.AdvanceTo(steps * dt)
+    simulating = (time.perf_counter() - start) / len(scenarios)
+    lengths = batch.plant.stopped_port.Eval(plant_context).astype(int)
+    log = batch.fleet_log.FindLog(root)
+    t_all = log.sample_times()
+    data = log.data().T.reshape(len(t_all), len(scenarios), size, STATE_SIZE)
+    draws_all = batch.draws_log.FindLog(root).data()
+    active_all = None
+    if batch.escape_state_log is not None:
+        active_all = batch.escape_state_log.FindLog(root).data()[0::3] > 0.5
+    results = []
+    for b, scenario in enumerate(scenarios):
+        length = lengths[b]
+        rows = slice(b * size, (b + 1) * size)
+        active = None if active_all is None else active_all[rows, :length]
+        results.append(
+            _result(
+                scenario,
+                t_all[:length].copy(),
+                data[:length, b].copy(),
+                draws_all[b, :length],
+                active,
+                simulating,
+            )
+        )
+    return results
+
+
+def _result(
+    scenario: Scenario,
+    t: np.ndarray,
+    states: np.ndarray,
+    draws: np.ndarray,
+    active: np.ndarray | None,
+    simulating: float,
+) -> SimulationResult:
+    """A run's result from its logs: times, states ``(T, N, 5)``, the leader's draw count
+    ``(T,)`` and, with a stateful escape, every vessel's escape activity ``(N, T)``."""
+    names = scenario.names
+    leader = scenario.leader_index
     escape_steps = [int(k) + 1 for k in np.flatnonzero(np.diff(draws) > 0)]
     escapes = None
-    if fleet.escape_state_log is not None:
+    if active is not None:
         # Column 0 of each controller's [active, side, entry]: the steps computed while
         # active are those after a rising edge; escape_steps lists the leader's first ones.
-        active = fleet.escape_state_log.FindLog(root).data()[0::3] > 0.5
         onsets = active[:, 1:] & ~active[:, :-1]
         escapes = {names[i]: int(onsets[i].sum()) for i in range(len(names))}
         escape_steps = [int(k) + 2 for k in np.flatnonzero(onsets[leader])]
@@ -170,7 +259,7 @@ def simulate(
         states=states,
         leader=leader,
         offsets=scenario.offsets,
-        goal=goal,
+        goal=np.asarray(scenario.goal, dtype=float),
         obstacles=scenario.obstacle_array,
         escape_steps=escape_steps,
         escapes=escapes,

@@ -15,6 +15,10 @@ from scipy.spatial import cKDTree
 #: Relative and absolute margin on the trees' search radius; candidates are re-tested exactly.
 SEARCH_MARGIN = 1e-9
 
+#: Distance between batch members along the trees' third axis (m): far beyond twice the
+#: sane bound plus any detection range, so no search radius reaches another member.
+MEMBER_GAP = 1e9
+
 
 class Detections(NamedTuple):
     """What every vessel detects, padded to a common length.
@@ -38,6 +42,9 @@ class NeighbourSearch:
         sees_vessels: Per vessel, shape ``(N,)``: it reports the other vessels too.
         active: Per vessel, shape ``(N,)``: its detections are wanted at all (the others get
             none, and no work is spent on them).
+        members: Per vessel, shape ``(N,)``: the batch member it belongs to (``None``: all
+            one fleet). Vessels and obstacles of different members never detect each other.
+        obstacle_members: Per obstacle, shape ``(M,)``: its batch member (with ``members``).
     """
 
     def __init__(
@@ -46,13 +53,24 @@ class NeighbourSearch:
         detection_range: float,
         sees_vessels: np.ndarray,
         active: np.ndarray,
+        members: np.ndarray | None = None,
+        obstacle_members: np.ndarray | None = None,
     ):
         self._obstacles = np.asarray(obstacles, dtype=float).reshape(-1, 3)
         self._range = float(detection_range)
         self._sees_vessels = np.asarray(sees_vessels, dtype=bool) & np.asarray(active, bool)
         self._active = np.asarray(active, dtype=bool)
         self._size = len(self._active)
-        self._obstacle_tree = cKDTree(self._obstacles[:, :2]) if len(self._obstacles) else None
+        # Members are kept apart by a third tree coordinate, the member index times a gap
+        # wider than any search radius between sane positions: the trees only propose
+        # candidates, and within a member the third coordinates are equal.
+        self._member_axis = None
+        obstacle_points = self._obstacles[:, :2]
+        if members is not None:
+            self._member_axis = MEMBER_GAP * np.asarray(members, dtype=float)[:, None]
+            obstacle_axis = MEMBER_GAP * np.asarray(obstacle_members, dtype=float)[:, None]
+            obstacle_points = np.hstack([obstacle_points, obstacle_axis.reshape(-1, 1)])
+        self._obstacle_tree = cKDTree(obstacle_points) if len(self._obstacles) else None
         largest = float(self._obstacles[:, 2].max()) if len(self._obstacles) else 0.0
         self._obstacle_radius = self._padded(self._range + largest)
         self._vessel_radius = self._padded(self._range)
@@ -72,7 +90,8 @@ class NeighbourSearch:
         """
         size = self._size
         holders, codes, rows = [], [], []
-        tree = cKDTree(positions)
+        points = positions if self._member_axis is None else np.hstack([positions, self._member_axis])
+        tree = cKDTree(points)
         if self._sees_vessels.any() and size > 1:
             pairs = tree.query_pairs(self._vessel_radius, output_type="ndarray")
             i = np.concatenate([pairs[:, 0], pairs[:, 1]])

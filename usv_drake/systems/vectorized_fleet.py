@@ -73,14 +73,34 @@ class FleetPlant(LeafSystem):
     def _update(self, context, discrete_state) -> None:
         state = context.get_discrete_state_vector().value().reshape(-1, STATE_SIZE)
         command = self.command_port.Eval(context).reshape(-1, 2)
-        velocity = confine(
-            state[:, 3:5], command, self._max_speed, self._max_acceleration, self._time_step
+        new_state = fleet_plant_step(
+            state, command, self._max_speed, self._max_acceleration, self._time_step
         )
-        new_state = np.empty_like(state)
-        new_state[:, :2] = state[:, :2] + self._time_step * velocity
-        new_state[:, 2] = np.arctan2(velocity[:, 1], velocity[:, 0])
-        new_state[:, 3:5] = velocity
         discrete_state.get_mutable_vector().set_value(new_state.ravel())
+
+
+def fleet_plant_step(
+    state: np.ndarray,
+    command: np.ndarray,
+    max_speed: float,
+    max_acceleration: float,
+    time_step: float,
+) -> np.ndarray:
+    """Every kinematic vessel's next state, shape ``(N, 5)``, from states and commands.
+
+    Args:
+        state: Rows ``[x, y, θ, vx, vy]``, shape ``(N, 5)``.
+        command: Velocity commands, shape ``(N, 2)``.
+        max_speed: Per-axis speed limit (m/s).
+        max_acceleration: Per-axis acceleration limit (m/s²).
+        time_step: Update period (s).
+    """
+    velocity = confine(state[:, 3:5], command, max_speed, max_acceleration, time_step)
+    new_state = np.empty_like(state)
+    new_state[:, :2] = state[:, :2] + time_step * velocity
+    new_state[:, 2] = np.arctan2(velocity[:, 1], velocity[:, 0])
+    new_state[:, 3:5] = velocity
+    return new_state
 
 
 class FleetSensor(LeafSystem):
@@ -194,7 +214,10 @@ class FleetFollowerParams:
     """What the followers' law needs, for all of them (ALGORITHM.md §2, step 2).
 
     Attributes:
-        leader: Index of the leader (its row of the command comes from its own controller).
+        leader: Index of the leader (its row of the command comes from its own controller);
+            for a batch of fleets side by side, every member's leader, shape ``(B,)``, and
+            ``leader_of`` says whose each row is.
+        leader_of: For a batch, each row's leader, shape ``(N,)`` (``None``: ``leader``).
         offsets: Formation offsets, shape ``(N, 2)``.
         adjacency: ``A``, shape ``(N, N)``.
         goals: Each vessel's own goal (a follower's slot at the goal), shape ``(N, 2)``.
@@ -214,7 +237,7 @@ class FleetFollowerParams:
         min_slot_distance: A stall is a trap only farther than this from the slot (m).
     """
 
-    leader: int
+    leader: int | np.ndarray
     offsets: np.ndarray
     adjacency: np.ndarray
     goals: np.ndarray
@@ -230,6 +253,7 @@ class FleetFollowerParams:
     escape: str = "none"
     stall_speed: float = 0.1
     min_slot_distance: float = 1.0
+    leader_of: np.ndarray | None = None
 
 
 class FleetFollowerController(LeafSystem):
@@ -269,8 +293,18 @@ class FleetFollowerController(LeafSystem):
         adjacency = np.asarray(params.adjacency, dtype=float)
         size = len(adjacency)
         self._size = size
-        followers = np.array([i for i in range(size) if i != params.leader], dtype=np.intp)
+        leaders = np.atleast_1d(np.asarray(params.leader, dtype=np.intp))
+        self._leaders = leaders
+        is_leader = np.zeros(size, dtype=bool)
+        is_leader[leaders] = True
+        followers = np.flatnonzero(~is_leader).astype(np.intp)
         self._followers = followers
+        # Whose leader each follower follows: one scalar index for a single fleet (the
+        # arithmetic broadcasts one row, as it always did), per row for a batch.
+        if params.leader_of is None:
+            self._leader_rows = int(leaders[0])
+        else:
+            self._leader_rows = np.asarray(params.leader_of, dtype=np.intp)[followers]
         # Links in Topology.edges() order: by receiver, then sender.
         receivers, senders = np.nonzero(adjacency > 0)
         degree = np.bincount(receivers, minlength=size)
@@ -294,7 +328,7 @@ class FleetFollowerController(LeafSystem):
         self.detections_port = self.DeclareAbstractInputPort(
             "detections", AbstractValue.Make(_no_detections(size))
         )
-        self.leader_command_port = self.DeclareVectorInputPort("leader_command", 2)
+        self.leader_command_port = self.DeclareVectorInputPort("leader_command", 2 * len(leaders))
         inputs = [
             self.fleet_state_port,
             self.positions_port,
@@ -328,7 +362,7 @@ class FleetFollowerController(LeafSystem):
                 prerequisites_of_calc={port.ticket() for port in inputs},
             )
             self.leader_escape_state_port = self.DeclareVectorInputPort(
-                "leader_escape_state", escape.state_size
+                "leader_escape_state", escape.state_size * len(leaders)
             )
             self.escape_states_port = self.DeclareVectorOutputPort(
                 "escape_states",
@@ -365,7 +399,7 @@ class FleetFollowerController(LeafSystem):
                 commands[f[escaping]] = self._escape.command(
                     attraction, push[escaping], speed, escape[escaping, 1]
                 )
-        commands[p.leader] = self.leader_command_port.Eval(context)
+        commands[self._leaders] = self.leader_command_port.Eval(context).reshape(-1, 2)
         return commands
 
     def _plain_commands(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -402,7 +436,7 @@ class FleetFollowerController(LeafSystem):
                 relative_offsets[rows, :count],
                 weights[rows, :count],
             )
-        leader_velocity = state[p.leader, 3:5]
+        leader_velocity = state[self._leader_rows, 3:5]
         ideal = p.leader_feedforward * leader_velocity + p.consensus_gain * saturate(
             s, p.saturation_length
         )
@@ -438,7 +472,9 @@ class FleetFollowerController(LeafSystem):
 
     def _calc_escape_states(self, context, output) -> None:
         states = self._escape_states(context).copy()
-        states[self._params.leader] = self.leader_escape_state_port.Eval(context)
+        states[self._leaders] = self.leader_escape_state_port.Eval(context).reshape(
+            len(self._leaders), -1
+        )
         output.set_value(states.ravel())
 
     def _update_escape(self, context, discrete_state) -> None:
@@ -450,7 +486,7 @@ class FleetFollowerController(LeafSystem):
         state = self.fleet_state_port.Eval(context).reshape(-1, STATE_SIZE)
         position, velocity = state[f, :2], state[f, 3:5]
         # A follower's target is its slot beside the leader now, ``p_L + δ_i``.
-        slot = state[p.leader, :2] + self._offsets[f]
+        slot = state[self._leader_rows, :2] + self._offsets[f]
         slot_distance = np.hypot(slot[:, 0] - position[:, 0], slot[:, 1] - position[:, 1])
         escape = self._escape_states(context).copy()
         escape[f] = self._escape.next_state(
