@@ -240,8 +240,11 @@ def _result(
     active: np.ndarray | None,
     simulating: float,
 ) -> SimulationResult:
-    """A run's result from its logs: times, states ``(T, N, 5)``, the leader's draw count
-    ``(T,)`` and, with a stateful escape, every vessel's escape activity ``(N, T)``."""
+    """A run's result from its logs.
+
+    The logs: times, states ``(T, N, 5)``, the leader's draw count ``(T,)`` and, with a
+    stateful escape, every vessel's escape activity ``(N, T)``.
+    """
     names = scenario.names
     leader = scenario.leader_index
     escape_steps = [int(k) + 1 for k in np.flatnonzero(np.diff(draws) > 0)]

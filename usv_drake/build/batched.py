@@ -222,9 +222,7 @@ def build_batch(scenarios: list[Scenario], until_fleet_arrives: bool = False) ->
     commands = builder.AddNamedSystem("leader_commands", Multiplexer([2] * members))
     draws = builder.AddNamedSystem("leader_draws", Multiplexer([1] * members))
     tangent = followers.HasOutputPort("escape_states")
-    escape_size = (
-        followers.GetInputPort("leader_escape_state").size() // members if tangent else 0
-    )
+    escape_size = followers.GetInputPort("leader_escape_state").size() // members if tangent else 0
     escapes = (
         builder.AddNamedSystem("leader_escape_states", Multiplexer([escape_size] * members))
         if tangent

@@ -50,6 +50,12 @@ def add_command(commands) -> None:
     )
     avoidance.add_argument("--workers", type=int, default=None, help="worker processes")
     avoidance.add_argument(
+        "--no-batch",
+        dest="batch",
+        action="store_false",
+        help="run the fields one by one instead of in batches (same results, slower)",
+    )
+    avoidance.add_argument(
         "--out", type=Path, default=Path("out/bench_avoidance"), help="CSV and Markdown folder"
     )
     avoidance.set_defaults(handler=avoidance_command)
@@ -86,7 +92,7 @@ def avoidance_command(args: argparse.Namespace) -> int:
     check_at_least("--runs", args.runs)
     check_at_least("--workers", args.workers)
     base = load_scenario(args.base or shipped_scenario("paper.yaml"))
-    rows = run_benchmark(base, args.runs, args.seed, args.workers)
+    rows = run_benchmark(base, args.runs, args.seed, args.workers, batch=args.batch)
     markdown = summary_markdown(summarize_rows(rows), args.runs, args.seed)
     print(markdown, end="")
     write_atomically(args.out / "runs.csv", rows_csv(rows))

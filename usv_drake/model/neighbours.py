@@ -90,7 +90,9 @@ class NeighbourSearch:
         """
         size = self._size
         holders, codes, rows = [], [], []
-        points = positions if self._member_axis is None else np.hstack([positions, self._member_axis])
+        points = (
+            positions if self._member_axis is None else np.hstack([positions, self._member_axis])
+        )
         tree = cKDTree(points)
         if self._sees_vessels.any() and size > 1:
             pairs = tree.query_pairs(self._vessel_radius, output_type="ndarray")

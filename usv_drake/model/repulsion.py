@@ -110,14 +110,17 @@ def _goal_geometry(position: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, 
 
 def _goal_factor(goal_distance: np.ndarray, exponent: float, reference_length: float):
     """``(ρ_g/ρ_ref)^n`` and its derivative with respect to ``ρ_g``, shapes ``(...)``."""
-    scaled = goal_distance / reference_length
+    # An array, even for one vessel: NumPy's scalar ``**`` rounds differently from its
+    # array ``**`` (which squares by multiplication), and both fleet modes must agree.
+    scaled = np.asarray(goal_distance / reference_length)
     factor = scaled**exponent
     if exponent == 0.0:
         return factor, np.zeros_like(scaled)
     # For n < 1 the derivative is unbounded at the goal; hold it at its value a
     # MIN_DISTANCE away so the force stays finite (it is multiplied by a unit vector that
     # is zero exactly at the goal).
-    scaled = np.maximum(scaled, MIN_DISTANCE / reference_length) if exponent < 1.0 else scaled
+    if exponent < 1.0:
+        scaled = np.asarray(np.maximum(scaled, MIN_DISTANCE / reference_length))
     return factor, exponent * scaled ** (exponent - 1.0) / reference_length
 
 

@@ -9,9 +9,11 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 
 from usv_drake.analysis.columns import columns, csv_cell
+from usv_drake.analysis.result import SimulationResult
+from usv_drake.build.batched import batch_key
 from usv_drake.scenario.schema import ESCAPE_STRATEGIES, Scenario
 from usv_drake.scenario.variants import scenario_with_field
-from usv_drake.simulation import simulate
+from usv_drake.simulation import simulate, simulate_batch
 from usv_drake.studies.compare import Variant, variants, with_variant
 
 #: The combinations the benchmark runs on every field.
@@ -38,6 +40,11 @@ CSV_COLUMNS = (
 )
 
 
+#: Fields per batch: large enough that a step's fixed cost is shared, small enough that
+#: two workers get several batches each and a batch's logs stay small.
+BATCH_SIZE = 50
+
+
 def run_one(job: tuple[Scenario, int, Variant]) -> dict:
     """Runs one variant on one field; the unit of work of a worker process.
 
@@ -50,7 +57,28 @@ def run_one(job: tuple[Scenario, int, Variant]) -> dict:
     """
     base, field_seed, variant = job
     scenario = with_variant(scenario_with_field(base, field_seed), variant)
-    m = simulate(scenario, until_fleet_arrives=True).metrics
+    return _row(scenario, field_seed, variant, simulate(scenario, until_fleet_arrives=True))
+
+
+def run_batch(jobs: list[tuple[Scenario, int, Variant]]) -> list[dict]:
+    """Runs jobs of one variant side by side in one batch (see :func:`simulate_batch`).
+
+    Args:
+        jobs: As :func:`run_one`'s, all with the same base and variant.
+
+    Returns:
+        Their rows, in order.
+    """
+    scenarios = [with_variant(scenario_with_field(base, k), v) for base, k, v in jobs]
+    results = simulate_batch(scenarios, until_fleet_arrives=True)
+    return [
+        _row(scenario, k, v, result)
+        for scenario, (_, k, v), result in zip(scenarios, jobs, results, strict=True)
+    ]
+
+
+def _row(scenario: Scenario, field_seed: int, variant: Variant, result: SimulationResult) -> dict:
+    m = result.metrics
     leader_start = scenario.initial_poses[scenario.leader_index, :2]
     return {
         "field_seed": field_seed,
@@ -63,7 +91,13 @@ def run_one(job: tuple[Scenario, int, Variant]) -> dict:
     }
 
 
-def run_benchmark(base: Scenario, runs: int, seed: int, workers: int | None = None) -> list[dict]:
+def run_benchmark(
+    base: Scenario,
+    runs: int,
+    seed: int,
+    workers: int | None = None,
+    batch: bool = True,
+) -> list[dict]:
     """Every law × escape on ``runs`` fields seeded ``seed, seed + 1, …``.
 
     Args:
@@ -71,6 +105,9 @@ def run_benchmark(base: Scenario, runs: int, seed: int, workers: int | None = No
         runs: Number of fields.
         seed: Seed of the first field.
         workers: Worker processes (default: the machine's CPU count, at most 4).
+        batch: Run each variant's fields in batches (:func:`simulate_batch`) when the base
+            can be batched; their metrics are those of the runs one by one (the tests
+            compare the summaries).
 
     Returns:
         One row per (field, variant), in field order then variant order.
@@ -78,10 +115,28 @@ def run_benchmark(base: Scenario, runs: int, seed: int, workers: int | None = No
     chosen = variants(list(LAWS_BENCHED), list(ESCAPE_STRATEGIES))
     jobs = [(base, seed + k, v) for k in range(runs) for v in chosen]
     workers = workers or min(4, os.cpu_count() or 1)
+    if batch and batch_key(base) is not None:
+        return _batched(jobs, chosen, workers)
     if workers == 1:
         return [run_one(job) for job in jobs]
     with ProcessPoolExecutor(max_workers=workers) as pool:
         return list(pool.map(run_one, jobs, chunksize=4))
+
+
+def _batched(jobs: list, chosen: list[Variant], workers: int) -> list[dict]:
+    """The rows of ``jobs``, run in batches of one variant, in the order of ``jobs``."""
+    by_variant = [[job for job in jobs if job[2] == v] for v in chosen]
+    # A batch steps as long as its slowest member: batches of BATCH_SIZE, but at least
+    # two per worker so no worker waits long for the last one.
+    size = max(1, min(BATCH_SIZE, -(-len(jobs) // (2 * workers))))
+    batches = [group[i : i + size] for group in by_variant for i in range(0, len(group), size)]
+    if workers == 1:
+        done = [run_batch(b) for b in batches]
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            done = list(pool.map(run_batch, batches))
+    rows = {(row["field_seed"], row["law"], row["escape"]): row for part in done for row in part}
+    return [rows[(k, v.law, v.escape)] for _, k, v in jobs]
 
 
 def summarize_rows(rows: list[dict]) -> list[dict]:

@@ -1,0 +1,120 @@
+"""Batched runs: every member's numbers are those of its scenario run alone, bit for bit."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from usv_drake import load_scenario, simulate
+from usv_drake.build.batched import batch_key, build_batch
+from usv_drake.model.repulsion import _goal_factor
+from usv_drake.scenario.variants import scenario_with_field
+from usv_drake.simulation import simulate_batch
+from usv_drake.studies import avoidance_bench
+from usv_drake.studies.compare import Variant, with_variant
+
+from .conftest import SCENARIOS
+
+
+def members(variant: Variant, seeds: list[int]) -> list:
+    base = load_scenario(SCENARIOS / "paper.yaml")
+    return [
+        dataclasses.replace(
+            with_variant(scenario_with_field(base, k), variant), fleet_mode="vectorized"
+        )
+        for k in seeds
+    ]
+
+
+def assert_same_run(alone, member) -> None:
+    assert member.states.shape == alone.states.shape
+    # Bitwise: the same bytes, so -0.0 and NaN would count as differences too.
+    assert np.array_equal(member.states.view(np.uint64), alone.states.view(np.uint64))
+    assert np.array_equal(member.t, alone.t)
+    assert member.escape_steps == alone.escape_steps
+    assert member.escapes == alone.escapes
+    assert member.metrics.as_dict() == alone.metrics.as_dict()
+
+
+@pytest.mark.parametrize(
+    "variant",
+    [Variant("improved", "tangent"), Variant("traditional", "random_kick")],
+    ids=lambda v: v.label if hasattr(v, "label") else str(v),
+)
+def test_each_member_of_a_batch_is_its_vectorised_run_alone(variant):
+    scenarios = members(variant, [0, 1, 2])
+    # Members differ in obstacle count and stop on different steps: the test means both.
+    assert len({len(s.obstacles) for s in scenarios}) > 1
+    # Every member's fleet starts on the same spots: a member that sensed another would
+    # be pushed by it.
+    assert scenarios[0].sensing.followers_see_vessels
+    assert all(np.array_equal(s.initial_poses, scenarios[0].initial_poses) for s in scenarios)
+    batch = simulate_batch(scenarios, until_fleet_arrives=True)
+    assert len({len(r.t) for r in batch}) > 1
+    for scenario, member in zip(scenarios, batch, strict=True):
+        assert_same_run(simulate(scenario, until_fleet_arrives=True), member)
+
+
+def test_members_stop_on_their_own_rules_and_freeze():
+    scenarios = members(Variant("sensor_weighted", "none"), [3, 4, 5])
+    scenarios[0] = dataclasses.replace(scenarios[0], steps=120)  # stops on its step limit
+    scenarios[1] = dataclasses.replace(scenarios[1], stop_at_goal=False, steps=900)
+    scenarios[2] = dataclasses.replace(scenarios[2], stop_at_goal=True)  # the leader's rule
+    batch = simulate_batch(scenarios)
+    assert len(batch[0].t) == 121 and len(batch[1].t) == 901
+    assert len(batch[2].t) < scenarios[2].steps + 1  # the leader arrived first
+    for scenario, member in zip(scenarios, batch, strict=True):
+        assert_same_run(simulate(scenario), member)
+
+
+def test_a_stopped_member_keeps_its_final_state():
+    scenarios = members(Variant("traditional", "none"), [0, 1])
+    scenarios[0] = dataclasses.replace(scenarios[0], steps=50, stop_at_goal=False)
+    scenarios[1] = dataclasses.replace(scenarios[1], steps=200, stop_at_goal=False)
+    batch = build_batch(scenarios)
+    simulator = Simulator(batch.diagram)
+    simulator.AdvanceTo(200 * scenarios[0].time_step)
+    data = batch.fleet_log.FindLog(simulator.get_context()).data()
+    member0 = data[: 5 * len(scenarios[0].vessels)]
+    assert np.all(member0[:, 50:] == member0[:, [50]])  # frozen after its 50th step
+    assert not np.all(member0[:, 40:50] == member0[:, [50]])
+    stopped = batch.plant.stopped_port.Eval(
+        batch.plant.GetMyContextFromRoot(simulator.get_context())
+    )
+    assert list(stopped) == [51.0, 201.0]
+
+
+def test_scenarios_that_differ_in_more_than_the_field_cannot_share_a_batch():
+    scenarios = members(Variant("improved", "none"), [0, 1])
+    other_gains = dataclasses.replace(
+        scenarios[1], gains=dataclasses.replace(scenarios[1].gains, consensus=0.7)
+    )
+    assert batch_key(scenarios[0]) == batch_key(scenarios[1])
+    assert batch_key(scenarios[0]) != batch_key(other_gains)
+    with pytest.raises(ValueError, match="cannot share a batch"):
+        build_batch([scenarios[0], other_gains])
+    otter = dataclasses.replace(scenarios[0], plant="otter")
+    assert batch_key(otter) is None
+
+
+def test_avoidance_bench_rows_are_the_same_batched_and_one_by_one():
+    base = load_scenario(SCENARIOS / "paper.yaml")
+    batched = avoidance_bench.run_benchmark(base, runs=2, seed=7, workers=1, batch=True)
+    alone = avoidance_bench.run_benchmark(base, runs=2, seed=7, workers=1, batch=False)
+    assert avoidance_bench.rows_csv(batched) == avoidance_bench.rows_csv(alone)
+    assert avoidance_bench.summary_markdown(
+        avoidance_bench.summarize_rows(batched), 2, 7
+    ) == avoidance_bench.summary_markdown(avoidance_bench.summarize_rows(alone), 2, 7)
+
+
+def test_goal_factor_of_one_vessel_rounds_as_the_fleets():
+    # One vessel's goal distance is a NumPy scalar; NumPy's scalar ``**`` rounds
+    # differently from its array ``**`` in about 0.1 % of inputs.
+    rng = np.random.default_rng(3)
+    distances = rng.uniform(0.0, 60.0, 20000)
+    for exponent in (2.0, 1.0, 0.5, 3.0):
+        fleet_factor, fleet_slope = _goal_factor(distances, exponent, 5.0)
+        for k in range(0, len(distances), 7):
+            factor, slope = _goal_factor(distances[k], exponent, 5.0)
+            assert factor == fleet_factor[k] and slope == fleet_slope[k]
