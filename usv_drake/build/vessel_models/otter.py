@@ -18,20 +18,21 @@ from usv_drake.model.otter_autopilot import AutopilotParams
 from usv_drake.model.otter_dynamics import KNOT, OtterModel, OtterParams
 from usv_drake.model.otter_dynamics import otter_model as derive_otter_model
 from usv_drake.scenario.schema import Scenario, vessel_tag
-from usv_drake.scenario.vessel_model import VesselPlants, register_vessel_model
+from usv_drake.scenario.vessel_model import VectorizedPlant, VesselPlants, register_vessel_model
 from usv_drake.systems.autopilot import OtterAutopilot
 from usv_drake.systems.environment import Environment
 from usv_drake.systems.otter_plant import OtterPlant
+from usv_drake.systems.vectorized_otter import FleetOtterAutopilot, FleetOtterPlant
 
 #: The Otter's top speed (6 knots), the most its autopilot may ask for.
 OTTER_MAX_SPEED = OtterParams().max_speed_knots * KNOT
 
 
 class OtterVesselModel:
-    """The Otter USV with its autopilot, in a current and a wind (per-vessel fleets only)."""
+    """The Otter USV with its autopilot, in a current and a wind, per vessel or vectorised."""
 
     name = "otter"
-    supports_vectorized = False
+    supports_vectorized = True
 
     def validate(self, scenario: Scenario) -> list[Problem]:
         """Problems with the ``otter``, ``autopilot`` and ``environment`` sections.
@@ -106,6 +107,48 @@ class OtterVesselModel:
             state_ports=[plant.state_port for plant in plants],
             command_ports=[autopilot.velocity_command_port for autopilot in autopilots],
             systems=systems,
+        )
+
+    def add_vectorized_plant(self, builder: DiagramBuilder, scenario: Scenario) -> VectorizedPlant:
+        """Adds every hull as one plant (``usv_fleet``), every autopilot as one system
+        (``autopilots``) and the ``environment`` they share.
+
+        Args:
+            builder: The diagram builder.
+            scenario: A validated scenario with ``plant: otter``.
+
+        Returns:
+            The plant's state ports and the autopilots' command input, and every system.
+        """
+        model = otter_model(scenario)
+        size = len(scenario.vessels)
+        environment = builder.AddNamedSystem(
+            "environment", Environment(environment_params(scenario))
+        )
+        plant = builder.AddNamedSystem(
+            "usv_fleet",
+            FleetOtterPlant(
+                scenario.initial_poses,
+                scenario.leader_index,
+                model,
+                scenario.time_step,
+                scenario.otter.substeps,
+            ),
+        )
+        autopilots = builder.AddNamedSystem(
+            "autopilots", FleetOtterAutopilot(size, model, autopilot_params(scenario))
+        )
+        builder.Connect(environment.environment_port, plant.environment_port)
+        builder.Connect(environment.environment_port, autopilots.environment_port)
+        builder.Connect(plant.state_port, autopilots.state_port)
+        builder.Connect(plant.body_velocity_port, autopilots.body_velocity_port)
+        builder.Connect(autopilots.propeller_command_port, plant.command_port)
+        return VectorizedPlant(
+            plant=plant,
+            state_port=plant.state_port,
+            leader_state_port=plant.leader_state_port,
+            command_port=autopilots.velocity_command_port,
+            systems={"environment": environment, "usv_fleet": plant, "autopilots": autopilots},
         )
 
 
