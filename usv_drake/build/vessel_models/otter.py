@@ -110,8 +110,10 @@ class OtterVesselModel:
         )
 
     def add_vectorized_plant(self, builder: DiagramBuilder, scenario: Scenario) -> VectorizedPlant:
-        """Adds every hull as one plant (``usv_fleet``), every autopilot as one system
-        (``autopilots``) and the ``environment`` they share.
+        """Adds every hull as one plant, every autopilot as one system, and the environment.
+
+        They are ``usv_fleet`` (:class:`FleetOtterPlant`), ``autopilots``
+        (:class:`FleetOtterAutopilot`) and the ``environment`` both read.
 
         Args:
             builder: The diagram builder.
