@@ -12,7 +12,7 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = sorted((ROOT / "scenarios").glob("*.yaml"))
 GOLDEN = ROOT / "tests" / "data" / "golden"
 #: Scenarios whose trajectory is too large to commit: only its SHA-256 is kept.
-HASHED = {"wedge_1000"}
+HASHED = {"wedge_1000", "otter_fleet_100"}
 
 
 def outputs(path: Path) -> tuple[bytes, bytes]:
