@@ -13,7 +13,7 @@ from usv_drake.studies.avoidance_bench import (
     summarize_rows,
     summary_markdown,
 )
-from usv_drake.studies.speed_bench import speed_report, speed_table
+from usv_drake.studies.speed_bench import extra_rows, speed_report, speed_table
 
 
 def add_command(commands) -> None:
@@ -29,14 +29,28 @@ def add_command(commands) -> None:
     )
     speed.add_argument(
         "--sizes",
-        default="6,50,200,1000",
-        help="fleet sizes of the table (without SCENARIO), comma-separated",
+        default=None,
+        help="fleet sizes of the table (without SCENARIO), comma-separated "
+        "(default 6,50,200,1000; with --plant otter 6,100)",
+    )
+    speed.add_argument(
+        "--plant",
+        choices=("kinematic", "otter"),
+        default="kinematic",
+        help="otter: time Otter fleets (vectorised, and per vessel up to --per-vessel-max)",
+    )
+    speed.add_argument(
+        "--batch",
+        type=int,
+        default=64,
+        help="members of the table's batch row of 6-vessel fleets (0: no batch row)",
     )
     speed.add_argument(
         "--per-vessel-max",
         type=int,
         default=200,
-        help="largest fleet timed in per-vessel mode too (it costs ~60 µs per vessel-step)",
+        help="largest fleet timed in per-vessel mode too (it costs ~60 µs per vessel-step; "
+        "with --plant otter at most 6: an Otter costs ~1 ms per vessel-step)",
     )
     speed.set_defaults(handler=speed_command)
 
@@ -74,16 +88,27 @@ def speed_command(args: argparse.Namespace) -> int:
 
 
 def _speed_table(args: argparse.Namespace) -> int:
+    otter = args.plant == "otter"
+    text = args.sizes or ("6,100" if otter else "6,50,200,1000")
     try:
-        sizes = [int(n) for n in args.sizes.split(",") if n.strip()]
+        sizes = [int(n) for n in text.split(",") if n.strip()]
     except ValueError:
-        raise InputError("--sizes", [Problem(args.sizes, "must be whole numbers")]) from None
+        raise InputError("--sizes", [Problem(text, "must be whole numbers")]) from None
     if not sizes or min(sizes) < 2:
-        raise InputError("--sizes", [Problem(args.sizes, "must be fleet sizes ≥ 2")])
+        raise InputError("--sizes", [Problem(text, "must be fleet sizes ≥ 2")])
     repeats = 3 if args.repeats is None else args.repeats
     if args.steps < 1 or repeats < 1:
         raise InputError("--steps", [Problem("", "--steps and --repeats must be ≥ 1")])
+    if args.batch < 0:
+        raise InputError("--batch", [Problem(str(args.batch), "must be ≥ 0")])
+    if otter:
+        per_vessel_max = min(args.per_vessel_max, 6)  # an Otter costs ~1 ms per vessel-step
+        print(f"bench speed --plant otter: {args.steps} steps x {repeats} runs each (median)")
+        print(extra_rows("otter", sizes, args.steps, repeats, per_vessel_max, 0))
+        return EXIT_OK
     print(speed_table(sizes, steps=args.steps, repeats=repeats, per_vessel_max=args.per_vessel_max))
+    if args.batch:
+        print(extra_rows("kinematic", [], args.steps, repeats, 0, args.batch))
     return EXIT_OK
 
 

@@ -1,5 +1,6 @@
 """Benchmarks that print figures (``usv-drake bench …``); no timed tests."""
 
+import dataclasses
 import multiprocessing
 import resource
 import statistics
@@ -10,7 +11,7 @@ from usv_drake.analysis.metrics import summarize
 from usv_drake.build.fleet import build_fleet, resolved_fleet_mode
 from usv_drake.scenario.loading import scenario_from_yaml
 from usv_drake.scenario.schema import Scenario
-from usv_drake.simulation import simulate
+from usv_drake.simulation import simulate, simulate_batch
 
 
 def time_steps(scenario: Scenario, steps: int, repeats: int) -> list[float]:
@@ -88,7 +89,7 @@ def speed_report(scenario: Scenario, steps: int = 1000, repeats: int = 7) -> str
 # How the cost grows with the fleet, in both fleet modes.
 
 
-def scaling_scenario(size: int, fleet_mode: str) -> Scenario:
+def scaling_scenario(size: int, fleet_mode: str, obstacle_seed: int = 1) -> Scenario:
     """The fleet of the scaling table: a wedge of ``size`` vessels through an obstacle field.
 
     A wedge 2 m between slots (each follower listens to the three nearest vessels ahead),
@@ -98,6 +99,7 @@ def scaling_scenario(size: int, fleet_mode: str) -> Scenario:
     Args:
         size: Number of vessels.
         fleet_mode: ``per_vessel`` or ``vectorized``.
+        obstacle_seed: Seed of the obstacle field (the batch row varies it per member).
 
     Returns:
         The scenario (1000 steps, no stop at the goal).
@@ -110,7 +112,7 @@ generate:
   formation: {{shape: wedge, count: {size}, spacing: 2.0, start: [0.0, 0.0]}}
   topology: {{kind: knn, neighbours: 3}}
   obstacles: {{density: 0.01, region: [5.0, {-half_width}, 55.0, {half_width}],
-              radius: [0.2, 0.6], seed: 1}}
+              radius: [0.2, 0.6], seed: {obstacle_seed}}}
 fleet_mode: {fleet_mode}
 steps: 1000
 stop_at_goal: false
@@ -183,4 +185,130 @@ def speed_table(
                 f"{per_vessel_step:>15.1f} "
                 f"{data['peak_mib']:>9.0f} {data['build']:>8.2f}  {ratio:>21}"
             )
+    return "\n".join(lines)
+
+
+# The batch row and the Otter rows of the table.
+
+
+def _peak_mib() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # KiB on Linux
+
+
+def _time_batch(members: int, size: int, steps: int, repeats: int) -> dict:
+    """Times a batch of ``members`` scaling fleets of ``size`` (fields seeded 1, 2, …)."""
+    scenarios = [
+        dataclasses.replace(scaling_scenario(size, "vectorized", 1 + b), steps=steps)
+        for b in range(members)
+    ]
+    times, simulating = [], []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        results = simulate_batch(scenarios)  # stop rule off: every member runs all steps
+        for result in results:
+            summarize(result)
+        times.append(time.perf_counter() - start)
+        simulating.append(sum(r.wall_time["simulating"] for r in results))
+    return {"build": 0.0, "times": times, "simulating": simulating, "peak_mib": _peak_mib()}
+
+
+def otter_scaling_scenario(size: int, fleet_mode: str) -> Scenario:
+    """The Otter rows' fleet: ``size`` Otters in a wedge, in a current, through obstacles.
+
+    As ``scenarios/otter_fleet_100.yaml`` (12 m between slots, 0.3 m/s cross current),
+    1000 steps with no stop at the goal.
+
+    Args:
+        size: Number of vessels.
+        fleet_mode: ``per_vessel`` or ``vectorized``.
+    """
+    half_width = max(20.0, 1.1 * (2.0 * size) ** 0.5 * 12.0)
+    text = f"""
+name: otter_scaling_{size}
+plant: otter
+goal: [300.0, 0.0]
+generate:
+  formation: {{shape: wedge, count: {size}, spacing: 12.0, start: [0.0, 0.0]}}
+  topology: {{kind: knn, neighbours: 3}}
+  obstacles: {{count: 12, region: [30.0, {-half_width}, 70.0, {half_width}],
+              radius: [1.0, 2.0], seed: 7, clearance: 6.0}}
+environment:
+  current: {{speed: 0.3, direction: 1.5707963267948966}}
+gains: {{goal: 0.05, consensus: 0.1875, leader_feedforward: 1.0, repulsion: 10.0,
+        saturation_length: 16.0}}
+limits: {{max_speed: 1.5, max_acceleration: 10.0}}
+sensing: {{detection_range: 8.0, leader_sees_vessels: false, followers_see_vessels: true}}
+avoidance: {{law: traditional, gain: 1536.0}}
+escape: {{strategy: random_kick, stall_speed: 0.3, min_goal_distance: 8.0}}
+hull_radius: 1.14
+fleet_mode: {fleet_mode}
+steps: 1000
+stop_at_goal: false
+"""
+    return scenario_from_yaml(text, source=f"otter_scaling_{size}")
+
+
+def _time_otter(size: int, fleet_mode: str, steps: int, repeats: int) -> dict:
+    scenario = otter_scaling_scenario(size, fleet_mode)
+    start = time.perf_counter()
+    fleet = build_fleet(scenario)
+    build = time.perf_counter() - start
+    times, simulating = timed_runs(scenario, fleet, steps, repeats)
+    return {"build": build, "times": times, "simulating": simulating, "peak_mib": _peak_mib()}
+
+
+def extra_rows(
+    plant: str,
+    sizes: list[int],
+    steps: int,
+    repeats: int,
+    per_vessel_max: int,
+    batch_members: int,
+) -> str:
+    """Rows for the Otter (``plant == "otter"``) or the batch row, formatted as the table's.
+
+    Each entry runs in a fresh worker process, as the table's do. ``µs/vessel/step`` of
+    the batch row counts every member's vessels.
+
+    Args:
+        plant: ``otter`` for the Otter rows over ``sizes``; otherwise the batch row only.
+        sizes: Otter fleet sizes.
+        steps: Control steps per timed run.
+        repeats: Timed runs per entry; the median is reported.
+        per_vessel_max: Largest Otter fleet also timed per vessel.
+        batch_members: Members of the batch row of 6-vessel fleets (0: no batch row).
+
+    Returns:
+        Printable lines.
+    """
+    context = multiprocessing.get_context("spawn")
+    scale = 1000.0 / steps
+    lines = []
+    jobs = []
+    if plant == "otter":
+        for size in sizes:
+            for mode in ("per_vessel", "vectorized"):
+                if mode == "per_vessel" and size > per_vessel_max:
+                    continue
+                jobs.append((f"otter {mode.replace('_', '-')}", size, _time_otter, (size, mode)))
+    if batch_members:
+        jobs.append(
+            (f"batch {batch_members}x6", 6 * batch_members, _time_batch, (batch_members, 6))
+        )
+    medians: dict[int, float] = {}
+    for label, vessels, function, arguments in jobs:
+        with ProcessPoolExecutor(max_workers=1, mp_context=context) as pool:
+            data = pool.submit(function, *arguments, steps, repeats).result()
+        median = statistics.median(data["times"]) * scale
+        ratio = ""
+        if label == "otter vectorized" and vessels in medians:
+            ratio = f"{medians[vessels] / median:.2f}x"
+        if label == "otter per-vessel":
+            medians[vessels] = median
+        simulating = statistics.median(data["simulating"]) * scale
+        lines.append(
+            f"{vessels:>5}  {label:<16} {median:>12.3f} {simulating:>9.3f} "
+            f"{median / 1000.0 / vessels * 1e6:>15.1f} {data['peak_mib']:>9.0f} "
+            f"{data['build']:>8.2f}  {ratio:>21}"
+        )
     return "\n".join(lines)
