@@ -6,9 +6,10 @@ The members' fleets are stacked row after row into one vectorised fleet of ``B·
 follower sensor whose neighbour search keeps members apart, one delay line for every
 member's links (block-diagonal adjacency), one
 :class:`usv_drake.systems.vectorized_fleet.FleetFollowerController` for every member's
-followers, and per member the leader's own controller and sensor, the very classes of the
-vectorised fleet alone. So a member's numbers are those of its scenario run alone in
-vectorised mode, bit for bit (the batch tests show it).
+followers and one :class:`usv_drake.systems.fleet_leaders.FleetLeaders` for every
+member's leader (the one sensor serves leaders too: it detects what the leader's own
+sensor does, in the same order). A member's numbers are those of its scenario run alone
+in vectorised mode, bit for bit (the batch tests show it).
 
 What may differ between members: obstacles, goal, goal tolerance, initial poses, formation,
 adjacency, seed, steps and stop rule. Everything else (gains, limits, laws, sensing,
@@ -21,17 +22,16 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput, Multiplexer, VectorLogSink
+from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 
 from usv_drake.build import controllers as _built_in_controllers  # noqa: F401 (registers)
 from usv_drake.build.controllers.paper import PAPER, leader_params
-from usv_drake.build.per_vessel import output_or_zeros
 from usv_drake.model.neighbours import NeighbourSearch
-from usv_drake.scenario.controller import COMMAND, DRAWS, ESCAPE_STATE, OBSTACLES, STATE
 from usv_drake.scenario.schema import Scenario
 from usv_drake.scenario.validation import require_valid
-from usv_drake.systems import STATE_SIZE, LeaderController, ObstacleSensor
+from usv_drake.systems import STATE_SIZE
 from usv_drake.systems.batched_plant import BatchedPlant, MemberStop
+from usv_drake.systems.fleet_leaders import FleetLeaders
 from usv_drake.systems.vectorized_fleet import (
     FleetCommLink,
     FleetFollowerController,
@@ -75,6 +75,7 @@ class Batch:
         scenarios: The members, in batch order.
         diagram: The built diagram.
         plant: The batch's plant (its ``state`` and ``stopped_at`` outputs).
+        leaders: Every member's leader controller.
         fleet_log: Logger of every row's state at every control step.
         draws_log: Logger of every member leader's count of escape draws (``B``).
         escape_state_log: With the ``tangent`` escape, logger of every row's escape state.
@@ -83,6 +84,7 @@ class Batch:
     scenarios: list[Scenario]
     diagram: Diagram
     plant: BatchedPlant
+    leaders: FleetLeaders
     fleet_log: VectorLogSink
     draws_log: VectorLogSink
     escape_state_log: VectorLogSink | None
@@ -158,13 +160,13 @@ def build_batch(scenarios: list[Scenario], until_fleet_arrives: bool = False) ->
         ),
     )
     obstacles = [s.obstacle_array for s in scenarios]
-    is_follower = np.ones(members * size, dtype=bool)
-    is_follower[leaders] = False
+    sees_vessels = np.full(members * size, sensing.followers_see_vessels)
+    sees_vessels[leaders] = sensing.leader_sees_vessels
     search = NeighbourSearch(
         np.vstack(obstacles).reshape(-1, 3),
         sensing.detection_range,
-        sees_vessels=np.full(members * size, sensing.followers_see_vessels),
-        active=is_follower,
+        sees_vessels=sees_vessels,
+        active=np.ones(members * size, dtype=bool),
         members=member_of,
         obstacle_members=np.concatenate(
             [np.full(len(o), b, dtype=np.intp) for b, o in enumerate(obstacles)]
@@ -219,61 +221,31 @@ def build_batch(scenarios: list[Scenario], until_fleet_arrives: bool = False) ->
     builder.Connect(links.delivered_port, followers.GetInputPort("delivered"))
     builder.Connect(sensors.detections_port, followers.GetInputPort("detections"))
 
-    commands = builder.AddNamedSystem("leader_commands", Multiplexer([2] * members))
-    draws = builder.AddNamedSystem("leader_draws", Multiplexer([1] * members))
-    tangent = followers.HasOutputPort("escape_states")
-    escape_size = followers.GetInputPort("leader_escape_state").size() // members if tangent else 0
-    escapes = (
-        builder.AddNamedSystem("leader_escape_states", Multiplexer([escape_size] * members))
-        if tangent
-        else None
+    leader_system = builder.AddNamedSystem(
+        "leaders",
+        FleetLeaders([leader_params(s) for s in scenarios], leaders, members * size, dt),
     )
-    systems: dict = {}
-    for b, scenario in enumerate(scenarios):
-        leader = scenario.leader_index
-        sensor = builder.AddNamedSystem(
-            f"sensor_{b}",
-            ObstacleSensor(
-                scenario.obstacle_array,
-                sensing.detection_range,
-                leader,
-                size,
-                sensing.leader_sees_vessels,
-            ),
-        )
-        builder.Connect(plant.leader_state_ports[b], sensor.state_port)
-        if sensing.leader_sees_vessels:
-            builder.Connect(plant.member_state_ports[b], sensor.fleet_state_port)
-        controller = builder.AddNamedSystem(
-            f"leader_{b}",
-            LeaderController(leader_params(scenario), sensor.obstacles_port.size(), dt),
-        )
-        builder.Connect(plant.leader_state_ports[b], controller.GetInputPort(STATE))
-        if controller.HasInputPort(OBSTACLES):
-            builder.Connect(sensor.obstacles_port, controller.GetInputPort(OBSTACLES))
-        builder.Connect(controller.GetOutputPort(COMMAND), commands.get_input_port(b))
-        builder.Connect(
-            output_or_zeros(builder, systems, controller, DRAWS, 1), draws.get_input_port(b)
-        )
-        if escapes is not None:
-            builder.Connect(
-                output_or_zeros(builder, systems, controller, ESCAPE_STATE, escape_size),
-                escapes.get_input_port(b),
-            )
-    builder.Connect(commands.get_output_port(0), followers.GetInputPort("leader_command"))
+    builder.Connect(plant.state_port, leader_system.fleet_state_port)
+    builder.Connect(sensors.detections_port, leader_system.detections_port)
+    builder.Connect(leader_system.command_port, followers.GetInputPort("leader_command"))
+    tangent = followers.HasOutputPort("escape_states")
     builder.Connect(followers.GetOutputPort("velocity_commands"), plant.command_port)
 
     fleet_log = LogVectorOutput(plant.state_port, builder, publish_period=dt)
     fleet_log.set_name("fleet_log")
-    draws_log = LogVectorOutput(draws.get_output_port(0), builder, publish_period=dt)
+    draws_log = LogVectorOutput(leader_system.draws_port, builder, publish_period=dt)
     draws_log.set_name("escape_log")
     escape_state_log = None
-    if escapes is not None:
-        builder.Connect(escapes.get_output_port(0), followers.GetInputPort("leader_escape_state"))
+    if tangent:
+        builder.Connect(
+            leader_system.escape_state_port, followers.GetInputPort("leader_escape_state")
+        )
         escape_state_log = LogVectorOutput(
             followers.GetOutputPort("escape_states"), builder, publish_period=dt
         )
         escape_state_log.set_name("escape_state_log")
     diagram = builder.Build()
     diagram.set_name("batch")
-    return Batch(list(scenarios), diagram, plant, fleet_log, draws_log, escape_state_log)
+    return Batch(
+        list(scenarios), diagram, plant, leader_system, fleet_log, draws_log, escape_state_log
+    )
