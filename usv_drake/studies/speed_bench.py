@@ -284,6 +284,12 @@ def extra_rows(
     context = multiprocessing.get_context("spawn")
     scale = 1000.0 / steps
     lines = []
+    if plant == "otter":
+        lines.append(
+            f"{'N':>5}  {'mode':<16} {'s/1000 steps':>12} {'sim only':>9} "
+            f"{'µs/vessel/step':>15} {'peak MiB':>9} {'build s':>8}  "
+            f"{'per-vessel/vectorised':>21}"
+        )
     jobs = []
     if plant == "otter":
         for size in sizes:
