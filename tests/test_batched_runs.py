@@ -11,7 +11,7 @@ from usv_drake.build.batched import batch_key, build_batch
 from usv_drake.model.repulsion import _goal_factor
 from usv_drake.scenario.variants import scenario_with_field
 from usv_drake.simulation import simulate_batch
-from usv_drake.studies import avoidance_bench
+from usv_drake.studies import avoidance_bench, speed_bench
 from usv_drake.studies.compare import Variant, with_variant
 
 from .conftest import SCENARIOS
@@ -118,3 +118,17 @@ def test_goal_factor_of_one_vessel_rounds_as_the_fleets():
         for k in range(0, len(distances), 7):
             factor, slope = _goal_factor(distances[k], exponent, 5.0)
             assert factor == fleet_factor[k] and slope == fleet_slope[k]
+
+
+def test_bench_speed_prints_the_otter_rows_and_the_batch_row():
+    otter = speed_bench.extra_rows("otter", [6], 5, 1, 6, 0).splitlines()
+    assert otter[0].split()[:2] == ["N", "mode"]
+    assert [line.split()[1:3] for line in otter[1:]] == [
+        ["otter", "per-vessel"],
+        ["otter", "vectorized"],
+    ]
+    assert otter[2].split()[-1].endswith("x")  # the per-vessel / vectorised ratio
+    (batch,) = speed_bench.extra_rows("kinematic", [], 5, 1, 0, 3).splitlines()
+    fields = batch.split()
+    assert fields[:3] == ["18", "batch", "3x6"]
+    assert float(fields[3]) > 0 and float(fields[5]) > 0  # s/1000 steps, µs/vessel/step
