@@ -67,7 +67,10 @@ def test_bench_speed_table_lists_both_modes_and_their_ratio():
         ("6", "per_vessel"),
         ("6", "vectorized"),
         ("30", "vectorized"),
+        ("384", "batch"),  # 64 members of 6 vessels
     ]
+    assert rows[-1][2] == "64x6"
+    rows = rows[:-1]
     assert rows[1][-1].endswith("x")  # per-vessel / vectorised ratio at N = 6
     for row in rows:
         seconds, simulating = float(row[2]), float(row[3])

@@ -68,7 +68,7 @@ def test_the_built_ins_are_registered_by_the_names_scenarios_use():
     assert CONTROLLERS.names() == ("paper",)
     assert LAWS.names() == ("traditional", "improved", "sensor_weighted")
     assert ESCAPES.names() == ("none", "random_kick", "tangent")
-    assert [m.supports_vectorized for m in VESSEL_MODELS.values()] == [True, False]
+    assert [m.supports_vectorized for m in VESSEL_MODELS.values()] == [True, True]
     assert CONTROLLERS["paper"].supports_vectorized
 
 
@@ -198,7 +198,8 @@ def test_a_registered_vessel_model_checks_its_part_of_the_scenario(drifting):
     with pytest.raises(InputError) as caught:
         scenario_from_yaml(DRIFT + "fleet_mode: vectorized\n", source="drift.yaml")
     assert [str(p.describe("drift.yaml")) for p in caught.value.problems] == [
-        "drift.yaml: fleet_mode: vectorized supports plant: kinematic only, not 'drifting'; "
+        "drift.yaml: fleet_mode: vectorized supports plant: kinematic, otter only, not "
+        "'drifting'; "
         "use per_vessel or auto"
     ]
     windy = DRIFT.replace("environment: {", "environment: {wind: {speed: 3.0}, ")

@@ -26,12 +26,11 @@ def test_the_shipped_tangent_scenarios_are_among_those_compared():
     assert {"paper", "trap_balanced", "trap_colinear", "narrow_passage", "cluttered"} <= tangent
 
 
-def test_vectorized_otter_is_refused_with_a_clear_message():
-    from usv_drake import InputError
-
+def test_vectorized_otter_is_built_as_array_systems():
+    # The Otter used to be refused here; tests/test_vectorized_otter.py checks its numbers.
     otter = load_scenario(SCENARIOS / "paper_otter.yaml")
-    with pytest.raises(InputError, match="fleet_mode: vectorized supports plant: kinematic only"):
-        simulate(dataclasses.replace(otter, fleet_mode="vectorized"), steps=2)
+    result = simulate(dataclasses.replace(otter, fleet_mode="vectorized"), steps=2)
+    assert result.states.shape == (3, 6, 5)
 
 
 def both_modes(scenario, **kwargs):
