@@ -13,7 +13,7 @@ from usv_drake.studies.avoidance_bench import (
     summarize_rows,
     summary_markdown,
 )
-from usv_drake.studies.speed_bench import speed_report, speed_table
+from usv_drake.studies.speed_bench import speed_report, speed_table, versus_numpy_report
 
 
 def add_command(commands) -> None:
@@ -38,6 +38,15 @@ def add_command(commands) -> None:
         default=200,
         help="largest fleet timed in per-vessel mode too (it costs ~60 µs per vessel-step)",
     )
+    speed.add_argument(
+        "--versus-numpy",
+        action="store_true",
+        help="time the per-vessel diagram against the plain NumPy loop of the same law, "
+        "in pairs (SCENARIO default: paper_reference.yaml)",
+    )
+    speed.add_argument(
+        "--pairs", type=int, default=7, help="paired runs of --versus-numpy (at least 5)"
+    )
     speed.set_defaults(handler=speed_command)
 
     avoidance = benches.add_parser(
@@ -57,6 +66,8 @@ def add_command(commands) -> None:
 
 def speed_command(args: argparse.Namespace) -> int:
     """One scenario's figures, or (without SCENARIO) the scaling table of both fleet modes."""
+    if args.versus_numpy:
+        return _versus_numpy(args)
     if args.scenario is None:
         return _speed_table(args)
     scenario = load_scenario(args.scenario)
@@ -64,6 +75,15 @@ def speed_command(args: argparse.Namespace) -> int:
     check_at_least("--steps", args.steps)
     check_at_least("--repeats", repeats)
     print(speed_report(scenario, steps=args.steps, repeats=repeats))
+    return EXIT_OK
+
+
+def _versus_numpy(args: argparse.Namespace) -> int:
+    check_at_least("--steps", args.steps)
+    if args.pairs < 5:
+        raise InputError("--pairs", [Problem(str(args.pairs), "must be at least 5")])
+    scenario = load_scenario(args.scenario or shipped_scenario("paper_reference.yaml"))
+    print(versus_numpy_report(scenario, steps=args.steps, pairs=args.pairs))
     return EXIT_OK
 
 

@@ -2,6 +2,8 @@
 
 import numpy as np
 
+from usv_drake.model import float_ops
+
 
 def goal_attraction(
     position: np.ndarray, goal: np.ndarray, gain: float, max_length: float
@@ -50,3 +52,24 @@ def goal_attraction_potential(
     inside = 0.5 * gain * distance**2
     outside = gain * max_length * (distance - 0.5 * max_length)
     return np.where(distance <= max_length, inside, outside)
+
+
+def goal_attraction_xy(
+    position: tuple[float, float], goal: tuple[float, float], gain: float, max_length: float
+) -> tuple[float, float]:
+    """:func:`goal_attraction` for one vessel in Python floats, bit-identical.
+
+    Args:
+        position: The vessel's position.
+        goal: The goal.
+        gain: ``K_N``.
+        max_length: ``d_max`` (m).
+
+    Returns:
+        The attraction as ``(x, y)``.
+    """
+    dx = goal[0] - position[0]
+    dy = goal[1] - position[1]
+    heading = float_ops.arctan2(dy, dx)
+    magnitude = gain * float_ops.minimum(float_ops.hypot(dx, dy), max_length)
+    return magnitude * float_ops.cos(heading), magnitude * float_ops.sin(heading)

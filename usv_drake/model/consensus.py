@@ -2,6 +2,8 @@
 
 import numpy as np
 
+from usv_drake.model import float_ops
+
 
 def edge_weight(error: np.ndarray) -> np.ndarray:
     """Weight of one consensus edge: ``2 - exp(-|e|²)``.
@@ -59,3 +61,45 @@ def consensus_term(
     coefficients = weights * edge_weight(errors)
     # (..., 1, M) @ (..., M, 2): for one follower this is the same product as ``c @ errors``.
     return np.matmul(coefficients[..., None, :], errors)[..., 0, :]
+
+
+def one_neighbour_term(
+    position: tuple[float, float],
+    neighbour: tuple[float, float],
+    relative_offset: tuple[float, float],
+    weight: float,
+) -> tuple[float, float]:
+    """:func:`consensus_term` for one follower with one neighbour, in Python floats.
+
+    The same operations in the same order (``x * x`` is what NumPy's ``** 2`` computes, and a
+    one-term matrix product is ``0.0 + c · e``), so the result is bit-identical; the
+    per-vessel diagram calls this for the common case of a single neighbour.
+
+    Args:
+        position: ``p_i``.
+        neighbour: ``p_j`` as received.
+        relative_offset: ``δ_j - δ_i``.
+        weight: ``a_ij``.
+
+    Returns:
+        ``s_i`` as ``(x, y)``.
+    """
+    ex = (neighbour[0] - position[0]) - relative_offset[0]
+    ey = (neighbour[1] - position[1]) - relative_offset[1]
+    coefficient = weight * (2.0 - float_ops.exp(-(ex * ex + ey * ey)))
+    return 0.0 + coefficient * ex, 0.0 + coefficient * ey
+
+
+def saturate_xy(x: float, y: float, max_length: float) -> tuple[float, float]:
+    """:func:`saturate` for one vector in Python floats, bit-identical.
+
+    Args:
+        x: The vector's first component.
+        y: Its second.
+        max_length: Largest allowed length.
+
+    Returns:
+        The saturated vector as ``(x, y)``.
+    """
+    scale = max_length / float_ops.maximum(float_ops.hypot(x, y), max_length)
+    return x * scale, y * scale

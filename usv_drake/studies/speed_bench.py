@@ -1,5 +1,6 @@
 """Benchmarks that print figures (``usv-drake bench …``); no timed tests."""
 
+import dataclasses
 import multiprocessing
 import resource
 import statistics
@@ -11,6 +12,7 @@ from usv_drake.build.fleet import build_fleet, resolved_fleet_mode
 from usv_drake.scenario.loading import scenario_from_yaml
 from usv_drake.scenario.schema import Scenario
 from usv_drake.simulation import simulate
+from usv_drake.studies.numpy_loop import run_numpy_loop
 
 
 def time_steps(scenario: Scenario, steps: int, repeats: int) -> list[float]:
@@ -83,6 +85,57 @@ def speed_report(scenario: Scenario, steps: int = 1000, repeats: int = 7) -> str
         f"  per vessel per step    {median / steps / size * 1e6:8.1f} µs",
     ]
     return "\n".join(lines)
+
+
+# The per-vessel diagram against the plain NumPy loop of the same law.
+
+
+def versus_numpy_report(scenario: Scenario, steps: int = 1000, pairs: int = 7) -> str:
+    """The per-vessel diagram and the plain NumPy loop, timed in pairs in this process.
+
+    Each pair runs the diagram (a fresh ``Simulator`` on a fleet built once, stop rule off)
+    and then :func:`usv_drake.studies.numpy_loop.run_numpy_loop` on the same scenario and
+    steps, so both meet the same load of the machine; the ratio is the median over the
+    pairs of loop time / diagram time. One short untimed pair warms both up first.
+
+    Args:
+        scenario: A scenario that ALGORITHM.md §2 describes (the loop refuses others),
+            built in per-vessel mode whatever its ``fleet_mode``.
+        steps: Control steps per run.
+        pairs: Number of timed pairs; medians are reported.
+
+    Returns:
+        Printable lines.
+
+    Raises:
+        InputError: When the NumPy loop cannot run the scenario.
+    """
+    scenario = dataclasses.replace(scenario, fleet_mode="per_vessel")
+    fleet = build_fleet(scenario)
+    run_numpy_loop(scenario, steps=min(steps, 20), stop_at_goal=False)
+    simulate(scenario, steps=min(steps, 20), stop_at_goal=False, fleet=fleet)
+    diagram, simulator, loop = [], [], []
+    for _ in range(pairs):
+        start = time.perf_counter()
+        result = simulate(scenario, steps=steps, stop_at_goal=False, fleet=fleet)
+        diagram.append(time.perf_counter() - start)
+        simulator.append(result.wall_time["simulating"])
+        start = time.perf_counter()
+        run_numpy_loop(scenario, steps=steps, stop_at_goal=False)
+        loop.append(time.perf_counter() - start)
+    ratios = [b / a for a, b in zip(diagram, loop, strict=True)]
+    median = statistics.median
+    return "\n".join(
+        [
+            f"scenario {scenario.name}: {len(scenario.vessels)} vessels, {steps} steps, "
+            f"{pairs} paired runs in one process (medians)",
+            f"  per-vessel diagram     {median(diagram):8.3f} s  (Simulator alone "
+            f"{median(simulator):.3f} s)",
+            f"  plain NumPy loop       {median(loop):8.3f} s",
+            f"  loop / diagram         {median(ratios):8.2f}x  (min {min(ratios):.2f}, "
+            f"max {max(ratios):.2f}; above 1 the diagram is faster)",
+        ]
+    )
 
 
 # How the cost grows with the fleet, in both fleet modes.

@@ -6,7 +6,16 @@ import numpy as np
 from pydrake.common.value import Value
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from usv_drake.model import ESCAPES, RepulsionParams, confine, consensus_term, repulsion, saturate
+from usv_drake.model import (
+    ESCAPES,
+    RepulsionParams,
+    confine,
+    consensus_term,
+    float_ops,
+    repulsion,
+    saturate,
+)
+from usv_drake.model.consensus import one_neighbour_term, saturate_xy
 from usv_drake.systems.comm_link import MESSAGE_SIZE
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.ports import input_view
@@ -88,6 +97,13 @@ class FollowerController(LeafSystem):
         self._relative_offsets = neighbour_offsets - offset
         self._weights = np.array(params.neighbour_weights, dtype=float)
         self._goal = np.array(params.goal, dtype=float)
+        # The float form of the law (see _one_neighbour_command) needs these as floats.
+        self._one_neighbour = None
+        if len(params.neighbour_names) == 1:
+            self._one_neighbour = (
+                tuple(self._relative_offsets[0].tolist()),
+                float(self._weights[0]),
+            )
         self.state_port = self.DeclareVectorInputPort("state", STATE_SIZE)
         self.leader_state_port = self.DeclareVectorInputPort("leader_state", STATE_SIZE)
         self.obstacles_port = self.DeclareVectorInputPort("obstacles", sensor_size)
@@ -149,6 +165,41 @@ class FollowerController(LeafSystem):
         limited = confine(velocity, ideal, p.max_speed, p.max_acceleration, p.time_step)
         return limited + push, ideal, push
 
+    def _one_neighbour_command(self, context) -> tuple[float, float] | None:
+        """:meth:`_plain_command`'s command in Python floats, for one delivered neighbour.
+
+        The common case of the per-vessel diagram, evaluated for every follower every step:
+        the float forms of the laws round as their array forms, so the command is
+        bit-identical, without the cost of a NumPy call per tiny operation. The repulsion
+        is the law's array function itself, called only when something is in range.
+
+        Returns:
+            The command, or None when the case is not this one (a lost message).
+        """
+        p = self._params
+        message = self.neighbour_ports[0].EvalBasicVector(context)
+        if not message[STATE_SIZE] > 0.5:  # lost (or NaN): the general path drops it
+            return None
+        state = self.state_port.EvalBasicVector(context)
+        position = state[0], state[1]
+        relative_offset, weight = self._one_neighbour
+        s = one_neighbour_term(position, (message[0], message[1]), relative_offset, weight)
+        sx, sy = saturate_xy(*s, p.saturation_length)
+        leader = self.leader_state_port.EvalBasicVector(context)
+        ideal_x = p.leader_feedforward * leader[3] + p.consensus_gain * sx
+        ideal_y = p.leader_feedforward * leader[4] + p.consensus_gain * sy
+        reading = self.obstacles_port.EvalBasicVector(context)
+        if reading[0] == 0.0:
+            push_x = push_y = p.repulsion_weight * 0.0  # repulsion() of nothing is +0
+        else:
+            obstacles = unpack_detections(reading.value())
+            force = repulsion(p.law, np.array(position), obstacles, self._goal, p.repulsion)
+            push_x, push_y = (p.repulsion_weight * force).tolist()
+        limits = p.max_speed, p.max_acceleration, p.time_step
+        command_x = confine(state[3], ideal_x, *limits, float_ops) + push_x
+        command_y = confine(state[4], ideal_y, *limits, float_ops) + push_y
+        return command_x, command_y
+
     def _escaping_command(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The command after the tangent escape, the consensus velocity and the repulsion."""
         command, ideal, push = self._plain_command(context)
@@ -171,6 +222,12 @@ class FollowerController(LeafSystem):
 
     def _calc_command(self, context, output) -> None:
         if self._plan is None:
+            if self._one_neighbour is not None:
+                command = self._one_neighbour_command(context)
+                if command is not None:
+                    output.SetAtIndex(0, command[0])
+                    output.SetAtIndex(1, command[1])
+                    return
             output.set_value(self._plain_command(context)[0])
         else:
             output.set_value(self._plan.Eval(context)[0])

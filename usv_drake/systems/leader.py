@@ -8,6 +8,7 @@ from pydrake.common.value import Value
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from usv_drake.model import ESCAPES, RepulsionParams, goal_attraction, repulsion
+from usv_drake.model.attraction import goal_attraction_xy
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.ports import input_view
 from usv_drake.systems.sensor import unpack_detections
@@ -88,6 +89,7 @@ class LeaderController(LeafSystem):
         super().__init__()
         self._params = params
         self._goal = np.array(params.goal, dtype=float)
+        self._goal_xy = tuple(self._goal.tolist())
         self._escape = escape = ESCAPES[params.escape]
         self.state_port = self.DeclareVectorInputPort("state", STATE_SIZE)
         self.obstacles_port = self.DeclareVectorInputPort("obstacles", sensor_size)
@@ -134,9 +136,40 @@ class LeaderController(LeafSystem):
         push = p.repulsion_weight * repulsion(p.law, position, obstacles, self._goal, p.repulsion)
         return position, attraction, push, attraction + push
 
+    def _plain_decision(self, context) -> LeaderDecision | None:
+        """The decision without escape, in Python floats, or None if it may escape.
+
+        The common case, evaluated every step: the float form of the attraction rounds as
+        its array form, so the decision is bit-identical to :meth:`_decide`'s, without a
+        NumPy call per tiny operation. The repulsion is the law's array function itself,
+        called only when something is in range. A stalled command (every axis within the
+        stall speed) goes to :meth:`_decide`, which knows the escape.
+        """
+        p = self._params
+        state = self.state_port.EvalBasicVector(context)
+        position = state[0], state[1]
+        attraction = goal_attraction_xy(position, self._goal_xy, p.goal_gain, p.saturation_length)
+        reading = self.obstacles_port.EvalBasicVector(context)
+        if reading[0] == 0.0:
+            push = (p.repulsion_weight * 0.0,) * 2  # repulsion() of nothing is +0
+        else:
+            obstacles = unpack_detections(reading.value())
+            force = repulsion(p.law, np.array(position), obstacles, self._goal, p.repulsion)
+            push = tuple((p.repulsion_weight * force).tolist())
+        command = attraction[0] + push[0], attraction[1] + push[1]
+        stall = p.stall_speed
+        if self._escape.draws_per_kick and abs(command[0]) <= stall and abs(command[1]) <= stall:
+            return None
+        rows = np.array((command, position, attraction, push))
+        return LeaderDecision(rows[0], False, rows[1], rows[2], rows[3])
+
     def _decide(self, context) -> LeaderDecision:
         """Computes the decision from the context (see :class:`LeaderDecision`)."""
         p = self._params
+        if self._escape_index is None:  # no state machine: the float form, unless stalled
+            decision = self._plain_decision(context)
+            if decision is not None:
+                return decision
         position, attraction, push, command = self._plain_command(context)
         if self._escape_index is not None:  # a state machine (the tangent rule)
             state = context.get_discrete_state(self._escape_index).get_value()

@@ -5,8 +5,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from usv_drake.model import confine
-from usv_drake.systems.ports import input_view
+from usv_drake.model import confine, float_ops
 
 #: The state of every vessel plant: ``[x, y, θ, vx, vy]``.
 STATE_SIZE = 5
@@ -49,15 +48,18 @@ class UsvPlant(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
 
     def _update(self, context, discrete_state) -> None:
-        state = context.get_discrete_state_vector().get_value()
-        command = input_view(self.command_port, context)
-        velocity = confine(
-            state[3:5], command, self._max_speed, self._max_acceleration, self._time_step
-        )
-        # Python floats: the same IEEE operations as NumPy's on 2-vectors, without the cost
-        # of five tiny-array operations (this runs for every vessel every step).
-        x, y = state[:2].tolist()
-        vx, vy = velocity.tolist()
+        # One vessel, every step: Python floats through the law's float form (the same
+        # rounding as its array form) and element access instead of tiny arrays, whose
+        # cost per NumPy call dwarfs the arithmetic.
+        state = context.get_discrete_state_vector()
+        command = self.command_port.EvalBasicVector(context)
+        limits = self._max_speed, self._max_acceleration, self._time_step
+        vx = confine(state[3], command[0], *limits, float_ops)
+        vy = confine(state[4], command[1], *limits, float_ops)
         dt = self._time_step
-        new_state = np.array([x + dt * vx, y + dt * vy, math.atan2(vy, vx), vx, vy])
-        discrete_state.set_value(new_state)
+        out = discrete_state.get_mutable_vector()
+        out.SetAtIndex(0, state[0] + dt * vx)
+        out.SetAtIndex(1, state[1] + dt * vy)
+        out.SetAtIndex(2, math.atan2(vy, vx))
+        out.SetAtIndex(3, vx)
+        out.SetAtIndex(4, vy)

@@ -3,11 +3,16 @@
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from usv_drake.model import float_ops
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.ports import input_view
 
 #: Values per detection in the sensor's output: ``x, y, radius``.
 DETECTION_SIZE = 3
+
+#: Up to this many candidates a sensor tests them one by one in Python floats; beyond it,
+#: one NumPy expression over all of them costs less than the loop.
+FLOAT_LOOP_CANDIDATES = 24
 
 
 def unpack_detections(reading: np.ndarray) -> np.ndarray:
@@ -68,6 +73,9 @@ class ObstacleSensor(LeafSystem):
         self._others_xy = self._candidates_buffer[: len(others), :2]
         self._radii = self._candidates_buffer[:, 2].copy()
         self._nothing = np.zeros(1 + DETECTION_SIZE * self.capacity)
+        self._float_loop = self.capacity <= FLOAT_LOOP_CANDIDATES
+        self._others_x_index = (STATE_SIZE * self._others).tolist()
+        self._obstacle_rows = [tuple(row) for row in self._obstacles.tolist()]
         self.state_port = self.DeclareVectorInputPort("state", STATE_SIZE)
         prerequisites = {self.state_port.ticket()}
         if sees_vessels:
@@ -94,6 +102,9 @@ class ObstacleSensor(LeafSystem):
     def _calc_obstacles(self, context, output) -> None:
         state = self.state_port.EvalBasicVector(context)  # two scalars: no array needed
         x, y = state[0], state[1]
+        if self._float_loop:
+            self._calc_one_by_one(context, x, y, output)
+            return
         candidates = self.candidates(context)
         surface = np.hypot(candidates[:, 0] - x, candidates[:, 1] - y) - self._radii
         inside = surface <= self._range
@@ -105,3 +116,30 @@ class ObstacleSensor(LeafSystem):
         reading[0] = count
         reading[1 : 1 + DETECTION_SIZE * count] = candidates[inside].ravel()
         output.set_value(reading)
+
+    def _calc_one_by_one(self, context, x: float, y: float, output) -> None:
+        """:meth:`_calc_obstacles` for few candidates: the same test in Python floats.
+
+        ``float_ops.hypot`` is NumPy's ``hypot``, so the same candidates are found, and they
+        are written in the same order (other vessels, then the obstacles).
+        """
+        detection_range = self._range
+        found = []
+        if self._sees_vessels:
+            fleet = self.fleet_state_port.EvalBasicVector(context)
+            for index in self._others_x_index:
+                other_x, other_y = fleet[index], fleet[index + 1]
+                if float_ops.hypot(other_x - x, other_y - y) - 0.0 <= detection_range:
+                    found.append((other_x, other_y, 0.0))
+        for obstacle in self._obstacle_rows:
+            if float_ops.hypot(obstacle[0] - x, obstacle[1] - y) - obstacle[2] <= detection_range:
+                found.append(obstacle)
+        output.SetZero()
+        if not found:
+            return
+        output.SetAtIndex(0, float(len(found)))
+        index = 1
+        for row in found:
+            for value in row:
+                output.SetAtIndex(index, value)
+                index += 1
