@@ -10,6 +10,8 @@ already and need no wrapper. Plain ``math`` is not used where it rounds differen
 in a few per cent of inputs on this kind of CPU, so those go through NumPy itself.
 """
 
+import math
+
 import numpy as np
 
 _exp = np.exp
@@ -29,8 +31,15 @@ def minimum(a: float, b: float) -> float:
 
 
 def hypot(x: float, y: float) -> float:
-    """``np.hypot(x, y)``; the complex modulus calls the same C ``hypot``."""
-    return abs(complex(x, y))
+    """``np.hypot(x, y)``; the complex modulus calls the same C ``hypot``.
+
+    Python raises where C returns infinity (a modulus beyond the largest float); NumPy
+    returns infinity.
+    """
+    try:
+        return abs(complex(x, y))
+    except OverflowError:
+        return math.inf
 
 
 def exp(x: float) -> float:

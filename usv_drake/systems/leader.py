@@ -159,7 +159,10 @@ class LeaderController(LeafSystem):
         command = attraction[0] + push[0], attraction[1] + push[1]
         stall = p.stall_speed
         if self._escape.draws_per_kick and abs(command[0]) <= stall and abs(command[1]) <= stall:
-            return None
+            # Stalled; a trap only while the goal is far (at the goal the leader stalls too).
+            distance = float(np.linalg.norm(self._goal - np.array(position)))
+            if min(distance, p.saturation_length) > p.min_goal_distance:
+                return None
         rows = np.array((command, position, attraction, push))
         return LeaderDecision(rows[0], False, rows[1], rows[2], rows[3])
 

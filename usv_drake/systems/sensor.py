@@ -15,6 +15,11 @@ DETECTION_SIZE = 3
 FLOAT_LOOP_CANDIDATES = 24
 
 
+def _reach(distance: float) -> float:
+    """A bound above ``distance`` by far more than the rounding of a hypot and a subtraction."""
+    return distance * (1.0 + 1e-9) + 1e-9
+
+
 def unpack_detections(reading: np.ndarray) -> np.ndarray:
     """Turns a sensor output into rows ``(x, y, radius)``, one per detection.
 
@@ -75,7 +80,13 @@ class ObstacleSensor(LeafSystem):
         self._nothing = np.zeros(1 + DETECTION_SIZE * self.capacity)
         self._float_loop = self.capacity <= FLOAT_LOOP_CANDIDATES
         self._others_x_index = (STATE_SIZE * self._others).tolist()
-        self._obstacle_rows = [tuple(row) for row in self._obstacles.tolist()]
+        # Each obstacle with the largest axis offset at which it may still be in range,
+        # with a margin far above the rounding of hypot: one farther on one axis alone is
+        # out of range without the test (hypot is at least either offset).
+        self._far = _reach(detection_range)
+        self._obstacle_rows = [
+            ((x, y, r), _reach(detection_range + r)) for x, y, r in self._obstacles.tolist()
+        ]
         self.state_port = self.DeclareVectorInputPort("state", STATE_SIZE)
         prerequisites = {self.state_port.ticket()}
         if sees_vessels:
@@ -126,13 +137,20 @@ class ObstacleSensor(LeafSystem):
         detection_range = self._range
         found = []
         if self._sees_vessels:
+            far = self._far
             fleet = self.fleet_state_port.EvalBasicVector(context)
             for index in self._others_x_index:
-                other_x, other_y = fleet[index], fleet[index + 1]
-                if float_ops.hypot(other_x - x, other_y - y) - 0.0 <= detection_range:
-                    found.append((other_x, other_y, 0.0))
-        for obstacle in self._obstacle_rows:
-            if float_ops.hypot(obstacle[0] - x, obstacle[1] - y) - obstacle[2] <= detection_range:
+                dx = fleet[index] - x
+                if dx > far or dx < -far:
+                    continue
+                dy = fleet[index + 1] - y
+                if float_ops.hypot(dx, dy) - 0.0 <= detection_range:
+                    found.append((fleet[index], fleet[index + 1], 0.0))
+        for obstacle, far in self._obstacle_rows:
+            dx = obstacle[0] - x
+            if dx > far or dx < -far:
+                continue
+            if float_ops.hypot(dx, obstacle[1] - y) - obstacle[2] <= detection_range:
                 found.append(obstacle)
         output.SetZero()
         if not found:
