@@ -61,9 +61,7 @@ def test_binary_float_ops_round_as_numpy(name, array_form, a, b):
     ("name", "array_form"), [("exp", np.exp), ("cos", np.cos), ("sin", np.sin)]
 )
 @given(
-    values=st.lists(
-        st.one_of(anything, st.floats(-50.0, 50.0, width=64)), min_size=1, max_size=40
-    )
+    values=st.lists(st.one_of(anything, st.floats(-50.0, 50.0, width=64)), min_size=1, max_size=40)
 )
 def test_unary_float_ops_round_as_numpy_arrays(name, array_form, values):
     """Compared with a whole array, which takes NumPy's vectorised loop, not its scalar one."""
