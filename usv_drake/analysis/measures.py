@@ -18,22 +18,76 @@ def formation_errors(positions: np.ndarray, offsets: np.ndarray, leader: int) ->
     return positions[:, leader : leader + 1, :] + offsets[None, :, :] - positions
 
 
-#: Fleets larger than this find their nearest pairs with a k-d tree instead of all pairs.
+#: Fleets larger than this find their close pairs with neighbour lists instead of all pairs.
 ALL_PAIRS_MAX_VESSELS = 64
 
 #: Largest number of (step, vessel, obstacle) distances held in memory at once.
 CHUNK_ELEMENTS = 4_000_000
 
-#: Above this many (vessel, obstacle) pairs, clearances go through a k-d tree of obstacles.
+#: Above this many (vessel, obstacle) pairs, clearances go through neighbour lists.
 LARGE_CLEARANCE_PAIRS = 4_000
+
+#: The neighbour lists' skin (m): how far beyond the distance of interest a pair is kept on
+#: the list. A wider skin lets one list serve more steps but lists more pairs.
+SKIN = 1.0
+
+
+def _distances(gaps: np.ndarray) -> np.ndarray:
+    """Lengths of the last axis (size 2): the one formula every path of this module uses."""
+    return np.sqrt(np.sum(gaps * gaps, axis=-1))
+
+
+def _widened(distance) -> float:
+    """A distance a hair wider, to cover the k-d tree's own rounding of distances."""
+    return distance * (1 + 1e-9) + 1e-9
+
+
+def _spread(displacement: np.ndarray) -> np.ndarray:
+    """The largest of displacements ``(..., N, 2)`` over the vessels, widened for rounding."""
+    return _widened(_distances(displacement).max(axis=-1))
+
+
+def _blocks(positions: np.ndarray, allowance: float):
+    """Splits the steps into blocks over which a neighbour list built at the first stays valid.
+
+    Within a block no vessel is farther than ``allowance`` from where it was at the block's
+    first step. The steps ahead are looked at in windows twice as long as the last block,
+    so the cost is a few passes over the positions whatever the block lengths.
+
+    Yields:
+        ``(first, end)``: the block's first step and the step after its last.
+    """
+    steps = len(positions)
+    first, window = 0, 4
+    while first < steps:
+        end = first + 1
+        while end < steps:
+            ahead = positions[end : min(steps, end + window)] - positions[first]
+            beyond = np.flatnonzero(_spread(ahead) > allowance)
+            if beyond.size:
+                end += int(beyond[0])
+                break
+            end += len(ahead)
+        yield first, end
+        window = max(4, 2 * (end - first))
+        first = end
+
+
+def _chunks(first: int, end: int, pairs: int):
+    """Splits steps ``first..end`` so that no piece holds more than :data:`CHUNK_ELEMENTS`."""
+    step = max(1, CHUNK_ELEMENTS // max(1, pairs))
+    for start in range(first, end, step):
+        yield start, min(end, start + step)
 
 
 def min_separation(positions: np.ndarray) -> np.ndarray:
     """Smallest centre-to-centre distance between any two vessels at each step.
 
-    Large fleets find each vessel's nearest neighbour with a k-d tree (``O(N log N)`` a
-    step instead of ``N²``); the distance is then computed with the same formula as for
-    small fleets, so both paths give the same numbers.
+    Large fleets use neighbour lists with a skin (Verlet lists): at a block's first step a
+    k-d tree lists the pairs closer than the nearest pair's distance plus ``2 · SKIN``; while
+    no vessel moves more than ``SKIN / 2``, no unlisted pair can come closer than the
+    listed ones, so each step's minimum is the minimum over the list. Distances come from
+    the same formula as for small fleets, so both paths give the same numbers.
 
     Args:
         positions: Shape ``(T, N, 2)``.
@@ -44,23 +98,33 @@ def min_separation(positions: np.ndarray) -> np.ndarray:
     count = positions.shape[1]
     if count < 2:
         return np.full(positions.shape[0], np.inf)
-    if count > ALL_PAIRS_MAX_VESSELS:
-        result = np.empty(positions.shape[0])
-        for step, points in enumerate(positions):
-            _, nearest = cKDTree(points).query(points, k=2)
-            gaps = points - points[nearest[:, 1]]
-            result[step] = np.sqrt(np.sum(gaps * gaps, axis=-1)).min()
-        return result
-    rows, cols = np.triu_indices(count, k=1)
-    gaps = positions[:, rows, :] - positions[:, cols, :]
-    return np.sqrt(np.sum(gaps * gaps, axis=-1)).min(axis=1)
+    if count <= ALL_PAIRS_MAX_VESSELS:
+        rows, cols = np.triu_indices(count, k=1)
+        return _distances(positions[:, rows, :] - positions[:, cols, :]).min(axis=1)
+    result = np.empty(positions.shape[0])
+    for first, end in _blocks(positions, 0.5 * SKIN):
+        tree = cKDTree(positions[first])
+        if first == 0:
+            nearest, _ = tree.query(positions[first], k=2)
+            closest = nearest[:, 1].min()
+        else:  # the closest pair a step ago has closed in by at most twice the spread
+            closest = result[first - 1] + 2.0 * _spread(positions[first] - positions[first - 1])
+        pairs = tree.query_pairs(_widened(closest + 2.0 * SKIN), output_type="ndarray")
+        for start, stop in _chunks(first, end, len(pairs)):
+            block = positions[start:stop]
+            gaps = block[:, pairs[:, 0]] - block[:, pairs[:, 1]]
+            result[start:stop] = _distances(gaps).min(axis=1)
+    return result
 
 
 def min_clearance(positions: np.ndarray, obstacles: np.ndarray) -> np.ndarray:
     """Smallest distance from any vessel's centre to any obstacle's surface at each step.
 
-    Steps are taken in chunks so that a thousand vessels among hundreds of obstacles do not
-    need gigabytes at once.
+    Large problems use neighbour lists: at a block's first step the nearest obstacle of
+    every vessel bounds the minimum from above, and only (vessel, obstacle) pairs whose
+    centres are within that bound plus the largest radius plus ``2 · SKIN`` are listed;
+    while no vessel moves more than ``SKIN``, the minimum is among them. Distances come
+    from the same formula as for small problems.
 
     Args:
         positions: Shape ``(T, N, 2)``.
@@ -71,38 +135,30 @@ def min_clearance(positions: np.ndarray, obstacles: np.ndarray) -> np.ndarray:
     """
     if len(obstacles) == 0:
         return np.full(positions.shape[0], np.inf)
-    if positions.shape[1] * len(obstacles) > LARGE_CLEARANCE_PAIRS:
-        return _min_clearance_large(positions, obstacles)
-    gaps = positions[:, :, None, :] - obstacles[None, None, :, :2]
-    surface = np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[None, None, :, 2]
-    return surface.min(axis=(1, 2))
-
-
-def _min_clearance_large(positions: np.ndarray, obstacles: np.ndarray) -> np.ndarray:
-    """:func:`min_clearance` for many vessels and obstacles, with the same numbers.
-
-    A k-d tree of obstacle centres gives every (step, vessel) its nearest centre. The
-    surface distance to that obstacle bounds the step's minimum from above; only vessels
-    whose nearest centre minus the largest radius lies below that bound can hold the
-    minimum, and only those are measured against every obstacle, in chunks.
-    """
-    steps, count = positions.shape[:2]
-    points = positions.reshape(-1, 2)
-    centre_distance, nearest = cKDTree(obstacles[:, :2]).query(points)
-    gaps = points - obstacles[nearest, :2]
-    upper = (np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[nearest, 2]).reshape(steps, count)
-    bound = upper.min(axis=1)
-    lower = (centre_distance - obstacles[:, 2].max()).reshape(steps, count)
-    # A margin covers the tree's own rounding of the centre distance.
-    suspects = np.flatnonzero((lower <= bound[:, None] + 1e-9).ravel())
-    result = np.full(steps, np.inf)
-    chunk = max(1, CHUNK_ELEMENTS // len(obstacles))
-    for start in range(0, len(suspects), chunk):
-        index = suspects[start : start + chunk]
-        gaps = points[index, None, :] - obstacles[None, :, :2]
-        surface = (np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[None, :, 2]).min(axis=1)
-        np.minimum.at(result, index // count, surface)
+    if positions.shape[1] * len(obstacles) <= LARGE_CLEARANCE_PAIRS:
+        gaps = positions[:, :, None, :] - obstacles[None, None, :, :2]
+        surface = _distances(gaps) - obstacles[None, None, :, 2]
+        return surface.min(axis=(1, 2))
+    obstacle_tree = cKDTree(obstacles[:, :2])
+    largest = obstacles[:, 2].max()
+    result = np.empty(positions.shape[0])
+    for first, end in _blocks(positions, SKIN):
+        points = positions[first]
+        _, nearest = obstacle_tree.query(points)
+        bound = (_distances(points - obstacles[nearest, :2]) - obstacles[nearest, 2]).min()
+        vessel, obstacle = _pairs_within(points, obstacle_tree, bound + largest + 2.0 * SKIN)
+        for start, stop in _chunks(first, end, len(vessel)):
+            gaps = positions[start:stop, vessel] - obstacles[obstacle, :2]
+            result[start:stop] = (_distances(gaps) - obstacles[obstacle, 2]).min(axis=1)
     return result
+
+
+def _pairs_within(points: np.ndarray, obstacle_tree: cKDTree, reach: float):
+    """``(vessel, obstacle)`` index arrays of the pairs whose centres are within ``reach``."""
+    near = cKDTree(points).sparse_distance_matrix(
+        obstacle_tree, _widened(reach), output_type="ndarray"
+    )
+    return near["i"].astype(np.intp), near["j"].astype(np.intp)
 
 
 def path_lengths(positions: np.ndarray) -> np.ndarray:
@@ -204,35 +260,56 @@ def _collision_count_large(positions: np.ndarray, obstacles: np.ndarray, hull_ra
     """:func:`collision_count` for large fleets, with the same count.
 
     The dense count holds every (step, pair) at once: for 1000 vessels over 2000 steps,
-    10⁹ pairs, which no machine here has memory for. Each step's candidate contacts come
-    from k-d trees instead (``O(N log N)``), and are then tested with the dense formula,
-    so borderline pairs are decided the same way.
+    10⁹ pairs, which no machine here has memory for. Neighbour lists instead: at a block's
+    first step k-d trees list the pairs within contact distance plus ``SKIN``; while no
+    vessel moves more than ``SKIN / 2`` no other pair can touch, and the listed pairs are
+    tested over the whole block with the dense formula, so borderline pairs are decided
+    the same way. The count is a sum over pairs, so vessel–obstacle and vessel–vessel
+    contacts are counted apart.
     """
     count = positions.shape[1]
-    obstacle_tree = cKDTree(obstacles[:, :2]) if len(obstacles) else None
-    # Query radii a hair wider than the contact distance: the trees round differently.
-    reach = (obstacles[:, 2].max() if len(obstacles) else 0.0) + hull_radius
-    reach = reach * (1 + 1e-9) + 1e-12
-    vessel_reach = 2.0 * hull_radius * (1 + 1e-9) + 1e-12
-    previous: set[tuple[int, int]] = set()
     total = 0
-    for points in positions:
-        touching = set()
-        if obstacle_tree is not None:
-            for vessel, near in enumerate(obstacle_tree.query_ball_point(points, reach)):
-                if near:
-                    near = np.asarray(near)
-                    gaps = points[vessel] - obstacles[near, :2]
-                    surface = np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[near, 2]
-                    touching.update((vessel, -1 - int(k)) for k in near[surface < hull_radius])
-        if count > 1:
-            pairs = cKDTree(points).query_pairs(vessel_reach, output_type="ndarray")
-            if len(pairs):
-                gaps = points[pairs[:, 0]] - points[pairs[:, 1]]
-                close = np.sqrt(np.sum(gaps * gaps, axis=-1)) < 2.0 * hull_radius
-                touching.update(map(tuple, pairs[close].tolist()))
-        total += len(touching - previous)
-        previous = touching
+    if len(obstacles):
+        obstacle_tree = cKDTree(obstacles[:, :2])
+        reach = obstacles[:, 2].max() + hull_radius + SKIN
+
+        def obstacle_contacts(first: int, end: int) -> tuple[np.ndarray, np.ndarray]:
+            vessel, obstacle = _pairs_within(positions[first], obstacle_tree, reach)
+            gaps = positions[first:end, vessel] - obstacles[obstacle, :2]
+            touching = _distances(gaps) - obstacles[obstacle, 2] < hull_radius
+            return vessel * len(obstacles) + obstacle, touching
+
+        total += _onsets(_blocks(positions, 0.5 * SKIN), obstacle_contacts)
+    if count > 1:
+
+        def vessel_contacts(first: int, end: int) -> tuple[np.ndarray, np.ndarray]:
+            pairs = cKDTree(positions[first]).query_pairs(
+                _widened(2.0 * hull_radius + SKIN), output_type="ndarray"
+            )
+            block = positions[first:end]
+            distance = _distances(block[:, pairs[:, 0]] - block[:, pairs[:, 1]])
+            return pairs[:, 0] * count + pairs[:, 1], distance < 2.0 * hull_radius
+
+        total += _onsets(_blocks(positions, 0.5 * SKIN), vessel_contacts)
+    return total
+
+
+def _onsets(blocks, contacts) -> int:
+    """Contact onsets over the blocks, from ``contacts(first, end)``: pair codes, contacts.
+
+    ``contacts`` returns each listed pair's code (the same pair, the same code, in every
+    block) and whether it touches at each step of the block, shape ``(steps, pairs)``. A
+    pair touching at a block's first step has its onset there unless it touched at the
+    previous block's last step.
+    """
+    previous = np.zeros(0, dtype=np.int64)
+    total = 0
+    for first, end in blocks:
+        code, touching = contacts(first, end)
+        code = code.astype(np.int64)
+        total += int(np.count_nonzero(~np.isin(code[touching[0]], previous)))
+        total += int((touching[1:] & ~touching[:-1]).sum())
+        previous = code[touching[-1]]
     return total
 
 

@@ -32,7 +32,7 @@ def time_steps(scenario: Scenario, steps: int, repeats: int) -> list[float]:
     return timed_runs(scenario, build_fleet(scenario), steps, repeats)[0]
 
 
-def timed_runs(scenario: Scenario, fleet, steps: int, repeats: int) -> tuple[list, list]:
+def timed_runs(scenario: Scenario, fleet, steps: int, repeats: int) -> tuple[list, list, list]:
     """Runs a built fleet ``repeats`` times (stop rule off) and times each run.
 
     Args:
@@ -42,18 +42,21 @@ def timed_runs(scenario: Scenario, fleet, steps: int, repeats: int) -> tuple[lis
         repeats: Number of runs.
 
     Returns:
-        ``(whole, simulating)``: the wall time of each ``simulate()`` call with its
-        metrics (computed on first use, so asked for here), and of its ``Simulator``
-        alone (s).
+        ``(whole, simulating, metrics)``: the wall time of each ``simulate()`` call with
+        its metrics (computed on first use, so asked for here), of its ``Simulator``
+        alone, and of the metrics alone (s).
     """
-    whole, simulating = [], []
+    whole, simulating, metrics = [], [], []
     for _ in range(repeats):
         start = time.perf_counter()
         result = simulate(scenario, steps=steps, stop_at_goal=False, fleet=fleet)
+        metrics_start = time.perf_counter()
         summarize(result)
-        whole.append(time.perf_counter() - start)
+        end = time.perf_counter()
+        whole.append(end - start)
         simulating.append(result.wall_time["simulating"])
-    return whole, simulating
+        metrics.append(end - metrics_start)
+    return whole, simulating, metrics
 
 
 def speed_report(scenario: Scenario, steps: int = 1000, repeats: int = 7) -> str:
@@ -70,7 +73,7 @@ def speed_report(scenario: Scenario, steps: int = 1000, repeats: int = 7) -> str
     build_start = time.perf_counter()
     fleet = build_fleet(scenario)
     build_time = time.perf_counter() - build_start
-    times, simulating = timed_runs(scenario, fleet, steps, repeats)
+    times, simulating, metrics = timed_runs(scenario, fleet, steps, repeats)
     median = statistics.median(times)
     size = len(scenario.vessels)
     mode = resolved_fleet_mode(scenario)
@@ -82,6 +85,7 @@ def speed_report(scenario: Scenario, steps: int = 1000, repeats: int = 7) -> str
         f"  simulate, median       {median:8.3f} s  (min {min(times):.3f}, max {max(times):.3f})",
         f"  Simulator alone        {statistics.median(simulating):8.3f} s  (median; the rest "
         "is logging and metrics)",
+        f"  metrics alone          {statistics.median(metrics):8.3f} s  (median)",
         f"  per vessel per step    {median / steps / size * 1e6:8.1f} µs",
     ]
     return "\n".join(lines)
@@ -177,9 +181,15 @@ def _time_one(size: int, fleet_mode: str, steps: int, repeats: int) -> dict:
     start = time.perf_counter()
     fleet = build_fleet(scenario)
     build = time.perf_counter() - start
-    times, simulating = timed_runs(scenario, fleet, steps, repeats)
+    times, simulating, metrics = timed_runs(scenario, fleet, steps, repeats)
     peak_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB on Linux
-    return {"build": build, "times": times, "simulating": simulating, "peak_mib": peak_kib / 1024}
+    return {
+        "build": build,
+        "times": times,
+        "simulating": simulating,
+        "metrics": metrics,
+        "peak_mib": peak_kib / 1024,
+    }
 
 
 def speed_table(
@@ -190,7 +200,7 @@ def speed_table(
     Every (size, mode) runs in a fresh worker process, so its peak memory (resident set,
     which includes Drake's and NumPy's native memory) is its own. ``s/1000 steps`` is the
     whole ``simulate()`` call (simulation, logging and metrics, not building the diagram);
-    ``sim only`` is the ``Simulator`` alone, without the end-of-run metrics.
+    ``sim only`` is the ``Simulator`` alone, ``metrics`` the end-of-run metrics alone.
 
     Args:
         sizes: Fleet sizes.
@@ -215,7 +225,8 @@ def speed_table(
     lines = [
         f"bench speed: wedge fleets through an obstacle field, {steps} steps x {repeats} runs "
         "each (median), one fresh process per entry",
-        f"{'N':>5}  {'mode':<10} {'s/1000 steps':>12} {'sim only':>9} {'µs/vessel/step':>15} "
+        f"{'N':>5}  {'mode':<10} {'s/1000 steps':>12} {'sim only':>9} {'metrics':>8} "
+        f"{'µs/vessel/step':>15} "
         f"{'peak MiB':>9} {'build s':>8}  {'per-vessel/vectorised':>21}",
     ]
     for entry in rows:
@@ -231,8 +242,10 @@ def speed_table(
             if mode == "vectorized" and "per_vessel" in medians:
                 ratio = f"{medians['per_vessel'] / median:.2f}x"
             simulating = statistics.median(data["simulating"]) * scale
+            metrics = statistics.median(data["metrics"]) * scale
             lines.append(
                 f"{entry['size']:>5}  {mode:<10} {median:>12.3f} {simulating:>9.3f} "
+                f"{metrics:>8.3f} "
                 f"{per_vessel_step:>15.1f} "
                 f"{data['peak_mib']:>9.0f} {data['build']:>8.2f}  {ratio:>21}"
             )
