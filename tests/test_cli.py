@@ -2,6 +2,7 @@
 
 import csv
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -137,3 +138,22 @@ def test_bench_speed_prints_figures():
     done = run_cli("bench", "speed", REFERENCE, "--steps", "50", "--repeats", "2")
     assert done.returncode == 0, done.stderr
     assert "simulate, median" in done.stdout and "per vessel per step" in done.stdout
+    assert "metrics alone" in done.stdout
+
+
+def test_bench_speed_versus_numpy_prints_both_timings_and_their_ratio():
+    done = run_cli("bench", "speed", "--versus-numpy", "--steps", "30", "--pairs", "5")
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    assert "paper_reference: 6 vessels, 30 steps, 5 paired runs" in lines[0]
+    diagram = float(re.search(r"per-vessel diagram +([0-9.]+) s", done.stdout).group(1))
+    loop = float(re.search(r"plain NumPy loop +([0-9.]+) s", done.stdout).group(1))
+    ratio = float(re.search(r"loop / diagram +([0-9.]+)x", done.stdout).group(1))
+    assert diagram > 0 and loop > 0 and ratio > 0
+
+
+def test_bench_speed_versus_numpy_refuses_fewer_than_five_pairs_and_other_scenarios():
+    done = run_cli("bench", "speed", "--versus-numpy", "--pairs", "3")
+    assert done.returncode == 2 and "--pairs" in done.stderr and "at least 5" in done.stderr
+    done = run_cli("bench", "speed", SCENARIOS / "cluttered.yaml", "--versus-numpy")
+    assert done.returncode == 2 and "Traceback" not in done.stderr
