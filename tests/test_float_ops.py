@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 from usv_drake.model import confine, consensus_term, float_ops, goal_attraction, saturate
 from usv_drake.model.attraction import goal_attraction_xy
 from usv_drake.model.consensus import one_neighbour_term, saturate_xy
+from usv_drake.model.limits import confine_axis
 
 #: Any float64, NaN and infinities included.
 anything = st.floats(allow_nan=True, allow_infinity=True, width=64)
@@ -73,11 +74,14 @@ def test_unary_float_ops_round_as_numpy_arrays(name, array_form, values):
 @example(velocity=0.0, command=-0.0, max_speed=1.0, acceleration=1.0)
 @example(velocity=-0.0, command=0.0, max_speed=1.0, acceleration=1.0)
 @example(velocity=0.45, command=0.5, max_speed=0.5, acceleration=0.5)
-def test_confine_on_floats_is_confine_on_arrays(velocity, command, max_speed, acceleration):
+@example(velocity=0.5, command=0.5, max_speed=0.5, acceleration=0.5)
+@example(velocity=math.nan, command=0.1, max_speed=0.5, acceleration=0.5)
+def test_confine_axis_is_confine_on_arrays(velocity, command, max_speed, acceleration):
     time_step = 0.1
+    step = acceleration * time_step
     as_floats = [
-        confine(velocity, command, max_speed, acceleration, time_step, float_ops),
-        confine(-velocity, -command, max_speed, acceleration, time_step, float_ops),
+        confine_axis(velocity, command, max_speed, step),
+        confine_axis(-velocity, -command, max_speed, step),
     ]
     as_array = confine(
         np.array([velocity, -velocity]),

@@ -101,5 +101,7 @@ def saturate_xy(x: float, y: float, max_length: float) -> tuple[float, float]:
     Returns:
         The saturated vector as ``(x, y)``.
     """
-    scale = max_length / float_ops.maximum(float_ops.hypot(x, y), max_length)
+    length = float_ops.hypot(x, y)
+    # float_ops.maximum(length, max_length), written out: this runs per follower per step.
+    scale = max_length / (length if (length > max_length or length != length) else max_length)
     return x * scale, y * scale

@@ -1,7 +1,5 @@
 """Speed and acceleration limits of the kinematic vessel."""
 
-from types import ModuleType
-
 import numpy as np
 
 
@@ -11,7 +9,6 @@ def confine(
     max_speed: float,
     max_acceleration: float,
     time_step: float,
-    ops: ModuleType = np,
 ) -> np.ndarray:
     """Limits a velocity command per axis, as the reference program does.
 
@@ -24,15 +21,36 @@ def confine(
         max_speed: Speed limit per axis (m/s).
         max_acceleration: Acceleration limit per axis (m/s²).
         time_step: Control period (s).
-        ops: Where ``maximum`` and ``minimum`` come from: NumPy for arrays, or
-            :mod:`usv_drake.model.float_ops` for one axis of one vessel as Python floats
-            (the same rounding, without NumPy's cost per call).
 
     Returns:
-        The confined velocity, same shape as ``command`` (a float with ``float_ops``).
+        The confined velocity, same shape as ``command``.
     """
     step = max_acceleration * time_step
     # minimum(maximum(...)) is np.clip without its Python overhead (this runs per vessel per
     # step in the per-vessel diagram).
-    limited = ops.minimum(ops.maximum(command, velocity - step), velocity + step)
-    return ops.minimum(ops.maximum(limited, -max_speed), max_speed)
+    limited = np.minimum(np.maximum(command, velocity - step), velocity + step)
+    return np.minimum(np.maximum(limited, -max_speed), max_speed)
+
+
+def confine_axis(velocity: float, command: float, max_speed: float, step: float) -> float:
+    """:func:`confine` on one axis of one vessel, in Python floats, bit-identical.
+
+    The per-vessel diagram calls this twice per vessel per step, so the four
+    ``float_ops.maximum``/``minimum`` of ``confine(..., ops=float_ops)`` are written out
+    here (a NaN command stays NaN; on a tie of zeros the second operand wins, as in NumPy).
+
+    Args:
+        velocity: The current velocity on this axis (m/s).
+        command: The requested one.
+        max_speed: Speed limit (m/s).
+        step: ``max_acceleration · time_step``, computed once by the caller (m/s).
+
+    Returns:
+        The confined velocity on this axis.
+    """
+    low = velocity - step
+    value = command if (command > low or command != command) else low
+    high = velocity + step
+    value = value if (value < high or value != value) else high
+    value = value if (value > -max_speed or value != value) else -max_speed
+    return value if (value < max_speed or value != value) else max_speed

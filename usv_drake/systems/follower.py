@@ -6,16 +6,9 @@ import numpy as np
 from pydrake.common.value import Value
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from usv_drake.model import (
-    ESCAPES,
-    RepulsionParams,
-    confine,
-    consensus_term,
-    float_ops,
-    repulsion,
-    saturate,
-)
+from usv_drake.model import ESCAPES, RepulsionParams, confine, consensus_term, repulsion, saturate
 from usv_drake.model.consensus import one_neighbour_term, saturate_xy
+from usv_drake.model.limits import confine_axis
 from usv_drake.systems.comm_link import MESSAGE_SIZE
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.ports import input_view
@@ -103,6 +96,12 @@ class FollowerController(LeafSystem):
             self._one_neighbour = (
                 tuple(self._relative_offsets[0].tolist()),
                 float(self._weights[0]),
+                params.saturation_length,
+                params.leader_feedforward,
+                params.consensus_gain,
+                params.repulsion_weight,
+                params.max_speed,
+                params.max_acceleration * params.time_step,  # as confine computes it
             )
         self.state_port = self.DeclareVectorInputPort("state", STATE_SIZE)
         self.leader_state_port = self.DeclareVectorInputPort("leader_state", STATE_SIZE)
@@ -176,28 +175,27 @@ class FollowerController(LeafSystem):
         Returns:
             The command, or None when the case is not this one (a lost message).
         """
-        p = self._params
         message = self.neighbour_ports[0].EvalBasicVector(context)
         if not message[STATE_SIZE] > 0.5:  # lost (or NaN): the general path drops it
             return None
+        offset, weight, d_max, k_0, gamma, beta, max_speed, step = self._one_neighbour
         state = self.state_port.EvalBasicVector(context)
         position = state[0], state[1]
-        relative_offset, weight = self._one_neighbour
-        s = one_neighbour_term(position, (message[0], message[1]), relative_offset, weight)
-        sx, sy = saturate_xy(*s, p.saturation_length)
+        s = one_neighbour_term(position, (message[0], message[1]), offset, weight)
+        sx, sy = saturate_xy(s[0], s[1], d_max)
         leader = self.leader_state_port.EvalBasicVector(context)
-        ideal_x = p.leader_feedforward * leader[3] + p.consensus_gain * sx
-        ideal_y = p.leader_feedforward * leader[4] + p.consensus_gain * sy
+        ideal_x = k_0 * leader[3] + gamma * sx
+        ideal_y = k_0 * leader[4] + gamma * sy
         reading = self.obstacles_port.EvalBasicVector(context)
         if reading[0] == 0.0:
-            push_x = push_y = p.repulsion_weight * 0.0  # repulsion() of nothing is +0
+            push_x = push_y = beta * 0.0  # repulsion() of nothing is +0
         else:
+            p = self._params
             obstacles = unpack_detections(reading.value())
             force = repulsion(p.law, np.array(position), obstacles, self._goal, p.repulsion)
-            push_x, push_y = (p.repulsion_weight * force).tolist()
-        limits = p.max_speed, p.max_acceleration, p.time_step
-        command_x = confine(state[3], ideal_x, *limits, float_ops) + push_x
-        command_y = confine(state[4], ideal_y, *limits, float_ops) + push_y
+            push_x, push_y = (beta * force).tolist()
+        command_x = confine_axis(state[3], ideal_x, max_speed, step) + push_x
+        command_y = confine_axis(state[4], ideal_y, max_speed, step) + push_y
         return command_x, command_y
 
     def _escaping_command(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -46,19 +46,22 @@ class LeaderParams:
 class LeaderDecision(NamedTuple):
     """What the leader decides in one context; its arrays are never modified.
 
+    Each vector is an array of shape ``(2,)``, or a pair of floats ``(x, y)`` when the
+    decision comes from the float path (no escape state, not stalled).
+
     Attributes:
-        command: The velocity command it sends (after any escape), shape ``(2,)``.
+        command: The velocity command it sends (after any escape).
         escaped: Whether the escape replaced or changed the plain command.
-        position: The leader's position, shape ``(2,)``.
-        attraction: Its goal attraction, shape ``(2,)``.
-        push: Its weighted repulsion ``β F_rep``, shape ``(2,)``.
+        position: The leader's position.
+        attraction: Its goal attraction.
+        push: Its weighted repulsion ``β F_rep``.
     """
 
-    command: np.ndarray
+    command: np.ndarray | tuple[float, float]
     escaped: bool
-    position: np.ndarray
-    attraction: np.ndarray
-    push: np.ndarray
+    position: np.ndarray | tuple[float, float]
+    attraction: np.ndarray | tuple[float, float]
+    push: np.ndarray | tuple[float, float]
 
 
 class LeaderController(LeafSystem):
@@ -163,8 +166,7 @@ class LeaderController(LeafSystem):
             distance = float(np.linalg.norm(self._goal - np.array(position)))
             if min(distance, p.saturation_length) > p.min_goal_distance:
                 return None
-        rows = np.array((command, position, attraction, push))
-        return LeaderDecision(rows[0], False, rows[1], rows[2], rows[3])
+        return LeaderDecision(command, False, position, attraction, push)
 
     def _decide(self, context) -> LeaderDecision:
         """Computes the decision from the context (see :class:`LeaderDecision`)."""
@@ -194,7 +196,9 @@ class LeaderController(LeafSystem):
         value.set_value(self._decide(context))
 
     def _calc_command(self, context, output) -> None:
-        output.set_value(self._decision.Eval(context).command)
+        command = self._decision.Eval(context).command
+        output.SetAtIndex(0, command[0])  # an array or a pair of floats
+        output.SetAtIndex(1, command[1])
 
     def _count_draws(self, context, discrete_state) -> None:
         if self._decision.Eval(context).escaped:

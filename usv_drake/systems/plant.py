@@ -5,7 +5,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from usv_drake.model import confine, float_ops
+from usv_drake.model.limits import confine_axis
 
 #: The state of every vessel plant: ``[x, y, θ, vx, vy]``.
 STATE_SIZE = 5
@@ -41,6 +41,7 @@ class UsvPlant(LeafSystem):
         self._max_speed = max_speed
         self._max_acceleration = max_acceleration
         self._time_step = time_step
+        self._step = max_acceleration * time_step  # as confine computes it
         x, y, theta = (float(v) for v in initial_pose)
         state_index = self.DeclareDiscreteState(BasicVector([x, y, theta, 0.0, 0.0]))
         self.command_port = self.DeclareVectorInputPort("velocity_command", 2)
@@ -53,9 +54,8 @@ class UsvPlant(LeafSystem):
         # cost per NumPy call dwarfs the arithmetic.
         state = context.get_discrete_state_vector()
         command = self.command_port.EvalBasicVector(context)
-        limits = self._max_speed, self._max_acceleration, self._time_step
-        vx = confine(state[3], command[0], *limits, float_ops)
-        vy = confine(state[4], command[1], *limits, float_ops)
+        vx = confine_axis(state[3], command[0], self._max_speed, self._step)
+        vy = confine_axis(state[4], command[1], self._max_speed, self._step)
         dt = self._time_step
         out = discrete_state.get_mutable_vector()
         out.SetAtIndex(0, state[0] + dt * vx)
