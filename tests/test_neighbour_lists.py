@@ -52,6 +52,6 @@ def test_a_list_serves_many_steps_when_the_fleet_crawls():
     positions = np.zeros((200, 100, 2))
     positions[:, :, 0] = np.arange(100) * 3.0
     positions[:, :, 1] = np.linspace(0.0, 2.0, 200)[:, None]  # 1 cm a step, all together
-    blocks = list(measures._blocks(positions, 0.5))
+    blocks = measures.neighbour_blocks(positions)  # SKIN / 2 = 0.5 m
     assert blocks[0] == (0, 50) and blocks[-1][1] == 200  # 49 steps of 1.005 cm within 0.5 m
     assert all(end == start for (_, end), (start, _) in zip(blocks, blocks[1:], strict=False))

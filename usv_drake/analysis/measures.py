@@ -47,30 +47,40 @@ def _spread(displacement: np.ndarray) -> np.ndarray:
     return _widened(_distances(displacement).max(axis=-1))
 
 
-def _blocks(positions: np.ndarray, allowance: float):
-    """Splits the steps into blocks over which a neighbour list built at the first stays valid.
+def neighbour_blocks(positions: np.ndarray) -> list[tuple[int, int]]:
+    """The blocks of steps over which one neighbour list serves every large-fleet measure.
 
-    Within a block no vessel is farther than ``allowance`` from where it was at the block's
+    Within a block no vessel is farther than ``SKIN / 2`` from where it was at the block's
     first step. The steps ahead are looked at in windows twice as long as the last block,
-    so the cost is a few passes over the positions whatever the block lengths.
+    so the cost is a few passes over the positions whatever the block lengths. Compute
+    them once and hand them to :func:`min_separation`, :func:`min_clearance` and
+    :func:`collision_count`.
 
-    Yields:
-        ``(first, end)``: the block's first step and the step after its last.
+    Args:
+        positions: Shape ``(T, N, 2)``.
+
+    Returns:
+        ``(first, end)`` per block: its first step and the step after its last.
     """
     steps = len(positions)
+    # A squared displacement above this is beyond SKIN / 2 even after the widening of
+    # _spread (the square root and the sum round far below the margin).
+    limit = ((0.5 * SKIN - 1e-9) / (1 + 1e-9)) ** 2 * (1 - 1e-12)
+    blocks = []
     first, window = 0, 4
     while first < steps:
         end = first + 1
         while end < steps:
             ahead = positions[end : min(steps, end + window)] - positions[first]
-            beyond = np.flatnonzero(_spread(ahead) > allowance)
+            beyond = np.flatnonzero(np.sum(ahead * ahead, axis=-1).max(axis=-1) > limit)
             if beyond.size:
                 end += int(beyond[0])
                 break
             end += len(ahead)
-        yield first, end
+        blocks.append((first, end))
         window = max(4, 2 * (end - first))
         first = end
+    return blocks
 
 
 def _chunks(first: int, end: int, pairs: int):
@@ -80,7 +90,15 @@ def _chunks(first: int, end: int, pairs: int):
         yield start, min(end, start + step)
 
 
-def min_separation(positions: np.ndarray) -> np.ndarray:
+def shared_blocks(positions: np.ndarray, obstacles: np.ndarray) -> list | None:
+    """:func:`neighbour_blocks` when a measure of these arrays takes neighbour lists, else None."""
+    count = positions.shape[1]
+    if count > ALL_PAIRS_MAX_VESSELS or count * len(obstacles) > LARGE_CLEARANCE_PAIRS:
+        return neighbour_blocks(positions)
+    return None
+
+
+def min_separation(positions: np.ndarray, blocks: list | None = None) -> np.ndarray:
     """Smallest centre-to-centre distance between any two vessels at each step.
 
     Large fleets use neighbour lists with a skin (Verlet lists): at a block's first step a
@@ -91,6 +109,7 @@ def min_separation(positions: np.ndarray) -> np.ndarray:
 
     Args:
         positions: Shape ``(T, N, 2)``.
+        blocks: :func:`neighbour_blocks` of ``positions``, if already at hand.
 
     Returns:
         Shape ``(T,)``; infinite for a fleet of one.
@@ -102,7 +121,7 @@ def min_separation(positions: np.ndarray) -> np.ndarray:
         rows, cols = np.triu_indices(count, k=1)
         return _distances(positions[:, rows, :] - positions[:, cols, :]).min(axis=1)
     result = np.empty(positions.shape[0])
-    for first, end in _blocks(positions, 0.5 * SKIN):
+    for first, end in neighbour_blocks(positions) if blocks is None else blocks:
         tree = cKDTree(positions[first])
         if first == 0:
             nearest, _ = tree.query(positions[first], k=2)
@@ -117,7 +136,9 @@ def min_separation(positions: np.ndarray) -> np.ndarray:
     return result
 
 
-def min_clearance(positions: np.ndarray, obstacles: np.ndarray) -> np.ndarray:
+def min_clearance(
+    positions: np.ndarray, obstacles: np.ndarray, blocks: list | None = None
+) -> np.ndarray:
     """Smallest distance from any vessel's centre to any obstacle's surface at each step.
 
     Large problems use neighbour lists: at a block's first step the nearest obstacle of
@@ -129,6 +150,7 @@ def min_clearance(positions: np.ndarray, obstacles: np.ndarray) -> np.ndarray:
     Args:
         positions: Shape ``(T, N, 2)``.
         obstacles: Rows ``(x, y, radius)``, shape ``(M, 3)``.
+        blocks: :func:`neighbour_blocks` of ``positions``, if already at hand.
 
     Returns:
         Shape ``(T,)``; infinite when there are no obstacles.
@@ -142,7 +164,7 @@ def min_clearance(positions: np.ndarray, obstacles: np.ndarray) -> np.ndarray:
     obstacle_tree = cKDTree(obstacles[:, :2])
     largest = obstacles[:, 2].max()
     result = np.empty(positions.shape[0])
-    for first, end in _blocks(positions, SKIN):
+    for first, end in neighbour_blocks(positions) if blocks is None else blocks:
         points = positions[first]
         _, nearest = obstacle_tree.query(points)
         bound = (_distances(points - obstacles[nearest, :2]) - obstacles[nearest, 2]).min()
@@ -222,7 +244,9 @@ def fleet_arrival_step(
     return int(hits[0]) if hits.size else None
 
 
-def collision_count(positions: np.ndarray, obstacles: np.ndarray, hull_radius: float) -> int:
+def collision_count(
+    positions: np.ndarray, obstacles: np.ndarray, hull_radius: float, blocks: list | None = None
+) -> int:
     """Number of collisions: times a hull starts to overlap an obstacle or another hull.
 
     A contact that lasts several steps counts once; each vessel–obstacle and each
@@ -232,13 +256,15 @@ def collision_count(positions: np.ndarray, obstacles: np.ndarray, hull_radius: f
         positions: Shape ``(T, N, 2)``.
         obstacles: Rows ``(x, y, radius)``, shape ``(M, 3)``.
         hull_radius: Radius of every hull (m).
+        blocks: :func:`neighbour_blocks` of ``positions``, if already at hand.
 
     Returns:
         The number of contact onsets.
     """
     count = positions.shape[1]
     if count > ALL_PAIRS_MAX_VESSELS or count * len(obstacles) > LARGE_CLEARANCE_PAIRS:
-        return _collision_count_large(positions, obstacles, hull_radius)
+        blocks = neighbour_blocks(positions) if blocks is None else blocks
+        return _collision_count_large(positions, obstacles, hull_radius, blocks)
     contacts = []
     if len(obstacles):
         gaps = positions[:, :, None, :] - obstacles[None, None, :, :2]
@@ -256,7 +282,9 @@ def collision_count(positions: np.ndarray, obstacles: np.ndarray, hull_radius: f
     return int(touching[0].sum() + onsets.sum())
 
 
-def _collision_count_large(positions: np.ndarray, obstacles: np.ndarray, hull_radius: float) -> int:
+def _collision_count_large(
+    positions: np.ndarray, obstacles: np.ndarray, hull_radius: float, blocks: list | None = None
+) -> int:
     """:func:`collision_count` for large fleets, with the same count.
 
     The dense count holds every (step, pair) at once: for 1000 vessels over 2000 steps,
@@ -268,6 +296,7 @@ def _collision_count_large(positions: np.ndarray, obstacles: np.ndarray, hull_ra
     contacts are counted apart.
     """
     count = positions.shape[1]
+    blocks = neighbour_blocks(positions) if blocks is None else blocks
     total = 0
     if len(obstacles):
         obstacle_tree = cKDTree(obstacles[:, :2])
@@ -279,7 +308,7 @@ def _collision_count_large(positions: np.ndarray, obstacles: np.ndarray, hull_ra
             touching = _distances(gaps) - obstacles[obstacle, 2] < hull_radius
             return vessel * len(obstacles) + obstacle, touching
 
-        total += _onsets(_blocks(positions, 0.5 * SKIN), obstacle_contacts)
+        total += _onsets(blocks, obstacle_contacts)
     if count > 1:
 
         def vessel_contacts(first: int, end: int) -> tuple[np.ndarray, np.ndarray]:
@@ -290,7 +319,7 @@ def _collision_count_large(positions: np.ndarray, obstacles: np.ndarray, hull_ra
             distance = _distances(block[:, pairs[:, 0]] - block[:, pairs[:, 1]])
             return pairs[:, 0] * count + pairs[:, 1], distance < 2.0 * hull_radius
 
-        total += _onsets(_blocks(positions, 0.5 * SKIN), vessel_contacts)
+        total += _onsets(blocks, vessel_contacts)
     return total
 
 

@@ -25,6 +25,7 @@ from usv_drake.analysis.measures import (
     min_clearance,
     min_separation,
     path_lengths,
+    shared_blocks,
 )
 
 if TYPE_CHECKING:  # the result holds its metrics, so it imports this module
@@ -202,6 +203,7 @@ def summarize(result: "SimulationResult") -> RunMetrics:
     followers = [i for i in range(len(names)) if i != leader]
     arrived = arrival_step(positions[:, leader], goal, scenario.goal_tolerance)
     fleet_arrived = fleet_arrival_step(positions, result.offsets, goal, scenario.goal_tolerance)
+    blocks = shared_blocks(positions, result.obstacles)  # one set of neighbour lists for all
     return RunMetrics(
         steps=int(len(t) - 1),
         duration=float(t[-1]),
@@ -215,15 +217,15 @@ def summarize(result: "SimulationResult") -> RunMetrics:
         rms_formation_error={
             names[i]: float(np.sqrt(np.mean(errors[:, i] ** 2))) for i in followers
         },
-        min_separation=finite_or_none(min_separation(positions).min()),
-        min_clearance=finite_or_none(min_clearance(positions, result.obstacles).min()),
+        min_separation=finite_or_none(min_separation(positions, blocks).min()),
+        min_clearance=finite_or_none(min_clearance(positions, result.obstacles, blocks).min()),
         path_length={names[i]: float(v) for i, v in enumerate(path_lengths(positions))},
         escape_steps=tuple(int(k) for k in result.escape_steps),
         fleet_arrived=fleet_arrived is not None,
         fleet_arrival_step=fleet_arrived,
         fleet_arrival_time=None if fleet_arrived is None else float(t[fleet_arrived]),
         hull_radius=float(scenario.hull_radius),
-        collisions=collision_count(positions, result.obstacles, scenario.hull_radius),
+        collisions=collision_count(positions, result.obstacles, scenario.hull_radius, blocks),
         escapes=None if result.escapes is None else dict(result.escapes),
         extra={name: _plain(metric.compute(result)) for name, metric in METRICS.items()},
     )
