@@ -46,6 +46,8 @@ def test_a_non_finite_state_stops_the_run_naming_vessel_step_and_value(monkeypat
     monkeypatch.setattr(
         "usv_drake.systems.leader.goal_attraction", lambda *args: np.array([np.nan, 0.0])
     )
+    # The leader's float path (one vessel in Python floats) has its own form of the law.
+    monkeypatch.setattr("usv_drake.systems.leader.goal_attraction_xy", lambda *args: (np.nan, 0.0))
     with pytest.raises(SimulationDivergedError) as caught:
         simulate(load_scenario(REFERENCE), steps=50)
     error = caught.value
