@@ -18,6 +18,7 @@ from usv_drake.studies.speed_bench import (
     extra_rows,
     speed_report,
     speed_table,
+    versus_numpy_report,
 )
 
 
@@ -63,6 +64,15 @@ def add_command(commands) -> None:
         help="the cost of the CBF filter and of ORCA against the unfiltered run, in both "
         "fleet modes (SCENARIO default scenarios/paper.yaml)",
     )
+    speed.add_argument(
+        "--versus-numpy",
+        action="store_true",
+        help="time the per-vessel diagram against the plain NumPy loop of the same law, "
+        "in pairs (SCENARIO default: paper_reference.yaml)",
+    )
+    speed.add_argument(
+        "--pairs", type=int, default=7, help="paired runs of --versus-numpy (at least 5)"
+    )
     speed.set_defaults(handler=speed_command)
 
     avoidance = benches.add_parser(
@@ -90,6 +100,8 @@ def speed_command(args: argparse.Namespace) -> int:
     """One scenario's figures, or (without SCENARIO) the scaling table of both fleet modes."""
     if args.avoidance:
         return _avoidance_cost(args)
+    if args.versus_numpy:
+        return _versus_numpy(args)
     if args.scenario is None:
         return _speed_table(args)
     scenario = load_scenario(args.scenario)
@@ -107,6 +119,15 @@ def _avoidance_cost(args: argparse.Namespace) -> int:
     path = args.scenario or shipped_scenario("paper.yaml")
     load_scenario(path)  # a bad scenario is reported as itself, before any variant
     print(avoidance_cost_report(path, steps=args.steps, repeats=repeats))
+    return EXIT_OK
+
+
+def _versus_numpy(args: argparse.Namespace) -> int:
+    check_at_least("--steps", args.steps)
+    if args.pairs < 5:
+        raise InputError("--pairs", [Problem(str(args.pairs), "must be at least 5")])
+    scenario = load_scenario(args.scenario or shipped_scenario("paper_reference.yaml"))
+    print(versus_numpy_report(scenario, steps=args.steps, pairs=args.pairs))
     return EXIT_OK
 
 

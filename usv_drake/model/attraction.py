@@ -1,6 +1,10 @@
 """Goal attraction (paper Eq. 14-15) in the saturated velocity form of the reference program."""
 
+import math
+
 import numpy as np
+
+from usv_drake.model import float_ops
 
 
 def goal_attraction(
@@ -52,3 +56,25 @@ def goal_attraction_potential(
     inside = 0.5 * gain * distance**2
     outside = gain * max_length * (distance - 0.5 * max_length)
     return np.where(distance <= max_length, inside, outside)
+
+
+def goal_attraction_xy(
+    position: tuple[float, float], goal: tuple[float, float], gain: float, max_length: float
+) -> tuple[float, float]:
+    """:func:`goal_attraction` for one vessel in Python floats, bit-identical.
+
+    Args:
+        position: The vessel's position.
+        goal: The goal.
+        gain: ``K_N``.
+        max_length: ``d_max`` (m).
+
+    Returns:
+        The attraction as ``(x, y)``.
+    """
+    dx = goal[0] - position[0]
+    dy = goal[1] - position[1]
+    heading = float_ops.arctan2(dy, dx)
+    distance = math.sqrt(dx * dx + dy * dy)  # as the array form: no hypot
+    magnitude = gain * float_ops.minimum(distance, max_length)
+    return magnitude * float_ops.cos(heading), magnitude * float_ops.sin(heading)

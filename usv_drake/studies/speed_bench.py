@@ -12,6 +12,7 @@ from usv_drake.build.fleet import build_fleet, resolved_fleet_mode
 from usv_drake.scenario.loading import load_scenario, scenario_from_yaml
 from usv_drake.scenario.schema import Scenario
 from usv_drake.simulation import simulate, simulate_batch
+from usv_drake.studies.numpy_loop import run_numpy_loop
 
 
 def time_steps(scenario: Scenario, steps: int, repeats: int) -> list[float]:
@@ -31,7 +32,7 @@ def time_steps(scenario: Scenario, steps: int, repeats: int) -> list[float]:
     return timed_runs(scenario, build_fleet(scenario), steps, repeats)[0]
 
 
-def timed_runs(scenario: Scenario, fleet, steps: int, repeats: int) -> tuple[list, list]:
+def timed_runs(scenario: Scenario, fleet, steps: int, repeats: int) -> tuple[list, list, list]:
     """Runs a built fleet ``repeats`` times (stop rule off) and times each run.
 
     Args:
@@ -41,18 +42,21 @@ def timed_runs(scenario: Scenario, fleet, steps: int, repeats: int) -> tuple[lis
         repeats: Number of runs.
 
     Returns:
-        ``(whole, simulating)``: the wall time of each ``simulate()`` call with its
-        metrics (computed on first use, so asked for here), and of its ``Simulator``
-        alone (s).
+        ``(whole, simulating, metrics)``: the wall time of each ``simulate()`` call with
+        its metrics (computed on first use, so asked for here), of its ``Simulator``
+        alone, and of the metrics alone (s).
     """
-    whole, simulating = [], []
+    whole, simulating, metrics = [], [], []
     for _ in range(repeats):
         start = time.perf_counter()
         result = simulate(scenario, steps=steps, stop_at_goal=False, fleet=fleet)
+        metrics_start = time.perf_counter()
         summarize(result)
-        whole.append(time.perf_counter() - start)
+        end = time.perf_counter()
+        whole.append(end - start)
         simulating.append(result.wall_time["simulating"])
-    return whole, simulating
+        metrics.append(end - metrics_start)
+    return whole, simulating, metrics
 
 
 def speed_report(scenario: Scenario, steps: int = 1000, repeats: int = 7) -> str:
@@ -69,7 +73,7 @@ def speed_report(scenario: Scenario, steps: int = 1000, repeats: int = 7) -> str
     build_start = time.perf_counter()
     fleet = build_fleet(scenario)
     build_time = time.perf_counter() - build_start
-    times, simulating = timed_runs(scenario, fleet, steps, repeats)
+    times, simulating, metrics = timed_runs(scenario, fleet, steps, repeats)
     median = statistics.median(times)
     size = len(scenario.vessels)
     mode = resolved_fleet_mode(scenario)
@@ -81,6 +85,7 @@ def speed_report(scenario: Scenario, steps: int = 1000, repeats: int = 7) -> str
         f"  simulate, median       {median:8.3f} s  (min {min(times):.3f}, max {max(times):.3f})",
         f"  Simulator alone        {statistics.median(simulating):8.3f} s  (median; the rest "
         "is logging and metrics)",
+        f"  metrics alone          {statistics.median(metrics):8.3f} s  (median)",
         f"  per vessel per step    {median / steps / size * 1e6:8.1f} µs",
     ]
     return "\n".join(lines)
@@ -142,6 +147,57 @@ def avoidance_cost_report(
     return "\n".join(lines)
 
 
+# The per-vessel diagram against the plain NumPy loop of the same law.
+
+
+def versus_numpy_report(scenario: Scenario, steps: int = 1000, pairs: int = 7) -> str:
+    """The per-vessel diagram and the plain NumPy loop, timed in pairs in this process.
+
+    Each pair runs the diagram (a fresh ``Simulator`` on a fleet built once, stop rule off)
+    and then :func:`usv_drake.studies.numpy_loop.run_numpy_loop` on the same scenario and
+    steps, so both meet the same load of the machine; the ratio is the median over the
+    pairs of loop time / diagram time. One short untimed pair warms both up first.
+
+    Args:
+        scenario: A scenario that ALGORITHM.md §2 describes (the loop refuses others),
+            built in per-vessel mode whatever its ``fleet_mode``.
+        steps: Control steps per run.
+        pairs: Number of timed pairs; medians are reported.
+
+    Returns:
+        Printable lines.
+
+    Raises:
+        InputError: When the NumPy loop cannot run the scenario.
+    """
+    scenario = dataclasses.replace(scenario, fleet_mode="per_vessel")
+    fleet = build_fleet(scenario)
+    run_numpy_loop(scenario, steps=min(steps, 20), stop_at_goal=False)
+    simulate(scenario, steps=min(steps, 20), stop_at_goal=False, fleet=fleet)
+    diagram, simulator, loop = [], [], []
+    for _ in range(pairs):
+        start = time.perf_counter()
+        result = simulate(scenario, steps=steps, stop_at_goal=False, fleet=fleet)
+        diagram.append(time.perf_counter() - start)
+        simulator.append(result.wall_time["simulating"])
+        start = time.perf_counter()
+        run_numpy_loop(scenario, steps=steps, stop_at_goal=False)
+        loop.append(time.perf_counter() - start)
+    ratios = [b / a for a, b in zip(diagram, loop, strict=True)]
+    median = statistics.median
+    return "\n".join(
+        [
+            f"scenario {scenario.name}: {len(scenario.vessels)} vessels, {steps} steps, "
+            f"{pairs} paired runs in one process (medians)",
+            f"  per-vessel diagram     {median(diagram):8.3f} s  (Simulator alone "
+            f"{median(simulator):.3f} s)",
+            f"  plain NumPy loop       {median(loop):8.3f} s",
+            f"  loop / diagram         {median(ratios):8.2f}x  (min {min(ratios):.2f}, "
+            f"max {max(ratios):.2f}; above 1 the diagram is faster)",
+        ]
+    )
+
+
 # How the cost grows with the fleet, in both fleet modes.
 
 
@@ -182,9 +238,15 @@ def _time_one(size: int, fleet_mode: str, steps: int, repeats: int) -> dict:
     start = time.perf_counter()
     fleet = build_fleet(scenario)
     build = time.perf_counter() - start
-    times, simulating = timed_runs(scenario, fleet, steps, repeats)
+    times, simulating, metrics = timed_runs(scenario, fleet, steps, repeats)
     peak_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB on Linux
-    return {"build": build, "times": times, "simulating": simulating, "peak_mib": peak_kib / 1024}
+    return {
+        "build": build,
+        "times": times,
+        "simulating": simulating,
+        "metrics": metrics,
+        "peak_mib": peak_kib / 1024,
+    }
 
 
 def speed_table(
@@ -195,7 +257,7 @@ def speed_table(
     Every (size, mode) runs in a fresh worker process, so its peak memory (resident set,
     which includes Drake's and NumPy's native memory) is its own. ``s/1000 steps`` is the
     whole ``simulate()`` call (simulation, logging and metrics, not building the diagram);
-    ``sim only`` is the ``Simulator`` alone, without the end-of-run metrics.
+    ``sim only`` is the ``Simulator`` alone, ``metrics`` the end-of-run metrics alone.
 
     Args:
         sizes: Fleet sizes.
@@ -220,7 +282,8 @@ def speed_table(
     lines = [
         f"bench speed: wedge fleets through an obstacle field, {steps} steps x {repeats} runs "
         "each (median), one fresh process per entry",
-        f"{'N':>5}  {'mode':<10} {'s/1000 steps':>12} {'sim only':>9} {'µs/vessel/step':>15} "
+        f"{'N':>5}  {'mode':<10} {'s/1000 steps':>12} {'sim only':>9} {'metrics':>8} "
+        f"{'µs/vessel/step':>15} "
         f"{'peak MiB':>9} {'build s':>8}  {'per-vessel/vectorised':>21}",
     ]
     for entry in rows:
@@ -236,8 +299,10 @@ def speed_table(
             if mode == "vectorized" and "per_vessel" in medians:
                 ratio = f"{medians['per_vessel'] / median:.2f}x"
             simulating = statistics.median(data["simulating"]) * scale
+            metrics = statistics.median(data["metrics"]) * scale
             lines.append(
                 f"{entry['size']:>5}  {mode:<10} {median:>12.3f} {simulating:>9.3f} "
+                f"{metrics:>8.3f} "
                 f"{per_vessel_step:>15.1f} "
                 f"{data['peak_mib']:>9.0f} {data['build']:>8.2f}  {ratio:>21}"
             )

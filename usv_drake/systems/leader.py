@@ -8,6 +8,7 @@ from pydrake.common.value import Value
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from usv_drake.model import ESCAPES, RepulsionParams, goal_attraction, repulsion
+from usv_drake.model.attraction import goal_attraction_xy
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.ports import input_view
 from usv_drake.systems.sensor import unpack_detections
@@ -45,19 +46,22 @@ class LeaderParams:
 class LeaderDecision(NamedTuple):
     """What the leader decides in one context; its arrays are never modified.
 
+    Each vector is an array of shape ``(2,)``, or a pair of floats ``(x, y)`` when the
+    decision comes from the float path (no escape state, not stalled).
+
     Attributes:
-        command: The velocity command it sends (after any escape), shape ``(2,)``.
+        command: The velocity command it sends (after any escape).
         escaped: Whether the escape replaced or changed the plain command.
-        position: The leader's position, shape ``(2,)``.
-        attraction: Its goal attraction, shape ``(2,)``.
-        push: Its weighted repulsion ``β F_rep``, shape ``(2,)``.
+        position: The leader's position.
+        attraction: Its goal attraction.
+        push: Its weighted repulsion ``β F_rep``.
     """
 
-    command: np.ndarray
+    command: np.ndarray | tuple[float, float]
     escaped: bool
-    position: np.ndarray
-    attraction: np.ndarray
-    push: np.ndarray
+    position: np.ndarray | tuple[float, float]
+    attraction: np.ndarray | tuple[float, float]
+    push: np.ndarray | tuple[float, float]
 
 
 class LeaderController(LeafSystem):
@@ -88,6 +92,7 @@ class LeaderController(LeafSystem):
         super().__init__()
         self._params = params
         self._goal = np.array(params.goal, dtype=float)
+        self._goal_xy = tuple(self._goal.tolist())
         self._escape = escape = ESCAPES[params.escape]
         self.state_port = self.DeclareVectorInputPort("state", STATE_SIZE)
         self.obstacles_port = self.DeclareVectorInputPort("obstacles", sensor_size)
@@ -134,9 +139,42 @@ class LeaderController(LeafSystem):
         push = p.repulsion_weight * repulsion(p.law, position, obstacles, self._goal, p.repulsion)
         return position, attraction, push, attraction + push
 
+    def _plain_decision(self, context) -> LeaderDecision | None:
+        """The decision without escape, in Python floats, or None if it may escape.
+
+        The common case, evaluated every step: the float form of the attraction rounds as
+        its array form, so the decision is bit-identical to :meth:`_decide`'s, without a
+        NumPy call per tiny operation. The repulsion is the law's array function itself,
+        called only when something is in range. A stalled command (every axis within the
+        stall speed) goes to :meth:`_decide`, which knows the escape.
+        """
+        p = self._params
+        state = self.state_port.EvalBasicVector(context)
+        position = state[0], state[1]
+        attraction = goal_attraction_xy(position, self._goal_xy, p.goal_gain, p.saturation_length)
+        reading = self.obstacles_port.EvalBasicVector(context)
+        if reading[0] == 0.0:
+            push = (p.repulsion_weight * 0.0,) * 2  # repulsion() of nothing is +0
+        else:
+            obstacles = unpack_detections(reading.value())
+            force = repulsion(p.law, np.array(position), obstacles, self._goal, p.repulsion)
+            push = tuple((p.repulsion_weight * force).tolist())
+        command = attraction[0] + push[0], attraction[1] + push[1]
+        stall = p.stall_speed
+        if self._escape.draws_per_kick and abs(command[0]) <= stall and abs(command[1]) <= stall:
+            # Stalled; a trap only while the goal is far (at the goal the leader stalls too).
+            distance = float(np.linalg.norm(self._goal - np.array(position)))
+            if min(distance, p.saturation_length) > p.min_goal_distance:
+                return None
+        return LeaderDecision(command, False, position, attraction, push)
+
     def _decide(self, context) -> LeaderDecision:
         """Computes the decision from the context (see :class:`LeaderDecision`)."""
         p = self._params
+        if self._escape_index is None:  # no state machine: the float form, unless stalled
+            decision = self._plain_decision(context)
+            if decision is not None:
+                return decision
         position, attraction, push, command = self._plain_command(context)
         if self._escape_index is not None:  # a state machine (the tangent rule)
             state = context.get_discrete_state(self._escape_index).get_value()
@@ -158,7 +196,9 @@ class LeaderController(LeafSystem):
         value.set_value(self._decide(context))
 
     def _calc_command(self, context, output) -> None:
-        output.set_value(self._decision.Eval(context).command)
+        command = self._decision.Eval(context).command
+        output.SetAtIndex(0, command[0])  # an array or a pair of floats
+        output.SetAtIndex(1, command[1])
 
     def _count_draws(self, context, discrete_state) -> None:
         if self._decision.Eval(context).escaped:
