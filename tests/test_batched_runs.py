@@ -131,4 +131,4 @@ def test_bench_speed_prints_the_otter_rows_and_the_batch_row():
     (batch,) = speed_bench.extra_rows("kinematic", [], 5, 1, 0, 3).splitlines()
     fields = batch.split()
     assert fields[:3] == ["18", "batch", "3x6"]
-    assert float(fields[3]) > 0 and float(fields[5]) > 0  # s/1000 steps, µs/vessel/step
+    assert float(fields[3]) > 0 and float(fields[6]) > 0  # s/1000 steps, µs/vessel/step

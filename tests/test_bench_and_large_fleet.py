@@ -73,9 +73,10 @@ def test_bench_speed_table_lists_both_modes_and_their_ratio():
     rows = rows[:-1]
     assert rows[1][-1].endswith("x")  # per-vessel / vectorised ratio at N = 6
     for row in rows:
-        seconds, simulating = float(row[2]), float(row[3])
-        micro, peak = float(row[4]), float(row[5])
+        seconds, simulating, metrics = float(row[2]), float(row[3]), float(row[4])
+        micro, peak = float(row[5]), float(row[6])
         assert 0 < simulating <= seconds  # the Simulator alone is part of the whole call
+        assert 0 < metrics <= seconds  # and so are the metrics
         assert micro > 0 and peak > 50  # MiB: drake alone is more
 
 

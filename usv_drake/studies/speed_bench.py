@@ -322,15 +322,24 @@ def _time_batch(members: int, size: int, steps: int, repeats: int) -> dict:
         dataclasses.replace(scaling_scenario(size, "vectorized", 1 + b), steps=steps)
         for b in range(members)
     ]
-    times, simulating = [], []
+    times, simulating, metrics = [], [], []
     for _ in range(repeats):
         start = time.perf_counter()
         results = simulate_batch(scenarios)  # stop rule off: every member runs all steps
+        metrics_start = time.perf_counter()
         for result in results:
             summarize(result)
-        times.append(time.perf_counter() - start)
+        end = time.perf_counter()
+        times.append(end - start)
+        metrics.append(end - metrics_start)
         simulating.append(sum(r.wall_time["simulating"] for r in results))
-    return {"build": 0.0, "times": times, "simulating": simulating, "peak_mib": _peak_mib()}
+    return {
+        "build": 0.0,
+        "times": times,
+        "simulating": simulating,
+        "metrics": metrics,
+        "peak_mib": _peak_mib(),
+    }
 
 
 def otter_scaling_scenario(size: int, fleet_mode: str) -> Scenario:
@@ -374,8 +383,14 @@ def _time_otter(size: int, fleet_mode: str, steps: int, repeats: int) -> dict:
     start = time.perf_counter()
     fleet = build_fleet(scenario)
     build = time.perf_counter() - start
-    times, simulating = timed_runs(scenario, fleet, steps, repeats)
-    return {"build": build, "times": times, "simulating": simulating, "peak_mib": _peak_mib()}
+    times, simulating, metrics = timed_runs(scenario, fleet, steps, repeats)
+    return {
+        "build": build,
+        "times": times,
+        "simulating": simulating,
+        "metrics": metrics,
+        "peak_mib": _peak_mib(),
+    }
 
 
 def extra_rows(
@@ -407,7 +422,7 @@ def extra_rows(
     lines = []
     if plant == "otter":
         lines.append(
-            f"{'N':>5}  {'mode':<16} {'s/1000 steps':>12} {'sim only':>9} "
+            f"{'N':>5}  {'mode':<16} {'s/1000 steps':>12} {'sim only':>9} {'metrics':>8} "
             f"{'µs/vessel/step':>15} {'peak MiB':>9} {'build s':>8}  "
             f"{'per-vessel/vectorised':>21}"
         )
@@ -433,8 +448,9 @@ def extra_rows(
         if label == "otter per-vessel":
             medians[vessels] = median
         simulating = statistics.median(data["simulating"]) * scale
+        metrics = statistics.median(data["metrics"]) * scale
         lines.append(
-            f"{vessels:>5}  {label:<16} {median:>12.3f} {simulating:>9.3f} "
+            f"{vessels:>5}  {label:<16} {median:>12.3f} {simulating:>9.3f} {metrics:>8.3f} "
             f"{median / 1000.0 / vessels * 1e6:>15.1f} {data['peak_mib']:>9.0f} "
             f"{data['build']:>8.2f}  {ratio:>21}"
         )
