@@ -71,9 +71,13 @@ class Sandbox:
     elsewhere: Path
     children: Children
 
-    def cli(self, *args, timeout: float = QUICK, cwd: Path | None = None, env=None) -> Outcome:
+    def cli(
+        self, *args, timeout: float = QUICK, cwd: Path | None = None, env=None, stdout=None
+    ) -> Outcome:
         """Runs ``usv-drake ARGS`` in ``work`` (or ``cwd``) and returns what it did."""
-        return self.children.cli(*args, cwd=cwd or self.work, timeout=timeout, env=env)
+        return self.children.cli(
+            *args, cwd=cwd or self.work, timeout=timeout, env=env, stdout=stdout
+        )
 
     def write(self, name: str, text: str) -> Path:
         """Writes a file of the user's into ``work``."""

@@ -153,20 +153,40 @@ class Children:
                 else:
                     os.environ[key] = value
 
-    def start(self, kind: str, payload, label: tuple[str, ...], cwd: Path, env: dict | None):
-        """Starts one case; returns a handle to :meth:`wait` on."""
+    def start(
+        self,
+        kind: str,
+        payload,
+        label: tuple[str, ...],
+        cwd: Path,
+        env: dict | None,
+        stdout: str | None = None,
+    ):
+        """Starts one case; returns a handle to :meth:`wait` on.
+
+        ``stdout`` sends its standard output to that file instead (``/dev/full``); it is
+        then not read back.
+        """
         number = next(self._numbers)
-        files = (str(self._scratch / f"{number}.out"), str(self._scratch / f"{number}.err"))
+        own = str(self._scratch / f"{number}.out")
+        files = (stdout or own, str(self._scratch / f"{number}.err"))
         process = self._context.Process(
             target=_child, args=(kind, payload, str(cwd), *files, dict(env or {}))
         )
         process.start()
-        return _Running(process, label, files, time.monotonic())
+        return _Running(process, label, files, str(self._scratch), time.monotonic())
 
-    def cli(self, *args, cwd: Path, timeout: float, env: dict | None = None) -> Outcome:
+    def cli(
+        self,
+        *args,
+        cwd: Path,
+        timeout: float,
+        env: dict | None = None,
+        stdout: str | None = None,
+    ) -> Outcome:
         """Runs ``usv-drake ARGS`` in ``cwd``; kills it after ``timeout`` seconds."""
         argv = tuple(str(a) for a in args)
-        return self.start("cli", argv, ("usv-drake", *argv), cwd, env).wait(timeout)
+        return self.start("cli", argv, ("usv-drake", *argv), cwd, env, stdout).wait(timeout)
 
     def call(self, function, *args, cwd: Path, timeout: float) -> tuple[Outcome, dict]:
         """Calls a module-level ``function(*args)`` in a child; returns its report too."""
@@ -183,6 +203,7 @@ class _Running:
     process: multiprocessing.Process
     label: tuple[str, ...]
     files: tuple[str, str]
+    scratch: str
     started: float
 
     @property
@@ -198,7 +219,10 @@ class _Running:
         if self.process.is_alive():  # not yet in its own group when the time ran out
             self.process.kill()
         self.process.join()
-        out, err = (Path(f).read_text(encoding="utf-8", errors="replace") for f in self.files)
+        out, err = (
+            Path(f).read_text(encoding="utf-8", errors="replace") if f.startswith(scratch) else ""
+            for f, scratch in zip(self.files, (self.scratch, self.scratch), strict=True)
+        )
         return Outcome(self.label, code, out, err, seconds, timeout)
 
 
