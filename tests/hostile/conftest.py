@@ -7,14 +7,17 @@ the whole sandbox before and after a command show exactly what it created, chang
 deleted: a refused command must show nothing.
 """
 
+import os
 import shutil
+import signal
 import subprocess
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
 
-from .runner import Children, Outcome
+from .runner import Children, Outcome, console_script, kill_group
 from .support import QUICK, assert_done, changes, tree
 
 #: The user's scenario: three vessels, one obstacle, five steps (a run costs about 1.5 s,
@@ -64,12 +67,14 @@ class Sandbox:
         work: The working directory of commands.
         elsewhere: A folder outside ``work`` with a file of the user's.
         children: Runs the commands.
+        started: Real console-script processes of the case, killed after it.
     """
 
     root: Path
     work: Path
     elsewhere: Path
     children: Children
+    started: list
 
     def cli(
         self, *args, timeout: float = QUICK, cwd: Path | None = None, env=None, stdout=None
@@ -93,6 +98,29 @@ class Sandbox:
             assert old in text, old
             text = text.replace(old, new)
         return self.write(name, text + "".join(f"{line}\n" for line in extra_lines))
+
+    def start(self, *args) -> subprocess.Popen:
+        """Starts the real ``usv-drake ARGS`` console script in ``work``, in its own group."""
+        process = subprocess.Popen(
+            [*console_script(), *map(str, args)],
+            cwd=self.work,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            start_new_session=True,
+        )
+        self.started.append(process)
+        return process
+
+    def wait_for_entry(self, process: subprocess.Popen, folder: Path, timeout: float = 60):
+        """Waits until something new appears in ``folder``: the command is at work there."""
+        known = set(os.listdir(folder))
+        deadline = time.monotonic() + timeout
+        while not set(os.listdir(folder)) - known:
+            assert process.poll() is None, process.communicate()
+            assert time.monotonic() < deadline, f"nothing appeared in {folder} in {timeout} s"
+            time.sleep(0.05)
 
     def snapshot(self) -> dict[str, tuple]:
         """Every entry of the sandbox (see :func:`tree`)."""
@@ -125,7 +153,7 @@ def previous_results(tmp_path_factory, children) -> Path:
 
 
 @pytest.fixture
-def sandbox(tmp_path, children, previous_results) -> Sandbox:
+def sandbox(tmp_path, children, previous_results):
     """A user's folder: the scenario, a sweep, their notes and an earlier run's results."""
     work, elsewhere = tmp_path / "work", tmp_path / "elsewhere"
     work.mkdir()
@@ -135,7 +163,13 @@ def sandbox(tmp_path, children, previous_results) -> Sandbox:
     (work / "notes.txt").write_text(NOTES, encoding="utf-8")
     (elsewhere / "keep.txt").write_text("the user's\n", encoding="utf-8")
     shutil.copytree(previous_results, work / "prev")
-    return Sandbox(tmp_path, work, elsewhere, children)
+    made = Sandbox(tmp_path, work, elsewhere, children, [])
+    yield made
+    for process in made.started:  # a case that failed midway leaves nothing running
+        kill_group(process.pid)
+        if process.poll() is None:
+            process.send_signal(signal.SIGKILL)
+        process.communicate()
 
 
 @dataclass

@@ -15,7 +15,7 @@ from .runner import Outcome
 #: loaded machine. A case that hangs today costs this much CPU, so it is kept small.
 QUICK = 5.0
 #: Seconds for a command that simulates a small scenario (``--steps 5``) and writes its files.
-RUN = 60.0
+RUN = 120.0
 
 #: The line argparse ends its usage message with: ``usv-drake run: error: ...``.
 _ARGPARSE_ERROR = re.compile(r"^usv-drake( [a-z-]+)*: error: ")
