@@ -17,8 +17,8 @@ from pathlib import Path
 
 import pytest
 
-from .runner import Children, Outcome, console_script, kill_group
-from .support import QUICK, assert_done, changes, tree
+from .runner import Budget, Children, Outcome, console_script, kill_group
+from .support import QUICK, RUN, assert_done, changes, tree
 
 #: The user's scenario: three vessels, one obstacle, five steps (a run costs about 1.5 s,
 #: nearly all of it drawing the figures).
@@ -77,12 +77,10 @@ class Sandbox:
     started: list
 
     def cli(
-        self, *args, timeout: float = QUICK, cwd: Path | None = None, env=None, stdout=None
+        self, *args, budget: Budget = QUICK, cwd: Path | None = None, env=None, stdout=None
     ) -> Outcome:
         """Runs ``usv-drake ARGS`` in ``work`` (or ``cwd``) and returns what it did."""
-        return self.children.cli(
-            *args, cwd=cwd or self.work, timeout=timeout, env=env, stdout=stdout
-        )
+        return self.children.cli(*args, cwd=cwd or self.work, budget=budget, env=env, stdout=stdout)
 
     def write(self, name: str, text: str) -> Path:
         """Writes a file of the user's into ``work``."""
@@ -99,8 +97,18 @@ class Sandbox:
             text = text.replace(old, new)
         return self.write(name, text + "".join(f"{line}\n" for line in extra_lines))
 
-    def start(self, *args) -> subprocess.Popen:
-        """Starts the real ``usv-drake ARGS`` console script in ``work``, in its own group."""
+    def start(self, *args, real: bool = False) -> "Running":
+        """Starts ``usv-drake ARGS`` in ``work`` without waiting for it.
+
+        Args:
+            args: The command line.
+            real: Start the installed console script (a fresh interpreter, as a user's
+                shell does) instead of a child of the fork server.
+        """
+        if not real:
+            label = ("usv-drake", *map(str, args))
+            handle = self.children.start("cli", label[1:], label, self.work, None, RUN)
+            return Running(handle.pid, None, handle)
         process = subprocess.Popen(
             [*console_script(), *map(str, args)],
             cwd=self.work,
@@ -111,14 +119,14 @@ class Sandbox:
             start_new_session=True,
         )
         self.started.append(process)
-        return process
+        return Running(process.pid, process, None)
 
-    def wait_for_entry(self, process: subprocess.Popen, folder: Path, timeout: float = 60):
+    def wait_for_entry(self, running: "Running", folder: Path, timeout: float = 60) -> None:
         """Waits until something new appears in ``folder``: the command is at work there."""
         known = set(os.listdir(folder))
         deadline = time.monotonic() + timeout
         while not set(os.listdir(folder)) - known:
-            assert process.poll() is None, process.communicate()
+            assert running.alive(), running.finish()
             assert time.monotonic() < deadline, f"nothing appeared in {folder} in {timeout} s"
             time.sleep(0.05)
 
@@ -136,6 +144,33 @@ class Sandbox:
         assert not found, f"the command touched the user's files: {found}"
 
 
+@dataclass
+class Running:
+    """A command at work: the real console script (``popen``) or a forked child (``child``)."""
+
+    pid: int
+    popen: subprocess.Popen | None
+    child: object | None
+
+    def alive(self) -> bool:
+        """Whether it is still running."""
+        if self.popen is not None:
+            return self.popen.poll() is None
+        return self.child.process.is_alive()
+
+    def signal(self, which: int) -> None:
+        """Sends it a signal (to the command itself, as a terminal or ``kill`` would)."""
+        os.kill(self.pid, which)
+
+    def finish(self) -> tuple[int | None, str]:
+        """Waits for it; returns its exit status (``-N``: died of signal N) and its stderr."""
+        if self.popen is not None:
+            _, err = self.popen.communicate(timeout=RUN.wall)
+            return self.popen.returncode, err
+        outcome = self.child.wait()
+        return outcome.code, outcome.err
+
+
 @pytest.fixture(scope="session")
 def children(tmp_path_factory) -> Children:
     """The fork server every case's process comes from (one per test worker)."""
@@ -147,7 +182,7 @@ def previous_results(tmp_path_factory, children) -> Path:
     """The results of one complete run of the base scenario (replay included), made once."""
     folder = tmp_path_factory.mktemp("previous")
     (folder / "base.yaml").write_text(BASE_YAML, encoding="utf-8")
-    done = children.cli("run", "base.yaml", "--out", "prev", cwd=folder, timeout=120)
+    done = children.cli("run", "base.yaml", "--out", "prev", cwd=folder, budget=RUN)
     assert_done(done)
     return folder / "prev"
 

@@ -1,18 +1,23 @@
 """Runs ``usv-drake`` as a user does, each case in a process of its own, without the import cost.
 
 Every hostile case needs a process of its own: an exit code, its own stdout and stderr, a
-timeout that kills it, and a memory limit that turns a runaway allocation into a failure of
-that case instead of the machine's. Starting Python and importing Drake costs about a second
-of CPU a process, which 150 cases cannot afford, so the children are forked from a server
-process that has imported the command line once (multiprocessing's forkserver). A child runs
-``usv_drake.cli.main`` (the console script's entry point) with the interpreter's semantics:
-an exception that escapes prints its traceback and exits 1, ``sys.exit(code)`` exits ``code``.
+budget of CPU seconds and of wall seconds after which it is killed, and a memory limit that
+turns a runaway allocation into a failure of that case instead of the machine's. The CPU
+budget is what "answers in time" means: it does not depend on how loaded the machine is,
+and it bounds what a case that hangs today costs the suite.
 
-Cases that need the real console script (signals, concurrent runs) start it with
-:func:`console_script`.
+Starting Python and importing Drake costs about a second of CPU a process, which 200 cases
+cannot afford, so the children are forked from a server process that has imported the
+command line once (multiprocessing's forkserver). A child runs ``usv_drake.cli.main`` (the
+console script's entry point) with the interpreter's semantics: an exception that escapes
+prints its traceback and exits 1, ``sys.exit(code)`` exits ``code``.
+
+Cases that need a fresh interpreter (Ctrl-C and SIGTERM of a run) start the installed
+console script, :func:`console_script`.
 """
 
 import json
+import math
 import multiprocessing
 import multiprocessing.forkserver
 import os
@@ -28,12 +33,30 @@ from pathlib import Path
 from usv_drake.cli import main
 
 #: Address-space limit of every child: a case that allocates beyond it fails with MemoryError
-#: instead of starving the machine (an import of Drake maps about 0.5 GiB).
-MEMORY_LIMIT = 3 * 2**30
+#: instead of starving the machine (an import of Drake maps about 0.5 GiB; a run, a sweep
+#: or a comparison of the small scenario stays below 1.5).
+MEMORY_LIMIT = 3 * 2**29
 
 #: Set in the server before it imports anything, so that the children start single-threaded
 #: numerical libraries and draw figures headless.
 SERVER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MPLBACKEND": "Agg"}
+
+
+@dataclass(frozen=True)
+class Budget:
+    """What a case may spend before it counts as not answering.
+
+    Attributes:
+        cpu: CPU seconds of the command's own process (RLIMIT_CPU; each process it starts
+            has its own).
+        wall: Wall seconds, for a command that waits instead of computing.
+    """
+
+    cpu: float
+    wall: float
+
+    def __str__(self) -> str:
+        return f"{self.cpu:g} s of CPU ({self.wall:g} s of wall time)"
 
 
 @dataclass(frozen=True)
@@ -42,11 +65,11 @@ class Outcome:
 
     Attributes:
         argv: The command line (or the function called).
-        code: Exit status; negative: killed by that signal; ``None``: no answer in time.
+        code: Exit status; negative: killed by that signal; ``None``: out of wall time.
         out: Its standard output.
         err: Its standard error.
         seconds: Wall time until it answered or was killed.
-        timeout: The time it was given.
+        budget: What it was given.
     """
 
     argv: tuple[str, ...]
@@ -54,12 +77,12 @@ class Outcome:
     out: str
     err: str
     seconds: float
-    timeout: float
+    budget: Budget
 
     @property
     def timed_out(self) -> bool:
-        """Whether it was killed for not answering within ``timeout``."""
-        return self.code is None
+        """Whether it was killed for not answering within its budget (wall or CPU)."""
+        return self.code is None or self.code == -signal.SIGXCPU
 
     @property
     def err_lines(self) -> list[str]:
@@ -68,7 +91,7 @@ class Outcome:
 
     def describe(self) -> str:
         """Everything about the case, for an assertion message."""
-        answer = f"no answer within {self.timeout:g} s" if self.timed_out else f"exit {self.code}"
+        answer = f"no answer within {self.budget}" if self.timed_out else f"exit {self.code}"
         return (
             f"{' '.join(self.argv)}\n  {answer} after {self.seconds:.1f} s\n"
             f"  stdout: {self.out[-1500:]!r}\n  stderr: {self.err[-3000:]!r}"
@@ -85,10 +108,13 @@ def _redirect(stdout: str, stderr: str) -> None:
         os.close(target)
 
 
-def _child(kind: str, payload, cwd: str, stdout: str, stderr: str, env: dict) -> None:
+def _child(kind: str, payload, cwd: str, stdout: str, stderr: str, env: dict, cpu: float) -> None:
     """The child: its own process group, limits, folder and files; then the case."""
     os.setpgrp()  # so that a timeout kills what it started too (workers, Graphviz)
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT))
+    seconds = math.ceil(cpu)  # the limit is in whole seconds
+    resource.setrlimit(resource.RLIMIT_CPU, (seconds, seconds + 1))  # then SIGXCPU
+    resource.setrlimit(resource.RLIMIT_CORE, (0, 0))  # no core file in the user's folder
     os.chdir(cwd)
     os.environ.update(env)
     _redirect(stdout, stderr)
@@ -160,6 +186,7 @@ class Children:
         label: tuple[str, ...],
         cwd: Path,
         env: dict | None,
+        budget: Budget,
         stdout: str | None = None,
     ):
         """Starts one case; returns a handle to :meth:`wait` on.
@@ -171,27 +198,27 @@ class Children:
         own = str(self._scratch / f"{number}.out")
         files = (stdout or own, str(self._scratch / f"{number}.err"))
         process = self._context.Process(
-            target=_child, args=(kind, payload, str(cwd), *files, dict(env or {}))
+            target=_child, args=(kind, payload, str(cwd), *files, dict(env or {}), budget.cpu)
         )
         process.start()
-        return _Running(process, label, files, str(self._scratch), time.monotonic())
+        return _Running(process, label, files, str(self._scratch), budget, time.monotonic())
 
     def cli(
         self,
         *args,
         cwd: Path,
-        timeout: float,
+        budget: Budget,
         env: dict | None = None,
         stdout: str | None = None,
     ) -> Outcome:
-        """Runs ``usv-drake ARGS`` in ``cwd``; kills it after ``timeout`` seconds."""
+        """Runs ``usv-drake ARGS`` in ``cwd``; kills it when it exceeds ``budget``."""
         argv = tuple(str(a) for a in args)
-        return self.start("cli", argv, ("usv-drake", *argv), cwd, env, stdout).wait(timeout)
+        return self.start("cli", argv, ("usv-drake", *argv), cwd, env, budget, stdout).wait()
 
-    def call(self, function, *args, cwd: Path, timeout: float) -> tuple[Outcome, dict]:
+    def call(self, function, *args, cwd: Path, budget: Budget) -> tuple[Outcome, dict]:
         """Calls a module-level ``function(*args)`` in a child; returns its report too."""
         label = (f"{function.__module__}.{function.__qualname__}", *map(repr, args))
-        outcome = self.start("call", (function, args), label, cwd, None).wait(timeout)
+        outcome = self.start("call", (function, args), label, cwd, None, budget).wait()
         report = {}
         if not outcome.timed_out and outcome.out.strip():
             report = json.loads(outcome.out.strip().splitlines()[-1])
@@ -204,15 +231,16 @@ class _Running:
     label: tuple[str, ...]
     files: tuple[str, str]
     scratch: str
+    budget: Budget
     started: float
 
     @property
     def pid(self) -> int:
         return self.process.pid
 
-    def wait(self, timeout: float) -> Outcome:
-        """Waits until the child answers or ``timeout`` passes, then reads what it wrote."""
-        self.process.join(max(0.0, self.started + timeout - time.monotonic()))
+    def wait(self) -> Outcome:
+        """Waits until the child answers or its wall time is up, then reads what it wrote."""
+        self.process.join(max(0.0, self.started + self.budget.wall - time.monotonic()))
         code = self.process.exitcode
         seconds = time.monotonic() - self.started
         kill_group(self.process.pid)  # the case itself, if it hangs, and what it started
@@ -223,7 +251,7 @@ class _Running:
             Path(f).read_text(encoding="utf-8", errors="replace") if f.startswith(scratch) else ""
             for f, scratch in zip(self.files, (self.scratch, self.scratch), strict=True)
         )
-        return Outcome(self.label, code, out, err, seconds, timeout)
+        return Outcome(self.label, code, out, err, seconds, self.budget)
 
 
 def kill_group(pgid: int) -> None:

@@ -8,14 +8,18 @@ from pathlib import Path
 
 import pytest
 
-from .runner import Outcome
+from .runner import Budget, Outcome
 
-#: Seconds for an answer that needs no simulation: validation, an option check, a refusal
-#: of the destination. A forked child does this in a few milliseconds; the margin is for a
-#: loaded machine. A case that hangs today costs this much CPU, so it is kept small.
-QUICK = 5.0
-#: Seconds for a command that simulates a small scenario (``--steps 5``) and writes its files.
-RUN = 120.0
+#: An answer that needs no simulation: validation, an option check, a refusal of the
+#: destination. A forked child does this in tens of milliseconds of CPU; a case that hangs
+#: today costs the suite this one CPU second.
+QUICK = Budget(cpu=1, wall=10)
+#: Parsing and checking a 4 MB scenario (100 000 listed obstacles): a C YAML parser reads
+#: it in well under a second.
+PARSE = Budget(cpu=3, wall=30)
+#: A command that simulates the small scenario (``--steps 5``) and draws its figures
+#: (about 1.5 s of CPU).
+RUN = Budget(cpu=60, wall=180)
 
 #: The line argparse ends its usage message with: ``usv-drake run: error: ...``.
 _ARGPARSE_ERROR = re.compile(r"^usv-drake( [a-z-]+)*: error: ")

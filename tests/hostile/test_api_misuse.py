@@ -187,7 +187,7 @@ def simulate_steps(path: str, steps: int):
 @defect(12, "simulate(steps=10**15) starts a run that never ends; no bound is checked")
 def test_simulate_refuses_steps_beyond_reason_in_time(scenario_file, children):
     outcome, report = children.call(
-        simulate_steps, str(scenario_file), 10**15, cwd=scenario_file.parent, timeout=QUICK
+        simulate_steps, str(scenario_file), 10**15, cwd=scenario_file.parent, budget=QUICK
     )
     assert not outcome.timed_out, outcome.describe()
     assert "InputError" in report.get("mro", []), report

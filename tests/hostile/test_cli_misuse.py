@@ -242,7 +242,7 @@ def test_a_sweep_whose_base_does_not_load_is_refused_naming_it(sandbox, case):
 
 def test_a_sweep_into_a_new_csv_touches_nothing_else(sandbox):
     before = sandbox.snapshot()
-    assert_done(sandbox.cli("sweep", "sweep.yaml", "--out", "s.csv", "--workers", "1", timeout=RUN))
+    assert_done(sandbox.cli("sweep", "sweep.yaml", "--out", "s.csv", "--workers", "1", budget=RUN))
     assert set(sandbox.changes_since(before)) == {"work/s.csv"}
 
 
@@ -259,7 +259,7 @@ def test_a_bad_sweep_axis_is_refused_before_any_run(sandbox, case):
     axis, name = SWEEP_AXES_CHECKED_LATE[case]
     sandbox.write("axes.yaml", "base: base.yaml\nset: [steps=5]\n" + axis)
     before = sandbox.snapshot()
-    outcome = sandbox.cli("sweep", "axes.yaml", "--out", "s.csv", "--workers", "1", timeout=RUN)
+    outcome = sandbox.cli("sweep", "axes.yaml", "--out", "s.csv", "--workers", "1", budget=RUN)
     assert_refused(outcome, "axes.yaml", name)
     sandbox.assert_untouched(before)
 
@@ -272,7 +272,7 @@ def test_a_sweep_key_given_twice_is_refused(sandbox):
         "grid:\n  gains.goal: [0.1, 0.2]\n",
     )
     before = sandbox.snapshot()
-    outcome = sandbox.cli("sweep", "twice.yaml", "--out", "s.csv", "--workers", "1", timeout=RUN)
+    outcome = sandbox.cli("sweep", "twice.yaml", "--out", "s.csv", "--workers", "1", budget=RUN)
     assert_refused(outcome, "twice.yaml", "grid", "twice")
     sandbox.assert_untouched(before)
 
@@ -322,7 +322,7 @@ def test_a_folder_with_results_is_refused_without_force(sandbox):
 def test_force_replaces_the_previous_run_and_keeps_the_users_file_beside_it(sandbox):
     sandbox.write("prev/my_notes.txt", "mine\n")
     before = sandbox.snapshot()
-    assert_done(sandbox.cli("run", "base.yaml", "--out", "prev", "--force", timeout=RUN))
+    assert_done(sandbox.cli("run", "base.yaml", "--out", "prev", "--force", budget=RUN))
     after = sandbox.snapshot()
     assert after["work/prev/my_notes.txt"] == before["work/prev/my_notes.txt"]
     assert "work/prev/replay.html" in after
@@ -345,9 +345,7 @@ def test_force_never_deletes_a_folder_a_manifest_names(sandbox):
     manifest = sandbox.work / "prev" / ".usv-drake-files"
     manifest.write_text(manifest.read_text(encoding="utf-8") + "data\n", encoding="utf-8")
     before = sandbox.snapshot()
-    outcome = sandbox.cli(
-        "run", "base.yaml", "--out", "prev", "--force", "--no-replay", timeout=RUN
-    )
+    outcome = sandbox.cli("run", "base.yaml", "--out", "prev", "--force", "--no-replay", budget=RUN)
     assert_answered(outcome)
     assert outcome.code in (0, 2), outcome.describe()  # replaced its files, or refused
     assert (
@@ -381,7 +379,7 @@ def test_a_sweep_refused_for_a_foreign_csv_leaves_it_untouched(sandbox):
 def test_sweep_force_never_deletes_the_sweep_file(sandbox):
     before = sandbox.snapshot()
     outcome = sandbox.cli(
-        "sweep", "sweep.yaml", "--out", "sweep.yaml", "--force", "--workers", "1", timeout=RUN
+        "sweep", "sweep.yaml", "--out", "sweep.yaml", "--force", "--workers", "1", budget=RUN
     )
     assert_refused(outcome, "sweep.yaml")
     sandbox.assert_untouched(before)
@@ -391,7 +389,7 @@ def test_sweep_force_never_deletes_the_sweep_file(sandbox):
 def test_sweep_force_never_deletes_a_file_it_did_not_write(sandbox):
     before = sandbox.snapshot()
     outcome = sandbox.cli(
-        "sweep", "sweep.yaml", "--out", "notes.txt", "--force", "--workers", "1", timeout=RUN
+        "sweep", "sweep.yaml", "--out", "notes.txt", "--force", "--workers", "1", budget=RUN
     )
     assert_refused(outcome, "notes.txt")
     sandbox.assert_untouched(before)
@@ -409,7 +407,7 @@ def test_a_sweep_into_a_folder_is_refused_as_bad_input(sandbox):
 def test_compare_into_a_file_is_refused_before_any_run(sandbox):
     before = sandbox.snapshot()
     outcome = sandbox.cli(
-        "compare", "base.yaml", "--law", "traditional", "--out", "notes.txt", timeout=RUN
+        "compare", "base.yaml", "--law", "traditional", "--out", "notes.txt", budget=RUN
     )
     assert_refused(outcome, "--out", "notes.txt")
     sandbox.assert_untouched(before)
@@ -419,7 +417,7 @@ def test_compare_into_a_file_is_refused_before_any_run(sandbox):
 def test_bench_avoidance_into_a_file_is_refused_before_any_run(sandbox):
     before = sandbox.snapshot()
     args = ("--runs", "1", "--workers", "1", "--base", "base.yaml", "--out", "notes.txt")
-    outcome = sandbox.cli("bench", "avoidance", *args, timeout=RUN)
+    outcome = sandbox.cli("bench", "avoidance", *args, budget=RUN)
     assert_refused(outcome, "--out", "notes.txt")
     sandbox.assert_untouched(before)
 
@@ -474,6 +472,6 @@ def test_diagrams_with_one_bad_scenario_write_nothing(sandbox):
         sandbox.scenario(f"set/{name}.yaml")
     sandbox.scenario("set/d_bad.yaml", replace={"steps: 5": "steps: -3"})
     before = sandbox.snapshot()
-    outcome = sandbox.cli("diagrams", "--scenarios", "set", "--out", "graphs", timeout=RUN)
+    outcome = sandbox.cli("diagrams", "--scenarios", "set", "--out", "graphs", budget=RUN)
     assert_refused(outcome, "d_bad.yaml", "steps")
     sandbox.assert_untouched(before)

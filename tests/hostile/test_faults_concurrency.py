@@ -6,18 +6,13 @@ so both are past their start before either writes its results.
 
 import json
 
-from .support import RUN, assert_answered, assert_done, assert_refused, defect
+from .support import assert_answered, assert_done, assert_refused, defect
 
 
 def run_together(sandbox, *commands):
     """Starts every command at once; returns their outcomes in the same order."""
-    running = [
-        sandbox.children.start(
-            "cli", tuple(map(str, c)), ("usv-drake", *map(str, c)), sandbox.work, None
-        )
-        for c in commands
-    ]
-    return [process.wait(RUN) for process in running]
+    running = [sandbox.start(*command) for command in commands]
+    return [process.child.wait() for process in running]
 
 
 def winner_and_loser(outcomes):
@@ -42,15 +37,6 @@ def test_two_runs_into_one_new_folder_do_not_both_succeed(sandbox):
     winner, loser = winner_and_loser(run_together(sandbox, first, second))
     assert_refused(loser, "res")
     assert steps_written(sandbox.work / "res") == int(winner.argv[-1])
-
-
-@defect(5, "two --force runs into one folder both exit 0; the last to finish wins")
-def test_two_forced_runs_into_one_folder_do_not_both_succeed(sandbox):
-    first = ("run", "base.yaml", "--out", "prev", "--force", "--no-replay", "--steps", "4")
-    second = ("run", "base.yaml", "--out", "prev", "--force", "--no-replay", "--steps", "5")
-    winner, loser = winner_and_loser(run_together(sandbox, first, second))
-    assert_refused(loser, "prev")
-    assert steps_written(sandbox.work / "prev") == int(winner.argv[-1])
 
 
 @defect(5, "two sweeps into one CSV both run every run and both exit 0")

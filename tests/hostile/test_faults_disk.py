@@ -35,7 +35,7 @@ def full_disk(sandbox, mounts, size: str = "1m", free: int | None = None) -> Pat
 def test_a_run_onto_a_full_disk_fails_and_leaves_the_disk_as_it_was(sandbox, mounts):
     disk = full_disk(sandbox, mounts)
     before = sandbox.snapshot()
-    outcome = sandbox.cli("run", "base.yaml", "--out", disk / "res", "--no-replay", timeout=RUN)
+    outcome = sandbox.cli("run", "base.yaml", "--out", disk / "res", "--no-replay", budget=RUN)
     assert_answered(outcome)
     assert outcome.code == 1, outcome.describe()  # a file that cannot be written
     sandbox.assert_untouched(before)
@@ -45,7 +45,7 @@ def test_a_run_onto_a_full_disk_fails_and_leaves_the_disk_as_it_was(sandbox, mou
 def test_a_run_onto_a_full_disk_says_so_in_one_line(sandbox, mounts):
     disk = full_disk(sandbox, mounts)
     before = sandbox.snapshot()
-    outcome = sandbox.cli("run", "base.yaml", "--out", disk / "res", "--no-replay", timeout=RUN)
+    outcome = sandbox.cli("run", "base.yaml", "--out", disk / "res", "--no-replay", budget=RUN)
     assert_refused(outcome, str(disk / "res"), "No space left", code=1)
     sandbox.assert_untouched(before)
 
@@ -55,7 +55,7 @@ def test_a_forced_run_onto_a_full_disk_keeps_the_previous_results(sandbox, mount
     shutil.copytree(sandbox.work / "prev", disk / "prev")
     before = sandbox.snapshot()
     outcome = sandbox.cli(
-        "run", "base.yaml", "--out", disk / "prev", "--force", "--no-replay", timeout=RUN
+        "run", "base.yaml", "--out", disk / "prev", "--force", "--no-replay", budget=RUN
     )
     assert_answered(outcome)
     assert outcome.code == 1, outcome.describe()
@@ -66,7 +66,7 @@ def test_a_forced_run_onto_a_full_disk_keeps_the_previous_results(sandbox, mount
 def test_a_diagram_onto_a_full_disk_says_so_and_leaves_nothing(sandbox, mounts):
     disk = full_disk(sandbox, mounts, free=8192)
     before = sandbox.snapshot()
-    outcome = sandbox.cli("diagram", "base.yaml", "--out", disk / "graph.dot", timeout=RUN)
+    outcome = sandbox.cli("diagram", "base.yaml", "--out", disk / "graph.dot", budget=RUN)
     assert_refused(outcome, "No space left", code=1)
     sandbox.assert_untouched(before)
 
@@ -76,7 +76,7 @@ def test_a_sweep_onto_a_full_disk_says_so_and_leaves_nothing(sandbox, mounts):
     disk = full_disk(sandbox, mounts, free=0)
     before = sandbox.snapshot()
     outcome = sandbox.cli(
-        "sweep", "sweep.yaml", "--out", disk / "s.csv", "--workers", "1", timeout=RUN
+        "sweep", "sweep.yaml", "--out", disk / "s.csv", "--workers", "1", budget=RUN
     )
     assert_refused(outcome, "No space left", code=1)
     sandbox.assert_untouched(before)
@@ -88,7 +88,7 @@ def test_compare_plants_json_onto_a_full_disk_says_so(sandbox, mounts):
     before = sandbox.snapshot()
     outcome = sandbox.cli(
         "compare-plants", "base.yaml", "--plant", "kinematic", "--json", disk / "c.json",
-        timeout=RUN,
+        budget=RUN,
     )  # fmt: skip
     assert_refused(outcome, "No space left", code=1)
     sandbox.assert_untouched(before)
@@ -176,7 +176,7 @@ def test_out_as_a_link_to_an_empty_folder_writes_through_it_or_is_refused(sandbo
     (sandbox.elsewhere / "results").mkdir()
     (sandbox.work / "link").symlink_to(sandbox.elsewhere / "results")
     before = sandbox.snapshot()
-    outcome = sandbox.cli("run", "base.yaml", "--out", "link", "--no-replay", timeout=RUN)
+    outcome = sandbox.cli("run", "base.yaml", "--out", "link", "--no-replay", budget=RUN)
     assert_answered(outcome)
     if outcome.code == 2:
         assert_refused(outcome, "--out", "link")
@@ -215,7 +215,7 @@ def test_out_as_a_link_to_a_folder_of_the_users_is_refused_without_force(sandbox
 def test_out_below_a_linked_folder_writes_into_the_real_folder(sandbox):
     (sandbox.work / "linked").symlink_to(sandbox.elsewhere)
     before = sandbox.snapshot()
-    outcome = sandbox.cli("run", "base.yaml", "--out", "linked/res", "--no-replay", timeout=RUN)
+    outcome = sandbox.cli("run", "base.yaml", "--out", "linked/res", "--no-replay", budget=RUN)
     assert_done(outcome)
     assert {path.split("/")[0] for path in sandbox.changes_since(before)} == {"elsewhere"}
     assert json.loads((sandbox.elsewhere / "res" / "metrics.json").read_text())["steps"] == 5
@@ -244,7 +244,7 @@ def test_compare_plants_json_onto_a_link_is_refused(sandbox):
     (sandbox.work / "link.json").symlink_to(sandbox.elsewhere / "keep.txt")
     before = sandbox.snapshot()
     outcome = sandbox.cli(
-        "compare-plants", "base.yaml", "--plant", "kinematic", "--json", "link.json", timeout=RUN
+        "compare-plants", "base.yaml", "--plant", "kinematic", "--json", "link.json", budget=RUN
     )
     assert_refused(outcome, "--json", "link.json")
     sandbox.assert_untouched(before)
@@ -256,7 +256,7 @@ def test_compare_plants_json_onto_a_link_is_refused(sandbox):
 @defect(2, "--out on a mount point: the run finishes, then EBUSY removing the mount point")
 def test_a_run_into_an_empty_mount_point_succeeds(sandbox, mounts):
     volume = mounts.tmpfs(sandbox.root / "volume", "16m")
-    outcome = sandbox.cli("run", "base.yaml", "--out", volume, "--no-replay", timeout=RUN)
+    outcome = sandbox.cli("run", "base.yaml", "--out", volume, "--no-replay", budget=RUN)
     assert_done(outcome)
     assert json.loads((volume / "metrics.json").read_text())["steps"] == 5
 
@@ -267,7 +267,7 @@ def test_a_forced_run_into_a_mount_point_replaces_the_results(sandbox, mounts):
     shutil.copytree(sandbox.work / "prev", volume, dirs_exist_ok=True)
     (volume / "mine.txt").write_text("the user's\n", encoding="utf-8")
     outcome = sandbox.cli(
-        "run", "base.yaml", "--out", volume, "--force", "--steps", "4", "--no-replay", timeout=RUN
+        "run", "base.yaml", "--out", volume, "--force", "--steps", "4", "--no-replay", budget=RUN
     )
     assert_done(outcome)
     assert json.loads((volume / "metrics.json").read_text())["steps"] == 4
@@ -276,7 +276,7 @@ def test_a_forced_run_into_a_mount_point_replaces_the_results(sandbox, mounts):
 
 def test_a_run_into_a_folder_on_another_device_succeeds(sandbox, mounts):
     volume = mounts.tmpfs(sandbox.root / "volume", "16m")
-    outcome = sandbox.cli("run", "base.yaml", "--out", volume / "res", "--no-replay", timeout=RUN)
+    outcome = sandbox.cli("run", "base.yaml", "--out", volume / "res", "--no-replay", budget=RUN)
     assert_done(outcome)
     assert sorted(p.name for p in volume.iterdir()) == ["res"]
 
@@ -287,7 +287,7 @@ def test_a_diagram_onto_another_device_succeeds_without_mounting(sandbox):
         pytest.skip("no /dev/shm on another device than the sandbox")
     folder = Path(tempfile.mkdtemp(dir=shm, prefix="usv-drake-hostile-"))
     try:
-        outcome = sandbox.cli("diagram", "base.yaml", "--out", folder / "graph.dot", timeout=RUN)
+        outcome = sandbox.cli("diagram", "base.yaml", "--out", folder / "graph.dot", budget=RUN)
         assert_done(outcome)
         assert (folder / "graph.dot").read_text(encoding="utf-8").startswith("digraph")
     finally:

@@ -1,8 +1,10 @@
 """Signals to a running ``usv-drake``: Ctrl-C (SIGINT), SIGTERM (what ``timeout``, CI
 cancellation and ``docker stop`` send) and kill -9.
 
-These start the real console script (a process of its own, as a user's shell would) and
-signal it once it is at work: once something new appears beside its destination.
+A run is signalled once it is at work: once something new appears beside its destination.
+Ctrl-C and SIGTERM of a plain run go to the real console script (a fresh interpreter, as a
+user's shell starts it); the other cases go to a child of the fork server, which runs the
+same entry point with the same signal dispositions, for a second less of CPU each.
 """
 
 import signal
@@ -22,13 +24,12 @@ grid:
 """
 
 
-def signalled(sandbox, process, which: int) -> tuple[int, str]:
-    """Signals a process at work and waits for its answer; returns (exit status, stderr)."""
-    sandbox.wait_for_entry(process, sandbox.work)
-    time.sleep(0.5)  # well into the work
-    process.send_signal(which)
-    _, err = process.communicate(timeout=RUN)
-    return process.returncode, err
+def signalled(sandbox, running, which: int) -> tuple[int, str]:
+    """Signals a command at work and waits for its answer; returns (exit status, stderr)."""
+    sandbox.wait_for_entry(running, sandbox.work)
+    time.sleep(0.3)  # into the work
+    running.signal(which)
+    return running.finish()
 
 
 #: What a shell reports for a process ended by SIGTERM: it handled the signal and exited
@@ -45,7 +46,7 @@ def one_line(err: str) -> str:
 
 def test_ctrl_c_during_a_run_leaves_nothing_behind(sandbox):
     before = sandbox.snapshot()
-    process = sandbox.start("run", "base.yaml", "--out", "res", *LONG_RUN)
+    process = sandbox.start("run", "base.yaml", "--out", "res", *LONG_RUN, real=True)
     code, err = signalled(sandbox, process, signal.SIGINT)
     assert code == 130, err
     assert "interrupted" in one_line(err)
@@ -64,7 +65,7 @@ def test_ctrl_c_during_a_forced_run_keeps_the_previous_results(sandbox):
 @defect(16, "SIGTERM ends the run with no message and leaves a .<out>.partial-* folder")
 def test_sigterm_during_a_run_says_so_and_leaves_nothing_behind(sandbox):
     before = sandbox.snapshot()
-    process = sandbox.start("run", "base.yaml", "--out", "res", *LONG_RUN)
+    process = sandbox.start("run", "base.yaml", "--out", "res", *LONG_RUN, real=True)
     code, err = signalled(sandbox, process, signal.SIGTERM)
     assert code in TERMINATED, err
     assert "terminated" in one_line(err)
@@ -87,7 +88,7 @@ def test_the_leftovers_of_a_killed_run_are_cleaned_up_by_the_next(sandbox):
     process = sandbox.start("run", "base.yaml", "--out", "res", *LONG_RUN)
     code, _ = signalled(sandbox, process, signal.SIGKILL)
     assert code == -signal.SIGKILL
-    again = sandbox.cli("run", "base.yaml", "--out", "res", "--no-replay", timeout=RUN)
+    again = sandbox.cli("run", "base.yaml", "--out", "res", "--no-replay", budget=RUN)
     assert again.code == 0, again.describe()
     left = {path for path in changes(before, sandbox.snapshot()) if not path.startswith("work/res")}
     assert not left, f"left beside the results: {left}"
@@ -109,7 +110,7 @@ def test_ctrl_c_during_a_sweep_keeps_only_finished_rows(sandbox):
     assert text == "" or text.endswith("\n"), "a row cut short"
 
 
-@defect(16, "SIGTERM to a sweep: the workers print BrokenPipeError tracebacks, no message")
+@defect(16, "SIGTERM ends a sweep with no message (its workers may print BrokenPipeError)")
 def test_sigterm_during_a_sweep_says_so_in_one_line(sandbox):
     sandbox.write("long.yaml", LONG_SWEEP)
     before = sandbox.snapshot()

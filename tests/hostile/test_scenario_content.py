@@ -11,7 +11,7 @@ import threading
 import pytest
 
 from .conftest import BASE_YAML
-from .support import QUICK, RUN, assert_answered, assert_done, assert_refused, defect
+from .support import PARSE, RUN, assert_answered, assert_done, assert_refused, defect
 
 # --- Files that are not scenarios at all ---------------------------------------------------
 
@@ -220,7 +220,7 @@ def test_an_absolute_scenario_name_does_not_choose_where_results_go(sandbox):
     target = sandbox.elsewhere / "results"
     sandbox.scenario("abs.yaml", replace={"name: small": f"name: {target}"})
     before = sandbox.snapshot()
-    outcome = sandbox.cli("run", "abs.yaml", "--no-replay", timeout=RUN)
+    outcome = sandbox.cli("run", "abs.yaml", "--no-replay", budget=RUN)
     assert_name_stayed_a_name(sandbox, before, outcome, "abs.yaml", "work/out/")
 
 
@@ -228,7 +228,7 @@ def test_an_absolute_scenario_name_does_not_choose_where_results_go(sandbox):
 def test_a_climbing_scenario_name_does_not_escape_out(sandbox):
     sandbox.scenario("up.yaml", replace={"name: small": "name: ../../elsewhere/x"})
     before = sandbox.snapshot()
-    outcome = sandbox.cli("run", "up.yaml", "--no-replay", timeout=RUN)
+    outcome = sandbox.cli("run", "up.yaml", "--no-replay", budget=RUN)
     assert_name_stayed_a_name(sandbox, before, outcome, "up.yaml", "work/out/")
 
 
@@ -238,7 +238,7 @@ def test_a_scenario_named_dot_dot_does_not_write_into_the_working_folder(sandbox
     empty.mkdir()
     sandbox.scenario("dots.yaml", replace={"name: small": 'name: ".."'})
     before = sandbox.snapshot()
-    outcome = sandbox.cli("run", "../dots.yaml", "--no-replay", timeout=RUN, cwd=empty)
+    outcome = sandbox.cli("run", "../dots.yaml", "--no-replay", budget=RUN, cwd=empty)
     assert_name_stayed_a_name(sandbox, before, outcome, "dots.yaml", "work/project/out/")
 
 
@@ -246,7 +246,7 @@ def test_a_scenario_named_dot_dot_does_not_write_into_the_working_folder(sandbox
 def test_a_scenario_name_with_a_nul_is_not_an_internal_error(sandbox):
     sandbox.scenario("nul.yaml", replace={"name: small": 'name: "a\\0b"'})
     before = sandbox.snapshot()
-    outcome = sandbox.cli("diagram", "nul.yaml", timeout=RUN)
+    outcome = sandbox.cli("diagram", "nul.yaml", budget=RUN)
     assert_name_stayed_a_name(sandbox, before, outcome, "nul.yaml", "work/")
 
 
@@ -254,7 +254,7 @@ def test_a_scenario_name_with_a_nul_is_not_an_internal_error(sandbox):
 def test_a_very_long_scenario_name_is_not_blamed_on_an_option(sandbox):
     sandbox.scenario("long.yaml", replace={"name: small": "name: " + "a" * 300})
     before = sandbox.snapshot()
-    outcome = sandbox.cli("run", "long.yaml", "--no-replay", timeout=RUN)
+    outcome = sandbox.cli("run", "long.yaml", "--no-replay", budget=RUN)
     assert_name_stayed_a_name(sandbox, before, outcome, "long.yaml", "work/out/")
 
 
@@ -263,7 +263,7 @@ def test_diagram_does_not_write_where_the_scenario_name_points(sandbox):
     target = sandbox.elsewhere / "keep"
     sandbox.scenario("abs.yaml", replace={"name: small": f"name: {target}"})
     before = sandbox.snapshot()
-    outcome = sandbox.cli("diagram", "abs.yaml", timeout=RUN)
+    outcome = sandbox.cli("diagram", "abs.yaml", budget=RUN)
     assert_name_stayed_a_name(sandbox, before, outcome, "abs.yaml", "work/")
 
 
@@ -272,7 +272,7 @@ def test_diagram_does_not_replace_the_users_files_of_the_same_name(sandbox):
     sandbox.write("small.dot", "digraph mine {}\n")
     sandbox.write("small.svg", "<svg>mine</svg>\n")
     before = sandbox.snapshot()
-    outcome = sandbox.cli("diagram", "base.yaml", timeout=RUN)
+    outcome = sandbox.cli("diagram", "base.yaml", budget=RUN)
     assert_refused(outcome, "small.")
     sandbox.assert_untouched(before)
 
@@ -321,7 +321,7 @@ def test_twenty_thousand_generated_obstacles_give_every_file_or_a_refusal(sandbo
     )
     sandbox.write("field.yaml", generated("{shape: line, count: 3, spacing: 1.2}", field))
     before = sandbox.snapshot()
-    outcome = sandbox.cli("run", "field.yaml", "--out", "res", "--no-replay", timeout=RUN)
+    outcome = sandbox.cli("run", "field.yaml", "--out", "res", "--no-replay", budget=RUN)
     assert_answered(outcome)
     if outcome.code == 2:  # a bound on the obstacle count is as good as a cheaper figure
         assert_refused(outcome, "field.yaml", "generate.obstacles")
@@ -339,7 +339,7 @@ def test_a_hundred_thousand_listed_obstacles_answer_in_time(sandbox):
     )
     text = BASE_YAML.replace("obstacles:\n  - {position: [5.0, 0.8], radius: 0.5}\n", "")
     sandbox.write("many.yaml", text + "obstacles:\n" + rows)
-    outcome = sandbox.cli("validate", "many.yaml", timeout=2 * QUICK)
+    outcome = sandbox.cli("validate", "many.yaml", budget=PARSE)
     assert_answered(outcome)
     if outcome.code == 2:
         assert_refused(outcome, "many.yaml", "obstacles")
@@ -423,7 +423,7 @@ def test_a_diverging_run_says_so_in_one_line(sandbox):
         replace={"steps: 5": "steps: 100\nstop_at_goal: false"},
     )
     before = sandbox.snapshot()
-    outcome = sandbox.cli("run", "stiff.yaml", "--out", "res", "--no-replay", timeout=RUN)
+    outcome = sandbox.cli("run", "stiff.yaml", "--out", "res", "--no-replay", budget=RUN)
     line = assert_refused(outcome, "stiff.yaml", "diverged", code=1)
     assert "Warning" not in outcome.err, line
     sandbox.assert_untouched(before)
