@@ -259,7 +259,7 @@ def test_a_bad_sweep_axis_is_refused_before_any_run(sandbox, case):
     axis, name = SWEEP_AXES_CHECKED_LATE[case]
     sandbox.write("axes.yaml", "base: base.yaml\nset: [steps=5]\n" + axis)
     before = sandbox.snapshot()
-    outcome = sandbox.cli("sweep", "axes.yaml", "--out", "s.csv", "--workers", "1", budget=RUN)
+    outcome = sandbox.cli("sweep", "axes.yaml", "--out", "s.csv", "--workers", "1")
     assert_refused(outcome, "axes.yaml", name)
     sandbox.assert_untouched(before)
 
@@ -272,7 +272,7 @@ def test_a_sweep_key_given_twice_is_refused(sandbox):
         "grid:\n  gains.goal: [0.1, 0.2]\n",
     )
     before = sandbox.snapshot()
-    outcome = sandbox.cli("sweep", "twice.yaml", "--out", "s.csv", "--workers", "1", budget=RUN)
+    outcome = sandbox.cli("sweep", "twice.yaml", "--out", "s.csv", "--workers", "1")
     assert_refused(outcome, "twice.yaml", "grid", "twice")
     sandbox.assert_untouched(before)
 
@@ -378,9 +378,7 @@ def test_a_sweep_refused_for_a_foreign_csv_leaves_it_untouched(sandbox):
 @defect(6, "sweep --force deletes whatever is at --out, the sweep file itself included")
 def test_sweep_force_never_deletes_the_sweep_file(sandbox):
     before = sandbox.snapshot()
-    outcome = sandbox.cli(
-        "sweep", "sweep.yaml", "--out", "sweep.yaml", "--force", "--workers", "1", budget=RUN
-    )
+    outcome = sandbox.cli("sweep", "sweep.yaml", "--out", "sweep.yaml", "--force", "--workers", "1")
     assert_refused(outcome, "sweep.yaml")
     sandbox.assert_untouched(before)
 
@@ -388,9 +386,7 @@ def test_sweep_force_never_deletes_the_sweep_file(sandbox):
 @defect(6, "sweep --force deletes whatever is at --out: the user's notes")
 def test_sweep_force_never_deletes_a_file_it_did_not_write(sandbox):
     before = sandbox.snapshot()
-    outcome = sandbox.cli(
-        "sweep", "sweep.yaml", "--out", "notes.txt", "--force", "--workers", "1", budget=RUN
-    )
+    outcome = sandbox.cli("sweep", "sweep.yaml", "--out", "notes.txt", "--force", "--workers", "1")
     assert_refused(outcome, "notes.txt")
     sandbox.assert_untouched(before)
 
