@@ -34,7 +34,7 @@ format: $(STAMP)
 
 # Regenerates the committed diagram graphs in diagrams/ (a test fails when they are stale).
 diagrams: $(STAMP)
-	$(BIN)/usv-drake diagrams --out diagrams
+	$(BIN)/usv-drake diagrams --out diagrams --force
 
 # Regenerates docs/scenario_reference.md from the schema's docstrings (a test fails when it
 # is stale).

@@ -57,7 +57,15 @@ def test_run_refuses_a_non_empty_output_folder_without_force(tmp_path):
         == f"error: --out: {out}: already has files; use --force to replace them"
     )
     assert (out / "notes.txt").read_text() == "precious"
-    assert run_cli("run", REFERENCE, "--out", out, "--steps", "3", "--force").returncode == 0
+    # Even --force replaces only an earlier run's results: a folder without a manifest is
+    # the user's, and is refused as it is.
+    forced = run_cli("run", REFERENCE, "--out", out, "--steps", "3", "--force")
+    assert forced.returncode == 2
+    assert forced.stderr.strip() == (
+        f"error: --out: {out}: holds files this program did not write (notes.txt) and no "
+        ".usv-drake-files; --force replaces only an earlier run's results"
+    )
+    assert sorted(p.name for p in out.iterdir()) == ["notes.txt"]
 
 
 def test_steps_and_set_override(tmp_path):

@@ -7,8 +7,9 @@ import pytest
 from matplotlib.figure import Figure
 
 from usv_drake.cli import main
+from usv_drake.outputs.destination import output_folder
 from usv_drake.outputs.figures import save_figure
-from usv_drake.outputs.files import MANIFEST, atomic_file, output_folder, write_atomically
+from usv_drake.outputs.files import MANIFEST, atomic_file, write_atomically
 
 from .conftest import SCENARIOS
 

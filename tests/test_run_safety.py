@@ -18,7 +18,8 @@ from usv_drake import (
     simulate,
 )
 from usv_drake.cli import main
-from usv_drake.outputs.files import MANIFEST, output_folder
+from usv_drake.outputs.destination import output_folder
+from usv_drake.outputs.files import MANIFEST
 
 from .conftest import ROOT, SCENARIOS
 

@@ -179,7 +179,6 @@ def test_an_empty_path_segment_in_set_is_blamed_on_set(sandbox):
     assert "base.yaml" not in line, line
 
 
-@defect(23, "a full standard output is reported as internal error: OSError")
 def test_a_full_standard_output_is_reported_in_one_line(sandbox):
     # /dev/full is on every Linux: every write to it fails with ENOSPC.
     outcome = sandbox.cli("validate", "base.yaml", stdout="/dev/full")
@@ -329,7 +328,6 @@ def test_force_replaces_the_previous_run_and_keeps_the_users_file_beside_it(sand
     assert all(path.startswith("work/prev/") for path in sandbox.changes_since(before))
 
 
-@defect(3, "--force on a folder with no manifest replaces the user's own metrics.json")
 def test_force_on_a_folder_the_program_never_wrote_keeps_the_users_files(sandbox):
     sandbox.write("mine/metrics.json", '{"mine": 1}\n')
     sandbox.write("mine/diagram.dot", "digraph mine {}\n")
@@ -339,7 +337,6 @@ def test_force_on_a_folder_the_program_never_wrote_keeps_the_users_files(sandbox
     sandbox.assert_untouched(before)
 
 
-@defect(3, "--force deletes whatever the manifest lists, a folder of the user's included")
 def test_force_never_deletes_a_folder_a_manifest_names(sandbox):
     sandbox.write("prev/data/measurements.csv", "1,2,3\n")
     manifest = sandbox.work / "prev" / ".usv-drake-files"
@@ -354,7 +351,6 @@ def test_force_never_deletes_a_folder_a_manifest_names(sandbox):
     )
 
 
-@defect(3, "--out . --force replaces the user's files of an output's name in their folder")
 def test_force_into_the_working_folder_keeps_the_users_files(sandbox):
     project = sandbox.work / "project"
     project.mkdir()
@@ -367,7 +363,6 @@ def test_force_into_the_working_folder_keeps_the_users_files(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(1, "a refused sweep has already cut the last line off the file named by --out")
 def test_a_sweep_refused_for_a_foreign_csv_leaves_it_untouched(sandbox):
     before = sandbox.snapshot()
     outcome = sandbox.cli("sweep", "sweep.yaml", "--out", "notes.txt", "--workers", "1")
@@ -375,7 +370,6 @@ def test_a_sweep_refused_for_a_foreign_csv_leaves_it_untouched(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(6, "sweep --force deletes whatever is at --out, the sweep file itself included")
 def test_sweep_force_never_deletes_the_sweep_file(sandbox):
     before = sandbox.snapshot()
     outcome = sandbox.cli("sweep", "sweep.yaml", "--out", "sweep.yaml", "--force", "--workers", "1")
@@ -383,7 +377,6 @@ def test_sweep_force_never_deletes_the_sweep_file(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(6, "sweep --force deletes whatever is at --out: the user's notes")
 def test_sweep_force_never_deletes_a_file_it_did_not_write(sandbox):
     before = sandbox.snapshot()
     outcome = sandbox.cli("sweep", "sweep.yaml", "--out", "notes.txt", "--force", "--workers", "1")
@@ -391,7 +384,6 @@ def test_sweep_force_never_deletes_a_file_it_did_not_write(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(15, "sweep --out FOLDER is an OSError, exit 1, not a refusal of --out")
 def test_a_sweep_into_a_folder_is_refused_as_bad_input(sandbox):
     before = sandbox.snapshot()
     outcome = sandbox.cli("sweep", "sweep.yaml", "--out", "prev", "--workers", "1")
@@ -399,7 +391,6 @@ def test_a_sweep_into_a_folder_is_refused_as_bad_input(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(15, "compare --out FILE runs every variant, then exits 1 'File exists'")
 def test_compare_into_a_file_is_refused_before_any_run(sandbox):
     before = sandbox.snapshot()
     outcome = sandbox.cli(
@@ -409,7 +400,6 @@ def test_compare_into_a_file_is_refused_before_any_run(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(15, "bench avoidance --out FILE runs every field, then exits 1 'File exists'")
 def test_bench_avoidance_into_a_file_is_refused_before_any_run(sandbox):
     before = sandbox.snapshot()
     args = ("--runs", "1", "--workers", "1", "--base", "base.yaml", "--out", "notes.txt")
@@ -418,7 +408,6 @@ def test_bench_avoidance_into_a_file_is_refused_before_any_run(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(15, "diagram --out FOLDER builds the diagram, then names a temporary file, exit 1")
 def test_diagram_into_a_folder_is_refused_naming_it(sandbox):
     before = sandbox.snapshot()
     outcome = sandbox.cli("diagram", "base.yaml", "--out", "prev")
@@ -426,7 +415,6 @@ def test_diagram_into_a_folder_is_refused_naming_it(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(4, "diagram --out x.dot replaces the user's x.svg beside it, never named")
 def test_diagram_never_replaces_an_svg_it_was_not_given(sandbox):
     sandbox.write("figure.svg", "<svg>drawn by hand</svg>\n")
     before = sandbox.snapshot()
@@ -438,7 +426,6 @@ def test_diagram_never_replaces_an_svg_it_was_not_given(sandbox):
 # --- diagrams ------------------------------------------------------------------------------
 
 
-@defect(24, "diagrams --scenarios MISSING exits 0 having done nothing")
 def test_diagrams_of_a_missing_folder_are_refused(sandbox):
     before = sandbox.snapshot()
     outcome = sandbox.cli("diagrams", "--scenarios", "nowhere", "--out", "graphs")
@@ -446,7 +433,6 @@ def test_diagrams_of_a_missing_folder_are_refused(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(24, "diagrams --scenarios FILE exits 0 having done nothing")
 def test_diagrams_of_a_file_are_refused(sandbox):
     before = sandbox.snapshot()
     outcome = sandbox.cli("diagrams", "--scenarios", "base.yaml", "--out", "graphs")
@@ -454,7 +440,6 @@ def test_diagrams_of_a_file_are_refused(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(24, "diagrams of a folder without scenarios exits 0 having done nothing")
 def test_diagrams_of_a_folder_without_scenarios_are_refused(sandbox):
     before = sandbox.snapshot()
     outcome = sandbox.cli("diagrams", "--scenarios", "prev", "--out", "graphs")
@@ -462,7 +447,6 @@ def test_diagrams_of_a_folder_without_scenarios_are_refused(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(24, "diagrams writes the graphs of the good scenarios, then exits 2 on a bad one")
 def test_diagrams_with_one_bad_scenario_write_nothing(sandbox):
     for name in ("a", "b", "c"):
         sandbox.scenario(f"set/{name}.yaml")

@@ -6,7 +6,7 @@ so both are past their start before either writes its results.
 
 import json
 
-from .support import assert_answered, assert_done, assert_refused, defect
+from .support import assert_answered, assert_done, assert_refused
 
 
 def run_together(sandbox, *commands):
@@ -30,7 +30,6 @@ def steps_written(folder) -> int:
     return json.loads((folder / "metrics.json").read_text(encoding="utf-8"))["steps"]
 
 
-@defect(5, "two runs into one new --out both exit 0; the second silently replaces the first")
 def test_two_runs_into_one_new_folder_do_not_both_succeed(sandbox):
     first = ("run", "base.yaml", "--out", "res", "--no-replay", "--steps", "4")
     second = ("run", "base.yaml", "--out", "res", "--no-replay", "--steps", "5")
@@ -39,7 +38,6 @@ def test_two_runs_into_one_new_folder_do_not_both_succeed(sandbox):
     assert steps_written(sandbox.work / "res") == int(winner.argv[-1])
 
 
-@defect(5, "two sweeps into one CSV both run every run and both exit 0")
 def test_two_sweeps_into_one_csv_do_not_both_run(sandbox):
     command = ("sweep", "sweep.yaml", "--out", "s.csv", "--workers", "1")
     _, loser = winner_and_loser(run_together(sandbox, command, command))

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from .support import RUN, assert_answered, assert_done, assert_refused, defect
+from .support import RUN, assert_answered, assert_done, assert_refused
 
 # --- A full disk ---------------------------------------------------------------------------
 
@@ -41,7 +41,6 @@ def test_a_run_onto_a_full_disk_fails_and_leaves_the_disk_as_it_was(sandbox, mou
     sandbox.assert_untouched(before)
 
 
-@defect(23, "a full disk is reported as 'internal error: OSError', on two lines")
 def test_a_run_onto_a_full_disk_says_so_in_one_line(sandbox, mounts):
     disk = full_disk(sandbox, mounts)
     before = sandbox.snapshot()
@@ -62,7 +61,6 @@ def test_a_forced_run_onto_a_full_disk_keeps_the_previous_results(sandbox, mount
     sandbox.assert_untouched(before)
 
 
-@defect(23, "diagram onto a full disk: internal error OSError, and a .dot without its .svg")
 def test_a_diagram_onto_a_full_disk_says_so_and_leaves_nothing(sandbox, mounts):
     disk = full_disk(sandbox, mounts, free=8192)
     before = sandbox.snapshot()
@@ -71,7 +69,6 @@ def test_a_diagram_onto_a_full_disk_says_so_and_leaves_nothing(sandbox, mounts):
     sandbox.assert_untouched(before)
 
 
-@defect(23, "a sweep onto a full disk: internal error OSError, and an empty CSV left behind")
 def test_a_sweep_onto_a_full_disk_says_so_and_leaves_nothing(sandbox, mounts):
     disk = full_disk(sandbox, mounts, free=0)
     before = sandbox.snapshot()
@@ -82,7 +79,6 @@ def test_a_sweep_onto_a_full_disk_says_so_and_leaves_nothing(sandbox, mounts):
     sandbox.assert_untouched(before)
 
 
-@defect(23, "compare-plants --json onto a full disk: internal error OSError")
 def test_compare_plants_json_onto_a_full_disk_says_so(sandbox, mounts):
     disk = full_disk(sandbox, mounts, free=0)
     before = sandbox.snapshot()
@@ -122,7 +118,6 @@ def test_a_forced_run_onto_a_read_only_disk_is_refused_and_keeps_the_results(
     sandbox.assert_untouched(before)
 
 
-@defect(15, "diagram onto a read-only disk builds first, then names a temporary file, exit 1")
 def test_a_diagram_onto_a_read_only_disk_is_refused_naming_it(sandbox, read_only_disk):
     before = sandbox.snapshot()
     outcome = sandbox.cli("diagram", "base.yaml", "--out", read_only_disk / "graph.dot")
@@ -131,7 +126,6 @@ def test_a_diagram_onto_a_read_only_disk_is_refused_naming_it(sandbox, read_only
     sandbox.assert_untouched(before)
 
 
-@defect(15, "a sweep onto a read-only disk: 'cannot write', exit 1, not a refusal of --out")
 def test_a_sweep_onto_a_read_only_disk_is_refused(sandbox, read_only_disk):
     before = sandbox.snapshot()
     outcome = sandbox.cli("sweep", "sweep.yaml", "--out", read_only_disk / "s.csv")
@@ -139,7 +133,6 @@ def test_a_sweep_onto_a_read_only_disk_is_refused(sandbox, read_only_disk):
     sandbox.assert_untouched(before)
 
 
-@defect(15, "compare onto a read-only disk runs every variant, then exits 1")
 def test_compare_onto_a_read_only_disk_is_refused_before_any_run(sandbox, read_only_disk):
     before = sandbox.snapshot()
     outcome = sandbox.cli("compare", "base.yaml", "--out", read_only_disk / "cmp")
@@ -147,7 +140,6 @@ def test_compare_onto_a_read_only_disk_is_refused_before_any_run(sandbox, read_o
     sandbox.assert_untouched(before)
 
 
-@defect(15, "bench avoidance onto a read-only disk runs every field, then exits 1")
 def test_bench_avoidance_onto_a_read_only_disk_is_refused_before_any_run(sandbox, read_only_disk):
     before = sandbox.snapshot()
     outcome = sandbox.cli(
@@ -158,7 +150,6 @@ def test_bench_avoidance_onto_a_read_only_disk_is_refused_before_any_run(sandbox
     sandbox.assert_untouched(before)
 
 
-@defect(15, "compare-plants --json onto a read-only disk runs both plants, then exits 1")
 def test_compare_plants_json_onto_a_read_only_disk_is_refused(sandbox, read_only_disk):
     before = sandbox.snapshot()
     outcome = sandbox.cli(
@@ -171,7 +162,6 @@ def test_compare_plants_json_onto_a_read_only_disk_is_refused(sandbox, read_only
 # --- Symbolic links ------------------------------------------------------------------------
 
 
-@defect(15, "--out as a symlink to an empty folder runs everything, then 'Not a directory'")
 def test_out_as_a_link_to_an_empty_folder_writes_through_it_or_is_refused(sandbox):
     (sandbox.elsewhere / "results").mkdir()
     (sandbox.work / "link").symlink_to(sandbox.elsewhere / "results")
@@ -187,7 +177,6 @@ def test_out_as_a_link_to_an_empty_folder_writes_through_it_or_is_refused(sandbo
     assert (sandbox.elsewhere / "results" / "metrics.json").is_file()
 
 
-@defect(15, "--out as a dangling symlink runs everything, then 'Not a directory'")
 def test_out_as_a_dangling_link_is_refused_before_any_work(sandbox):
     (sandbox.work / "dangling").symlink_to(sandbox.elsewhere / "nowhere")
     before = sandbox.snapshot()
@@ -221,7 +210,6 @@ def test_out_below_a_linked_folder_writes_into_the_real_folder(sandbox):
     assert json.loads((sandbox.elsewhere / "res" / "metrics.json").read_text())["steps"] == 5
 
 
-@defect(1, "a sweep --out through a link to the user's notes cuts their last line")
 def test_a_sweep_through_a_link_to_the_users_file_leaves_it_untouched(sandbox):
     (sandbox.work / "link.csv").symlink_to(sandbox.work / "notes.txt")
     before = sandbox.snapshot()
@@ -230,7 +218,6 @@ def test_a_sweep_through_a_link_to_the_users_file_leaves_it_untouched(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(15, "diagram --out LINK replaces the user's symlink with a file of its own")
 def test_diagram_onto_a_link_to_the_users_file_is_refused(sandbox):
     (sandbox.work / "link.dot").symlink_to(sandbox.elsewhere / "keep.txt")
     before = sandbox.snapshot()
@@ -239,7 +226,6 @@ def test_diagram_onto_a_link_to_the_users_file_is_refused(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(15, "compare-plants --json LINK replaces the user's symlink with a file of its own")
 def test_compare_plants_json_onto_a_link_is_refused(sandbox):
     (sandbox.work / "link.json").symlink_to(sandbox.elsewhere / "keep.txt")
     before = sandbox.snapshot()
@@ -253,7 +239,6 @@ def test_compare_plants_json_onto_a_link_is_refused(sandbox):
 # --- Mount points and other devices --------------------------------------------------------
 
 
-@defect(2, "--out on a mount point: the run finishes, then EBUSY removing the mount point")
 def test_a_run_into_an_empty_mount_point_succeeds(sandbox, mounts):
     volume = mounts.tmpfs(sandbox.root / "volume", "16m")
     outcome = sandbox.cli("run", "base.yaml", "--out", volume, "--no-replay", budget=RUN)
@@ -261,7 +246,6 @@ def test_a_run_into_an_empty_mount_point_succeeds(sandbox, mounts):
     assert json.loads((volume / "metrics.json").read_text())["steps"] == 5
 
 
-@defect(2, "--force on a mount point deletes the old replay.html, then EXDEV: nothing is left")
 def test_a_forced_run_into_a_mount_point_replaces_the_results(sandbox, mounts):
     volume = mounts.tmpfs(sandbox.root / "volume", "16m")
     shutil.copytree(sandbox.work / "prev", volume, dirs_exist_ok=True)

@@ -10,7 +10,7 @@ same entry point with the same signal dispositions, for a second less of CPU eac
 import signal
 import time
 
-from .support import RUN, changes, defect
+from .support import RUN, changes
 
 #: A run long enough to be signalled in the middle: 100 000 steps of the three vessels.
 LONG_RUN = ("--steps", "100000", "--set", "stop_at_goal=false", "--no-replay")
@@ -62,7 +62,6 @@ def test_ctrl_c_during_a_forced_run_keeps_the_previous_results(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(16, "SIGTERM ends the run with no message and leaves a .<out>.partial-* folder")
 def test_sigterm_during_a_run_says_so_and_leaves_nothing_behind(sandbox):
     before = sandbox.snapshot()
     process = sandbox.start("run", "base.yaml", "--out", "res", *LONG_RUN, real=True)
@@ -72,7 +71,6 @@ def test_sigterm_during_a_run_says_so_and_leaves_nothing_behind(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(16, "SIGTERM during a --force run leaves a .<out>.partial-* folder beside the results")
 def test_sigterm_during_a_forced_run_keeps_the_previous_results(sandbox):
     before = sandbox.snapshot()
     process = sandbox.start("run", "base.yaml", "--out", "prev", "--force", *LONG_RUN)
@@ -82,7 +80,6 @@ def test_sigterm_during_a_forced_run_keeps_the_previous_results(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(16, "the staging folder of a run killed with -9 is never cleaned up")
 def test_the_leftovers_of_a_killed_run_are_cleaned_up_by_the_next(sandbox):
     before = sandbox.snapshot()
     process = sandbox.start("run", "base.yaml", "--out", "res", *LONG_RUN)
@@ -110,7 +107,6 @@ def test_ctrl_c_during_a_sweep_keeps_only_finished_rows(sandbox):
     assert text == "" or text.endswith("\n"), "a row cut short"
 
 
-@defect(16, "SIGTERM ends a sweep with no message (its workers may print BrokenPipeError)")
 def test_sigterm_during_a_sweep_says_so_in_one_line(sandbox):
     sandbox.write("long.yaml", LONG_SWEEP)
     before = sandbox.snapshot()

@@ -215,7 +215,6 @@ def assert_name_stayed_a_name(sandbox, before, outcome, source: str, allowed: st
     assert found and not escaped, f"written outside {allowed}: {escaped or found}"
 
 
-@defect(4, "the scenario's name is a path: an absolute name writes its results there")
 def test_an_absolute_scenario_name_does_not_choose_where_results_go(sandbox):
     target = sandbox.elsewhere / "results"
     sandbox.scenario("abs.yaml", replace={"name: small": f"name: {target}"})
@@ -224,7 +223,6 @@ def test_an_absolute_scenario_name_does_not_choose_where_results_go(sandbox):
     assert_name_stayed_a_name(sandbox, before, outcome, "abs.yaml", "work/out/")
 
 
-@defect(4, "the scenario's name is a path: ../../x escapes out/")
 def test_a_climbing_scenario_name_does_not_escape_out(sandbox):
     sandbox.scenario("up.yaml", replace={"name: small": "name: ../../elsewhere/x"})
     before = sandbox.snapshot()
@@ -232,7 +230,6 @@ def test_a_climbing_scenario_name_does_not_escape_out(sandbox):
     assert_name_stayed_a_name(sandbox, before, outcome, "up.yaml", "work/out/")
 
 
-@defect(4, "the scenario's name is a path: '..' writes the results into the working folder")
 def test_a_scenario_named_dot_dot_does_not_write_into_the_working_folder(sandbox):
     empty = sandbox.work / "project"  # an empty working folder: nothing refuses the write
     empty.mkdir()
@@ -242,7 +239,6 @@ def test_a_scenario_named_dot_dot_does_not_write_into_the_working_folder(sandbox
     assert_name_stayed_a_name(sandbox, before, outcome, "dots.yaml", "work/project/out/")
 
 
-@defect(4, "the scenario's name is a path: a NUL in it is an internal error")
 def test_a_scenario_name_with_a_nul_is_not_an_internal_error(sandbox):
     sandbox.scenario("nul.yaml", replace={"name: small": 'name: "a\\0b"'})
     before = sandbox.snapshot()
@@ -250,7 +246,6 @@ def test_a_scenario_name_with_a_nul_is_not_an_internal_error(sandbox):
     assert_name_stayed_a_name(sandbox, before, outcome, "nul.yaml", "work/")
 
 
-@defect(4, "the scenario's name is a path: 300 characters are blamed on --out, never given")
 def test_a_very_long_scenario_name_is_not_blamed_on_an_option(sandbox):
     sandbox.scenario("long.yaml", replace={"name: small": "name: " + "a" * 300})
     before = sandbox.snapshot()
@@ -258,7 +253,6 @@ def test_a_very_long_scenario_name_is_not_blamed_on_an_option(sandbox):
     assert_name_stayed_a_name(sandbox, before, outcome, "long.yaml", "work/out/")
 
 
-@defect(4, "diagram writes <name>.dot and .svg wherever the name points")
 def test_diagram_does_not_write_where_the_scenario_name_points(sandbox):
     target = sandbox.elsewhere / "keep"
     sandbox.scenario("abs.yaml", replace={"name: small": f"name: {target}"})
@@ -267,7 +261,6 @@ def test_diagram_does_not_write_where_the_scenario_name_points(sandbox):
     assert_name_stayed_a_name(sandbox, before, outcome, "abs.yaml", "work/")
 
 
-@defect(4, "diagram silently replaces an existing <name>.dot and <name>.svg, with no --force")
 def test_diagram_does_not_replace_the_users_files_of_the_same_name(sandbox):
     sandbox.write("small.dot", "digraph mine {}\n")
     sandbox.write("small.svg", "<svg>mine</svg>\n")

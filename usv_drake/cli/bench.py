@@ -5,6 +5,7 @@ from pathlib import Path
 
 from usv_drake.cli.arguments import EXIT_OK, check_at_least, shipped_scenario
 from usv_drake.errors import InputError, Problem
+from usv_drake.outputs.destination import output_folder
 from usv_drake.outputs.files import write_atomically
 from usv_drake.scenario.loading import load_scenario
 from usv_drake.studies.avoidance_bench import (
@@ -52,6 +53,9 @@ def add_command(commands) -> None:
     avoidance.add_argument(
         "--out", type=Path, default=Path("out/bench_avoidance"), help="CSV and Markdown folder"
     )
+    avoidance.add_argument(
+        "--force", action="store_true", help="replace an earlier benchmark's files in --out"
+    )
     avoidance.set_defaults(handler=avoidance_command)
 
 
@@ -86,11 +90,12 @@ def avoidance_command(args: argparse.Namespace) -> int:
     check_at_least("--runs", args.runs)
     check_at_least("--workers", args.workers)
     base = load_scenario(args.base or shipped_scenario("paper.yaml"))
-    rows = run_benchmark(base, args.runs, args.seed, args.workers)
-    markdown = summary_markdown(summarize_rows(rows), args.runs, args.seed)
-    print(markdown, end="")
-    write_atomically(args.out / "runs.csv", rows_csv(rows))
-    write_atomically(args.out / "summary.md", markdown)
+    with output_folder(args.out, args.force) as staging:
+        rows = run_benchmark(base, args.runs, args.seed, args.workers)
+        markdown = summary_markdown(summarize_rows(rows), args.runs, args.seed)
+        print(markdown, end="")
+        write_atomically(staging / "runs.csv", rows_csv(rows))
+        write_atomically(staging / "summary.md", markdown)
     print(f"wrote {args.out / 'runs.csv'}")
     print(f"wrote {args.out / 'summary.md'}")
     return EXIT_OK

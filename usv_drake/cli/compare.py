@@ -2,9 +2,11 @@
 
 import argparse
 import json
+from contextlib import ExitStack
 from pathlib import Path
 
 from usv_drake.cli.arguments import EXIT_OK, add_scenario_arguments, load
+from usv_drake.outputs.destination import output_files, output_folder, plain_name
 from usv_drake.outputs.files import write_atomically
 from usv_drake.scenario.schema import AVOIDANCE_LAWS, ESCAPE_STRATEGIES
 from usv_drake.scenario.vessel_model import VESSEL_MODELS
@@ -38,6 +40,9 @@ def add_commands(commands) -> None:
         help="an escape strategy (repeatable; default: the scenario's)",
     )
     compare.add_argument("--out", type=Path, help="output folder (default out/compare_<name>)")
+    compare.add_argument(
+        "--force", action="store_true", help="replace an earlier comparison's files in --out"
+    )
     compare.set_defaults(handler=compare_command)
 
     plants = commands.add_parser(
@@ -53,6 +58,9 @@ def add_commands(commands) -> None:
     )
     plants.add_argument("--figure", type=Path, help="write paths and formation errors (PNG)")
     plants.add_argument("--json", type=Path, help="write every run's metrics as JSON")
+    plants.add_argument(
+        "--force", action="store_true", help="replace existing files at --json and --figure"
+    )
     plants.set_defaults(handler=compare_plants_command)
 
 
@@ -62,13 +70,17 @@ def compare_command(args: argparse.Namespace) -> int:
     laws = args.law or [scenario.avoidance.law]
     escapes = args.escape or [scenario.escape.strategy]
     chosen = variants(laws, escapes)
-    results = run_variants(scenario, chosen)
-    table = format_table(chosen, results)
-    print(f"{scenario.name}: whole fleet in its slots at the goal, within {scenario.steps} steps")
-    print(table)
-    out = args.out or Path("out") / f"compare_{scenario.name or args.scenario.stem}"
-    write_atomically(out / "compare.txt", table + "\n")
-    write_trajectories_figure(chosen, results, out / "compare.png")
+    name = plain_name(scenario.name or args.scenario.stem, str(args.scenario))
+    out = args.out or Path("out") / f"compare_{name}"
+    with output_folder(out, args.force) as staging:
+        results = run_variants(scenario, chosen)
+        table = format_table(chosen, results)
+        print(
+            f"{scenario.name}: whole fleet in its slots at the goal, within {scenario.steps} steps"
+        )
+        print(table)
+        write_atomically(staging / "compare.txt", table + "\n")
+        write_trajectories_figure(chosen, results, staging / "compare.png")
     print(f"wrote {out / 'compare.txt'}")
     print(f"wrote {out / 'compare.png'}")
     return EXIT_OK
@@ -77,12 +89,24 @@ def compare_command(args: argparse.Namespace) -> int:
 def compare_plants_command(args: argparse.Namespace) -> int:
     """Runs the scenario once per vessel model; prints the table, writes JSON and figure."""
     plants = args.plants or list(VESSEL_MODELS.names())
-    runs = compare_plants(args.scenario, plants, args.overrides)
-    print(comparison_table(runs))
+    with ExitStack() as stack:
+        # Both destinations are claimed before the first run.
+        json_staging = figure_staging = None
+        if args.json:
+            json_staging = stack.enter_context(output_files([args.json], "--json", args.force))
+        if args.figure:
+            figure_staging = stack.enter_context(
+                output_files([args.figure], "--figure", args.force)
+            )
+        runs = compare_plants(args.scenario, plants, args.overrides)
+        print(comparison_table(runs))
+        if json_staging is not None:
+            summary = json.dumps(comparison_summary(runs), indent=2) + "\n"
+            write_atomically(json_staging / args.json.name, summary)
+        if figure_staging is not None:
+            write_comparison_figure(runs, figure_staging / args.figure.name)
     if args.json:
-        write_atomically(args.json, json.dumps(comparison_summary(runs), indent=2) + "\n")
         print(f"wrote {args.json}")
     if args.figure:
-        write_comparison_figure(runs, args.figure)
         print(f"wrote {args.figure}")
     return EXIT_OK

@@ -6,6 +6,8 @@ from pathlib import Path
 
 from usv_drake.build.fleet import build_fleet
 from usv_drake.cli.arguments import EXIT_OK, add_scenario_arguments, check_at_least, load
+from usv_drake.errors import InputError, Problem
+from usv_drake.outputs.destination import output_files, output_folder, plain_name
 from usv_drake.outputs.files import write_atomically
 from usv_drake.outputs.graphs import diagram_dot, write_diagram
 from usv_drake.scenario.loading import load_scenario
@@ -17,6 +19,9 @@ def add_commands(commands) -> None:
     add_scenario_arguments(diagram)
     diagram.add_argument("--out", type=Path, help="the .dot file (default <name>.dot)")
     diagram.add_argument("--depth", type=int, default=1, help="nesting depth to expand")
+    diagram.add_argument(
+        "--force", action="store_true", help="replace existing files of the .dot and .svg names"
+    )
     diagram.set_defaults(handler=diagram_command)
 
     diagrams = commands.add_parser(
@@ -24,6 +29,9 @@ def add_commands(commands) -> None:
     )
     diagrams.add_argument("--scenarios", type=Path, default=Path("scenarios"))
     diagrams.add_argument("--out", type=Path, default=Path("diagrams"))
+    diagrams.add_argument(
+        "--force", action="store_true", help="replace the graphs an earlier run wrote in --out"
+    )
     diagrams.set_defaults(handler=diagrams_command)
 
 
@@ -31,20 +39,37 @@ def diagram_command(args: argparse.Namespace) -> int:
     """Writes the ``.dot`` and, when Graphviz can lay it out, the ``.svg``."""
     scenario = load(args)
     check_at_least("--depth", args.depth)
-    out = args.out or Path(f"{scenario.name or args.scenario.stem}.dot")
-    why_not_svg = write_diagram(build_fleet(scenario).diagram, out, args.depth)
+    name = plain_name(scenario.name or args.scenario.stem, str(args.scenario))
+    out = args.out or Path(f"{name}.dot")
+    svg = out.with_suffix(".svg")
+    with output_files([out, svg], "--out", args.force) as staging:
+        why_not_svg = write_diagram(build_fleet(scenario).diagram, staging / out.name, args.depth)
     print(f"wrote {out}")
     if why_not_svg is None:
-        print(f"wrote {out.with_suffix('.svg')}")
+        print(f"wrote {svg}")
     else:
         print(f"note: no SVG: {why_not_svg}", file=sys.stderr)
     return EXIT_OK
 
 
 def diagrams_command(args: argparse.Namespace) -> int:
-    """Writes the ``.dot`` of every scenario in the folder (what ``diagrams/`` commits)."""
-    for path in sorted(args.scenarios.glob("*.yaml")):
-        out = args.out / f"{path.stem}.dot"
-        write_atomically(out, diagram_dot(build_fleet(load_scenario(path)).diagram))
-        print(f"wrote {out}")
+    """Writes the ``.dot`` of every scenario in the folder (what ``diagrams/`` commits).
+
+    Every scenario is loaded (and so validated) before any graph is written, and the
+    graphs appear together or not at all.
+    """
+    folder = args.scenarios
+    if not folder.is_dir():
+        raise InputError("--scenarios", [Problem(str(folder), "is not a folder")])
+    paths = sorted(folder.glob("*.yaml"))
+    if not paths:
+        raise InputError("--scenarios", [Problem(str(folder), "holds no scenarios (*.yaml)")])
+    scenarios = [load_scenario(path) for path in paths]
+    with output_folder(args.out, args.force) as staging:
+        for path, scenario in zip(paths, scenarios, strict=True):
+            write_atomically(
+                staging / f"{path.stem}.dot", diagram_dot(build_fleet(scenario).diagram)
+            )
+    for path in paths:
+        print(f"wrote {args.out / f'{path.stem}.dot'}")
     return EXIT_OK

@@ -1,17 +1,37 @@
 """The ``usv-drake`` command line: the parser of every command, and error reporting.
 
 Exit status: 0 done, 2 bad input (one clear line per problem on stderr, no traceback),
-1 internal error (``--debug`` shows the traceback).
+1 a run that diverged, a file that cannot be written or an internal error (``--debug``
+shows the traceback), 130 interrupted (Ctrl-C), 143 terminated (SIGTERM).
 """
 
 import argparse
+import errno
+import os
+import signal
 import sys
+import threading
 import traceback
 
 from usv_drake.cli import bench, compare, diagram, fidelity, run, sweep, validate
 from usv_drake.cli.arguments import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_OK
 from usv_drake.errors import InputError
 from usv_drake.simulation import SimulationDivergedError
+
+#: Exit statuses of a command stopped by SIGINT and SIGTERM (128 + the signal, as a shell
+#: reports a process that died of it).
+EXIT_INTERRUPTED, EXIT_TERMINATED = 128 + signal.SIGINT, 128 + signal.SIGTERM
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised where the program is, so that staging is removed as for Ctrl-C.
+
+    A ``BaseException`` like ``KeyboardInterrupt``: no ``except Exception`` swallows it.
+    """
+
+
+def _on_sigterm(signum, frame) -> None:
+    raise Terminated
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -29,19 +49,46 @@ def main(argv: list[str] | None = None) -> int:
     argv = [a for a in argv if a != "--debug"]
     args = make_parser().parse_args(argv)
     args.debug = debug
+    on_main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _on_sigterm) if on_main_thread else None
     try:
-        return args.handler(args)
+        code = args.handler(args)
+        sys.stdout.flush()  # a full stdout (/dev/full) fails here, not at exit
+        return code
     except InputError as error:
         for problem in error.problems:
             print(f"error: {problem.describe(error.source)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("interrupted; no half-written files were left", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
+    except Terminated:
+        print("terminated; no half-written files were left", file=sys.stderr)
+        return EXIT_TERMINATED
     except BrokenPipeError:  # e.g. `usv-drake validate x.yaml | head -1`
+        _drop_stdout()
         return EXIT_OK
+    except OSError as error:
+        if error.filename is None and error.errno in (errno.ENOSPC, errno.EIO, errno.EDQUOT):
+            _drop_stdout()  # standard output itself could not be written
+            print(f"error: cannot write standard output: {error.strerror}", file=sys.stderr)
+            return EXIT_INTERNAL
+        return _report_failure(error, args)
     except Exception as error:  # noqa: BLE001 (the last line of defence)
         return _report_failure(error, args)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _drop_stdout() -> None:
+    """Points standard output at /dev/null, so the exit's flush does not fail again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):
+        pass
 
 
 def make_parser() -> argparse.ArgumentParser:

@@ -12,8 +12,9 @@ from usv_drake.analysis.result import SimulationResult
 from usv_drake.build.fleet import build_fleet
 from usv_drake.cli.arguments import EXIT_OK, add_scenario_arguments, check_at_least, load
 from usv_drake.errors import InputError, Problem
+from usv_drake.outputs.destination import output_folder, plain_name
 from usv_drake.outputs.figures import write_figures
-from usv_drake.outputs.files import output_folder, write_atomically
+from usv_drake.outputs.files import write_atomically
 from usv_drake.outputs.graphs import write_diagram
 from usv_drake.outputs.results import write_metrics, write_trajectory
 from usv_drake.scenario.schema import Scenario
@@ -31,7 +32,9 @@ def add_command(commands) -> None:
     add_scenario_arguments(run)
     run.add_argument("--out", type=Path, help="output folder (default out/<scenario name>)")
     run.add_argument("--steps", type=int, help="control steps at most (default: the scenario's)")
-    run.add_argument("--force", action="store_true", help="replace an existing output folder")
+    run.add_argument(
+        "--force", action="store_true", help="replace an earlier run's results in --out"
+    )
     run.add_argument(
         "--meshcat",
         action="store_true",
@@ -69,7 +72,9 @@ def run_command(args: argparse.Namespace) -> int:
     """Simulates, then writes every result into the output folder at once."""
     scenario = load(args)
     check_at_least("--steps", args.steps)
-    out = args.out or Path("out") / (scenario.name or args.scenario.stem)
+    out = args.out or Path("out") / plain_name(
+        scenario.name or args.scenario.stem, str(args.scenario)
+    )
     if _replay_too_large(scenario, args):
         print(
             f"note: no replay.html: {len(scenario.vessels)} vessels are more than the "

@@ -5,8 +5,10 @@ import sys
 from pathlib import Path
 
 from usv_drake.cli.arguments import EXIT_OK, check_at_least
+from usv_drake.errors import InputError, Problem
+from usv_drake.outputs.destination import appended_file
 from usv_drake.progress import ProgressBar
-from usv_drake.studies.sweep import load_sweep, progress_callback, run_sweep
+from usv_drake.studies.sweep import is_sweep_csv, load_sweep, progress_callback, run_sweep
 
 
 def add_command(commands) -> None:
@@ -28,7 +30,9 @@ def add_command(commands) -> None:
     sweep.add_argument("--executor", choices=("process", "dask"), default="process")
     sweep.add_argument("--address", help="Dask scheduler address (default: a local cluster)")
     sweep.add_argument(
-        "--force", action="store_true", help="discard an existing CSV and start over"
+        "--force",
+        action="store_true",
+        help="discard an existing sweep CSV and start over (never another file)",
     )
     sweep.add_argument(
         "--retry-failed", action="store_true", help="run again the runs recorded as failed"
@@ -43,20 +47,28 @@ def sweep_command(args: argparse.Namespace) -> int:
     check_at_least("--workers", args.workers)
     check_at_least("--runs-per-worker", args.runs_per_worker)
     out = args.out or Path("out") / f"{args.sweep.stem}.csv"
-    if args.force:
-        out.unlink(missing_ok=True)
-    show = not args.no_progress and sys.stderr.isatty()
-    bar = ProgressBar(len(sweep.runs), label="runs", delay=0.0) if show else None
-    summary = run_sweep(
-        sweep,
-        out,
-        executor=args.executor,
-        workers=args.workers,
-        runs_per_worker=args.runs_per_worker,
-        address=args.address,
-        retry_failed=args.retry_failed,
-        progress=progress_callback(bar) if bar else None,
-    )
+    with appended_file(out) as (path, existed):
+        if existed and path.samefile(args.sweep):
+            raise InputError("--out", [Problem(str(out), "is the sweep file itself")])
+        if existed and args.force:
+            if not is_sweep_csv(path):
+                raise InputError(
+                    "--out",
+                    [Problem(str(out), "is not a sweep CSV; --force replaces only those")],
+                )
+            path.unlink()
+        show = not args.no_progress and sys.stderr.isatty()
+        bar = ProgressBar(len(sweep.runs), label="runs", delay=0.0) if show else None
+        summary = run_sweep(
+            sweep,
+            path,
+            executor=args.executor,
+            workers=args.workers,
+            runs_per_worker=args.runs_per_worker,
+            address=args.address,
+            retry_failed=args.retry_failed,
+            progress=progress_callback(bar) if bar else None,
+        )
     print(
         f"{args.sweep}: {summary.total} runs ({summary.skipped} already done, {summary.done} "
         f"run now in {summary.seconds:.1f} s), {summary.failed} failed; wrote {out}"

@@ -277,8 +277,9 @@ def run_one(spec: RunSpec) -> dict[str, str]:
 def finished_rows(csv_path: Path, sweep: Sweep) -> dict[int, dict[str, str]]:
     """The rows a previous, interrupted run of this sweep left, by run id.
 
-    A line cut short by a kill (no final newline) is dropped, and the file truncated to
-    its last complete line, so appending can go on.
+    The file is checked first and changed only once it is known to be this sweep's CSV:
+    then a line cut short by a kill (no final newline) is dropped, and the file truncated
+    to its last complete line, so appending can go on.
 
     Args:
         csv_path: The CSV (may not exist).
@@ -288,34 +289,66 @@ def finished_rows(csv_path: Path, sweep: Sweep) -> dict[int, dict[str, str]]:
         Finished runs.
 
     Raises:
-        InputError: When the CSV belongs to another sweep (other columns or values).
+        InputError: When the file is not this sweep's CSV (other columns or values).
     """
     if not csv_path.exists():
         return {}
     data = csv_path.read_bytes()
     complete = data[: data.rfind(b"\n") + 1]
-    if len(complete) != len(data):
-        with open(csv_path, "r+b") as stream:
-            stream.truncate(len(complete))
-    rows = list(csv.DictReader(io.StringIO(complete.decode("utf-8"))))
-    header = complete.split(b"\n", 1)[0].decode("utf-8").strip().split(",") if complete else []
-    if complete and tuple(header) != sweep.columns:
+    try:
+        text = complete.decode("utf-8")
+    except UnicodeDecodeError:
+        text = None
+    header = text.split("\n", 1)[0].strip().split(",") if text else []
+    cut_header = not complete and ",".join(sweep.columns).encode("utf-8").startswith(data)
+    if (
+        text is None
+        or (complete and tuple(header) != sweep.columns)
+        or (data and not complete and not cut_header)
+    ):
         raise InputError(
             str(csv_path),
             [Problem("", "has other columns than this sweep's; choose another --out or --force")],
         )
     finished = {}
     by_id = {spec.run: spec for spec in sweep.runs}
-    for row in rows:
-        run = int(row["run"])
+    for row in csv.DictReader(io.StringIO(text)):
+        run = int(row["run"]) if (row.get("run") or "").isdigit() else None
         spec = by_id.get(run)
-        if spec is None or any(row[k] != v for k, v in spec.values.items()):
+        if spec is None or any(row.get(k) != v for k, v in spec.values.items()):
             raise InputError(
                 str(csv_path),
-                [Problem(f"run {run}", "does not match this sweep's run; use --force to restart")],
+                [
+                    Problem(
+                        f"run {row.get('run')}",
+                        "does not match this sweep's run; use --force to restart",
+                    )
+                ],
             )
         finished[run] = row
+    if len(complete) != len(data):
+        with open(csv_path, "r+b") as stream:
+            stream.truncate(len(complete))
     return finished
+
+
+def is_sweep_csv(path: Path) -> bool:
+    """Whether ``path`` is a CSV a sweep wrote (its header: run, status, error, ..., metrics)."""
+    try:
+        with open(path, "rb") as stream:
+            first = stream.readline(1 << 16)
+    except OSError:
+        return False
+    try:
+        header = tuple(first.decode("utf-8").rstrip("\n").split(","))
+    except UnicodeDecodeError:
+        return False
+    lead, metrics = len(LEAD_COLUMNS), len(METRIC_COLUMNS)
+    return (
+        first.endswith(b"\n")
+        and header[:lead] == LEAD_COLUMNS
+        and header[len(header) - metrics :] == METRIC_COLUMNS
+    )
 
 
 class CsvAppender:
