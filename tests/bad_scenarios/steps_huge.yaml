@@ -1,4 +1,4 @@
-# expect: steps: is too large
+# expect: steps: must be at most 10000000
 name: bad_example
 vessels:
   - {name: flagship, pose: [0.0, 0.0, 0.0], offset: [0.0, 0.0]}

@@ -77,14 +77,12 @@ def test_a_billion_laughs_in_template_keys_answers_in_time(sandbox):
     assert_done(sandbox.cli("validate", "bomb.yaml"))
 
 
-@defect(9, "the size limit checks st_size, which is 0 for a device: /dev/zero is read forever")
 def test_a_device_that_never_ends_is_refused(sandbox):
     before = sandbox.snapshot()
     assert_refused(sandbox.cli("validate", "/dev/zero"), "/dev/zero")
     sandbox.assert_untouched(before)
 
 
-@defect(9, "a pipe has st_size 0, so the size limit never applies to it")
 def test_a_pipe_that_never_ends_is_refused(sandbox):
     fifo = sandbox.elsewhere / "endless.yaml"
     os.mkfifo(fifo)
@@ -182,7 +180,6 @@ def test_a_bad_generator_is_refused_naming_its_key(sandbox, case):
 # --- Names ---------------------------------------------------------------------------------
 
 
-@defect(17, "the name pattern ends in $, which matches before a final newline")
 def test_a_vessel_name_with_a_trailing_newline_is_refused(sandbox):
     sandbox.scenario("nl.yaml", replace={"name: starboard,": 'name: "port\\n",'})
     before = sandbox.snapshot()
@@ -190,7 +187,6 @@ def test_a_vessel_name_with_a_trailing_newline_is_refused(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(17, "a scenario name may hold control characters; it becomes a folder name")
 def test_a_scenario_name_with_a_newline_is_refused(sandbox):
     sandbox.scenario("nl.yaml", replace={"name: small": 'name: "a\\nb"'})
     before = sandbox.snapshot()
@@ -242,7 +238,6 @@ def test_a_scenario_named_dot_dot_does_not_write_into_the_working_folder(sandbox
     assert_name_stayed_a_name(sandbox, before, outcome, "dots.yaml", "work/project/out/")
 
 
-@defect(4, "the scenario's name is a path: a NUL in it is an internal error")
 def test_a_scenario_name_with_a_nul_is_not_an_internal_error(sandbox):
     sandbox.scenario("nul.yaml", replace={"name: small": 'name: "a\\0b"'})
     before = sandbox.snapshot()
@@ -280,7 +275,6 @@ def test_diagram_does_not_replace_the_users_files_of_the_same_name(sandbox):
 # --- Sizes that drive memory and time ------------------------------------------------------
 
 
-@defect(7, "the N x N overlap check and adjacency run out of memory for 100 000 vessels")
 def test_a_hundred_thousand_generated_vessels_are_refused_up_front(sandbox):
     sandbox.write("big.yaml", generated("{shape: line, count: 100000, spacing: 1.2}"))
     before = sandbox.snapshot()
@@ -288,7 +282,6 @@ def test_a_hundred_thousand_generated_vessels_are_refused_up_front(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(7, "ten million vessels are generated one by one before any bound is checked")
 def test_ten_million_generated_vessels_are_refused_in_time(sandbox):
     sandbox.write("huge.yaml", generated("{shape: line, count: 10000000, spacing: 1.2}"))
     before = sandbox.snapshot()
@@ -296,7 +289,6 @@ def test_ten_million_generated_vessels_are_refused_in_time(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(7, "a grid of a billion columns is laid out cell by cell before any bound")
 def test_a_grid_of_a_billion_columns_is_refused_in_time(sandbox):
     sandbox.write("wide.yaml", generated("{shape: grid, count: 4, columns: 1000000000}"))
     before = sandbox.snapshot()
@@ -304,7 +296,6 @@ def test_a_grid_of_a_billion_columns_is_refused_in_time(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(8, "a density over a large region asks for 10^12 obstacles: MemoryError, exit 1")
 def test_an_obstacle_density_beyond_reason_is_refused_in_time(sandbox):
     field = "  obstacles: {density: 1000000.0, region: [5, -500, 2000, 500], radius: [0.1, 0.2]}"
     sandbox.write("dense.yaml", generated("{shape: line, count: 3, spacing: 1.2}", field))
@@ -313,7 +304,6 @@ def test_an_obstacle_density_beyond_reason_is_refused_in_time(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(8, "20 000 obstacles simulate, then the potential figure needs 17 GiB: nothing written")
 def test_twenty_thousand_generated_obstacles_give_every_file_or_a_refusal(sandbox):
     field = (
         "  obstacles: {count: 20000, region: [-500, -500, 500, 500], radius: [0.1, 0.2], "
@@ -331,7 +321,6 @@ def test_twenty_thousand_generated_obstacles_give_every_file_or_a_refusal(sandbo
         assert (sandbox.work / "res" / "fig3_potential.png").is_file()
 
 
-@defect(8, "100 000 listed obstacles take minutes to parse and check")
 def test_a_hundred_thousand_listed_obstacles_answer_in_time(sandbox):
     rows = "".join(
         f"  - {{position: [{20 + (k % 300) * 3.0}, {20 + (k // 300) * 3.0}], radius: 0.1}}\n"
@@ -347,7 +336,6 @@ def test_a_hundred_thousand_listed_obstacles_answer_in_time(sandbox):
         assert_done(outcome)
 
 
-@defect(10, "otter.substeps has no upper bound: a billion validates")
 def test_a_billion_otter_substeps_are_refused(sandbox):
     sandbox.scenario("sub.yaml", "plant: otter", "otter: {substeps: 1000000000}")
     before = sandbox.snapshot()
@@ -355,7 +343,6 @@ def test_a_billion_otter_substeps_are_refused(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(10, "otter.substeps has no upper bound: run --steps 5 hangs silently")
 def test_a_run_with_a_billion_substeps_is_refused_before_it_starts(sandbox):
     sandbox.scenario("sub.yaml", "plant: otter", "otter: {substeps: 1000000000}")
     before = sandbox.snapshot()
@@ -364,7 +351,6 @@ def test_a_run_with_a_billion_substeps_is_refused_before_it_starts(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(12, "steps up to 9.2e18 are accepted, with no bound and no word about it")
 def test_steps_beyond_any_reasonable_run_are_refused_with_the_bound(sandbox):
     sandbox.scenario("long.yaml", replace={"steps: 5": "steps: 9200000000000000000"})
     before = sandbox.snapshot()
@@ -376,7 +362,6 @@ def test_steps_beyond_any_reasonable_run_are_refused_with_the_bound(sandbox):
 # --- Seeds ---------------------------------------------------------------------------------
 
 
-@defect(13, "a negative obstacle-field seed reaches numpy: internal error, exit 1")
 def test_a_negative_obstacle_field_seed_is_refused(sandbox):
     field = "  obstacles: {count: 3, region: [5, -5, 20, 5], radius: [0.1, 0.2], seed: -1}"
     sandbox.write("seed.yaml", generated("{shape: line, count: 3, spacing: 1.2}", field))
@@ -395,7 +380,6 @@ FLOATS_TOO_LARGE = {
 
 
 @pytest.mark.parametrize("case", sorted(FLOATS_TOO_LARGE))
-@defect(23, "a float above 9.22e18 is called too large for the integer limit, 9.22e+18")
 def test_a_huge_float_is_not_measured_against_the_integer_limit(sandbox, case):
     old, new, key = FLOATS_TOO_LARGE[case]
     sandbox.scenario("big.yaml", replace={old: new})
@@ -405,7 +389,6 @@ def test_a_huge_float_is_not_measured_against_the_integer_limit(sandbox, case):
     sandbox.assert_untouched(before)
 
 
-@defect(23, "a generated formation's overlap is blamed on vessels[1].offset, never written")
 def test_a_generated_formation_too_tight_is_blamed_on_its_spacing(sandbox):
     sandbox.write("tight.yaml", generated("{shape: line, count: 2, spacing: 0.1}"))
     before = sandbox.snapshot()
@@ -414,7 +397,6 @@ def test_a_generated_formation_too_tight_is_blamed_on_its_spacing(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(23, "a diverging run prints NumPy RuntimeWarnings before its one-line error")
 def test_a_diverging_run_says_so_in_one_line(sandbox):
     sandbox.scenario(
         "stiff.yaml",

@@ -41,6 +41,10 @@ class Constraint:
         reads: How such a list is written, for messages (``[x, y, theta]``).
         choices: The names accepted; a live collection (a registry a user adds to counts).
         unit: The unit messages show after a bound (``m``).
+        most_entries: The value is a list of at most this many entries (a fleet, a field of
+            obstacles: their size drives memory and time).
+        why: Said after a refusal of ``maximum`` or ``most_entries``: what the bound protects
+            and how to raise it, where a user might mean a larger value.
     """
 
     positive: bool = False
@@ -53,6 +57,8 @@ class Constraint:
     reads: str = ""
     choices: Collection[str] | None = None
     unit: str = ""
+    most_entries: int | None = None
+    why: str = ""
 
     def problem(self, value: object) -> str | None:
         """What is wrong with ``value``, in words.
@@ -67,6 +73,8 @@ class Constraint:
             return None
         if self.choices is not None:
             return self._choice_problem(value)
+        if self.most_entries is not None:
+            return self.length_problem(len(value)) if isinstance(value, list) else None
         if self.length is not None:
             return self._list_problem(value)
         return self._number_problem(value)
@@ -104,6 +112,10 @@ class Constraint:
         Returns:
             The message, or ``None``.
         """
+        if self.most_entries is not None:
+            if count <= self.most_entries:
+                return None
+            return f"lists {count} entries, at most {self.most_entries} are accepted{self._why()}"
         if self.length is None or count == self.length:
             return None
         entries = "entry" if count == 1 else "entries"
@@ -128,7 +140,15 @@ class Constraint:
             return f"{value:g} is beyond the sane bound {SANE_BOUND:g}"
         return None
 
+    def _why(self) -> str:
+        return f" ({self.why})" if self.why else ""
+
     def _range_message(self, value: float, unit: str) -> str:
+        if self.why and self.maximum is not None and math.isfinite(value) and value > self.maximum:
+            bound = f"{self.maximum}" if self.whole else f"{self.maximum:g}{unit}"
+            return f"must be at most {bound}, got {value}{self._why()}"
+        if self.why and self.whole and self.minimum is not None and value < self.minimum:
+            return f"must be at least {self.minimum}, got {value}"  # the bound is for work
         if self.whole:
             if self.maximum is None:
                 return f"must be at least {self.minimum}, got {value}"
@@ -189,9 +209,27 @@ def finite(default: float | None):
     return constrained(default, Constraint(finite=True))
 
 
-def at_least(default: int | None, minimum: int):
-    """A whole number ≥ ``minimum`` (a count)."""
-    return constrained(default, Constraint(minimum=minimum, whole=True))
+def at_least(default: int | None, minimum: int, maximum: int | None = None, why: str = ""):
+    """A whole number ≥ ``minimum`` (a count), and at most ``maximum`` when it drives work.
+
+    Args:
+        default: The default value.
+        minimum: The least value accepted.
+        maximum: The largest value accepted (``None``: no bound but the document's).
+        why: What the maximum protects, and how to raise it, for the message.
+    """
+    return constrained(default, Constraint(minimum=minimum, maximum=maximum, whole=True, why=why))
+
+
+def at_most_entries(most: int, why: str = ""):
+    """A list (empty by default) of at most ``most`` entries: a fleet, a field of obstacles.
+
+    Args:
+        most: The most entries accepted.
+        why: What the bound protects, and how to raise it, for the message.
+    """
+    metadata = {_METADATA_KEY: Constraint(most_entries=most, why=why)}
+    return dataclasses.field(default_factory=list, metadata=metadata)
 
 
 def between(default: int, minimum: int, maximum: int):

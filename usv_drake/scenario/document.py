@@ -92,9 +92,9 @@ class _Checker:
         if optional is not None:
             return None if node is None else self.value(node, optional, path, fixed)
         if schema is float:
-            return self.number(node, path, integer=False)
+            return self.number(node, path, integer=False, fixed=fixed)
         if schema is int:
-            return self.number(node, path, integer=True)
+            return self.number(node, path, integer=True, fixed=fixed)
         if schema is bool:
             if not isinstance(node, bool):
                 self.add(path, f"must be true or false, got {describe_value(node)}")
@@ -132,7 +132,9 @@ class _Checker:
             return node
         return node  # a type this checker does not know: yaml_load_typed judges it
 
-    def number(self, node: object, path: str, integer: bool) -> object:
+    def number(
+        self, node: object, path: str, integer: bool, fixed: Constraint | None = None
+    ) -> object:
         wanted = "a whole number" if integer else "a number"
         if isinstance(node, str) and _NUMBER_TEXT.match(node.strip()):
             text = node.strip().replace("_", "")
@@ -146,10 +148,25 @@ class _Checker:
         if integer and isinstance(node, float) and not node.is_integer():
             self.add(path, f"must be {wanted}, got {node!r}")
             return node
-        if abs(node) > MAX_INTEGER:  # also keeps float() below from overflowing
-            self.add(path, f"is too large ({describe_value(node)}); at most {MAX_INTEGER:.3g}")
+        if not integer:
+            try:
+                value = float(node)
+            except OverflowError:
+                self.add(path, f"is too large to be a number ({describe_value(node)})")
+                return node
+            if abs(value) > MAX_INTEGER:
+                # A bound the field declares says more than the integers' limit would.
+                beyond = fixed.problem(value) if fixed is not None else None
+                said = f"is too large ({describe_value(node)}) to be a sensible value"
+                self.add(path, beyond or said)
+            return value
+        if abs(node) > MAX_INTEGER:
+            # The field's own bound, when it declares one, is the bound to state.
+            bound = fixed.problem(node) if fixed is not None and fixed.maximum is not None else None
+            said = f"is too large ({describe_value(node)}); at most {MAX_INTEGER:.3g}"
+            self.add(path, bound or said)
             return node
-        return int(node) if integer else float(node)
+        return int(node)
 
     def list_(self, node: object, item: object, path: str, fixed: Constraint | None) -> object:
         """Checks a list, and its length when its field's constraint fixes one."""
@@ -160,6 +177,8 @@ class _Checker:
         wrong_length = fixed.length_problem(len(node)) if fixed is not None else None
         if wrong_length:
             self.add(path, wrong_length)
+            if fixed.most_entries is not None:
+                return node  # too many to be worth checking one by one
         for index in range(len(node)):
             node[index] = self.value(node[index], item, f"{path}[{index}]")
         return node

@@ -24,6 +24,7 @@ from usv_drake.errors import Problem
 from usv_drake.model.obstacle_fields import uniform_field
 from usv_drake.scenario.field_checks import field_problems
 from usv_drake.scenario.schema import (
+    MAX_OBSTACLES,
     Generate,
     ObstacleConfig,
     VesselConfig,
@@ -221,6 +222,19 @@ def generator_problems(generate: Generate, has_vessels: bool, has_adjacency: boo
                 region[0] < region[2] and region[1] < region[3],
                 "obstacles.region",
                 "must be [x_min, y_min, x_max, y_max] with x_min < x_max and y_min < y_max",
+            )
+        if field.density is not None and not flagged & {
+            "generate.obstacles.density",
+            "generate.obstacles.region",
+        }:
+            area = (region[2] - region[0]) * (region[3] - region[1])
+            wanted = field.density * max(area, 0.0)
+            check(
+                wanted <= MAX_OBSTACLES,
+                "obstacles.density",
+                f"{field.density:g} per m² over the region's {area:g} m² asks for "
+                f"{wanted:.3g} obstacles, at most {MAX_OBSTACLES} are accepted (a bound on "
+                f"work; raise MAX_OBSTACLES in usv_drake/scenario/schema.py if you mean it)",
             )
         if "generate.obstacles.radius" not in flagged:
             check(

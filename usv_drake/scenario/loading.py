@@ -13,7 +13,11 @@ from usv_drake.scenario.document import check_document, describe_value
 from usv_drake.scenario.schema import Scenario
 from usv_drake.scenario.validation import validate
 
-MAX_FILE_BYTES = 20_000_000
+#: Largest scenario file read. YAML is parsed into Python objects at about a megabyte a
+#: second, so this bounds the time a file costs before it is checked; a fleet or an
+#: obstacle field as large as validation accepts fits in a tenth of it, and larger ones are
+#: written with ``generate:``.
+MAX_FILE_BYTES = 2_000_000
 
 
 def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Scenario:
@@ -30,18 +34,40 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ())
         InputError: Naming the file, the key path and the problem, for every problem found.
     """
     source = str(path)
+    text = read_text(path)
+    with scenario_folder(Path(path).parent):  # a `controller: module:attr` may live there
+        return scenario_from_yaml(text, source=source, overrides=overrides)
+
+
+def read_text(path: str | Path) -> str:
+    """The UTF-8 text of a scenario or sweep file, at most :data:`MAX_FILE_BYTES` of it.
+
+    Args:
+        path: The file.
+
+    Returns:
+        Its text.
+
+    Raises:
+        InputError: When it cannot be read, is larger than the limit or is not UTF-8.
+    """
+    source = str(path)
     try:
-        if Path(path).stat().st_size > MAX_FILE_BYTES:
-            raise InputError(source, [Problem("", f"is larger than {MAX_FILE_BYTES} bytes")])
-        text = Path(path).read_text(encoding="utf-8")
+        # Bounded by the bytes read, not by st_size: a device or a pipe reports 0.
+        with open(path, "rb") as file:
+            data = file.read(MAX_FILE_BYTES + 1)
+        if len(data) > MAX_FILE_BYTES:
+            why = "a bound on parsing time; give a large fleet or field of obstacles by generate:"
+            raise InputError(
+                source, [Problem("", f"is larger than {MAX_FILE_BYTES} bytes ({why})")]
+            )
+        return data.decode("utf-8")
     except OSError as error:
         raise InputError(source, [Problem("", f"cannot be read ({error.strerror})")]) from None
     except UnicodeDecodeError as error:
         raise InputError(
             source, [Problem("", f"is not UTF-8 text (byte {error.start} cannot be decoded)")]
         ) from None
-    with scenario_folder(Path(path).parent):  # a `controller: module:attr` may live there
-        return scenario_from_yaml(text, source=source, overrides=overrides)
 
 
 def scenario_from_yaml(
@@ -64,7 +90,7 @@ def scenario_from_yaml(
     Raises:
         InputError: For every problem found.
     """
-    document = _parse_yaml(text, source)
+    document = parse_yaml(text, source)
     if document is None:
         document = {}
     if not isinstance(document, dict):
@@ -98,6 +124,32 @@ def scenario_from_yaml(
     if problems:
         raise InputError(source, problems)
     return scenario
+
+
+def schema_problems(text: str, source: str, overrides: list[str] | tuple[str, ...]) -> list:
+    """What the scenario schema says of YAML with overrides applied: keys, types, lengths.
+
+    The document check alone, without loading or validating (a sweep checks each axis with
+    it before any run; a value in range for its type but refused by validation is a run's
+    failure, recorded as such).
+
+    Args:
+        text: The YAML document.
+        source: Where it came from, for messages.
+        overrides: ``key.path=value`` settings applied on top.
+
+    Returns:
+        The problems found (empty when the document fits the schema).
+
+    Raises:
+        InputError: When the text is no YAML mapping, or an override cannot be applied.
+    """
+    document = parse_yaml(text, source) or {}
+    if not isinstance(document, dict):
+        raise InputError(source, [Problem("", "must be a mapping of scenario keys")])
+    for override in overrides:
+        _apply_override(document, override)
+    return check_document(document, Scenario)
 
 
 class _DuplicateKeyError(Exception):
@@ -135,8 +187,19 @@ class _StrictLoader(_SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
-def _parse_yaml(text: str, source: str) -> object:
-    """``yaml.safe_load`` with every failure turned into an :class:`InputError`."""
+def parse_yaml(text: str, source: str) -> object:
+    """``yaml.safe_load`` refusing a key given twice, every failure an :class:`InputError`.
+
+    Args:
+        text: The YAML document.
+        source: Where it came from, for messages.
+
+    Returns:
+        The document.
+
+    Raises:
+        InputError: Naming the source and what is wrong.
+    """
     try:
         return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader)
     except _DuplicateKeyError as error:
@@ -162,14 +225,29 @@ def _parse_yaml(text: str, source: str) -> object:
         raise InputError(source, [Problem("", f"is not valid YAML ({error})")]) from None
 
 
+#: ``key.path`` of ``--set``: names joined by dots, each maybe followed by list indices.
+_KEY_NAME = r"[A-Za-z_][A-Za-z0-9_]*(\[[0-9]+\])*"
+_KEY_PATH = re.compile(rf"{_KEY_NAME}(\.{_KEY_NAME})*")
+
+
 def _apply_override(document: dict, override: str) -> None:
     """Sets ``key.path=value`` (``vessels[2].offset=[1, 0]`` works too) in a YAML mapping."""
     key, sep, value = override.partition("=")
+    key = key.strip()
     if not sep or not key:
         raise InputError("--set", [Problem(override, "must look like key.path=value")])
+    if not _KEY_PATH.fullmatch(key):
+        raise InputError(
+            "--set",
+            [
+                Problem(
+                    key,
+                    "is not a key path (names joined by '.', list entries as [0], [1], …: "
+                    "gains.goal, vessels[2].offset)",
+                )
+            ],
+        )
     parts = [p for p in re.split(r"\.|\[(\d+)\]", key) if p]
-    if not parts:
-        raise InputError("--set", [Problem(override, "must look like key.path=value")])
     try:
         parsed = yaml.safe_load(value)
     except yaml.YAMLError:

@@ -6,6 +6,7 @@ obstacle, and the leader can stop at the goal.
 """
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from usv_drake.errors import Problem
 from usv_drake.model.topology import Topology
@@ -34,6 +35,19 @@ def formation_problems(scenario: Scenario, topology: Topology) -> list[Problem]:
                 f"measured from the leader), got {_point(offsets[leader])}",
             )
         )
+    if _generated(scenario):
+        # The slots come from the generator: the key to blame is its spacing, once.
+        spacing = scenario.generate.formation.spacing
+        if _slots_blamed(scenario):
+            problems.append(
+                Problem(
+                    "generate.formation.spacing",
+                    f"{spacing:g} m puts hulls of radius {scenario.hull_radius:g} m on top "
+                    f"of each other; they need a spacing of at least "
+                    f"{2 * scenario.hull_radius:g} m",
+                )
+            )
+        return problems
     problems += _overlaps(
         offsets,
         2 * scenario.hull_radius,
@@ -59,14 +73,18 @@ def start_and_goal_problems(scenario: Scenario) -> list[Problem]:
     names = scenario.names
     positions = scenario.initial_poses[:, :2]
     obstacles = scenario.obstacle_array
-    problems = _overlaps(
-        positions,
-        2 * hull,
-        lambda i, j, gap: Problem(
-            f"vessels[{i}].pose",
-            f"{names[i]} starts overlapping {names[j]} (vessels[{j}]): centres {gap:.3g} m "
-            f"apart, hulls of radius {hull:g} m need {2 * hull:g} m",
-        ),
+    problems = (
+        []
+        if _slots_blamed(scenario)
+        else _overlaps(
+            positions,
+            2 * hull,
+            lambda i, j, gap: Problem(
+                f"vessels[{i}].pose",
+                f"{names[i]} starts overlapping {names[j]} (vessels[{j}]): centres {gap:.3g} m "
+                f"apart, hulls of radius {hull:g} m need {2 * hull:g} m",
+            ),
+        )
     )
     for i, k, depth in _inside_obstacles(positions, obstacles, hull):
         problems.append(
@@ -89,20 +107,52 @@ def start_and_goal_problems(scenario: Scenario) -> list[Problem]:
     return problems
 
 
-def _overlaps(points: np.ndarray, spacing: float, problem) -> list[Problem]:
-    """``problem(i, j, gap)`` for each pair ``j < i`` of points closer than ``spacing``."""
-    gaps = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=-1)
-    close = np.argwhere(np.tril(gaps < spacing, k=-1))
-    return [problem(int(i), int(j), float(gaps[i, j])) for i, j in close]
+def _generated(scenario: Scenario) -> bool:
+    return scenario.generate is not None and scenario.generate.formation is not None
+
+
+def _slots_blamed(scenario: Scenario) -> bool:
+    """A generated formation's slots overlap: its spacing is blamed, once, for starts too."""
+    spacing = 2 * scenario.hull_radius
+    return _generated(scenario) and bool(_overlaps(scenario.offsets, spacing, lambda *_: 1))
+
+
+def _overlaps(points: np.ndarray, spacing: float, problem) -> list:
+    """``problem(i, j, gap)`` for each pair ``j < i`` of points closer than ``spacing``.
+
+    A k-d tree finds the close pairs, so a large fleet costs memory in proportion to its
+    size, not to its square. Pairs come in order of ``i``, then ``j``.
+    """
+    if len(points) < 2:
+        return []
+    pairs = cKDTree(points).query_pairs(spacing, output_type="ndarray")
+    if len(pairs) == 0:
+        return []
+    later, earlier = pairs.max(axis=1), pairs.min(axis=1)
+    gaps = np.linalg.norm(points[later] - points[earlier], axis=-1)
+    keep = gaps < spacing
+    later, earlier, gaps = later[keep], earlier[keep], gaps[keep]
+    order = np.lexsort((earlier, later))
+    return [problem(int(later[k]), int(earlier[k]), float(gaps[k])) for k in order]
 
 
 def _inside_obstacles(points: np.ndarray, obstacles: np.ndarray, hull: float) -> list:
-    """``(point index, obstacle index, depth)`` for each hull that overlaps an obstacle."""
-    if len(obstacles) == 0:
+    """``(point index, obstacle index, depth)`` for each hull that overlaps an obstacle.
+
+    A k-d tree of the obstacle centres finds the candidates within the largest reach, so
+    many vessels and many obstacles never need a table of every pair.
+    """
+    if len(obstacles) == 0 or len(points) == 0:
         return []
-    gaps = np.linalg.norm(points[:, None, :] - obstacles[None, :, :2], axis=-1)
-    depth = obstacles[None, :, 2] + hull - gaps
-    return [(int(i), int(k), float(depth[i, k])) for i, k in np.argwhere(depth > 0)]
+    reach = float(obstacles[:, 2].max()) + hull
+    candidates = cKDTree(obstacles[:, :2]).query_ball_point(points, reach)
+    found = []
+    for i, near in enumerate(candidates):
+        for k in sorted(near):
+            depth = obstacles[k, 2] + hull - np.linalg.norm(points[i] - obstacles[k, :2])
+            if depth > 0:
+                found.append((i, int(k), float(depth)))
+    return found
 
 
 def _point(values) -> str:

@@ -16,6 +16,7 @@ from usv_drake.model import LAWS, RepulsionParams
 from usv_drake.model.constraints import SANE_BOUND as SANE_BOUND  # the monitor's bound too
 from usv_drake.model.constraints import (
     at_least,
+    at_most_entries,
     between,
     finite,
     not_negative,
@@ -40,6 +41,28 @@ FLEET_MODES = ("per_vessel", "vectorized", "auto")
 
 #: ``fleet_mode: auto`` builds the per-vessel diagram up to this many vessels.
 AUTO_PER_VESSEL_MAX = 12
+
+# Bounds on the sizes that drive a run's memory and time, checked at validation. Each is
+# far beyond what the shipped scenarios use; a larger one is meant, not mistyped, only by
+# someone who changes the constant (the messages say which).
+
+#: Most vessels in a fleet: its adjacency is N² numbers, and every step relates all pairs.
+MAX_VESSELS = 2000
+
+#: Most obstacles: every step measures every vessel against each, and so does the potential
+#: figure at each point of its grid.
+MAX_OBSTACLES = 5000
+
+#: Most control steps in a run (10⁷ steps of 0.1 s are 11½ days of simulated time).
+MAX_STEPS = 10_000_000
+
+#: Most RK4 substeps of the Otter inside one control period.
+MAX_SUBSTEPS = 1000
+
+
+def _raise(name: str) -> str:
+    return f"a bound on work; raise {name} in usv_drake/scenario/schema.py if you mean it"
+
 
 #: Largest seed of the escape's MT19937 generator (``numpy.random.RandomState`` takes 32 bits).
 MAX_SEED = 2**32 - 1
@@ -200,7 +223,7 @@ class OtterConfig:
 
     payload_mass: float = not_negative(OtterParams.payload_mass)
     propeller_time_constant: float = positive(OtterParams.propeller_time_constant)
-    substeps: int = at_least(2, 1)
+    substeps: int = at_least(2, 1, MAX_SUBSTEPS, _raise("MAX_SUBSTEPS"))
     quasi_static_attitude: bool = True
 
 
@@ -222,9 +245,9 @@ class FormationGenerator:
     """
 
     shape: str = one_of("wedge", FORMATION_SHAPES)
-    count: int = at_least(6, 1)
+    count: int = at_least(6, 1, MAX_VESSELS, _raise("MAX_VESSELS"))
     spacing: float = positive(1.5)
-    columns: int = at_least(0, 0)
+    columns: int = at_least(0, 0, MAX_VESSELS, _raise("MAX_VESSELS"))
     offsets: list[list[float]] = field(default_factory=list)
     start: list[float] = vector([0.0, 0.0], "[x, y]")
     heading: float | None = finite(None)
@@ -260,7 +283,7 @@ class ObstacleFieldGenerator:
         clearance: Free surface distance kept around every vessel's start and the goal (m).
     """
 
-    count: int | None = at_least(None, 0)
+    count: int | None = at_least(None, 0, MAX_OBSTACLES, _raise("MAX_OBSTACLES"))
     density: float | None = not_negative(None, unit="obstacles per m²")
     region: list[float] = vector([], "[x_min, y_min, x_max, y_max]", length=4)
     radius: list[float] = vector([0.0, 0.0], "[r_min, r_max]")
@@ -322,12 +345,12 @@ class Scenario:
 
     name: str = ""
     description: str = ""
-    vessels: list[VesselConfig] = field(default_factory=list)
-    adjacency: list[list[float]] = field(default_factory=list)
+    vessels: list[VesselConfig] = at_most_entries(MAX_VESSELS, _raise("MAX_VESSELS"))
+    adjacency: list[list[float]] = at_most_entries(MAX_VESSELS, _raise("MAX_VESSELS"))
     leader: str | None = None
     goal: list[float] = vector([0.0, 0.0], "[x, y]")
     goal_tolerance: float = positive(0.5)
-    obstacles: list[ObstacleConfig] = field(default_factory=list)
+    obstacles: list[ObstacleConfig] = at_most_entries(MAX_OBSTACLES, _raise("MAX_OBSTACLES"))
     gains: Gains = field(default_factory=Gains)
     limits: Limits = field(default_factory=Limits)
     sensing: Sensing = field(default_factory=Sensing)
@@ -336,7 +359,7 @@ class Scenario:
     communication: Communication = field(default_factory=Communication)
     hull_radius: float = positive(0.25)
     time_step: float = positive(0.1)
-    steps: int = at_least(1000, 1)
+    steps: int = at_least(1000, 1, MAX_STEPS, _raise("MAX_STEPS"))
     stop_at_goal: bool = True
     seed: int = between(5489, 0, MAX_SEED)
     plant: str = "kinematic"

@@ -1,8 +1,8 @@
 """Validation of a type-checked scenario: every problem, with its key path.
 
 The checks come in two stages, so that one defect gives one message. The structure
-stage looks at values one by one: every field against the constraint it declares
-(:mod:`usv_drake.scenario.field_checks`), the vessel names, the vessel model. The
+stage looks at values one by one: every field against its type and the constraint it
+declares (:mod:`usv_drake.scenario.field_checks`), then the vessel names, the vessel model. The
 relation stage runs only on a sound structure and relates several values: the
 communication graph (its rules are ``usv_drake.model.topology``'s), the formation slots
 and the starts and goal in the plane (:mod:`usv_drake.scenario.placement`).
@@ -63,6 +63,11 @@ def require_valid(scenario: Scenario, source: str | None = None) -> None:
 
 def _problems_and_topology(scenario: Scenario) -> tuple[Topology | None, list[Problem]]:
     """Both stages of validation; the topology when the graph is sound."""
+    # Types and declared constraints first: the other checks read the values as their
+    # fields' types, which a scenario changed in Python may no longer hold.
+    problems = field_problems(scenario)
+    if problems:
+        return None, problems
     problems = [p for check in STRUCTURE_CHECKS for p in check(scenario)]
     if problems:
         return None, problems
@@ -81,7 +86,17 @@ def _check_vessels(scenario: Scenario) -> list[Problem]:
 
 
 #: Vessel names appear in system names, CSV columns (``usv_3.x``) and messages.
-_NAME = re.compile(r"^[A-Za-z0-9_\-]+$")
+_NAME = re.compile(r"[A-Za-z0-9_\-]+")
+
+
+def _check_scenario_name(scenario: Scenario) -> list[Problem]:
+    """The scenario's name is one line of printable text (it titles figures and folders)."""
+    name = scenario.name
+    if not isinstance(name, str):  # set in Python: the document check never saw it
+        return [Problem("name", f"must be text, got {name!r}")]
+    if not name.isprintable():
+        return [Problem("name", f"{name!r} holds a control character (a newline, a tab, NUL)")]
+    return []
 
 
 def _check_names(scenario: Scenario) -> list[Problem]:
@@ -96,7 +111,7 @@ def _check_names(scenario: Scenario) -> list[Problem]:
             continue
         if not name:
             problems.append(Problem(key, "is empty; every vessel needs a name"))
-        elif not _NAME.match(name):
+        elif not _NAME.fullmatch(name):
             problems.append(Problem(key, f"{name!r} may hold only letters, digits, '_' and '-'"))
         elif name in seen:
             problems.append(Problem(key, f"{name!r} is already the name of vessels[{seen[name]}]"))
@@ -114,11 +129,11 @@ def _check_names(scenario: Scenario) -> list[Problem]:
     return problems
 
 
-# The checkers of the structure stage, in order (the vessel model and the controller pair
-# check what they read themselves).
+# The checkers of the structure stage after the field checks, in order (the vessel model
+# and the controller pair check what they read themselves).
 STRUCTURE_CHECKS = (
     _check_vessels,
-    field_problems,
+    _check_scenario_name,
     _check_names,
     check_vessel_model,
     check_controller,
