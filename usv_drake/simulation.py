@@ -1,5 +1,7 @@
 """Runs a fleet's diagram with Drake's ``Simulator`` and returns plain arrays."""
 
+import dataclasses
+import numbers
 import time
 
 import numpy as np
@@ -10,8 +12,11 @@ from pydrake.systems.framework import Diagram, EventStatus
 from usv_drake.analysis.result import SimulationResult
 from usv_drake.build.fleet import build_fleet
 from usv_drake.build.handles import Fleet
+from usv_drake.errors import InputError, Problem
+from usv_drake.model.constraints import constraint_of
 from usv_drake.progress import ProgressBar
 from usv_drake.scenario.schema import SANE_BOUND, Scenario
+from usv_drake.scenario.snapshot import current_view
 from usv_drake.scenario.validation import require_valid
 from usv_drake.systems import STATE_SIZE
 
@@ -32,6 +37,44 @@ class SimulationDivergedError(RuntimeError):
         super().__init__(
             f"the run diverged: {vessel}.{component} = {value!r} at step {step} "
             f"(t = {time:.3f} s) {what}; the run was stopped there"
+        )
+
+
+#: What a scenario's ``steps`` accepts, and so ``simulate(steps=…)``: one bound, one message.
+_STEPS = constraint_of(next(f for f in dataclasses.fields(Scenario) if f.name == "steps"))
+
+
+def _check_arguments(steps: object, stop_at_goal: object) -> None:
+    """``steps`` and ``stop_at_goal`` are what the scenario's own fields accept."""
+    problems = []
+    if steps is not None:
+        if not isinstance(steps, numbers.Integral) or isinstance(steps, bool):
+            problems.append(Problem("steps", f"must be a whole number, got {steps!r}"))
+        elif (message := _STEPS.problem(int(steps))) is not None:
+            problems.append(Problem("steps", message))
+    if stop_at_goal is not None and not isinstance(stop_at_goal, bool):
+        problems.append(Problem("stop_at_goal", f"must be True or False, got {stop_at_goal!r}"))
+    if problems:
+        raise InputError("simulate", problems)
+
+
+def _check_fleet_is_the_scenarios(fleet: Fleet, scenario: Scenario) -> None:
+    """The fleet was built from this scenario's present content (else it sails another)."""
+    view = current_view(scenario)  # require_valid just kept it, unless it does not pickle
+    if view is not None and fleet.fingerprint is not None:
+        same = view.fingerprint == fleet.fingerprint
+    else:
+        same = fleet.scenario is scenario
+    if not same:
+        raise InputError(
+            "simulate",
+            [
+                Problem(
+                    "fleet",
+                    "was not built from this scenario as it is now (another scenario, or this "
+                    "one changed since); build it again with build_fleet(scenario)",
+                )
+            ],
         )
 
 
@@ -74,15 +117,20 @@ def simulate(
         are computed on first use.
 
     Raises:
-        InputError: When the scenario is not valid.
+        InputError: When the scenario is not valid, ``steps`` or ``stop_at_goal`` is not
+            what a scenario's ``steps`` and ``stop_at_goal`` accept, or ``fleet`` was not
+            built from this scenario as it is now.
         SimulationDivergedError: When a state becomes non-finite or implausibly large; the message
             names the vessel, the step and the value.
         ValueError: When ``meshcat`` is given with a ``fleet`` not built with it, or the
             diagram to run is missing or does not contain the fleet.
     """
     require_valid(scenario)  # also when it was changed in Python after loading
+    _check_arguments(steps, stop_at_goal)
     steps = scenario.steps if steps is None else int(steps)
-    stop_at_goal = scenario.stop_at_goal if stop_at_goal is None else bool(stop_at_goal)
+    stop_at_goal = scenario.stop_at_goal if stop_at_goal is None else stop_at_goal
+    if fleet is not None:
+        _check_fleet_is_the_scenarios(fleet, scenario)
     if fleet is None:
         if diagram is not None:
             raise ValueError("simulate(diagram=…) needs the fleet=… that add_fleet returned")
@@ -141,8 +189,11 @@ def simulate(
         meshcat.StartRecording(frames_per_second=1.0 / dt)
     simulation_start = time.perf_counter()
     try:
-        simulator.Initialize()
-        simulator.AdvanceTo(steps * dt)
+        # A state that overflows is the monitor's to report, in one line, after the step
+        # that made it; NumPy's warnings about it would only come first and say less.
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            simulator.Initialize()
+            simulator.AdvanceTo(steps * dt)
     finally:
         bar.close()
         if meshcat is not None:

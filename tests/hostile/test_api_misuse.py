@@ -15,7 +15,7 @@ import pytest
 from usv_drake import InputError, build_fleet, load_scenario, simulate
 
 from .conftest import BASE_YAML
-from .support import QUICK, defect
+from .support import QUICK
 
 
 @pytest.fixture
@@ -133,7 +133,6 @@ ASSIGNED_WRONG_TYPES = {
 
 
 @pytest.mark.parametrize("case", sorted(ASSIGNED_WRONG_TYPES))
-@defect(22, "build_fleet after a wrong-typed assignment raises a raw TypeError/AttributeError")
 def test_a_wrong_type_assigned_after_loading_is_refused_by_build_fleet(scenario_file, case):
     path, value, key = ASSIGNED_WRONG_TYPES[case]
     scenario = load_scenario(scenario_file)
@@ -142,7 +141,6 @@ def test_a_wrong_type_assigned_after_loading_is_refused_by_build_fleet(scenario_
 
 
 @pytest.mark.parametrize("case", ["gains_none", "time_step_a_string", "pose_a_string"])
-@defect(22, "simulate after a wrong-typed assignment raises a raw TypeError/AttributeError")
 def test_a_wrong_type_assigned_after_loading_is_refused_by_simulate(scenario_file, case):
     path, value, key = ASSIGNED_WRONG_TYPES[case]
     scenario = load_scenario(scenario_file)
@@ -150,7 +148,6 @@ def test_a_wrong_type_assigned_after_loading_is_refused_by_simulate(scenario_fil
     assert_input_error(raised(lambda: simulate(scenario, steps=2)), key)
 
 
-@defect(22, "an adjacency assigned as an ndarray: 'truth value of an array is ambiguous'")
 def test_an_adjacency_assigned_as_an_array_is_built_or_refused(scenario_file):
     scenario = load_scenario(scenario_file)
     scenario.adjacency = np.array([[0, 0, 0], [1, 0, 0], [1, 0, 0]])
@@ -172,7 +169,6 @@ SIMULATE_ARGUMENTS = {
 
 
 @pytest.mark.parametrize("case", sorted(SIMULATE_ARGUMENTS))
-@defect(21, "simulate's steps and stop_at_goal are not checked (steps=-1 raises SystemExit)")
 def test_a_bad_argument_of_simulate_raises_input_error(scenario_file, case):
     arguments, key = SIMULATE_ARGUMENTS[case]
     scenario = load_scenario(scenario_file)
@@ -184,7 +180,6 @@ def simulate_steps(path: str, steps: int):
     return simulate(load_scenario(path), steps=steps, stop_at_goal=False)
 
 
-@defect(12, "simulate(steps=10**15) starts a run that never ends; no bound is checked")
 def test_simulate_refuses_steps_beyond_reason_in_time(scenario_file, children):
     outcome, report = children.call(
         simulate_steps, str(scenario_file), 10**15, cwd=scenario_file.parent, budget=QUICK
@@ -197,7 +192,6 @@ def test_simulate_refuses_steps_beyond_reason_in_time(scenario_file, children):
 # --- A fleet that is not the scenario's ----------------------------------------------------
 
 
-@defect(18, "simulate(a, fleet=build_fleet(b)) with another vessel count fails in reshape")
 def test_a_fleet_of_another_size_is_refused(scenario_file):
     scenario = load_scenario(scenario_file)
     other = load_scenario(scenario_file)
@@ -207,7 +201,6 @@ def test_a_fleet_of_another_size_is_refused(scenario_file):
     assert_input_error(raised(lambda: simulate(scenario, fleet=fleet, steps=2)), "fleet")
 
 
-@defect(18, "simulate(a, fleet=build_fleet(b)) sails b's fleet while reporting a's goal")
 def test_a_fleet_of_another_scenario_of_the_same_size_is_refused(scenario_file):
     scenario = load_scenario(scenario_file)
     other = load_scenario(scenario_file, overrides=["goal=[-10, 0]"])
@@ -215,7 +208,6 @@ def test_a_fleet_of_another_scenario_of_the_same_size_is_refused(scenario_file):
     assert_input_error(raised(lambda: simulate(scenario, fleet=fleet, steps=2)), "fleet")
 
 
-@defect(18, "a scenario changed after build_fleet sails the old fleet, reporting the new values")
 def test_a_scenario_changed_after_its_fleet_was_built_is_refused(scenario_file):
     scenario = load_scenario(scenario_file)
     fleet = build_fleet(scenario)

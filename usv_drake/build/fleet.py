@@ -17,6 +17,7 @@ from usv_drake.build.per_vessel import add_per_vessel_fleet
 from usv_drake.build.vectorized import add_vectorized_fleet
 from usv_drake.scenario.controller import resolve_controllers
 from usv_drake.scenario.schema import AUTO_PER_VESSEL_MAX, Scenario
+from usv_drake.scenario.snapshot import current_view
 from usv_drake.scenario.validation import require_valid
 from usv_drake.scenario.vessel_model import VESSEL_MODELS
 from usv_drake.systems.visualizer import VisualizerOptions
@@ -66,8 +67,12 @@ def add_fleet(
     model = VESSEL_MODELS.lookup(scenario.plant)
     pair = resolve_controllers(scenario.controller)
     if resolved_fleet_mode(scenario) == "vectorized":
-        return add_vectorized_fleet(builder, scenario, model, pair, meshcat, visualizer_options)
-    return add_per_vessel_fleet(builder, scenario, model, pair, meshcat, visualizer_options)
+        fleet = add_vectorized_fleet(builder, scenario, model, pair, meshcat, visualizer_options)
+    else:
+        fleet = add_per_vessel_fleet(builder, scenario, model, pair, meshcat, visualizer_options)
+    view = current_view(scenario)  # just validated: its fingerprint is the content built
+    fleet.fingerprint = None if view is None else view.fingerprint
+    return fleet
 
 
 def build_fleet(

@@ -37,6 +37,9 @@ class Fleet:
         visualizer: The Meshcat visualiser, when the fleet was added with one.
         diagram: The diagram, when :func:`usv_drake.build.fleet.build_fleet` built it
             (``None`` after ``add_fleet`` alone: the caller builds it).
+        fingerprint: The content of the scenario when the fleet was built from it
+            (``usv_drake.scenario.snapshot.fingerprint``): ``simulate`` refuses to sail the
+            fleet for a scenario of other content, or for this one changed since.
     """
 
     scenario: Scenario
@@ -52,6 +55,7 @@ class Fleet:
     escape_state_log: VectorLogSink | None = None
     visualizer: System | None = None
     diagram: Diagram | None = field(default=None)
+    fingerprint: bytes | None = None
 
     @property
     def leader(self) -> int:
