@@ -93,7 +93,6 @@ def test_a_bad_option_value_is_refused_naming_it(sandbox, case):
 # --- Option values that are not checked today ----------------------------------------------
 
 
-@defect(20, "--replay --no-replay is accepted, and no replay is written")
 def test_replay_and_no_replay_together_are_refused(sandbox):
     before = sandbox.snapshot()
     outcome = sandbox.cli("run", "base.yaml", "--out", "res", "--replay", "--no-replay")
@@ -104,7 +103,6 @@ def test_replay_and_no_replay_together_are_refused(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(12, "--steps has no upper bound: 9.2e18 steps start a run that never ends")
 def test_steps_beyond_reason_on_the_command_line_are_refused_in_time(sandbox):
     before = sandbox.snapshot()
     outcome = sandbox.cli("run", "base.yaml", "--out", "res", "--steps", "9200000000000000000")
@@ -112,7 +110,6 @@ def test_steps_beyond_reason_on_the_command_line_are_refused_in_time(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(12, "bench speed --steps has no upper bound: 10^12 steps are timed, seven times")
 def test_bench_speed_steps_beyond_reason_are_refused_in_time(sandbox):
     before = sandbox.snapshot()
     outcome = sandbox.cli("bench", "speed", "base.yaml", "--steps", "1000000000000")
@@ -120,7 +117,6 @@ def test_bench_speed_steps_beyond_reason_are_refused_in_time(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(7, "bench speed --sizes 100000 builds an N x N matrix: internal error MemoryError")
 def test_bench_speed_of_a_fleet_beyond_reason_is_refused(sandbox):
     before = sandbox.snapshot()
     outcome = sandbox.cli("bench", "speed", "--sizes", "100000", "--steps", "1", "--repeats", "1")
@@ -128,7 +124,6 @@ def test_bench_speed_of_a_fleet_beyond_reason_is_refused(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(11, "bench avoidance --runs has no upper bound: a billion runs start")
 def test_bench_avoidance_runs_beyond_reason_are_refused_in_time(sandbox):
     before = sandbox.snapshot()
     outcome = sandbox.cli(
@@ -138,7 +133,6 @@ def test_bench_avoidance_runs_beyond_reason_are_refused_in_time(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(13, "a negative --seed reaches numpy: internal error, exit 1")
 def test_bench_avoidance_negative_seed_is_refused(sandbox):
     before = sandbox.snapshot()
     outcome = sandbox.cli(
@@ -148,7 +142,6 @@ def test_bench_avoidance_negative_seed_is_refused(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(25, "--realtime has no lower bound above 0: a rate of 1e-9 sleeps for 16 years")
 def test_a_realtime_rate_beyond_reason_is_refused_in_time(sandbox):
     before = sandbox.snapshot()
     outcome = sandbox.cli("run", "base.yaml", "--out", "res", "--no-replay", "--realtime", "1e-9")
@@ -156,7 +149,6 @@ def test_a_realtime_rate_beyond_reason_is_refused_in_time(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(26, "--out '' is the working folder: an unset $OUT writes results among the user's")
 def test_an_empty_out_is_refused(sandbox):
     empty = sandbox.work / "project"
     empty.mkdir()
@@ -166,14 +158,12 @@ def test_an_empty_out_is_refused(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(23, "--set 'vessels[-1]...' is blamed on the scenario file, not on --set")
 def test_a_negative_index_in_set_is_blamed_on_set(sandbox):
     outcome = sandbox.cli("validate", "base.yaml", "--set", "vessels[-1].offset=[1, 0]")
     line = assert_refused(outcome, "--set", "vessels[-1]")
     assert "base.yaml" not in line, line
 
 
-@defect(23, "--set a..b=1 is blamed on the scenario file ('a: is not a known key')")
 def test_an_empty_path_segment_in_set_is_blamed_on_set(sandbox):
     line = assert_refused(sandbox.cli("validate", "base.yaml", "--set", "a..b=1"), "--set", "a..b")
     assert "base.yaml" not in line, line
@@ -254,7 +244,6 @@ SWEEP_AXES_CHECKED_LATE = {
 
 
 @pytest.mark.parametrize("case", sorted(SWEEP_AXES_CHECKED_LATE))
-@defect(14, "sweep axes are checked by each run: every run fails, the sweep exits 0")
 def test_a_bad_sweep_axis_is_refused_before_any_run(sandbox, case):
     axis, name = SWEEP_AXES_CHECKED_LATE[case]
     sandbox.write("axes.yaml", "base: base.yaml\nset: [steps=5]\n" + axis)
@@ -264,7 +253,6 @@ def test_a_bad_sweep_axis_is_refused_before_any_run(sandbox, case):
     sandbox.assert_untouched(before)
 
 
-@defect(19, "a key given twice in a sweep file is accepted: the second grid wins")
 def test_a_sweep_key_given_twice_is_refused(sandbox):
     sandbox.write(
         "twice.yaml",
@@ -277,7 +265,6 @@ def test_a_sweep_key_given_twice_is_refused(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(11, "random.samples has no upper bound: listing a billion runs never ends")
 def test_a_billion_sweep_samples_are_refused_in_time(sandbox):
     sandbox.write(
         "many.yaml",
@@ -290,7 +277,6 @@ def test_a_billion_sweep_samples_are_refused_in_time(sandbox):
     sandbox.assert_untouched(before)
 
 
-@defect(13, "a negative random.seed reaches numpy: internal error, exit 1")
 def test_a_negative_sweep_seed_is_refused(sandbox):
     sandbox.write(
         "neg.yaml",

@@ -5,7 +5,7 @@ from pathlib import Path
 
 from usv_drake.errors import InputError, Problem
 from usv_drake.scenario.loading import load_scenario
-from usv_drake.scenario.schema import Scenario
+from usv_drake.scenario.schema import MAX_STEPS, Scenario
 
 EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -28,14 +28,60 @@ def load(args: argparse.Namespace) -> Scenario:
     return load_scenario(args.scenario, overrides=args.overrides)
 
 
-def check_at_least(option: str, value: int | None, least: int = 1) -> None:
-    """Refuses a numeric option below ``least`` (``--steps 0``).
+def check_at_least(
+    option: str, value: int | None, least: int = 1, most: int | None = None, why: str = ""
+) -> None:
+    """Refuses a numeric option below ``least`` (``--steps 0``) or above ``most``.
+
+    Args:
+        option: The option, for the message.
+        value: Its value (``None``: not given).
+        least: The least value accepted.
+        most: The largest value accepted, a bound on the work it asks for.
+        why: Said after a refusal of ``most``: how to raise the bound.
 
     Raises:
         InputError: Naming the option.
     """
     if value is not None and value < least:
         raise InputError(option, [Problem("", f"must be at least {least}, got {value}")])
+    if value is not None and most is not None and value > most:
+        said = f" ({why})" if why else ""
+        raise InputError(option, [Problem("", f"must be at most {most}, got {value}{said}")])
+
+
+def check_steps(option: str, value: int | None) -> None:
+    """Refuses a step count a scenario's ``steps`` would refuse (below 1, above the bound).
+
+    Raises:
+        InputError: Naming the option.
+    """
+    check_at_least(option, value, 1, MAX_STEPS, _raise("MAX_STEPS"))
+
+
+def _raise(name: str) -> str:
+    return f"a bound on work; raise {name} in usv_drake/scenario/schema.py if you mean it"
+
+
+def path_option(text: str) -> Path | str:
+    """An ``argparse`` type for a path: a ``Path``, or ``""`` kept for :func:`check_path`.
+
+    ``Path("")`` is the working folder; an empty ``--out "$OUT"`` with ``OUT`` unset is a
+    mistake, not that.
+    """
+    return Path(text) if text else text
+
+
+def check_path(option: str, value: Path | str | None) -> None:
+    """Refuses an empty path option.
+
+    Raises:
+        InputError: Naming the option.
+    """
+    if value == "":
+        raise InputError(
+            option, [Problem("", "is empty (an unset variable?); give a path, '.' for here")]
+        )
 
 
 def shipped_scenario(name: str) -> Path:

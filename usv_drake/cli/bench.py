@@ -3,10 +3,11 @@
 import argparse
 from pathlib import Path
 
-from usv_drake.cli.arguments import EXIT_OK, check_at_least, shipped_scenario
+from usv_drake.cli.arguments import EXIT_OK, check_at_least, check_steps, shipped_scenario
 from usv_drake.errors import InputError, Problem
 from usv_drake.outputs.files import write_atomically
 from usv_drake.scenario.loading import load_scenario
+from usv_drake.scenario.schema import MAX_VESSELS
 from usv_drake.studies.avoidance_bench import (
     rows_csv,
     run_benchmark,
@@ -14,6 +15,7 @@ from usv_drake.studies.avoidance_bench import (
     summary_markdown,
 )
 from usv_drake.studies.speed_bench import speed_report, speed_table
+from usv_drake.studies.sweep import MAX_RUNS
 
 
 def add_command(commands) -> None:
@@ -57,12 +59,12 @@ def add_command(commands) -> None:
 
 def speed_command(args: argparse.Namespace) -> int:
     """One scenario's figures, or (without SCENARIO) the scaling table of both fleet modes."""
+    check_steps("--steps", args.steps)
     if args.scenario is None:
         return _speed_table(args)
-    scenario = load_scenario(args.scenario)
     repeats = 7 if args.repeats is None else args.repeats
-    check_at_least("--steps", args.steps)
     check_at_least("--repeats", repeats)
+    scenario = load_scenario(args.scenario)
     print(speed_report(scenario, steps=args.steps, repeats=repeats))
     return EXIT_OK
 
@@ -74,6 +76,17 @@ def _speed_table(args: argparse.Namespace) -> int:
         raise InputError("--sizes", [Problem(args.sizes, "must be whole numbers")]) from None
     if not sizes or min(sizes) < 2:
         raise InputError("--sizes", [Problem(args.sizes, "must be fleet sizes ≥ 2")])
+    if max(sizes) > MAX_VESSELS:
+        raise InputError(
+            "--sizes",
+            [
+                Problem(
+                    args.sizes,
+                    f"a fleet has at most {MAX_VESSELS} vessels (a bound on work; raise "
+                    "MAX_VESSELS in usv_drake/scenario/schema.py if you mean it)",
+                )
+            ],
+        )
     repeats = 3 if args.repeats is None else args.repeats
     if args.steps < 1 or repeats < 1:
         raise InputError("--steps", [Problem("", "--steps and --repeats must be ≥ 1")])
@@ -83,7 +96,9 @@ def _speed_table(args: argparse.Namespace) -> int:
 
 def avoidance_command(args: argparse.Namespace) -> int:
     """Every law × escape on ``--runs`` seeded fields; prints the summary, writes CSV too."""
-    check_at_least("--runs", args.runs)
+    raise_it = "a bound on work; raise MAX_RUNS in usv_drake/studies/sweep.py if you mean it"
+    check_at_least("--runs", args.runs, 1, MAX_RUNS, raise_it)
+    check_at_least("--seed", args.seed, 0)
     check_at_least("--workers", args.workers)
     base = load_scenario(args.base or shipped_scenario("paper.yaml"))
     rows = run_benchmark(base, args.runs, args.seed, args.workers)

@@ -10,7 +10,14 @@ from pydrake.geometry import Meshcat, MeshcatParams
 
 from usv_drake.analysis.result import SimulationResult
 from usv_drake.build.fleet import build_fleet
-from usv_drake.cli.arguments import EXIT_OK, add_scenario_arguments, check_at_least, load
+from usv_drake.cli.arguments import (
+    EXIT_OK,
+    add_scenario_arguments,
+    check_path,
+    check_steps,
+    load,
+    path_option,
+)
 from usv_drake.errors import InputError, Problem
 from usv_drake.outputs.figures import write_figures
 from usv_drake.outputs.files import output_folder, write_atomically
@@ -29,7 +36,7 @@ def add_command(commands) -> None:
     """Adds ``run`` to the command line's subcommands."""
     run = commands.add_parser("run", help="simulate a scenario and write its results")
     add_scenario_arguments(run)
-    run.add_argument("--out", type=Path, help="output folder (default out/<scenario name>)")
+    run.add_argument("--out", type=path_option, help="output folder (default out/<scenario name>)")
     run.add_argument("--steps", type=int, help="control steps at most (default: the scenario's)")
     run.add_argument("--force", action="store_true", help="replace an existing output folder")
     run.add_argument(
@@ -52,12 +59,13 @@ def add_command(commands) -> None:
     run.add_argument(
         "--view-3d", action="store_true", help="perspective 3D view instead of top-down"
     )
-    run.add_argument(
+    replay = run.add_mutually_exclusive_group()
+    replay.add_argument(
         "--no-replay",
         action="store_true",
         help="do not record replay.html (drawing costs about 0.3 ms per vessel per step)",
     )
-    run.add_argument(
+    replay.add_argument(
         "--replay",
         action="store_true",
         help=f"record replay.html even for fleets of more than {MAX_REPLAY_VESSELS} vessels",
@@ -67,8 +75,10 @@ def add_command(commands) -> None:
 
 def run_command(args: argparse.Namespace) -> int:
     """Simulates, then writes every result into the output folder at once."""
+    check_path("--out", args.out)
+    check_steps("--steps", args.steps)
+    _check_realtime(args.realtime)
     scenario = load(args)
-    check_at_least("--steps", args.steps)
     out = args.out or Path("out") / (scenario.name or args.scenario.stem)
     if _replay_too_large(scenario, args):
         print(
@@ -125,14 +135,28 @@ def _replay_too_large(scenario: Scenario, args: argparse.Namespace) -> bool:
     return wanted and len(scenario.vessels) > MAX_REPLAY_VESSELS
 
 
+#: The slowest ``--realtime`` rate: a hundredth of real time (a run of 100 s sails for
+#: under three hours); slower is a slip of the exponent, not a wish to watch.
+MIN_REALTIME_RATE = 0.01
+
+
+def _check_realtime(rate: float) -> None:
+    """``--realtime`` is 0 (flat out) or a rate from :data:`MIN_REALTIME_RATE` up."""
+    if rate == 0.0:
+        return
+    if not rate >= MIN_REALTIME_RATE:  # NaN too
+        raise InputError(
+            "--realtime",
+            [Problem("", f"must be 0 (flat out) or at least {MIN_REALTIME_RATE:g}, got {rate}")],
+        )
+
+
 def _open_meshcat(args: argparse.Namespace) -> Meshcat | None:
     """A Meshcat for this run: served for the user with --meshcat, a quiet recorder otherwise.
 
     Every run records its animation to write ``replay.html``, so every run needs one, unless
     ``--no-replay`` says not to (``None`` then).
     """
-    if args.realtime < 0 or args.realtime != args.realtime:
-        raise InputError("--realtime", [Problem("", f"must be ≥ 0, got {args.realtime}")])
     if args.meshcat:
         return Meshcat(MeshcatParams(host="localhost"))
     if args.no_replay:

@@ -4,7 +4,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from usv_drake.cli.arguments import EXIT_OK, check_at_least
+from usv_drake.cli.arguments import EXIT_OK, check_at_least, check_path, path_option
 from usv_drake.progress import ProgressBar
 from usv_drake.studies.sweep import load_sweep, progress_callback, run_sweep
 
@@ -15,7 +15,7 @@ def add_command(commands) -> None:
         "sweep", help="run a parameter sweep, one CSV row of metrics per run"
     )
     sweep.add_argument("sweep", type=Path, help="sweep YAML file (base scenario + what to vary)")
-    sweep.add_argument("--out", type=Path, help="the CSV (default out/<sweep name>.csv)")
+    sweep.add_argument("--out", type=path_option, help="the CSV (default out/<sweep name>.csv)")
     sweep.add_argument(
         "--workers", type=int, default=None, help="worker processes (default: the cores)"
     )
@@ -39,9 +39,10 @@ def add_command(commands) -> None:
 
 def sweep_command(args: argparse.Namespace) -> int:
     """Runs what the CSV does not hold yet and prints what was done."""
-    sweep = load_sweep(args.sweep)
+    check_path("--out", args.out)
     check_at_least("--workers", args.workers)
     check_at_least("--runs-per-worker", args.runs_per_worker)
+    sweep = load_sweep(args.sweep)
     out = args.out or Path("out") / f"{args.sweep.stem}.csv"
     if args.force:
         out.unlink(missing_ok=True)

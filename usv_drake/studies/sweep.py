@@ -44,7 +44,12 @@ from usv_drake.analysis.columns import columns
 from usv_drake.errors import InputError, Problem
 from usv_drake.outputs.files import write_atomically
 from usv_drake.progress import ProgressBar
-from usv_drake.scenario.loading import scenario_from_yaml
+from usv_drake.scenario.loading import (
+    parse_yaml,
+    read_text,
+    scenario_from_yaml,
+    schema_problems,
+)
 from usv_drake.simulation import simulate
 
 #: The columns every sweep CSV starts with; the varied parameters follow, then METRIC_COLUMNS.
@@ -69,6 +74,12 @@ METRIC_COLUMNS = (
 )
 
 DISTRIBUTIONS = ("uniform", "integers", "choice")
+
+#: Most runs a sweep lists (and ``bench avoidance`` starts): a bound on the work a file or
+#: an option can ask for; a day of runs of a fraction of a second each.
+MAX_RUNS = 100_000
+
+_RAISE_RUNS = "a bound on work; raise MAX_RUNS in usv_drake/studies/sweep.py if you mean it"
 
 
 @dataclass(frozen=True)
@@ -126,12 +137,8 @@ def load_sweep(path: str | Path) -> Sweep:
     """
     path = Path(path)
     source = str(path)
-    try:
-        document = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except OSError as error:
-        raise InputError(source, [Problem("", f"cannot be read ({error.strerror})")]) from None
-    except yaml.YAMLError:
-        raise InputError(source, [Problem("", "is not valid YAML")]) from None
+    # The scenarios' reader and parser: bounded, and a key given twice is refused.
+    document = parse_yaml(read_text(path), source)
     if not isinstance(document, dict):
         raise InputError(source, [Problem("", "must be a mapping with base, grid, random")])
     problems: list[Problem] = []
@@ -152,18 +159,70 @@ def load_sweep(path: str | Path) -> Sweep:
         fixed = []
     grid = _grid_points(document.get("grid"), problems)
     samples = _random_samples(document.get("random"), problems)
+    if not problems and len(grid) * len(samples) > MAX_RUNS:
+        problems.append(
+            Problem(
+                "grid" if len(samples) == 1 else "random.samples",
+                f"{len(grid)} grid points × {len(samples)} samples are "
+                f"{len(grid) * len(samples)} runs, at most {MAX_RUNS} are accepted ({_RAISE_RUNS})",
+            )
+        )
     if problems:
         raise InputError(source, problems)
     parameters = tuple(dict.fromkeys([*grid[0], *samples[0]]))
-    text = base.read_text(encoding="utf-8")
+    text = read_text(base)
 
     scenario_from_yaml(text, source=str(base), overrides=fixed)  # the base must load
+    # Every axis against the scenario schema before any run (its keys, types and lengths):
+    # each value the grid lists and each end of a random range, applied to the base alone.
+    # A value of the right type that validation refuses fails its runs, each a row.
+    refused: dict[str, Problem] = {}  # one message an axis: its first refused value
+    for where, key, value in _axis_values(document):
+        if where not in refused:
+            problem = _axis_problem(text, str(base), fixed, where, key, value)
+            if problem is not None:
+                refused[where] = problem
+    problems = list(refused.values())
+    if problems:
+        raise InputError(source, problems)
     runs = []
     for run, (point, sample) in enumerate(itertools.product(grid, samples)):
         values = {**point, **sample}
         overrides = (*fixed, *(f"{key}={value}" for key, value in values.items()))
         runs.append(RunSpec(run, values, text, str(base), overrides))
     return Sweep(path=path, base=base, parameters=parameters, runs=tuple(runs))
+
+
+def _axis_values(document: dict) -> Iterator[tuple[str, str, str]]:
+    """``(where, key, value text)`` for each value the sweep may set, once each.
+
+    A grid's values are all listed; of a random distribution, its ends (``uniform``,
+    ``integers``) or its choices: each stands for the values drawn between them.
+    """
+    for key, values in (document.get("grid") or {}).items():
+        for text in dict.fromkeys(_value_text(v) for v in values):
+            yield f"grid.{key}", str(key), text
+    for key, distribution in ((document.get("random") or {}).get("parameters") or {}).items():
+        ((kind, argument),) = distribution.items()
+        if kind == "integers":
+            argument = [argument[0], argument[1] - 1]  # the high end is excluded
+        for text in dict.fromkeys(_value_text(v) for v in argument):
+            yield f"random.parameters.{key}", str(key), text
+
+
+def _axis_problem(
+    text: str, source: str, fixed: list[str], where: str, key: str, value: str
+) -> Problem | None:
+    """What the schema says of setting ``key`` to ``value`` on the base scenario, if anything."""
+    try:
+        problems = schema_problems(text, source, [*fixed, f"{key}={value}"])
+    except InputError as error:
+        problems = error.problems
+    if not problems:
+        return None
+    first = problems[0]
+    said = f"{first.key}: {first.message}" if first.key else first.message
+    return Problem(where, f"{value} is refused by the scenario schema ({said})")
 
 
 def _value_text(value) -> str:
@@ -190,6 +249,12 @@ def _grid_points(grid, problems: list[Problem]) -> list[dict[str, str]]:
             problems.append(Problem(f"grid.{key}", "must be a non-empty list of values"))
             return [{}]
         axes.append([(str(key), _value_text(v)) for v in values])
+    points = math.prod(len(axis) for axis in axes)
+    if points > MAX_RUNS:  # counted before the points are listed
+        problems.append(
+            Problem("grid", f"has {points} points, at most {MAX_RUNS} are accepted ({_RAISE_RUNS})")
+        )
+        return [{}]
     return [dict(point) for point in itertools.product(*axes)]
 
 
@@ -204,8 +269,12 @@ def _random_samples(spec, problems: list[Problem]) -> list[dict[str, str]]:
     before = len(problems)
     if not isinstance(samples, int) or isinstance(samples, bool) or samples < 1:
         problems.append(Problem("random.samples", f"must be a whole number ≥ 1, got {samples!r}"))
-    if not isinstance(seed, int) or isinstance(seed, bool):
-        problems.append(Problem("random.seed", f"must be a whole number, got {seed!r}"))
+    elif samples > MAX_RUNS:
+        problems.append(
+            Problem("random.samples", f"must be at most {MAX_RUNS}, got {samples} ({_RAISE_RUNS})")
+        )
+    if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
+        problems.append(Problem("random.seed", f"must be a whole number ≥ 0, got {seed!r}"))
     if not isinstance(parameters, dict) or not parameters:
         problems.append(Problem("random.parameters", "must map key paths to distributions"))
         return [{}]
