@@ -274,6 +274,10 @@ def leader_potential(result: SimulationResult, points: np.ndarray) -> np.ndarray
     return attraction + gains.repulsion * repulsion
 
 
+#: Grid point × obstacle pairs evaluated at once by the potential figure.
+_POTENTIAL_CHUNK = 2_000_000
+
+
 def figure_potential(result: SimulationResult, resolution: int = 241) -> Figure:
     """Figure 3: the leader's potential field as a contour map, with the leader's path.
 
@@ -296,7 +300,15 @@ def figure_potential(result: SimulationResult, resolution: int = 241) -> Figure:
     xs = np.linspace(low[0], high[0], resolution)
     ys = np.linspace(low[1], high[1], resolution)
     grid = np.stack(np.meshgrid(xs, ys), axis=-1)
-    field = leader_potential(result, grid)
+    # The repulsion relates every grid point to every obstacle: rows of the grid at a time
+    # keep that table near _POTENTIAL_CHUNK entries, whatever the obstacle count.
+    rows = max(1, _POTENTIAL_CHUNK // (resolution * max(len(result.obstacles), 1)))
+    field = np.concatenate(
+        [
+            leader_potential(result, grid[start : start + rows])
+            for start in range(0, resolution, rows)
+        ]
+    )
     cap = float(np.percentile(field, 97))
     figure = Figure(figsize=(7.5, 6.5), layout="constrained")
     axes = figure.add_subplot()
