@@ -32,7 +32,7 @@ def test_run_writes_the_replay_and_every_figure_and_says_so(tmp_path, capsys):
 def test_a_bad_realtime_rate_is_refused_before_anything_is_written(tmp_path, capsys, rate):
     out = tmp_path / "never"
     assert main(["run", str(REFERENCE), "--out", str(out), "--realtime", rate]) == 2
-    assert "error: --realtime: must be ≥ 0" in capsys.readouterr().err
+    assert "error: --realtime: must be 0 (flat out) or at least 0.01" in capsys.readouterr().err
     assert not out.exists()
 
 
