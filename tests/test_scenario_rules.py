@@ -109,8 +109,8 @@ def test_a_value_of_the_wrong_type_set_in_python_is_refused_without_a_traceback(
     scenario.gains.goal = "fast"
     scenario.vessels[0].name = 7
     assert [(p.key, p.message) for p in validate(scenario)] == [
+        ("vessels[0].name", "must be text, got int 7"),
         ("gains.goal", "must be a number, got 'fast'"),
-        ("vessels[0].name", "must be text, got 7"),
     ]
 
 
