@@ -18,7 +18,7 @@ from usv_drake.errors import Problem
 from usv_drake.model.constraints import constraint_of
 
 
-def field_problems(node: object, path: str = "") -> list[Problem]:
+def field_problems(node: object, path: str = "", constraints: bool = True) -> list[Problem]:
     """Each value in a dataclass tree that its field's type or constraint refuses, by key path.
 
     Nested dataclasses and lists of them are walked (``vessels[3].pose``); a field whose
@@ -27,6 +27,7 @@ def field_problems(node: object, path: str = "") -> list[Problem]:
     Args:
         node: A dataclass instance (a scenario, or one of its sections).
         path: The key path of ``node`` (empty for the scenario itself).
+        constraints: Check the declared constraints too, not only the types.
 
     Returns:
         The problems, in field order.
@@ -40,16 +41,16 @@ def field_problems(node: object, path: str = "") -> list[Problem]:
         if wrong:
             problems += wrong
             continue
-        constraint = constraint_of(field)
+        constraint = constraint_of(field) if constraints else None
         message = constraint.problem(value) if constraint is not None else None
         if message is not None:
             problems.append(Problem(key, message))
         elif _is_instance(value):
-            problems += field_problems(value, key)
+            problems += field_problems(value, key, constraints)
         elif isinstance(value, list) and value and _is_instance(value[0]):
             for index, item in enumerate(value):
                 if _is_instance(item):
-                    problems += field_problems(item, f"{key}[{index}]")
+                    problems += field_problems(item, f"{key}[{index}]", constraints)
     return problems
 
 

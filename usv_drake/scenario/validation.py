@@ -65,7 +65,7 @@ def _problems_and_topology(scenario: Scenario) -> tuple[Topology | None, list[Pr
     """Both stages of validation; the topology when the graph is sound."""
     # Types and declared constraints first: the other checks read the values as their
     # fields' types, which a scenario changed in Python may no longer hold.
-    problems = field_problems(scenario)
+    problems = field_problems(scenario, constraints=False)
     if problems:
         return None, problems
     problems = [p for check in STRUCTURE_CHECKS for p in check(scenario)]
@@ -133,6 +133,7 @@ def _check_names(scenario: Scenario) -> list[Problem]:
 # and the controller pair check what they read themselves).
 STRUCTURE_CHECKS = (
     _check_vessels,
+    field_problems,
     _check_scenario_name,
     _check_names,
     check_vessel_model,
