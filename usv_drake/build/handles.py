@@ -40,6 +40,9 @@ class Fleet:
             stage's name.
         diagram: The diagram, when :func:`usv_drake.build.fleet.build_fleet` built it
             (``None`` after ``add_fleet`` alone: the caller builds it).
+        fingerprint: The content of the scenario when the fleet was built from it
+            (``usv_drake.scenario.snapshot.fingerprint``): ``simulate`` refuses to sail the
+            fleet for a scenario of other content, or for this one changed since.
     """
 
     scenario: Scenario
@@ -56,6 +59,7 @@ class Fleet:
     visualizer: System | None = None
     event_logs: dict[str, VectorLogSink] = field(default_factory=dict)
     diagram: Diagram | None = field(default=None)
+    fingerprint: bytes | None = None
 
     @property
     def leader(self) -> int:
