@@ -25,7 +25,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 
 from usv_drake.build import controllers as _built_in_controllers  # noqa: F401 (registers)
-from usv_drake.build.controllers.paper import PAPER, leader_params
+from usv_drake.build.controllers.paper import PAPER, fleet_follower_params, leader_params
 from usv_drake.model.neighbours import NeighbourSearch
 from usv_drake.scenario.schema import Scenario
 from usv_drake.scenario.validation import require_valid
@@ -35,7 +35,6 @@ from usv_drake.systems.fleet_leaders import FleetLeaders
 from usv_drake.systems.vectorized_fleet import (
     FleetCommLink,
     FleetFollowerController,
-    FleetFollowerParams,
     FleetSensor,
 )
 
@@ -193,28 +192,16 @@ def build_batch(scenarios: list[Scenario], until_fleet_arrives: bool = False) ->
     )
     builder.Connect(plant.state_port, links.fleet_state_port)
 
-    gains = first.gains
     followers = builder.AddNamedSystem(
         "followers",
         FleetFollowerController(
-            FleetFollowerParams(
+            fleet_follower_params(
+                first,
                 leader=leaders,
                 leader_of=leader_of,
                 offsets=offsets,
                 adjacency=adjacency,
                 goals=goals,
-                consensus_gain=gains.consensus,
-                leader_feedforward=gains.leader_feedforward,
-                saturation_length=gains.saturation_length,
-                repulsion_weight=gains.repulsion,
-                law=first.avoidance.law,
-                repulsion=first.repulsion_params,
-                max_speed=first.limits.max_speed,
-                max_acceleration=first.limits.max_acceleration,
-                time_step=dt,
-                escape=first.escape.strategy,
-                stall_speed=first.escape.stall_speed,
-                min_slot_distance=first.escape.min_goal_distance,
             )
         ),
     )

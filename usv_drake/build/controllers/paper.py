@@ -71,30 +71,42 @@ def paper_follower(scenario: Scenario, index: int, sensor_size: int) -> LeafSyst
     return FollowerController(follower_params(scenario, index), sensor_size)
 
 
+def fleet_follower_params(scenario: Scenario, **rows) -> FleetFollowerParams:
+    """The vectorised followers' parameters, shared by the fleet and the batch.
+
+    ``rows`` (leader, offsets, adjacency, goals, …) say who and where; the gains, limits,
+    law and escape come from ``scenario``.
+    """
+    gains = scenario.gains
+    return FleetFollowerParams(
+        **rows,
+        consensus_gain=gains.consensus,
+        leader_feedforward=gains.leader_feedforward,
+        saturation_length=gains.saturation_length,
+        repulsion_weight=gains.repulsion,
+        law=scenario.avoidance.law,
+        repulsion=scenario.repulsion_params,
+        max_speed=scenario.limits.max_speed,
+        max_acceleration=scenario.limits.max_acceleration,
+        time_step=scenario.time_step,
+        escape=scenario.escape.strategy,
+        stall_speed=scenario.escape.stall_speed,
+        min_slot_distance=scenario.escape.min_goal_distance,
+    )
+
+
 def paper_fleet_followers(scenario: Scenario) -> LeafSystem:
     """Every follower's controller in one system, for the vectorised fleet."""
-    gains = scenario.gains
     offsets = scenario.offsets
     adjacency = scenario.topology.adjacency.copy()
     adjacency[scenario.leader_index] = 0.0  # a named leader's own row is ignored
     return FleetFollowerController(
-        FleetFollowerParams(
+        fleet_follower_params(
+            scenario,
             leader=scenario.leader_index,
             offsets=offsets,
             adjacency=adjacency,
             goals=np.asarray(scenario.goal, dtype=float) + offsets,
-            consensus_gain=gains.consensus,
-            leader_feedforward=gains.leader_feedforward,
-            saturation_length=gains.saturation_length,
-            repulsion_weight=gains.repulsion,
-            law=scenario.avoidance.law,
-            repulsion=scenario.repulsion_params,
-            max_speed=scenario.limits.max_speed,
-            max_acceleration=scenario.limits.max_acceleration,
-            time_step=scenario.time_step,
-            escape=scenario.escape.strategy,
-            stall_speed=scenario.escape.stall_speed,
-            min_slot_distance=scenario.escape.min_goal_distance,
         )
     )
 
