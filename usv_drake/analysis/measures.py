@@ -64,18 +64,39 @@ def min_clearance(positions: np.ndarray, obstacles: np.ndarray) -> np.ndarray:
 
     Args:
         positions: Shape ``(T, N, 2)``.
-        obstacles: Rows ``(x, y, radius)``, shape ``(M, 3)``.
+        obstacles: Rows ``(x, y, radius)``, shape ``(M, 3)``, or ``(T, M, 3)`` for
+            obstacles that move (their rows at each step).
 
     Returns:
         Shape ``(T,)``; infinite when there are no obstacles.
     """
-    if len(obstacles) == 0:
+    if obstacles.shape[-2] == 0:
         return np.full(positions.shape[0], np.inf)
+    if obstacles.ndim == 3:
+        return _min_clearance_moving(positions, obstacles)
     if positions.shape[1] * len(obstacles) > LARGE_CLEARANCE_PAIRS:
         return _min_clearance_large(positions, obstacles)
     gaps = positions[:, :, None, :] - obstacles[None, None, :, :2]
     surface = np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[None, None, :, 2]
     return surface.min(axis=(1, 2))
+
+
+def _surfaces_moving(positions: np.ndarray, obstacles: np.ndarray) -> np.ndarray:
+    """Centre-to-surface distances ``(T, N, M)`` to obstacles given per step ``(T, M, 3)``."""
+    gaps = positions[:, :, None, :] - obstacles[:, None, :, :2]
+    return np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[:, None, :, 2]
+
+
+def _min_clearance_moving(positions: np.ndarray, obstacles: np.ndarray) -> np.ndarray:
+    """:func:`min_clearance` for obstacles given per step, in chunks of steps."""
+    steps, count = positions.shape[:2]
+    chunk = max(1, CHUNK_ELEMENTS // max(1, count * obstacles.shape[1]))
+    return np.concatenate(
+        [
+            _surfaces_moving(positions[k : k + chunk], obstacles[k : k + chunk]).min(axis=(1, 2))
+            for k in range(0, steps, chunk)
+        ]
+    )
 
 
 def _min_clearance_large(positions: np.ndarray, obstacles: np.ndarray) -> np.ndarray:
@@ -174,17 +195,22 @@ def collision_count(positions: np.ndarray, obstacles: np.ndarray, hull_radius: f
 
     Args:
         positions: Shape ``(T, N, 2)``.
-        obstacles: Rows ``(x, y, radius)``, shape ``(M, 3)``.
+        obstacles: Rows ``(x, y, radius)``, shape ``(M, 3)``, or ``(T, M, 3)`` for
+            obstacles that move (their rows at each step).
         hull_radius: Radius of every hull (m).
 
     Returns:
         The number of contact onsets.
     """
     count = positions.shape[1]
-    if count > ALL_PAIRS_MAX_VESSELS or count * len(obstacles) > LARGE_CLEARANCE_PAIRS:
+    many = obstacles.shape[-2]
+    if count > ALL_PAIRS_MAX_VESSELS or count * many > LARGE_CLEARANCE_PAIRS:
         return _collision_count_large(positions, obstacles, hull_radius)
     contacts = []
-    if len(obstacles):
+    if many and obstacles.ndim == 3:
+        surface = _surfaces_moving(positions, obstacles)
+        contacts.append((surface < hull_radius).reshape(len(positions), -1))
+    elif many:
         gaps = positions[:, :, None, :] - obstacles[None, None, :, :2]
         surface = np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[None, None, :, 2]
         contacts.append((surface < hull_radius).reshape(len(positions), -1))
@@ -209,21 +235,29 @@ def _collision_count_large(positions: np.ndarray, obstacles: np.ndarray, hull_ra
     so borderline pairs are decided the same way.
     """
     count = positions.shape[1]
-    obstacle_tree = cKDTree(obstacles[:, :2]) if len(obstacles) else None
+    moving = obstacles.ndim == 3
+    many = obstacles.shape[-2]
+    obstacle_tree = cKDTree(obstacles[:, :2]) if many and not moving else None
     # Query radii a hair wider than the contact distance: the trees round differently.
-    reach = (obstacles[:, 2].max() if len(obstacles) else 0.0) + hull_radius
+    reach = (obstacles[..., 2].max() if many else 0.0) + hull_radius
     reach = reach * (1 + 1e-9) + 1e-12
     vessel_reach = 2.0 * hull_radius * (1 + 1e-9) + 1e-12
     previous: set[tuple[int, int]] = set()
     total = 0
-    for points in positions:
+    for step, points in enumerate(positions):
         touching = set()
+        if moving and many:
+            # Moving obstacles: this step's rows and a tree of where they are now.
+            obstacles_now = obstacles[step]
+            obstacle_tree = cKDTree(obstacles_now[:, :2])
+        else:
+            obstacles_now = obstacles
         if obstacle_tree is not None:
             for vessel, near in enumerate(obstacle_tree.query_ball_point(points, reach)):
                 if near:
                     near = np.asarray(near)
-                    gaps = points[vessel] - obstacles[near, :2]
-                    surface = np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[near, 2]
+                    gaps = points[vessel] - obstacles_now[near, :2]
+                    surface = np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles_now[near, 2]
                     touching.update((vessel, -1 - int(k)) for k in near[surface < hull_radius])
         if count > 1:
             pairs = cKDTree(points).query_pairs(vessel_reach, output_type="ndarray")
@@ -239,3 +273,41 @@ def _collision_count_large(positions: np.ndarray, obstacles: np.ndarray, hull_ra
 def finite_or_none(value: float) -> float | None:
     """JSON has no infinity: an absent minimum (no obstacles, one vessel) is ``None``."""
     return float(value) if np.isfinite(value) else None
+
+
+def assembly_step(errors: np.ndarray, tolerance: float) -> int | None:
+    """First step at which every follower is within ``tolerance`` of its formation slot.
+
+    Args:
+        errors: Each follower's formation error ``‖p_L + δ_i − p_i‖``, shape ``(T, F)``.
+        tolerance: How close counts as in the slot (m).
+
+    Returns:
+        The step, or ``None`` when the formation never assembles (with no followers: 0).
+    """
+    if errors.shape[1] == 0:
+        return 0
+    hits = np.flatnonzero(np.all(errors < tolerance, axis=1))
+    return int(hits[0]) if hits.size else None
+
+
+def rms_from(errors: np.ndarray, step: int) -> np.ndarray:
+    """Each follower's RMS formation error from ``step`` to the end, shape ``(F,)``."""
+    tail = errors[step:]
+    return np.sqrt(np.mean(tail * tail, axis=0))
+
+
+def path_ratios(positions: np.ndarray, offsets: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """Each vessel's path length over the straight line from its start to its goal slot.
+
+    Args:
+        positions: Shape ``(T, N, 2)``.
+        offsets: Formation offsets, shape ``(N, 2)``.
+        goal: The leader's goal, shape ``(2,)``.
+
+    Returns:
+        Shape ``(N,)``; infinite for a vessel that starts in its slot and moves.
+    """
+    straight = slot_errors(positions[:1], offsets, goal)[0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(straight > 0.0, path_lengths(positions) / straight, np.inf)

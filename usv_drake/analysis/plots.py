@@ -52,9 +52,42 @@ def _followers_entry(axes, result: SimulationResult) -> None:
         axes.plot([], [], color="0.5", label=f"followers ({count}, one colour each)")
 
 
-def _draw_obstacles(axes, result: SimulationResult, label: bool = True) -> None:
-    """Obstacles as discs of their radius (point obstacles as small dots), and the goal."""
-    for k, (x, y, radius) in enumerate(result.obstacles):
+def _draw_obstacles(
+    axes, result: SimulationResult, label: bool = True, step: int | None = None
+) -> None:
+    """Obstacles as discs of their radius (point obstacles as small dots), and the goal.
+
+    A moving obstacle is drawn where it is at ``step`` (default: the last), with its track
+    over the run dashed and a faint disc where it started.
+    """
+    rows = result.obstacles
+    if result.moving_obstacles:
+        over_time = result.obstacles_over_time
+        rows = over_time[len(result.t) - 1 if step is None else step]
+        moving = result.scenario.obstacle_tracks.moving
+        for n, k in enumerate(np.flatnonzero(moving)):
+            track = over_time[:, k, :2]
+            axes.plot(
+                track[:, 0],
+                track[:, 1],
+                linestyle="--",
+                linewidth=1.0,
+                color=OBSTACLE_COLOR,
+                zorder=2,
+                label="moving obstacle's track" if label and n == 0 else None,
+                gid=f"obstacle_track:{k}",
+            )
+            axes.add_patch(
+                Circle(
+                    track[0],
+                    max(float(rows[k, 2]), POINT_OBSTACLE_RADIUS),
+                    color=OBSTACLE_COLOR,
+                    alpha=0.25,
+                    zorder=2,
+                    gid=f"obstacle_start:{k}",
+                )
+            )
+    for k, (x, y, radius) in enumerate(rows):
         disc = Circle(
             (x, y),
             radius if radius > 0 else POINT_OBSTACLE_RADIUS,
@@ -199,7 +232,7 @@ def figure_arrival(result: SimulationResult) -> Figure:
         )
     axes.plot([], [], color=EDGE_COLOR, label="link (sender → receiver)")
     _followers_entry(axes, result)
-    _draw_obstacles(axes, result)
+    _draw_obstacles(axes, result, step=step)
     when = "arrival" if result.metrics.arrival_step is not None else "end of run"
     _plane_axes(axes, f"Fleet at {when}: step {step}, t = {result.t[step]:.1f} s")
     axes.legend(loc="upper left", fontsize="small")
@@ -336,7 +369,7 @@ def figure_separation(result: SimulationResult) -> Figure:
     """
     radius = result.scenario.hull_radius
     separation = min_separation(result.positions)
-    clearance = min_clearance(result.positions, result.obstacles)
+    clearance = min_clearance(result.positions, result.obstacles_over_time)
     figure = Figure(figsize=(8.0, 5.5), layout="constrained")
     top, bottom = figure.subplots(2, 1, sharex=True)
     if len(result.names) > 1:

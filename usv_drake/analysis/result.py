@@ -7,6 +7,7 @@ import numpy as np
 
 from usv_drake.analysis.measures import formation_errors
 from usv_drake.analysis.metrics import RunMetrics, summarize
+from usv_drake.model.moving_obstacles import obstacle_rows_at
 from usv_drake.scenario.schema import Scenario
 
 
@@ -21,7 +22,8 @@ class SimulationResult:
         leader: Index of the leader.
         offsets: Formation offsets, shape ``(N, 2)``.
         goal: The goal, shape ``(2,)``.
-        obstacles: Rows ``(x, y, radius)``, shape ``(M, 3)``.
+        obstacles: Rows ``(x, y, radius)`` at ``t = 0``, shape ``(M, 3)`` (moving obstacles
+            are elsewhere later: see :attr:`obstacles_over_time`).
         escape_steps: Steps ``k`` whose computation (from the state after ``k - 1`` steps)
             used the escape.
         escapes: With the tangent escape, how many escapes each vessel began, by name
@@ -50,6 +52,22 @@ class SimulationResult:
         Computed on first use, with the metrics registered by then, and kept.
         """
         return summarize(self)
+
+    @property
+    def moving_obstacles(self) -> bool:
+        """Whether some obstacle moves."""
+        return self.scenario.has_moving_obstacles
+
+    @cached_property
+    def obstacles_over_time(self) -> np.ndarray:
+        """The obstacles where they are at each logged time: rows ``(x, y, radius)``.
+
+        Shape ``(T, M, 3)`` when some obstacle moves, else :attr:`obstacles` ``(M, 3)``
+        (the same at every time): the measures take either.
+        """
+        if not self.moving_obstacles:
+            return self.obstacles
+        return obstacle_rows_at(self.scenario.obstacle_tracks, self.t)
 
     @property
     def positions(self) -> np.ndarray:

@@ -61,6 +61,7 @@ def add_per_vessel_fleet(
     leader = topology.leader
     poses = scenario.initial_poses
     obstacles = scenario.obstacle_array
+    tracks = scenario.obstacle_tracks if scenario.has_moving_obstacles else None
     dt = scenario.time_step
     escape = ESCAPES[scenario.escape.strategy]
 
@@ -83,7 +84,9 @@ def add_per_vessel_fleet(
             if i == leader
             else scenario.sensing.followers_see_vessels
         )
-        sensor = ObstacleSensor(obstacles, scenario.sensing.detection_range, i, size, sees_vessels)
+        sensor = ObstacleSensor(
+            obstacles, scenario.sensing.detection_range, i, size, sees_vessels, tracks
+        )
         sensor = add(f"sensor_{tags[i]}", sensor)
         builder.Connect(state_ports[i], sensor.state_port)
         if sees_vessels:
@@ -194,4 +197,5 @@ def scene_spec(scenario: Scenario, links: dict[tuple[int, int], object]) -> Scen
         initial_positions=scenario.initial_poses[:, :2],
         time_step=scenario.time_step,
         influence_range=scenario.influence_range,
+        tracks=scenario.obstacle_tracks if scenario.has_moving_obstacles else None,
     )

@@ -68,6 +68,7 @@ def add_vectorized_fleet(
     dt = scenario.time_step
     poses = scenario.initial_poses
     obstacles = scenario.obstacle_array
+    tracks = scenario.obstacle_tracks if scenario.has_moving_obstacles else None
     sensing = scenario.sensing
 
     vessels = vessel_model.add_vectorized_plant(builder, scenario)
@@ -84,7 +85,7 @@ def add_vectorized_fleet(
         sees_vessels=np.full(size, sensing.followers_see_vessels),
         active=is_follower,
     )
-    sensors = add("fleet_sensors", FleetSensor(search, size))
+    sensors = add("fleet_sensors", FleetSensor(search, size, tracks))
     builder.Connect(vessels.state_port, sensors.fleet_state_port)
 
     edges = topology.edges()  # (sender, receiver), by receiver then sender
@@ -106,7 +107,7 @@ def add_vectorized_fleet(
     builder.Connect(vessels.state_port, links.fleet_state_port)
 
     leader_sensor = ObstacleSensor(
-        obstacles, sensing.detection_range, leader, size, sensing.leader_sees_vessels
+        obstacles, sensing.detection_range, leader, size, sensing.leader_sees_vessels, tracks
     )
     leader_sensor = add(f"sensor_{tag}", leader_sensor)
     builder.Connect(vessels.leader_state_port, leader_sensor.state_port)

@@ -61,11 +61,13 @@ class NeighbourSearch:
     def _padded(radius: float) -> float:
         return radius * (1.0 + SEARCH_MARGIN) + SEARCH_MARGIN
 
-    def detect(self, positions: np.ndarray) -> Detections:
+    def detect(self, positions: np.ndarray, obstacles: np.ndarray | None = None) -> Detections:
         """What every vessel detects.
 
         Args:
             positions: Every vessel's position, shape ``(N, 2)``.
+            obstacles: The obstacles' rows now, when they move (same count and radii as
+                at construction); ``None``: the fixed rows given then.
 
         Returns:
             The detections, ordered per vessel as the per-vessel sensor orders them.
@@ -73,6 +75,10 @@ class NeighbourSearch:
         size = self._size
         holders, codes, rows = [], [], []
         tree = cKDTree(positions)
+        obstacle_tree, all_obstacles = self._obstacle_tree, self._obstacles
+        if obstacles is not None and obstacle_tree is not None:
+            all_obstacles = np.asarray(obstacles, dtype=float).reshape(-1, 3)
+            obstacle_tree = cKDTree(all_obstacles[:, :2])
         if self._sees_vessels.any() and size > 1:
             pairs = tree.query_pairs(self._vessel_radius, output_type="ndarray")
             i = np.concatenate([pairs[:, 0], pairs[:, 1]])
@@ -86,15 +92,15 @@ class NeighbourSearch:
             holders.append(i)
             codes.append(j)
             rows.append(np.column_stack([positions[j], np.zeros(len(j))]))
-        if self._obstacle_tree is not None:
+        if obstacle_tree is not None:
             near = tree.sparse_distance_matrix(
-                self._obstacle_tree, self._obstacle_radius, output_type="ndarray"
+                obstacle_tree, self._obstacle_radius, output_type="ndarray"
             )
             i = near["i"].astype(np.intp)
             m = near["j"].astype(np.intp)
             keep = self._active[i]
             i, m = i[keep], m[keep]
-            obstacle = self._obstacles[m]
+            obstacle = all_obstacles[m]
             surface = (
                 np.hypot(obstacle[:, 0] - positions[i, 0], obstacle[:, 1] - positions[i, 1])
                 - obstacle[:, 2]

@@ -68,7 +68,17 @@ def start_and_goal_problems(scenario: Scenario) -> list[Problem]:
             f"apart, hulls of radius {hull:g} m need {2 * hull:g} m",
         ),
     )
+    moving = [o.velocity is not None or bool(o.waypoints) for o in scenario.obstacles]
     for i, k, depth in _inside_obstacles(positions, obstacles, hull):
+        if moving[k]:
+            problems.append(
+                Problem(
+                    f"obstacles[{k}].position",
+                    f"the moving obstacle starts inside {names[i]} (vessels[{i}]): its "
+                    f"surface overlaps the hull of radius {hull:g} m by {depth:.3g} m",
+                )
+            )
+            continue
         problems.append(
             Problem(
                 f"vessels[{i}].pose",
@@ -77,7 +87,10 @@ def start_and_goal_problems(scenario: Scenario) -> list[Problem]:
             )
         )
     goal = np.asarray(scenario.goal, dtype=float)[None, :]
+    # A moving obstacle passes the goal and goes: only a fixed one can block it for good.
     for _, k, _depth in _inside_obstacles(goal, obstacles, hull):
+        if moving[k]:
+            continue
         problems.append(
             Problem(
                 "goal",

@@ -24,6 +24,7 @@ from usv_drake.model.constraints import (
     vector,
 )
 from usv_drake.model.environment import EnvironmentParams
+from usv_drake.model.moving_obstacles import ObstacleTracks, make_tracks
 from usv_drake.model.otter_autopilot import AutopilotParams
 from usv_drake.model.otter_dynamics import OtterParams
 from usv_drake.model.topology import Topology, make_topology
@@ -68,15 +69,27 @@ class VesselConfig:
 
 @dataclass
 class ObstacleConfig:
-    """A circular obstacle; radius 0 is a point.
+    """A circular obstacle, fixed or moving; radius 0 is a point.
+
+    A moving obstacle either keeps a constant ``velocity`` or sails from ``position``
+    through its ``waypoints`` at ``speed`` (stopping at the last one, or, when ``cyclic``,
+    going round again); not both.
 
     Attributes:
-        position: Centre ``[x, y]`` (m).
+        position: Centre ``[x, y]`` at ``t = 0`` (m).
         radius: Radius (m); distances are measured to the surface.
+        velocity: Constant velocity ``[vx, vy]`` (m/s); unset: it does not drift.
+        waypoints: Points ``[x, y]`` it sails through after ``position``, in order.
+        speed: Speed along the waypoints (m/s); required with ``waypoints``.
+        cyclic: After the last waypoint, sail back to ``position`` and round again.
     """
 
     position: list[float] = vector([0.0, 0.0], "[x, y]")
     radius: float = not_negative(0.0, bounded=True, unit="m")
+    velocity: list[float] | None = vector(None, "[vx, vy]", length=2)
+    waypoints: list[list[float]] = field(default_factory=list)
+    speed: float | None = positive(None, unit="m/s")
+    cyclic: bool = False
 
 
 @dataclass
@@ -388,6 +401,31 @@ class Scenario:
         """Obstacles as rows ``(x, y, radius)``, shape ``(M, 3)``."""
         rows = [[*o.position, o.radius] for o in self.obstacles]
         return np.array(rows, dtype=float).reshape(-1, 3)
+
+    @property
+    def obstacle_tracks(self) -> ObstacleTracks:
+        """Where every obstacle is over time (fixed ones have velocity zero).
+
+        Raises:
+            ValueError: When an obstacle has both a velocity and waypoints, or waypoints
+                without a speed (validation reports these first, with their keys).
+        """
+        rows = self.obstacle_array
+        return make_tracks(
+            rows[:, :2],
+            rows[:, 2],
+            velocities=np.array(
+                [o.velocity or [0.0, 0.0] for o in self.obstacles], dtype=float
+            ).reshape(-1, 2),
+            waypoints=[np.array(o.waypoints, float).reshape(-1, 2) for o in self.obstacles],
+            speeds=np.array([o.speed or 0.0 for o in self.obstacles], dtype=float),
+            cyclic=np.array([o.cyclic for o in self.obstacles], dtype=bool),
+        )
+
+    @property
+    def has_moving_obstacles(self) -> bool:
+        """Whether any obstacle moves."""
+        return any(o.velocity is not None or o.waypoints for o in self.obstacles)
 
     @property
     def influence_range(self) -> float:

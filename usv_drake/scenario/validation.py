@@ -12,6 +12,7 @@ its content (:mod:`usv_drake.scenario.snapshot`): checking it again while it is 
 costs one fingerprint, and a changed scenario is validated afresh.
 """
 
+import math
 import re
 
 from usv_drake.errors import InputError, Problem
@@ -19,7 +20,7 @@ from usv_drake.model.topology import Topology, check_topology
 from usv_drake.scenario.controller import check_controller
 from usv_drake.scenario.field_checks import field_problems
 from usv_drake.scenario.placement import formation_problems, start_and_goal_problems
-from usv_drake.scenario.schema import Scenario, vessel_tag
+from usv_drake.scenario.schema import SANE_BOUND, Scenario, vessel_tag
 from usv_drake.scenario.snapshot import ValidatedView, current_view, fingerprint, remember
 from usv_drake.scenario.vessel_model import check_vessel_model
 
@@ -114,12 +115,50 @@ def _check_names(scenario: Scenario) -> list[Problem]:
     return problems
 
 
+def _check_moving_obstacles(scenario: Scenario) -> list[Problem]:
+    """A moving obstacle has a velocity or waypoints with a speed, never both."""
+    problems = []
+    for k, obstacle in enumerate(scenario.obstacles):
+        key = f"obstacles[{k}]"
+        if obstacle.velocity is not None and obstacle.waypoints:
+            problems.append(
+                Problem(f"{key}.waypoints", "give velocity or waypoints, not both")
+            )
+        if obstacle.waypoints and obstacle.speed is None:
+            problems.append(Problem(f"{key}.speed", "is required with waypoints (m/s)"))
+        if obstacle.speed is not None and not obstacle.waypoints:
+            problems.append(Problem(f"{key}.speed", "is only used with waypoints; add them"))
+        if obstacle.cyclic and not obstacle.waypoints:
+            problems.append(Problem(f"{key}.cyclic", "is only used with waypoints; add them"))
+        for w, point in enumerate(obstacle.waypoints):
+            if not (
+                isinstance(point, list)
+                and len(point) == 2
+                and all(
+                    isinstance(v, int | float)
+                    and not isinstance(v, bool)
+                    and math.isfinite(v)
+                    and abs(v) <= SANE_BOUND
+                    for v in point
+                )
+            ):
+                problems.append(
+                    Problem(
+                        f"{key}.waypoints[{w}]",
+                        f"must be [x, y], two finite numbers within ±{SANE_BOUND:g}, "
+                        f"got {point!r}",
+                    )
+                )
+    return problems
+
+
 # The checkers of the structure stage, in order (the vessel model and the controller pair
 # check what they read themselves).
 STRUCTURE_CHECKS = (
     _check_vessels,
     field_problems,
     _check_names,
+    _check_moving_obstacles,
     check_vessel_model,
     check_controller,
 )

@@ -3,6 +3,7 @@
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from usv_drake.model.moving_obstacles import ObstacleTracks, obstacle_positions
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.ports import input_view
 
@@ -27,7 +28,8 @@ class ObstacleSensor(LeafSystem):
     """Reports the obstacles (and, optionally, the other vessels) within detection range.
 
     An obstacle is detected when the distance from the vessel to its surface is at most
-    ``detection_range``. Other vessels are reported as points (radius 0) before the fixed
+    ``detection_range``; a moving obstacle is where its track puts it at the context's
+    time. Other vessels are reported as points (radius 0) before the fixed
     obstacles, in fleet order, which is the order in which the reference program sums them.
 
     Ports:
@@ -42,6 +44,8 @@ class ObstacleSensor(LeafSystem):
         own_index: This vessel's index in the fleet.
         fleet_size: ``N``.
         sees_vessels: Report the other vessels too.
+        tracks: The obstacles' tracks, when some move (their rows are then the positions
+            at ``t = 0``); ``None``: every obstacle is fixed.
     """
 
     def __init__(
@@ -51,8 +55,10 @@ class ObstacleSensor(LeafSystem):
         own_index: int,
         fleet_size: int,
         sees_vessels: bool,
+        tracks: ObstacleTracks | None = None,
     ):
         super().__init__()
+        self._tracks = tracks
         self._obstacles = np.asarray(obstacles, dtype=float).reshape(-1, 3)
         self._range = detection_range
         self._own_index = own_index
@@ -70,6 +76,8 @@ class ObstacleSensor(LeafSystem):
         self._nothing = np.zeros(1 + DETECTION_SIZE * self.capacity)
         self.state_port = self.DeclareVectorInputPort("state", STATE_SIZE)
         prerequisites = {self.state_port.ticket()}
+        if tracks is not None:
+            prerequisites.add(self.time_ticket())
         if sees_vessels:
             self.fleet_state_port = self.DeclareVectorInputPort(
                 "fleet_state", STATE_SIZE * fleet_size
@@ -84,10 +92,13 @@ class ObstacleSensor(LeafSystem):
 
     def candidates(self, context) -> np.ndarray:
         """Everything this sensor could report, as rows ``(x, y, radius)``, in order."""
+        if self._tracks is not None:
+            # Scratch buffers, refilled on every evaluation: the result depends only on the
+            # context, and Drake copies the output value it is given.
+            here = obstacle_positions(self._tracks, context.get_time())
+            self._candidates_buffer[len(self._others) :, :2] = here
         if not self._sees_vessels:
-            return self._obstacles
-        # A scratch buffer, refilled on every evaluation: the result depends only on the
-        # context, and Drake copies the output value it is given.
+            return self._candidates_buffer if self._tracks is not None else self._obstacles
         self._others_xy[...] = input_view(self.fleet_state_port, context)[self._others_xy_index]
         return self._candidates_buffer
 

@@ -18,6 +18,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from usv_drake.model import ESCAPES, LAWS, RepulsionParams, confine, consensus_term, saturate
+from usv_drake.model.moving_obstacles import ObstacleTracks, obstacle_rows_at
 from usv_drake.model.neighbours import Detections, NeighbourSearch
 from usv_drake.systems.plant import STATE_SIZE
 
@@ -93,22 +94,31 @@ class FleetSensor(LeafSystem):
     Args:
         search: The neighbour search, configured with who sees what.
         size: ``N``.
+        tracks: The obstacles' tracks, when some move (the sensors then see them where
+            they are at the context's time); ``None``: every obstacle is fixed.
     """
 
-    def __init__(self, search: NeighbourSearch, size: int):
+    def __init__(self, search: NeighbourSearch, size: int, tracks: ObstacleTracks | None = None):
         super().__init__()
         self._search = search
+        self._tracks = tracks
         self.fleet_state_port = self.DeclareVectorInputPort("fleet_state", STATE_SIZE * size)
+        prerequisites = {self.fleet_state_port.ticket()}
+        if tracks is not None:
+            prerequisites.add(self.time_ticket())
         self.detections_port = self.DeclareAbstractOutputPort(
             "detections",
             lambda: AbstractValue.Make(_no_detections(size)),
             self._calc_detections,
-            prerequisites_of_calc={self.fleet_state_port.ticket()},
+            prerequisites_of_calc=prerequisites,
         )
 
     def _calc_detections(self, context, output) -> None:
         positions = self.fleet_state_port.Eval(context).reshape(-1, STATE_SIZE)[:, :2]
-        output.set_value(self._search.detect(np.ascontiguousarray(positions)))
+        rows = None
+        if self._tracks is not None:
+            rows = obstacle_rows_at(self._tracks, context.get_time())
+        output.set_value(self._search.detect(np.ascontiguousarray(positions), rows))
 
 
 def _no_detections(size: int) -> Detections:

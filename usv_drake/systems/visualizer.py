@@ -15,6 +15,7 @@ from pydrake.geometry import Cylinder, Meshcat, MeshcatCone, Rgba, Sphere
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.framework import EventStatus, LeafSystem
 
+from usv_drake.model.moving_obstacles import ObstacleTracks, obstacle_positions
 from usv_drake.palette import EDGE_COLOR, GOAL_COLOR, OBSTACLE_COLOR, rgb, vessel_colors
 from usv_drake.systems.plant import STATE_SIZE
 
@@ -67,6 +68,8 @@ class SceneSpec:
         time_step: Control period (s): the publishing period.
         influence_range: Range of the obstacles' repulsion beyond their surface (m), drawn
             as a faint disc around each; ``None`` draws none.
+        tracks: The obstacles' tracks when some move (``obstacles`` are then their rows at
+            ``t = 0``, and the moving ones are drawn where they are at each step).
     """
 
     names: list[str]
@@ -81,6 +84,7 @@ class SceneSpec:
     initial_positions: np.ndarray
     time_step: float
     influence_range: float | None = None
+    tracks: ObstacleTracks | None = None
 
 
 def hull_outline(hull_radius: float) -> np.ndarray:
@@ -268,11 +272,24 @@ class FleetVisualizer(LeafSystem):
                 RigidTransform(RotationMatrix.MakeZRotation(theta), [x, y, 0.0]),
                 time,
             )
+        if self.spec.tracks is not None:
+            self._publish_obstacles(context.get_time(), time)
         for j, i in self.spec.edges:
             self._publish_edge(j, i, states[j, :2], states[i, :2], time)
         if self.options.trails:
             self._publish_trails(step, states[:, :2])
         return EventStatus.Succeeded()
+
+    def _publish_obstacles(self, now: float, time: float) -> None:
+        """Moves the moving obstacles (and their influence discs) to where they are now."""
+        tracks = self.spec.tracks
+        here = obstacle_positions(tracks, now)
+        for k in np.flatnonzero(tracks.moving):
+            x, y = here[k]
+            path = f"{ROOT}/obstacles/{k}"
+            self.meshcat.SetTransform(path, RigidTransform([x, y, 0.2]), time)
+            if self.spec.influence_range:
+                self.meshcat.SetTransform(f"{path}_influence", RigidTransform([x, y, 0.0]), time)
 
     def _recording_time(self, step: int) -> float:
         """When step ``step`` goes into the animation (one frame per step).
