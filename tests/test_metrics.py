@@ -16,6 +16,7 @@ from usv_drake.analysis.columns import (
     register_column,
     text_cell,
 )
+from usv_drake.analysis.measures import assembly_step, path_ratios, rms_from
 from usv_drake.analysis.metrics import METRICS, Metric, RunMetrics, register_metric, summarize
 from usv_drake.outputs.results import write_metrics
 from usv_drake.studies.avoidance_bench import BENCH_METRICS, CSV_COLUMNS
@@ -101,7 +102,7 @@ def test_a_lone_vessel_has_no_worst_follower_and_no_separation():
 def test_a_registered_metric_reaches_metrics_json_and_tables(short_run, peak_speed, tmp_path):
     m = short_run.metrics  # computed after the registration, so it carries the metric
     expected = float(np.hypot(short_run.states[..., 3], short_run.states[..., 4]).max())
-    assert m["peak_speed"] == expected and m.extra == {"peak_speed": expected}
+    assert m["peak_speed"] == expected and list(m.extra)[-1] == "peak_speed"
     assert type(m["peak_speed"]) is float  # NumPy scalars become JSON numbers
     write_metrics(short_run, tmp_path / "metrics.json")
     document = json.loads((tmp_path / "metrics.json").read_text())
@@ -145,3 +146,26 @@ def test_cells_read_the_same_everywhere():
         "3",
         "0.33",
     ]
+
+
+def test_assembly_rms_and_path_ratio_by_hand():
+    # Two followers: in their slots (< 0.5 m) from step 2 on; RMS counts from there.
+    errors = np.array([[2.0, 1.0], [0.6, 0.4], [0.3, 0.4], [0.0, 0.2], [0.4, 0.0]])
+    assert assembly_step(errors, 0.5) == 2
+    assert assembly_step(errors, 0.1) is None
+    assert assembly_step(np.zeros((3, 0)), 0.5) == 0
+    np.testing.assert_allclose(rms_from(errors, 2), [0.5 / np.sqrt(3), np.sqrt(0.2 / 3)])
+    # One vessel sails 3 then 4 m on a right angle to a slot 5 m away: ratio 7 / 5.
+    positions = np.array([[[0.0, 0.0]], [[3.0, 0.0]], [[3.0, 4.0]]])
+    assert path_ratios(positions, np.zeros((1, 2)), np.array([3.0, 4.0])) == pytest.approx(1.4)
+
+
+def test_the_benchmark_metrics_are_registered_for_every_run(short_run):
+    m = short_run.metrics
+    errors = np.delete(np.linalg.norm(short_run.formation_errors(), axis=-1), short_run.leader, 1)
+    step = assembly_step(errors, short_run.scenario.goal_tolerance)
+    assert m["assembly_time"] == (None if step is None else float(short_run.t[step]))
+    if step is not None:
+        assert m["assembled_rms_formation_error"] == float(rms_from(errors, step).max())
+    for name in ("assembly_time", "assembled_rms_formation_error", "path_ratio"):
+        assert name in COLUMNS

@@ -174,3 +174,12 @@ register_column(Column("min_clearance", "min clear m", lambda m: m.min_clearance
 register_column(Column("collisions", "collisions", lambda m: m.collisions))
 # The number of the leader's escape steps (metrics.json's "escapes" counts per vessel).
 register_column(Column("escapes", "escape steps", lambda m: len(m.escape_steps)))
+register_column(Column("assembly_time", "assembled s", lambda m: m["assembly_time"], 1))
+register_column(
+    Column(
+        "assembled_rms_formation_error",
+        "RMS e after assembly m",
+        lambda m: m["assembled_rms_formation_error"],
+    )
+)
+register_column(Column("path_ratio", "path / line", lambda m: m["path_ratio"], 2))

@@ -19,12 +19,15 @@ import numpy as np
 
 from usv_drake.analysis.measures import (
     arrival_step,
+    assembly_step,
     collision_count,
     finite_or_none,
     fleet_arrival_step,
     min_clearance,
     min_separation,
     path_lengths,
+    path_ratios,
+    rms_from,
 )
 
 if TYPE_CHECKING:  # the result holds its metrics, so it imports this module
@@ -216,14 +219,14 @@ def summarize(result: "SimulationResult") -> RunMetrics:
             names[i]: float(np.sqrt(np.mean(errors[:, i] ** 2))) for i in followers
         },
         min_separation=finite_or_none(min_separation(positions).min()),
-        min_clearance=finite_or_none(min_clearance(positions, result.obstacles).min()),
+        min_clearance=finite_or_none(min_clearance(positions, result.obstacles_over_time).min()),
         path_length={names[i]: float(v) for i, v in enumerate(path_lengths(positions))},
         escape_steps=tuple(int(k) for k in result.escape_steps),
         fleet_arrived=fleet_arrived is not None,
         fleet_arrival_step=fleet_arrived,
         fleet_arrival_time=None if fleet_arrived is None else float(t[fleet_arrived]),
         hull_radius=float(scenario.hull_radius),
-        collisions=collision_count(positions, result.obstacles, scenario.hull_radius),
+        collisions=collision_count(positions, result.obstacles_over_time, scenario.hull_radius),
         escapes=None if result.escapes is None else dict(result.escapes),
         extra={name: _plain(metric.compute(result)) for name, metric in METRICS.items()},
     )
@@ -232,3 +235,40 @@ def summarize(result: "SimulationResult") -> RunMetrics:
 def _plain(value) -> Json:
     """NumPy scalars and arrays as the Python numbers and lists ``json`` writes."""
     return value.tolist() if isinstance(value, np.ndarray | np.generic) else value
+
+
+# The built-in registered metrics: figures of the avoidance benchmark that every run carries.
+
+
+def _follower_errors(result: "SimulationResult") -> np.ndarray:
+    """Each follower's formation error norm, shape ``(T, F)``."""
+    errors = np.linalg.norm(result.formation_errors(), axis=-1)
+    return np.delete(errors, result.leader, axis=1)
+
+
+def _assembly_time(result: "SimulationResult") -> float | None:
+    step = assembly_step(_follower_errors(result), result.scenario.goal_tolerance)
+    return None if step is None else float(result.t[step])
+
+
+def _assembled_rms(result: "SimulationResult") -> float | None:
+    errors = _follower_errors(result)
+    step = assembly_step(errors, result.scenario.goal_tolerance)
+    if step is None:
+        return None
+    return float(rms_from(errors, step).max(initial=0.0))
+
+
+def _path_ratio(result: "SimulationResult") -> float | None:
+    return finite_or_none(
+        float(np.mean(path_ratios(result.positions, result.offsets, result.goal)))
+    )
+
+
+#: When every follower first sits within the goal tolerance of its slot (s; ``None``: never).
+register_metric(Metric("assembly_time", _assembly_time))
+#: The worst follower's RMS formation error from then on: the formation's keeping, without
+#: the initial assembly (m; ``None`` when it never assembles).
+register_metric(Metric("assembled_rms_formation_error", _assembled_rms))
+#: The fleet's mean path length over the straight line from start to goal slot.
+register_metric(Metric("path_ratio", _path_ratio))
