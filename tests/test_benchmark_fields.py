@@ -14,7 +14,7 @@ from usv_drake.model.benchmark_fields import (
     formation_width,
 )
 from usv_drake.scenario.loading import load_scenario
-from usv_drake.studies.obstacle_fields import scenario_with_field
+from usv_drake.scenario.variants import scenario_with_field
 
 SEEDS = range(25)
 STATIC = ("corridor", "cup", "on_line", "gap", "clutter")
@@ -89,12 +89,31 @@ def test_every_start_connects_to_its_slot_around_hull_grown_obstacles(family, fl
         np.testing.assert_array_equal(labels[:count], labels[count:])
 
 
-def test_corridor_is_the_original_benchmark_field(paper, fleet):
-    for seed in SEEDS:
-        original = scenario_with_field(paper, seed)
-        field = benchmark_field("corridor", seed, fleet)
-        np.testing.assert_array_equal(field.goal, original.goal)
-        np.testing.assert_array_equal(field.obstacles, original.obstacle_array)
+def test_corridor_draws_the_original_benchmark_fields(paper, fleet):
+    # Field 0 as the original corridor generator drew it (checked equal on seeds 0-299
+    # before that generator was removed): the benchmark's history stays comparable.
+    field = benchmark_field("corridor", 0, fleet)
+    np.testing.assert_allclose(field.goal, [9.427903466347967, 16.311092446969], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(
+        field.obstacles[:2],
+        [
+            [2.3928555698805636, 10.162026007309432, 1.0],
+            [1.864256706902927, 2.3002225187438676, 0.3],
+        ],
+        rtol=0,
+        atol=1e-12,
+    )
+
+
+def test_a_scenario_takes_the_field_and_its_moving_obstacles(paper, fleet):
+    for family in FAMILIES:
+        field = benchmark_field(family, 3, fleet)
+        scenario = scenario_with_field(paper, 3, family)
+        np.testing.assert_array_equal(scenario.goal, field.goal)
+        np.testing.assert_array_equal(scenario.obstacle_array, field.obstacles)
+        tracks = scenario.obstacle_tracks
+        np.testing.assert_array_equal(tracks.velocity, field.velocities)
+        assert scenario.has_moving_obstacles == (family == "crossing")
 
 
 def segment_distance(points, start, end):

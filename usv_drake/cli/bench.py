@@ -1,13 +1,23 @@
 """``usv-drake bench speed`` and ``bench avoidance``: benchmarks that print figures."""
 
 import argparse
+from collections.abc import Sequence
 from pathlib import Path
 
+from usv_drake.analysis.plots import figure_trajectories
 from usv_drake.cli.arguments import EXIT_OK, check_at_least, shipped_scenario
 from usv_drake.errors import InputError, Problem
+from usv_drake.model import ESCAPES, LAWS
+from usv_drake.model.benchmark_fields import FAMILIES
+from usv_drake.outputs.figures import save_figure
 from usv_drake.outputs.files import write_atomically
 from usv_drake.scenario.loading import load_scenario
+from usv_drake.scenario.variants import scenario_with_field
 from usv_drake.studies.avoidance_bench import (
+    combinations,
+    failing_runs,
+    figure_success_table,
+    rerun,
     rows_csv,
     run_benchmark,
     summarize_rows,
@@ -41,16 +51,38 @@ def add_command(commands) -> None:
     speed.set_defaults(handler=speed_command)
 
     avoidance = benches.add_parser(
-        "avoidance", help="every law × escape on seeded random obstacle fields"
+        "avoidance",
+        help="every method × escape × filter on seeded fields of each family",
     )
-    avoidance.add_argument("--runs", type=int, default=200, help="number of random fields")
+    avoidance.add_argument("--runs", type=int, default=100, help="fields per family")
     avoidance.add_argument("--seed", type=int, default=0, help="seed of the first field")
+    avoidance.add_argument(
+        "--family",
+        action="append",
+        default=None,
+        help=f"a family to run ({', '.join(FAMILIES)}); repeat or comma-separate (default all)",
+    )
+    avoidance.add_argument(
+        "--laws", default=None, help="methods to run, comma-separated (default every law)"
+    )
+    avoidance.add_argument(
+        "--escapes", default=None, help="escapes to run, comma-separated (default every one)"
+    )
     avoidance.add_argument(
         "--base", type=Path, default=None, help="fleet and gains (default scenarios/paper.yaml)"
     )
     avoidance.add_argument("--workers", type=int, default=None, help="worker processes")
     avoidance.add_argument(
-        "--out", type=Path, default=Path("out/bench_avoidance"), help="CSV and Markdown folder"
+        "--failures",
+        type=int,
+        default=1,
+        help="per family, draw this many failing runs' trajectories (0: none)",
+    )
+    avoidance.add_argument(
+        "--out",
+        type=Path,
+        default=Path("out/bench_avoidance"),
+        help="folder of runs.csv, summary.md, success.png and the failures' figures",
     )
     avoidance.set_defaults(handler=avoidance_command)
 
@@ -81,16 +113,50 @@ def _speed_table(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _names(option: str, text: str | None, known: Sequence[str]) -> list[str] | None:
+    """A comma-separated list of known names (``None`` when the option is not given)."""
+    if text is None:
+        return None
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    unknown = [n for n in names if n not in known]
+    if not names or unknown:
+        raise InputError(
+            option,
+            [Problem(text, f"must name some of {', '.join(known)}; unknown: {', '.join(unknown)}")],
+        )
+    return names
+
+
 def avoidance_command(args: argparse.Namespace) -> int:
-    """Every law × escape on ``--runs`` seeded fields; prints the summary, writes CSV too."""
+    """Every combination on ``--runs`` fields of each family; prints the summary, writes files."""
     check_at_least("--runs", args.runs)
     check_at_least("--workers", args.workers)
+    if args.failures < 0:
+        raise InputError("--failures", [Problem(str(args.failures), "must be 0 or more")])
+    families = _names("--family", ",".join(args.family), list(FAMILIES)) if args.family else None
+    chosen = combinations(
+        _names("--laws", args.laws, list(LAWS)), _names("--escapes", args.escapes, list(ESCAPES))
+    )
     base = load_scenario(args.base or shipped_scenario("paper.yaml"))
-    rows = run_benchmark(base, args.runs, args.seed, args.workers)
-    markdown = summary_markdown(summarize_rows(rows), args.runs, args.seed)
+    families = families or list(FAMILIES)
+    try:
+        for family in families:  # a family the fleet cannot be given says so before any run
+            scenario_with_field(base, args.seed, family)
+    except ValueError as error:
+        raise InputError("--family", [Problem(family, str(error))]) from None
+    rows = run_benchmark(base, args.runs, args.seed, families, chosen, args.workers)
+    summary = summarize_rows(rows, base.hull_radius)
+    markdown = summary_markdown(summary, args.runs, args.seed)
     print(markdown, end="")
-    write_atomically(args.out / "runs.csv", rows_csv(rows))
-    write_atomically(args.out / "summary.md", markdown)
-    print(f"wrote {args.out / 'runs.csv'}")
-    print(f"wrote {args.out / 'summary.md'}")
+    written = [args.out / "runs.csv", args.out / "summary.md", args.out / "success.png"]
+    write_atomically(written[0], rows_csv(rows))
+    write_atomically(written[1], markdown)
+    save_figure(figure_success_table(summary), written[2])
+    for row in failing_runs(rows, args.failures):
+        result = rerun(base, row)
+        path = args.out / "failures" / f"{result.scenario.name}_{row['law']}_{row['escape']}.png"
+        save_figure(figure_trajectories(result), path)
+        written.append(path)
+    for path in written:
+        print(f"wrote {path}")
     return EXIT_OK

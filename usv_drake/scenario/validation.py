@@ -121,9 +121,7 @@ def _check_moving_obstacles(scenario: Scenario) -> list[Problem]:
     for k, obstacle in enumerate(scenario.obstacles):
         key = f"obstacles[{k}]"
         if obstacle.velocity is not None and obstacle.waypoints:
-            problems.append(
-                Problem(f"{key}.waypoints", "give velocity or waypoints, not both")
-            )
+            problems.append(Problem(f"{key}.waypoints", "give velocity or waypoints, not both"))
         if obstacle.waypoints and obstacle.speed is None:
             problems.append(Problem(f"{key}.speed", "is required with waypoints (m/s)"))
         if obstacle.speed is not None and not obstacle.waypoints:
@@ -145,8 +143,7 @@ def _check_moving_obstacles(scenario: Scenario) -> list[Problem]:
                 problems.append(
                     Problem(
                         f"{key}.waypoints[{w}]",
-                        f"must be [x, y], two finite numbers within ±{SANE_BOUND:g}, "
-                        f"got {point!r}",
+                        f"must be [x, y], two finite numbers within ±{SANE_BOUND:g}, got {point!r}",
                     )
                 )
     return problems

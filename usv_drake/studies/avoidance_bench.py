@@ -1,61 +1,143 @@
-"""``usv-drake bench avoidance``: every law × escape on the same seeded random fields."""
+"""``usv-drake bench avoidance``: every method × escape × filter on seeded fields of each family.
+
+The families are :mod:`usv_drake.model.benchmark_fields`'s (``corridor``, ``cup``,
+``on_line``, ``gap``, ``clutter``, ``crossing``); field ``seed`` of a family is the same
+for every combination. A run succeeds when the whole fleet is in its slots at the goal
+within the base scenario's step limit, with no collision.
+"""
 
 import csv
+import dataclasses
 import io
+import itertools
 import os
 import statistics
+from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from usv_drake.analysis.columns import columns, csv_cell
-from usv_drake.scenario.schema import ESCAPE_STRATEGIES, Scenario
+from usv_drake.analysis.intervals import wilson_interval
+from usv_drake.analysis.result import SimulationResult
+from usv_drake.model import ESCAPES, LAWS
+from usv_drake.model.benchmark_fields import FAMILIES
+from usv_drake.model.constraints import constraint_of
+from usv_drake.scenario import schema
+from usv_drake.scenario.schema import Scenario
 from usv_drake.scenario.variants import scenario_with_field
 from usv_drake.simulation import simulate
-from usv_drake.studies.compare import Variant, variants, with_variant
-
-#: The combinations the benchmark runs on every field.
-LAWS_BENCHED = ("traditional", "improved", "sensor_weighted")
 
 #: What each run records of its metrics (names of :data:`usv_drake.analysis.columns.COLUMNS`).
 BENCH_METRICS = (
     "fleet_arrived",
     "fleet_arrival_time",
     "collisions",
+    "min_separation",
     "min_clearance",
+    "path_ratio",
+    "assembly_time",
+    "assembled_rms_formation_error",
     "worst_rms_formation_error",
 )
 
 #: The CSV header: what was run, whether it succeeded, then the metrics.
 CSV_COLUMNS = (
+    "family",
     "field_seed",
     "law",
     "escape",
+    "filter",
     "obstacles",
     "goal_distance",
     "success",
     *BENCH_METRICS,
 )
 
+#: The filter axis when the scenario has no safety filters: none.
+NO_FILTER = "none"
 
-def run_one(job: tuple[Scenario, int, Variant]) -> dict:
-    """Runs one variant on one field; the unit of work of a worker process.
+
+@dataclasses.dataclass(frozen=True)
+class Combination:
+    """One avoidance method with one escape and one safety filter.
+
+    Attributes:
+        law: ``avoidance.law``.
+        escape: ``escape.strategy``.
+        filter: ``safety.filter`` (``none``: no filter).
+    """
+
+    law: str
+    escape: str
+    filter: str = NO_FILTER
+
+    @property
+    def label(self) -> str:
+        """``law + escape`` and, when filtered, ``+ filter``."""
+        parts = [self.law, self.escape] + ([self.filter] if self.filter != NO_FILTER else [])
+        return " + ".join(parts)
+
+
+def filters_benched() -> tuple[str, ...]:
+    """The safety filters the scenario schema offers (``safety.filter``), else ``none``.
+
+    A schema with a ``safety`` section lists its filters in a ``SAFETY_FILTERS`` registry,
+    or as the choices its ``filter`` field declares; ``none`` is always benched first.
+    """
+    registry = getattr(schema, "SAFETY_FILTERS", None)
+    names: list[str] = list(registry) if registry is not None else []
+    section = {f.name: f for f in dataclasses.fields(Scenario)}.get("safety")
+    if not names and section is not None:
+        declared = {f.name: f for f in dataclasses.fields(section.default_factory())}
+        constraint = constraint_of(declared["filter"]) if "filter" in declared else None
+        names = list(constraint.choices) if constraint and constraint.choices else []
+    return (NO_FILTER, *(n for n in names if n != NO_FILTER))
+
+
+def combinations(
+    laws: Sequence[str] | None = None,
+    escapes: Sequence[str] | None = None,
+    filters: Sequence[str] | None = None,
+) -> list[Combination]:
+    """Every law × escape × filter (by default every registered one), in that order."""
+    laws = list(LAWS) if laws is None else list(laws)
+    escapes = list(ESCAPES) if escapes is None else list(escapes)
+    filters = list(filters_benched()) if filters is None else list(filters)
+    return [Combination(*c) for c in itertools.product(laws, escapes, filters)]
+
+
+def bench_scenario(base: Scenario, family: str, seed: int, combination: Combination) -> Scenario:
+    """The scenario of one run: field ``seed`` of ``family``, with the combination's settings."""
+    scenario = scenario_with_field(base, seed, family)
+    scenario.avoidance.law = combination.law
+    scenario.escape.strategy = combination.escape
+    if combination.filter != NO_FILTER:
+        scenario.safety.filter = combination.filter
+    return scenario
+
+
+def run_one(job: tuple[Scenario, str, int, Combination]) -> dict:
+    """Runs one combination on one field; the unit of work of a worker process.
 
     Args:
-        job: ``(base scenario, field seed, variant)``; scenarios are plain dataclasses,
-            so they travel to worker processes (Drake diagrams do not).
+        job: ``(base scenario, family, field seed, combination)``; scenarios are plain
+            dataclasses, so they travel to worker processes (Drake diagrams do not).
 
     Returns:
         One row of the benchmark's CSV.
     """
-    base, field_seed, variant = job
-    scenario = with_variant(scenario_with_field(base, field_seed), variant)
-    m = simulate(scenario, until_fleet_arrives=True).metrics
+    base, family, seed, combination = job
+    scenario = bench_scenario(base, family, seed, combination)
+    m = simulate(scenario, until_fleet_arrives=True, progress=False).metrics
     leader_start = scenario.initial_poses[scenario.leader_index, :2]
     return {
-        "field_seed": field_seed,
-        "law": variant.law,
-        "escape": variant.escape,
+        "family": family,
+        "field_seed": seed,
+        "law": combination.law,
+        "escape": combination.escape,
+        "filter": combination.filter,
         "obstacles": len(scenario.obstacles),
         "goal_distance": float(np.hypot(*(np.asarray(scenario.goal) - leader_start))),
         "success": m.fleet_arrived and m.collisions == 0,
@@ -63,56 +145,86 @@ def run_one(job: tuple[Scenario, int, Variant]) -> dict:
     }
 
 
-def run_benchmark(base: Scenario, runs: int, seed: int, workers: int | None = None) -> list[dict]:
-    """Every law × escape on ``runs`` fields seeded ``seed, seed + 1, …``.
+def run_benchmark(
+    base: Scenario,
+    runs: int,
+    seed: int,
+    families: Sequence[str] = tuple(FAMILIES),
+    chosen: Sequence[Combination] | None = None,
+    workers: int | None = None,
+) -> list[dict]:
+    """Every combination on ``runs`` fields of each family, seeded ``seed, seed + 1, …``.
 
     Args:
         base: Fleet, gains and limits (its goal and obstacles are replaced per field).
-        runs: Number of fields.
+        runs: Fields per family.
         seed: Seed of the first field.
+        families: The families, in report order.
+        chosen: The combinations (default :func:`combinations`).
         workers: Worker processes (default: the machine's CPU count, at most 4).
 
     Returns:
-        One row per (field, variant), in field order then variant order.
+        One row per run: by family, then field, then combination.
     """
-    chosen = variants(list(LAWS_BENCHED), list(ESCAPE_STRATEGIES))
-    jobs = [(base, seed + k, v) for k in range(runs) for v in chosen]
+    chosen = combinations() if chosen is None else list(chosen)
+    jobs = [(base, family, seed + k, c) for family in families for k in range(runs) for c in chosen]
     workers = workers or min(4, os.cpu_count() or 1)
     if workers == 1:
         return [run_one(job) for job in jobs]
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        return list(pool.map(run_one, jobs, chunksize=4))
+        return list(pool.map(run_one, jobs, chunksize=2))
 
 
-def summarize_rows(rows: list[dict]) -> list[dict]:
-    """Per variant: success rate, collisions, minimum clearance, arrival time, RMS error.
+def _mean(values: list) -> float | None:
+    values = [v for v in values if v is not None]
+    return statistics.fmean(values) if values else None
+
+
+def _least(values: list) -> float | None:
+    values = [v for v in values if v is not None]
+    return min(values) if values else None
+
+
+def summarize_rows(rows: list[dict], hull_radius: float) -> list[dict]:
+    """Per family and combination: success with its 95 % Wilson interval, and the figures.
+
+    Distances are hull to hull and hull to obstacle surface (negative: contact), so a
+    safety margin reads directly.
 
     Args:
         rows: The rows of :func:`run_benchmark`.
+        hull_radius: The fleet's hull radius (m).
 
     Returns:
-        One summary per variant, in first-seen order.
+        One summary per (family, combination), in first-seen order.
     """
-    groups: dict[tuple[str, str], list[dict]] = {}
+    groups: dict[tuple[str, str, str, str], list[dict]] = {}
     for row in rows:
-        groups.setdefault((row["law"], row["escape"]), []).append(row)
+        key = (row["family"], row["law"], row["escape"], row["filter"])
+        groups.setdefault(key, []).append(row)
     summary = []
-    for (law, escape), group in groups.items():
-        arrivals = [r["fleet_arrival_time"] for r in group if r["success"]]
-        clearances = [r["min_clearance"] for r in group if r["min_clearance"] is not None]
+    for (family, law, escape, filter_), group in groups.items():
+        successes = sum(r["success"] for r in group)
+        low, high = wilson_interval(successes, len(group))
+        won = [r for r in group if r["success"]]
+        separation = _least([r["min_separation"] for r in group])
+        clearance = _least([r["min_clearance"] for r in group])
         summary.append(
             {
-                "law": law,
-                "escape": escape,
+                "family": family,
+                "combination": Combination(law, escape, filter_),
                 "runs": len(group),
-                "success_rate": sum(r["success"] for r in group) / len(group),
-                "collisions": sum(r["collisions"] for r in group),
+                "successes": successes,
+                "success_rate": successes / len(group),
+                "wilson_low": low,
+                "wilson_high": high,
                 "runs_with_collision": sum(r["collisions"] > 0 for r in group),
-                "min_clearance": min(clearances) if clearances else None,
-                "mean_arrival_time": statistics.fmean(arrivals) if arrivals else None,
-                "rms_formation_error": statistics.fmean(
-                    r["worst_rms_formation_error"] for r in group
-                ),
+                "timeouts": sum(not r["fleet_arrived"] for r in group),
+                "min_hull_gap": None if separation is None else separation - 2 * hull_radius,
+                "min_obstacle_gap": None if clearance is None else clearance - hull_radius,
+                "mean_arrival_time": _mean([r["fleet_arrival_time"] for r in won]),
+                "mean_path_ratio": _mean([r["path_ratio"] for r in won]),
+                "mean_assembled_rms": _mean([r["assembled_rms_formation_error"] for r in group]),
             }
         )
     return summary
@@ -127,22 +239,92 @@ def rows_csv(rows: list[dict]) -> str:
     return buffer.getvalue()
 
 
+def _cell(value: float | None, digits: int) -> str:
+    return "—" if value is None else f"{value:.{digits}f}"
+
+
 def summary_markdown(summary: list[dict], runs: int, seed: int) -> str:
-    """The per-variant summary as a Markdown table."""
+    """The summary as one Markdown table per family."""
     lines = [
-        f"{runs} random fields (seeds {seed}–{seed + runs - 1}); success = the whole fleet "
-        "in its slots at the goal within the time limit with no collision.",
-        "",
-        "| law | escape | success | collisions (runs) | min clearance m | mean arrival s "
-        "| RMS formation error m |",
-        "|---|---|---:|---:|---:|---:|---:|",
+        f"{runs} seeded fields per family (seeds {seed}–{seed + runs - 1}); success = the "
+        "whole fleet in its slots at the goal within the step limit with no collision; "
+        "95 % Wilson interval in brackets. Gaps are hull to hull and hull to obstacle "
+        "surface over every run (negative: contact); arrival time and path ÷ straight line "
+        "over the successful runs; RMS formation error after the formation first "
+        "assembles, averaged over the runs where it did.",
     ]
-    for s in summary:
-        clearance = "—" if s["min_clearance"] is None else f"{s['min_clearance']:.3f}"
-        arrival = "—" if s["mean_arrival_time"] is None else f"{s['mean_arrival_time']:.1f}"
-        lines.append(
-            f"| {s['law']} | {s['escape']} | {100 * s['success_rate']:.1f} % | "
-            f"{s['collisions']} ({s['runs_with_collision']}) | {clearance} | {arrival} | "
-            f"{s['rms_formation_error']:.3f} |"
-        )
+    families = list(dict.fromkeys(s["family"] for s in summary))
+    for family in families:
+        lines += [
+            "",
+            f"### {family}",
+            "",
+            "| method + escape (+ filter) | success | collisions (runs) | out of time "
+            "| min hull gap m | min obstacle gap m | mean arrival s | path ÷ line "
+            "| RMS e after assembly m |",
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+        ]
+        for s in (s for s in summary if s["family"] == family):
+            lines.append(
+                f"| {s['combination'].label} | {100 * s['success_rate']:.0f} % "
+                f"[{100 * s['wilson_low']:.0f}, {100 * s['wilson_high']:.0f}] | "
+                f"{s['runs_with_collision']} | {s['timeouts']} | "
+                f"{_cell(s['min_hull_gap'], 3)} | {_cell(s['min_obstacle_gap'], 3)} | "
+                f"{_cell(s['mean_arrival_time'], 1)} | {_cell(s['mean_path_ratio'], 2)} | "
+                f"{_cell(s['mean_assembled_rms'], 3)} |"
+            )
     return "\n".join(lines) + "\n"
+
+
+def figure_success_table(summary: list[dict]) -> Figure:
+    """The success table as a heat map: combinations down, families across, with intervals.
+
+    Args:
+        summary: The rows of :func:`summarize_rows`.
+
+    Returns:
+        The figure.
+    """
+    families = list(dict.fromkeys(s["family"] for s in summary))
+    labels = list(dict.fromkeys(s["combination"].label for s in summary))
+    rate = np.full((len(labels), len(families)), np.nan)
+    text = [["" for _ in families] for _ in labels]
+    for s in summary:
+        i, j = labels.index(s["combination"].label), families.index(s["family"])
+        rate[i, j] = 100 * s["success_rate"]
+        text[i][j] = (
+            f"{rate[i, j]:.0f} %\n[{100 * s['wilson_low']:.0f}–{100 * s['wilson_high']:.0f}]"
+        )
+        if s["runs_with_collision"]:
+            text[i][j] += f"\n{s['runs_with_collision']} coll."
+    figure = Figure(figsize=(1.5 * len(families) + 3.2, 0.62 * len(labels) + 1.6))
+    axes = figure.add_subplot()
+    image = axes.imshow(rate, cmap="RdYlGn", vmin=0.0, vmax=100.0, aspect="auto")
+    for i, j in itertools.product(range(len(labels)), range(len(families))):
+        axes.text(j, i, text[i][j], ha="center", va="center", fontsize=7, gid=f"cell:{i}:{j}")
+    runs = max((s["runs"] for s in summary), default=0)
+    axes.set_xticks(range(len(families)), families)
+    axes.set_yticks(range(len(labels)), labels, fontsize=8)
+    axes.set_title(f"Success per family ({runs} fields each; 95 % Wilson interval)")
+    figure.colorbar(image, ax=axes, label="success %", shrink=0.8)
+    figure.tight_layout()
+    return figure
+
+
+def failing_runs(rows: list[dict], per_family: int = 1) -> list[dict]:
+    """The first ``per_family`` failing rows of each family, in row order."""
+    taken: dict[str, int] = {}
+    chosen = []
+    for row in rows:
+        if row["success"] or taken.get(row["family"], 0) >= per_family:
+            continue
+        taken[row["family"]] = taken.get(row["family"], 0) + 1
+        chosen.append(row)
+    return chosen
+
+
+def rerun(base: Scenario, row: dict) -> SimulationResult:
+    """Runs a benchmark row again (for its figures): the same field and combination."""
+    combination = Combination(row["law"], row["escape"], row["filter"])
+    scenario = bench_scenario(base, row["family"], row["field_seed"], combination)
+    return simulate(scenario, until_fleet_arrives=True, progress=False)
