@@ -1,5 +1,7 @@
 """What the avoidance laws and escapes do on the shipped scenarios (measured, not assumed)."""
 
+import csv
+import io
 import re
 
 import numpy as np
@@ -200,19 +202,40 @@ def test_compare_prints_the_table_and_writes_the_figure(tmp_path):
     assert (out / "compare.txt").read_text().splitlines()[2:] == lines[-6:-2]
 
 
-def test_bench_avoidance_writes_csv_and_markdown(tmp_path):
+def test_bench_avoidance_writes_csv_markdown_and_figures(tmp_path):
     from .test_cli import run_cli
 
     out = tmp_path / "bench"
     done = run_cli(
-        "bench", "avoidance", "--runs", "1", "--seed", "3", "--workers", "2", "--out", out
-    )
+        "bench", "avoidance", "--runs", "1", "--seed", "3", "--workers", "2", "--out", out,
+        "--family", "corridor,crossing", "--laws", "traditional,sensor_weighted",
+        "--escapes", "none,tangent", "--failures", "1",
+    )  # fmt: skip
     assert done.returncode == 0, done.stderr
     csv_lines = (out / "runs.csv").read_text().splitlines()
-    assert csv_lines[0].startswith("field_seed,law,escape,obstacles,goal_distance,success")
-    assert len(csv_lines) == 1 + 9  # 3 laws x 3 escapes on one field
+    assert csv_lines[0].startswith("family,field_seed,law,escape,filter,obstacles,goal_distance")
+    assert len(csv_lines) == 1 + 2 * 4  # 2 families x 2 laws x 2 escapes on one field each
+    rows = list(csv.DictReader(io.StringIO("\n".join(csv_lines))))
+    assert {r["family"] for r in rows} == {"corridor", "crossing"}
+    assert {r["filter"] for r in rows} == {"none"}
     markdown = (out / "summary.md").read_text()
-    assert markdown.count("\n| ") == 1 + 9 and "| improved | tangent |" in markdown
+    assert "### corridor" in markdown and "### crossing" in markdown
+    assert markdown.count("\n| ") == 2 * (1 + 4)
+    assert "| sensor_weighted + tangent | " in markdown
+    assert (out / "success.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    failures = sorted((out / "failures").glob("*.png")) if (out / "failures").exists() else []
+    failed = {r["family"] for r in rows if r["success"] == "false"}
+    assert len(failures) == len(failed)
+
+
+def test_bench_avoidance_refuses_an_unknown_family():
+    from .test_cli import run_cli
+
+    done = run_cli("bench", "avoidance", "--runs", "1", "--family", "corridor,maze")
+    assert done.returncode == 2
+    (line,) = done.stderr.strip().splitlines()
+    assert line.startswith("error: --family: corridor,maze: must name some of corridor, cup")
+    assert line.endswith("unknown: maze")
 
 
 def test_bad_avoidance_settings_are_one_clear_line_each():
