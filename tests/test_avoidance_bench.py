@@ -80,6 +80,11 @@ def test_the_summary_counts_by_family_and_combination():
     assert cells["cell:0:0"].startswith("50 %") and "1 coll." in cells["cell:0:0"]
     assert cells["cell:0:1"].startswith("100 %")
     assert [r["field_seed"] for r in failing_runs(rows, 1)] == [1]
+    # The failures of the combination that succeeds most come first.
+    better = [{**r, "law": "traditional", "success": r["family"] == "gap"} for r in rows]
+    better[0]["success"] = better[2]["success"] = better[3]["success"] = True
+    picked = failing_runs(rows + better, 1)
+    assert [(r["law"], r["field_seed"]) for r in picked] == [("traditional", 1)]
 
 
 def test_a_bench_scenario_is_the_family_field_with_the_combination():

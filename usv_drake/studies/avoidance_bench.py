@@ -312,10 +312,20 @@ def figure_success_table(summary: list[dict]) -> Figure:
 
 
 def failing_runs(rows: list[dict], per_family: int = 1) -> list[dict]:
-    """The first ``per_family`` failing rows of each family, in row order."""
+    """Per family, ``per_family`` failing rows of the combinations that succeed most.
+
+    The failures worth looking at are those of the best methods: rows are taken from the
+    combination with the most successes over every family first, then the next, in row
+    order within each.
+    """
+    wins: dict[tuple, int] = {}
+    for row in rows:
+        key = (row["law"], row["escape"], row["filter"])
+        wins[key] = wins.get(key, 0) + bool(row["success"])
+    ranked = sorted(rows, key=lambda r: -wins[(r["law"], r["escape"], r["filter"])])
     taken: dict[str, int] = {}
     chosen = []
-    for row in rows:
+    for row in ranked:
         if row["success"] or taken.get(row["family"], 0) >= per_family:
             continue
         taken[row["family"]] = taken.get(row["family"], 0) + 1
