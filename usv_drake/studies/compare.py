@@ -114,7 +114,13 @@ def write_trajectories_figure(
     low, high = everything.min(axis=0) - 1.5, everything.max(axis=0) + 1.5
     for axis, variant, result in zip(axes.flat[:count], chosen, results, strict=True):
         hull = result.scenario.hull_radius
-        for x, y, radius in result.obstacles:
+        rows = result.obstacles
+        if result.moving_obstacles:  # where they are at the end, and their dashed tracks
+            rows = result.obstacles_over_time[-1]
+            for k in np.flatnonzero(result.scenario.obstacle_tracks.moving):
+                track = result.obstacles_over_time[:, k, :2]
+                axis.plot(track[:, 0], track[:, 1], "--", color="0.25", lw=0.8)
+        for x, y, radius in rows:
             axis.add_patch(Circle((x, y), max(radius, 0.08), color="0.25"))
             axis.add_patch(
                 Circle((x, y), radius + result.scenario.influence_range, fill=False, ls=":")
