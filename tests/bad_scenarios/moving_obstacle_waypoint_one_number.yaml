@@ -1,4 +1,4 @@
-# expect: obstacles[1].waypoints[0]: must be [x, y]
+# expect: obstacles[1].waypoints[0]: must be [x, y] (2 numbers), got 1 entry
 name: bad_example
 vessels:
   - {name: flagship, pose: [0.0, 0.0, 0.0], offset: [0.0, 0.0]}

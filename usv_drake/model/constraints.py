@@ -38,6 +38,7 @@ class Constraint:
         finite: The number must be finite (implied by ``positive`` and ``minimum``).
         bounded: Its magnitude (each entry's, for a list) must stay below :data:`SANE_BOUND`.
         length: The value is a list of exactly this many finite numbers.
+        each: The value is a list of such lists (a list of points), possibly empty.
         reads: How such a list is written, for messages (``[x, y, theta]``).
         choices: The names accepted; a live collection (a registry a user adds to counts).
         unit: The unit messages show after a bound (``m``).
@@ -50,6 +51,7 @@ class Constraint:
     finite: bool = False
     bounded: bool = False
     length: int | None = None
+    each: bool = False
     reads: str = ""
     choices: Collection[str] | None = None
     unit: str = ""
@@ -67,6 +69,14 @@ class Constraint:
             return None
         if self.choices is not None:
             return self._choice_problem(value)
+        if self.each:
+            if not isinstance(value, list):
+                return f"must be a list of {self.reads}, got {value!r}"
+            for index, entry in enumerate(value):
+                message = self._list_problem(entry)
+                if message is not None:
+                    return f"entry {index} {message}"
+            return None
         if self.length is not None:
             return self._list_problem(value)
         return self._number_problem(value)
@@ -202,6 +212,17 @@ def between(default: int, minimum: int, maximum: int):
 def one_of(default: str, choices: Collection[str]):
     """One of the names in ``choices``, a collection that may still grow (a registry)."""
     return constrained(default, Constraint(choices=choices))
+
+
+def points(reads: str, length: int):
+    """A list (default empty) of lists of ``length`` finite numbers within ±:data:`SANE_BOUND`.
+
+    Args:
+        reads: How one entry is written, for messages (``[x, y]``).
+        length: How many numbers each entry holds.
+    """
+    constraint = Constraint(length=length, each=True, reads=reads, bounded=True)
+    return dataclasses.field(default_factory=list, metadata={_METADATA_KEY: constraint})
 
 
 def vector(default: list[float], reads: str, length: int | None = None):

@@ -157,6 +157,11 @@ class _Checker:
             reads = f" {fixed.reads}" if fixed is not None and fixed.reads else ""
             self.add(path, f"must be a list{reads}, got {describe_value(node)}")
             return node
+        if fixed is not None and fixed.each:  # a list of points: each entry has the length
+            point = dataclasses.replace(fixed, each=False)
+            for index in range(len(node)):
+                node[index] = self.value(node[index], item, f"{path}[{index}]", point)
+            return node
         wrong_length = fixed.length_problem(len(node)) if fixed is not None else None
         if wrong_length:
             self.add(path, wrong_length)

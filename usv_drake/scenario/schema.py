@@ -20,6 +20,7 @@ from usv_drake.model.constraints import (
     finite,
     not_negative,
     one_of,
+    points,
     positive,
     vector,
 )
@@ -87,7 +88,7 @@ class ObstacleConfig:
     position: list[float] = vector([0.0, 0.0], "[x, y]")
     radius: float = not_negative(0.0, bounded=True, unit="m")
     velocity: list[float] | None = vector(None, "[vx, vy]", length=2)
-    waypoints: list[list[float]] = field(default_factory=list)
+    waypoints: list[list[float]] = points("[x, y]", 2)
     speed: float | None = positive(None, unit="m/s")
     cyclic: bool = False
 

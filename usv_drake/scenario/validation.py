@@ -12,7 +12,6 @@ its content (:mod:`usv_drake.scenario.snapshot`): checking it again while it is 
 costs one fingerprint, and a changed scenario is validated afresh.
 """
 
-import math
 import re
 
 from usv_drake.errors import InputError, Problem
@@ -20,7 +19,7 @@ from usv_drake.model.topology import Topology, check_topology
 from usv_drake.scenario.controller import check_controller
 from usv_drake.scenario.field_checks import field_problems
 from usv_drake.scenario.placement import formation_problems, start_and_goal_problems
-from usv_drake.scenario.schema import SANE_BOUND, Scenario, vessel_tag
+from usv_drake.scenario.schema import Scenario, vessel_tag
 from usv_drake.scenario.snapshot import ValidatedView, current_view, fingerprint, remember
 from usv_drake.scenario.vessel_model import check_vessel_model
 
@@ -128,24 +127,6 @@ def _check_moving_obstacles(scenario: Scenario) -> list[Problem]:
             problems.append(Problem(f"{key}.speed", "is only used with waypoints; add them"))
         if obstacle.cyclic and not obstacle.waypoints:
             problems.append(Problem(f"{key}.cyclic", "is only used with waypoints; add them"))
-        for w, point in enumerate(obstacle.waypoints):
-            if not (
-                isinstance(point, list)
-                and len(point) == 2
-                and all(
-                    isinstance(v, int | float)
-                    and not isinstance(v, bool)
-                    and math.isfinite(v)
-                    and abs(v) <= SANE_BOUND
-                    for v in point
-                )
-            ):
-                problems.append(
-                    Problem(
-                        f"{key}.waypoints[{w}]",
-                        f"must be [x, y], two finite numbers within ±{SANE_BOUND:g}, got {point!r}",
-                    )
-                )
     return problems
 
 
