@@ -149,14 +149,18 @@ def min_clearance(
 
     Args:
         positions: Shape ``(T, N, 2)``.
-        obstacles: Rows ``(x, y, radius)``, shape ``(M, 3)``.
-        blocks: :func:`neighbour_blocks` of ``positions``, if already at hand.
+        obstacles: Rows ``(x, y, radius)``, shape ``(M, 3)``, or ``(T, M, 3)`` for
+            obstacles that move (their rows at each step).
+        blocks: :func:`neighbour_blocks` of ``positions``, if already at hand (fixed
+            obstacles only).
 
     Returns:
         Shape ``(T,)``; infinite when there are no obstacles.
     """
-    if len(obstacles) == 0:
+    if obstacles.shape[-2] == 0:
         return np.full(positions.shape[0], np.inf)
+    if obstacles.ndim == 3:
+        return _min_clearance_moving(positions, obstacles)
     if positions.shape[1] * len(obstacles) <= LARGE_CLEARANCE_PAIRS:
         gaps = positions[:, :, None, :] - obstacles[None, None, :, :2]
         surface = _distances(gaps) - obstacles[None, None, :, 2]
@@ -173,6 +177,39 @@ def min_clearance(
             gaps = positions[start:stop, vessel] - obstacles[obstacle, :2]
             result[start:stop] = (_distances(gaps) - obstacles[obstacle, 2]).min(axis=1)
     return result
+
+
+def _surfaces_moving(positions: np.ndarray, obstacles: np.ndarray) -> np.ndarray:
+    """Centre-to-surface distances ``(T, N, M)`` to obstacles given per step ``(T, M, 3)``."""
+    return (
+        _distances(positions[:, :, None, :] - obstacles[:, None, :, :2]) - obstacles[:, None, :, 2]
+    )
+
+
+def _min_clearance_moving(positions: np.ndarray, obstacles: np.ndarray) -> np.ndarray:
+    """:func:`min_clearance` for obstacles given per step, in chunks of steps."""
+    pairs = positions.shape[1] * obstacles.shape[1]
+    return np.concatenate(
+        [
+            _surfaces_moving(positions[a:b], obstacles[a:b]).min(axis=(1, 2))
+            for a, b in _chunks(0, len(positions), pairs)
+        ]
+    )
+
+
+def _obstacle_onsets_moving(
+    positions: np.ndarray, obstacles: np.ndarray, hull_radius: float
+) -> int:
+    """Vessel–obstacle contact onsets with obstacles given per step, in chunks of steps."""
+    total, previous = 0, None
+    for a, b in _chunks(0, len(positions), positions.shape[1] * obstacles.shape[1]):
+        touching = (_surfaces_moving(positions[a:b], obstacles[a:b]) < hull_radius).reshape(
+            b - a, -1
+        )
+        first = touching[0] if previous is None else touching[0] & ~previous
+        total += int(first.sum() + (touching[1:] & ~touching[:-1]).sum())
+        previous = touching[-1]
+    return total
 
 
 def _pairs_within(points: np.ndarray, obstacle_tree: cKDTree, reach: float):
@@ -254,13 +291,19 @@ def collision_count(
 
     Args:
         positions: Shape ``(T, N, 2)``.
-        obstacles: Rows ``(x, y, radius)``, shape ``(M, 3)``.
+        obstacles: Rows ``(x, y, radius)``, shape ``(M, 3)``, or ``(T, M, 3)`` for
+            obstacles that move (their rows at each step).
         hull_radius: Radius of every hull (m).
         blocks: :func:`neighbour_blocks` of ``positions``, if already at hand.
 
     Returns:
         The number of contact onsets.
     """
+    if obstacles.ndim == 3:
+        # Onsets are counted per pair, so the moving obstacles' and the hulls' add up.
+        return _obstacle_onsets_moving(positions, obstacles, hull_radius) + collision_count(
+            positions, obstacles[0, :0], hull_radius, blocks
+        )
     count = positions.shape[1]
     if count > ALL_PAIRS_MAX_VESSELS or count * len(obstacles) > LARGE_CLEARANCE_PAIRS:
         blocks = neighbour_blocks(positions) if blocks is None else blocks
@@ -345,3 +388,41 @@ def _onsets(blocks, contacts) -> int:
 def finite_or_none(value: float) -> float | None:
     """JSON has no infinity: an absent minimum (no obstacles, one vessel) is ``None``."""
     return float(value) if np.isfinite(value) else None
+
+
+def assembly_step(errors: np.ndarray, tolerance: float) -> int | None:
+    """First step at which every follower is within ``tolerance`` of its formation slot.
+
+    Args:
+        errors: Each follower's formation error ``‖p_L + δ_i − p_i‖``, shape ``(T, F)``.
+        tolerance: How close counts as in the slot (m).
+
+    Returns:
+        The step, or ``None`` when the formation never assembles (with no followers: 0).
+    """
+    if errors.shape[1] == 0:
+        return 0
+    hits = np.flatnonzero(np.all(errors < tolerance, axis=1))
+    return int(hits[0]) if hits.size else None
+
+
+def rms_from(errors: np.ndarray, step: int) -> np.ndarray:
+    """Each follower's RMS formation error from ``step`` to the end, shape ``(F,)``."""
+    tail = errors[step:]
+    return np.sqrt(np.mean(tail * tail, axis=0))
+
+
+def path_ratios(positions: np.ndarray, offsets: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """Each vessel's path length over the straight line from its start to its goal slot.
+
+    Args:
+        positions: Shape ``(T, N, 2)``.
+        offsets: Formation offsets, shape ``(N, 2)``.
+        goal: The leader's goal, shape ``(2,)``.
+
+    Returns:
+        Shape ``(N,)``; infinite for a vessel that starts in its slot and moves.
+    """
+    straight = slot_errors(positions[:1], offsets, goal)[0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(straight > 0.0, path_lengths(positions) / straight, np.inf)

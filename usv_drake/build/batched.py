@@ -43,9 +43,12 @@ def batch_key(scenario: Scenario) -> str | None:
     """What scenarios must share to run in one batch; ``None`` when it cannot be batched.
 
     Batched: the kinematic plant with the paper's controllers, and no stage between them
-    (no safety filter, no ORCA). Two scenarios with equal keys can be members of one batch.
+    (no safety filter, no ORCA), among fixed obstacles. Two scenarios with equal keys can
+    be members of one batch.
     """
     if scenario.plant != "kinematic" or scenario.controller != PAPER.name:
+        return None
+    if scenario.has_moving_obstacles:  # the batch's sensors and laws see fixed rows only
         return None
     if scenario.safety.filter != "none" or scenario.avoidance.law == "orca":
         return None

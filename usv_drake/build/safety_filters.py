@@ -16,6 +16,7 @@ from pydrake.systems.primitives import Multiplexer
 
 from usv_drake.errors import Problem
 from usv_drake.model.cbf import braking_share, max_rate
+from usv_drake.model.moving_obstacles import ObstacleTracks, obstacle_rows_at, step_velocities
 from usv_drake.model.orca import OrcaParams, disc_polygons
 from usv_drake.scenario.safety import FilterPorts, SafetyFilter, register_safety_filter
 from usv_drake.scenario.schema import Scenario, vessel_tag
@@ -26,22 +27,45 @@ from usv_drake.systems.safety_filter import CbfFilter, CbfParams, FleetCbfFilter
 KINEMATIC = "kinematic"
 
 
-def static_obstacles(scenario: Scenario):
-    """``obstacles_at`` of a scenario whose obstacles stay where they are."""
-    rows = scenario.obstacle_array
+def scenario_obstacles(scenario: Scenario):
+    """``obstacles_at(t)``: the obstacles' rows at ``t``, and their velocities when some move.
 
-    def obstacles_at(time: float) -> tuple[np.ndarray, None]:
-        return rows, None
+    The velocities are the means over the coming step, for which the filter's rows are exact.
+    """
+    if not scenario.has_moving_obstacles:
+        rows = scenario.obstacle_array
 
-    return obstacles_at
+        def obstacles_at(time: float) -> tuple[np.ndarray, None]:
+            return rows, None
+
+        return obstacles_at
+    tracks, time_step = scenario.obstacle_tracks, scenario.time_step
+
+    def moving_obstacles_at(time: float) -> tuple[np.ndarray, np.ndarray]:
+        return obstacle_rows_at(tracks, time), step_velocities(tracks, time, time_step)
+
+    return moving_obstacles_at
+
+
+def fastest_obstacle(tracks: ObstacleTracks) -> float:
+    """The largest speed of any obstacle (m/s): a constant velocity's or along waypoints."""
+    speeds = np.concatenate([np.hypot(*tracks.velocity.T), tracks.speed, [0.0]])
+    return float(speeds.max())
 
 
 def cbf_rate(scenario: Scenario) -> float:
-    """``safety.rate``, or the largest rate for which the guarantee holds (fixed obstacles)."""
+    """``safety.rate``, or the largest rate for which the guarantee holds.
+
+    The bound of :func:`usv_drake.model.cbf.max_rate` counts the fastest obstacle's speed,
+    so a fleet among moving obstacles gets a smaller rate than among fixed ones.
+    """
     if scenario.safety.rate is not None:
         return float(scenario.safety.rate)
     limits = scenario.limits
-    return max_rate(limits.max_speed, limits.max_acceleration, scenario.time_step)
+    obstacle_speed = (
+        fastest_obstacle(scenario.obstacle_tracks) if scenario.has_moving_obstacles else 0.0
+    )
+    return max_rate(limits.max_speed, limits.max_acceleration, scenario.time_step, obstacle_speed)
 
 
 def cbf_params(scenario: Scenario) -> CbfParams:
@@ -70,7 +94,7 @@ def _cbf_per_vessel(
     builder: DiagramBuilder, scenario: Scenario, commands: list[OutputPort], fleet_state
 ) -> FilterPorts:
     params = cbf_params(scenario)
-    obstacles_at = static_obstacles(scenario)
+    obstacles_at = scenario_obstacles(scenario)
     systems: dict[str, System] = {}
     filters = []
     for i, name in enumerate(scenario.names):
@@ -88,7 +112,7 @@ def _cbf_per_vessel(
 def _cbf_vectorized(
     builder: DiagramBuilder, scenario: Scenario, commands: OutputPort, fleet_state
 ) -> FilterPorts:
-    system = FleetCbfFilter(len(scenario.vessels), cbf_params(scenario), static_obstacles(scenario))
+    system = FleetCbfFilter(len(scenario.vessels), cbf_params(scenario), scenario_obstacles(scenario))
     system = builder.AddNamedSystem("fleet_safety", system)
     builder.Connect(commands, system.nominal_port)
     builder.Connect(fleet_state, system.fleet_state_port)
@@ -179,15 +203,29 @@ def orca_params(scenario: Scenario) -> OrcaParams:
 
 
 def _orca_parts(scenario: Scenario):
-    """The parameters, the fixed obstacles as polygons, and the (no) moving obstacles."""
+    """The parameters, the fixed obstacles as polygons, and the moving ones at a time.
+
+    ORCA treats a moving obstacle as an agent that does not give way (responsibility 1),
+    with its mean velocity over the coming step.
+    """
     orca = scenario.avoidance.orca
     grown = scenario.obstacle_array.copy()
     grown[:, 2] += orca.margin / 2.0
-    polygons = disc_polygons(grown, orca.polygon_tolerance)
+    moving = np.zeros(len(grown), dtype=bool)
+    tracks = None
+    if scenario.has_moving_obstacles:
+        tracks = scenario.obstacle_tracks
+        moving = tracks.moving
+    polygons = disc_polygons(grown[~moving], orca.polygon_tolerance)
     still = (np.zeros((0, 3)), np.zeros((0, 2)))
+    time_step = scenario.time_step
 
     def moving_at(time: float) -> tuple[np.ndarray, np.ndarray]:
-        return still
+        if tracks is None or not moving.any():
+            return still
+        rows = obstacle_rows_at(tracks, time)[moving]
+        rows[:, 2] += orca.margin / 2.0
+        return rows, step_velocities(tracks, time, time_step)[moving]
 
     return orca_params(scenario), polygons, moving_at
 

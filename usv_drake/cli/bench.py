@@ -1,15 +1,26 @@
 """``usv-drake bench speed`` and ``bench avoidance``: benchmarks that print figures."""
 
 import argparse
+from collections.abc import Sequence
 from pathlib import Path
 
+from usv_drake.analysis.plots import figure_trajectories
 from usv_drake.cli.arguments import EXIT_OK, check_at_least, check_steps, shipped_scenario
 from usv_drake.errors import InputError, Problem
+from usv_drake.model import ESCAPES, LAWS
+from usv_drake.model.benchmark_fields import FAMILIES
 from usv_drake.outputs.destination import output_folder
+from usv_drake.outputs.figures import save_figure
 from usv_drake.outputs.files import write_atomically
 from usv_drake.scenario.loading import load_scenario
 from usv_drake.scenario.schema import MAX_VESSELS
+from usv_drake.scenario.variants import scenario_with_field
 from usv_drake.studies.avoidance_bench import (
+    FILTERS_BENCHED,
+    combinations,
+    failing_runs,
+    figure_success_table,
+    rerun,
     rows_csv,
     run_benchmark,
     summarize_rows,
@@ -79,10 +90,29 @@ def add_command(commands) -> None:
     speed.set_defaults(handler=speed_command)
 
     avoidance = benches.add_parser(
-        "avoidance", help="every law × escape on seeded random obstacle fields"
+        "avoidance",
+        help="every method × escape × filter on seeded fields of each family",
     )
-    avoidance.add_argument("--runs", type=int, default=200, help="number of random fields")
+    avoidance.add_argument("--runs", type=int, default=100, help="fields per family")
     avoidance.add_argument("--seed", type=int, default=0, help="seed of the first field")
+    avoidance.add_argument(
+        "--family",
+        action="append",
+        default=None,
+        help=f"a family to run ({', '.join(FAMILIES)}); repeat or comma-separate (default all)",
+    )
+    avoidance.add_argument(
+        "--laws", default=None, help="methods to run, comma-separated (default every law)"
+    )
+    avoidance.add_argument(
+        "--escapes", default=None, help="escapes to run, comma-separated (default every one)"
+    )
+    avoidance.add_argument(
+        "--filters",
+        default=None,
+        help=f"safety filters to run ({', '.join(FILTERS_BENCHED)}), comma-separated "
+        "(default both)",
+    )
     avoidance.add_argument(
         "--base", type=Path, default=None, help="fleet and gains (default scenarios/paper.yaml)"
     )
@@ -94,7 +124,16 @@ def add_command(commands) -> None:
         help="run the fields one by one instead of in batches (same results, slower)",
     )
     avoidance.add_argument(
-        "--out", type=Path, default=Path("out/bench_avoidance"), help="CSV and Markdown folder"
+        "--failures",
+        type=int,
+        default=1,
+        help="per family, draw this many failing runs' trajectories (0: none)",
+    )
+    avoidance.add_argument(
+        "--out",
+        type=Path,
+        default=Path("out/bench_avoidance"),
+        help="folder of runs.csv, summary.md, success.png and the failures' figures",
     )
     avoidance.add_argument(
         "--force", action="store_true", help="replace an earlier benchmark's files in --out"
@@ -173,19 +212,58 @@ def _speed_table(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _names(option: str, text: str | None, known: Sequence[str]) -> list[str] | None:
+    """A comma-separated list of known names (``None`` when the option is not given)."""
+    if text is None:
+        return None
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    unknown = [n for n in names if n not in known]
+    if not names or unknown:
+        raise InputError(
+            option,
+            [Problem(text, f"must name some of {', '.join(known)}; unknown: {', '.join(unknown)}")],
+        )
+    return names
+
+
 def avoidance_command(args: argparse.Namespace) -> int:
-    """Every law × escape on ``--runs`` seeded fields; prints the summary, writes CSV too."""
+    """Every combination on ``--runs`` fields of each family; prints the summary, writes files."""
     raise_it = "a bound on work; raise MAX_RUNS in usv_drake/studies/sweep.py if you mean it"
     check_at_least("--runs", args.runs, 1, MAX_RUNS, raise_it)
     check_at_least("--seed", args.seed, 0)
     check_at_least("--workers", args.workers)
+    if args.failures < 0:
+        raise InputError("--failures", [Problem(str(args.failures), "must be 0 or more")])
+    families = _names("--family", ",".join(args.family), list(FAMILIES)) if args.family else None
+    chosen = combinations(
+        _names("--laws", args.laws, list(LAWS)),
+        _names("--escapes", args.escapes, list(ESCAPES)),
+        _names("--filters", args.filters, list(FILTERS_BENCHED)),
+    )
     base = load_scenario(args.base or shipped_scenario("paper.yaml"))
+    families = families or list(FAMILIES)
+    try:
+        for family in families:  # a family the fleet cannot be given says so before any run
+            scenario_with_field(base, args.seed, family)
+    except ValueError as error:
+        raise InputError("--family", [Problem(family, str(error))]) from None
     with output_folder(args.out, args.force) as staging:
-        rows = run_benchmark(base, args.runs, args.seed, args.workers, batch=args.batch)
-        markdown = summary_markdown(summarize_rows(rows), args.runs, args.seed)
+        rows = run_benchmark(
+            base, args.runs, args.seed, families, chosen, args.workers, batch=args.batch
+        )
+        summary = summarize_rows(rows, base.hull_radius)
+        markdown = summary_markdown(summary, args.runs, args.seed)
         print(markdown, end="")
-        write_atomically(staging / "runs.csv", rows_csv(rows))
-        write_atomically(staging / "summary.md", markdown)
-    print(f"wrote {args.out / 'runs.csv'}")
-    print(f"wrote {args.out / 'summary.md'}")
+        names = ["runs.csv", "summary.md", "success.png"]
+        write_atomically(staging / names[0], rows_csv(rows))
+        write_atomically(staging / names[1], markdown)
+        save_figure(figure_success_table(summary), staging / names[2])
+        for row in failing_runs(rows, args.failures):
+            combination = "_".join(
+                [row["law"], row["escape"]] + ([row["filter"]] if row["filter"] != "none" else [])
+            )
+            names.append(f"failure_{row['family']}_{row['field_seed']}_{combination}.png")
+            save_figure(figure_trajectories(rerun(base, row)), staging / names[-1])
+    for name in names:
+        print(f"wrote {args.out / name}")
     return EXIT_OK

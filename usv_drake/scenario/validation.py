@@ -131,6 +131,22 @@ def _check_names(scenario: Scenario) -> list[Problem]:
     return problems
 
 
+def _check_moving_obstacles(scenario: Scenario) -> list[Problem]:
+    """A moving obstacle has a velocity or waypoints with a speed, never both."""
+    problems = []
+    for k, obstacle in enumerate(scenario.obstacles):
+        key = f"obstacles[{k}]"
+        if obstacle.velocity is not None and obstacle.waypoints:
+            problems.append(Problem(f"{key}.waypoints", "give velocity or waypoints, not both"))
+        if obstacle.waypoints and obstacle.speed is None:
+            problems.append(Problem(f"{key}.speed", "is required with waypoints (m/s)"))
+        if obstacle.speed is not None and not obstacle.waypoints:
+            problems.append(Problem(f"{key}.speed", "is only used with waypoints; add them"))
+        if obstacle.cyclic and not obstacle.waypoints:
+            problems.append(Problem(f"{key}.cyclic", "is only used with waypoints; add them"))
+    return problems
+
+
 # The checkers of the structure stage after the field checks, in order (the vessel model
 # and the controller pair check what they read themselves).
 STRUCTURE_CHECKS = (
@@ -138,6 +154,7 @@ STRUCTURE_CHECKS = (
     field_problems,
     _check_scenario_name,
     _check_names,
+    _check_moving_obstacles,
     check_vessel_model,
     check_controller,
     check_safety_names,
