@@ -4,15 +4,16 @@ import numpy as np
 import pytest
 
 from usv_drake.analysis.intervals import wilson_interval
+from usv_drake.model import ESCAPES, LAWS
 from usv_drake.scenario.loading import load_scenario
 from usv_drake.studies.avoidance_bench import (
+    FILTERS_BENCHED,
     NO_FILTER,
     Combination,
     bench_scenario,
     combinations,
     failing_runs,
     figure_success_table,
-    filters_benched,
     summarize_rows,
     summary_markdown,
 )
@@ -37,10 +38,8 @@ def row(family, seed, law, success, arrival=50.0, collisions=0, separation=1.0, 
 
 
 def test_the_filter_axis_starts_with_none_and_combines_in_order():
-    # ``none`` first, then whatever filters the schema offers (none on a schema without
-    # a ``safety`` section).
-    assert filters_benched()[0] == NO_FILTER
-    assert len(set(filters_benched())) == len(filters_benched())
+    assert FILTERS_BENCHED == (NO_FILTER, "cbf")
+    assert len(combinations()) == len(LAWS) * len(ESCAPES) * len(FILTERS_BENCHED)
     chosen = combinations(["traditional", "improved"], ["none", "tangent"], [NO_FILTER, "cbf"])
     assert [c.label for c in chosen] == [
         "traditional + none",

@@ -98,14 +98,30 @@ def test_scenarios_that_differ_in_more_than_the_field_cannot_share_a_batch():
     assert batch_key(otter) is None
 
 
-def test_avoidance_bench_rows_are_the_same_batched_and_one_by_one():
+def test_avoidance_bench_rows_are_the_same_batched_and_one_by_one(monkeypatch):
+    # Two batchable combinations on fixed fields, a filtered one and a moving family that
+    # run alone: the rows come back in job order, equal cell for cell.
     base = load_scenario(SCENARIOS / "paper.yaml")
-    batched = avoidance_bench.run_benchmark(base, runs=2, seed=7, workers=1, batch=True)
-    alone = avoidance_bench.run_benchmark(base, runs=2, seed=7, workers=1, batch=False)
+    chosen = avoidance_bench.combinations(["improved", "sensor_weighted"], ["tangent"], ["none"])
+    chosen.append(avoidance_bench.Combination("improved", "tangent", "cbf"))
+    families = ("on_line", "crossing")
+    batches = []
+    real = avoidance_bench.simulate_batch
+    monkeypatch.setattr(
+        avoidance_bench, "simulate_batch", lambda s, **k: batches.append(len(s)) or real(s, **k)
+    )
+    batched = avoidance_bench.run_benchmark(base, 2, 7, families, chosen, workers=1, batch=True)
+    assert sorted(batches) == [2, 2]  # on_line × the two unfiltered combinations
+    alone = avoidance_bench.run_benchmark(base, 2, 7, families, chosen, workers=1, batch=False)
+    assert len(batches) == 2
+    assert len(batched) == 2 * 2 * len(chosen)
     assert avoidance_bench.rows_csv(batched) == avoidance_bench.rows_csv(alone)
-    assert avoidance_bench.summary_markdown(
-        avoidance_bench.summarize_rows(batched), 2, 7
-    ) == avoidance_bench.summary_markdown(avoidance_bench.summarize_rows(alone), 2, 7)
+    summary = avoidance_bench.summary_markdown(
+        avoidance_bench.summarize_rows(batched, base.hull_radius), 2, 7
+    )
+    assert summary == avoidance_bench.summary_markdown(
+        avoidance_bench.summarize_rows(alone, base.hull_radius), 2, 7
+    )
 
 
 def test_goal_factor_of_one_vessel_rounds_as_the_fleets():

@@ -112,7 +112,8 @@ def _cbf_per_vessel(
 def _cbf_vectorized(
     builder: DiagramBuilder, scenario: Scenario, commands: OutputPort, fleet_state
 ) -> FilterPorts:
-    system = FleetCbfFilter(len(scenario.vessels), cbf_params(scenario), scenario_obstacles(scenario))
+    params, obstacles_at = cbf_params(scenario), scenario_obstacles(scenario)
+    system = FleetCbfFilter(len(scenario.vessels), params, obstacles_at)
     system = builder.AddNamedSystem("fleet_safety", system)
     builder.Connect(commands, system.nominal_port)
     builder.Connect(fleet_state, system.fleet_state_port)
