@@ -221,7 +221,7 @@ def test_bench_avoidance_writes_csv_markdown_and_figures(tmp_path):
     done = run_cli(
         "bench", "avoidance", "--runs", "1", "--seed", "3", "--workers", "2", "--out", out,
         "--family", "corridor,crossing", "--laws", "traditional,sensor_weighted",
-        "--escapes", "none,tangent", "--failures", "1",
+        "--escapes", "none,tangent", "--filters", "none", "--failures", "1",
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
     csv_lines = (out / "runs.csv").read_text().splitlines()
@@ -235,9 +235,13 @@ def test_bench_avoidance_writes_csv_markdown_and_figures(tmp_path):
     assert markdown.count("\n| ") == 2 * (1 + 4)
     assert "| sensor_weighted + tangent | " in markdown
     assert (out / "success.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    failures = sorted((out / "failures").glob("*.png")) if (out / "failures").exists() else []
-    failed = {r["family"] for r in rows if r["success"] == "false"}
-    assert len(failures) == len(failed)
+    failures = sorted(p.name for p in out.glob("failure_*.png"))
+    failed = [r for r in rows if r["success"] == "false"]
+    assert len(failures) == len({r["family"] for r in failed})
+    names = {
+        f"failure_{r['family']}_{r['field_seed']}_{r['law']}_{r['escape']}.png" for r in failed
+    }
+    assert set(failures) <= names
 
 
 def test_bench_avoidance_refuses_an_unknown_family():
