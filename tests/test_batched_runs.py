@@ -110,8 +110,13 @@ def test_avoidance_bench_rows_are_the_same_batched_and_one_by_one(monkeypatch):
     monkeypatch.setattr(
         avoidance_bench, "simulate_batch", lambda s, **k: batches.append(len(s)) or real(s, **k)
     )
-    batched = avoidance_bench.run_benchmark(base, 2, 7, families, chosen, workers=1, batch=True)
+    ticks = []
+    batched = avoidance_bench.run_benchmark(
+        base, 2, 7, families, chosen, workers=1, batch=True, progress=ticks.append
+    )
     assert sorted(batches) == [2, 2]  # on_line × the two unfiltered combinations
+    # Two batches of two, then the eight runs alone (filtered, or among moving obstacles).
+    assert ticks == [2, 4, *range(5, 13)]
     alone = avoidance_bench.run_benchmark(base, 2, 7, families, chosen, workers=1, batch=False)
     assert len(batches) == 2
     assert len(batched) == 2 * 2 * len(chosen)

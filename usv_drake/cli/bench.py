@@ -12,6 +12,7 @@ from usv_drake.model.benchmark_fields import FAMILIES
 from usv_drake.outputs.destination import output_folder
 from usv_drake.outputs.figures import save_figure
 from usv_drake.outputs.files import write_atomically
+from usv_drake.progress import ProgressBar
 from usv_drake.scenario.loading import load_scenario
 from usv_drake.scenario.schema import MAX_VESSELS
 from usv_drake.scenario.variants import scenario_with_field
@@ -248,9 +249,13 @@ def avoidance_command(args: argparse.Namespace) -> int:
     except ValueError as error:
         raise InputError("--family", [Problem(family, str(error))]) from None
     with output_folder(args.out, args.force) as staging:
-        rows = run_benchmark(
-            base, args.runs, args.seed, families, chosen, args.workers, batch=args.batch
-        )
+        bar = ProgressBar(len(families) * args.runs * len(chosen), label="runs")
+        try:
+            rows = run_benchmark(
+                base, args.runs, args.seed, families, chosen, args.workers, args.batch, bar.update
+            )
+        finally:
+            bar.close()
         summary = summarize_rows(rows, base.hull_radius)
         markdown = summary_markdown(summary, args.runs, args.seed)
         print(markdown, end="")

@@ -12,7 +12,7 @@ import io
 import itertools
 import os
 import statistics
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
@@ -164,6 +164,7 @@ def run_benchmark(
     chosen: Sequence[Combination] | None = None,
     workers: int | None = None,
     batch: bool = True,
+    progress: Callable[[int], None] | None = None,
 ) -> list[dict]:
     """Every combination on ``runs`` fields of each family, seeded ``seed, seed + 1, …``.
 
@@ -177,6 +178,7 @@ def run_benchmark(
         batch: Run the fields that can share a batch (:func:`batch_key`) in batches of
             :func:`simulate_batch`, the rest one by one; the rows are those of the runs
             one by one (the tests compare them).
+        progress: Called with the number of runs finished, as batches and runs finish.
 
     Returns:
         One row per run: by family, then field, then combination.
@@ -194,13 +196,25 @@ def run_benchmark(
     batched = sum(len(group) for group in groups.values())
     size = max(1, min(BATCH_SIZE, -(-batched // (2 * workers))))
     batches = [group[i : i + size] for group in groups.values() for i in range(0, len(group), size)]
+    done: list[list[dict]] = []
+    finished = 0
+
+    def record(part: list[dict]) -> None:
+        nonlocal finished
+        done.append(part)
+        finished += len(part)
+        if progress is not None:
+            progress(finished)
+
     if workers == 1:
-        done = [run_batch(b) for b in batches] + [[run_one(job) for job in alone]]
+        for part in itertools.chain(map(run_batch, batches), ([run_one(j)] for j in alone)):
+            record(part)
     else:
         with ProcessPoolExecutor(max_workers=workers) as pool:
             parts = pool.map(run_batch, batches)
             ones = pool.map(run_one, alone, chunksize=2)
-            done = [*parts, list(ones)]
+            for part in itertools.chain(parts, ([row] for row in ones)):
+                record(part)
     rows = {_job_key(row): row for part in done for row in part}
     return [rows[(family, k, c)] for _, family, k, c in jobs]
 
