@@ -199,7 +199,7 @@ def test_local_workers_are_replaced_after_a_bounded_number_of_runs(tmp_path, mon
         spec for spec in load_sweep(SWEEP).runs if spec.values["communication.delay_steps"] == "0"
     ]
     specs = (specs * 3)[:5]
-    rows = list(process_pool_rows(specs, workers=1, runs_per_worker=2))
-    assert len(rows) == 5
+    rows = list(process_pool_rows([[spec] for spec in specs], workers=1, runs_per_worker=2))
+    assert [len(batch_rows) for batch_rows in rows] == [1] * 5
     assert len(started) == 3  # runs 1-2, 3-4, 5: a fresh process after every second run
     assert all(not process.is_alive() for process in started)

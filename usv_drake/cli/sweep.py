@@ -25,7 +25,7 @@ def add_command(commands) -> None:
         "--runs-per-worker",
         type=int,
         default=20,
-        help="a local worker process is replaced after this many runs",
+        help="a local worker process is replaced after this many runs (a batch counts as one)",
     )
     sweep.add_argument("--executor", choices=("process", "dask"), default="process")
     sweep.add_argument("--address", help="Dask scheduler address (default: a local cluster)")
@@ -36,6 +36,12 @@ def add_command(commands) -> None:
     )
     sweep.add_argument(
         "--retry-failed", action="store_true", help="run again the runs recorded as failed"
+    )
+    sweep.add_argument(
+        "--no-batch",
+        action="store_true",
+        help="run every run alone (by default runs that can share a batch run side by side; "
+        "the rows are the same)",
     )
     sweep.add_argument("--no-progress", action="store_true", help="no progress bar")
     sweep.set_defaults(handler=sweep_command)
@@ -68,6 +74,7 @@ def sweep_command(args: argparse.Namespace) -> int:
             runs_per_worker=args.runs_per_worker,
             address=args.address,
             retry_failed=args.retry_failed,
+            batch=not args.no_batch,
             progress=progress_callback(bar) if bar else None,
         )
     print(

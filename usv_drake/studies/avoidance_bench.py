@@ -14,6 +14,7 @@ from usv_drake.build.batched import batch_key
 from usv_drake.scenario.schema import ESCAPE_STRATEGIES, Scenario
 from usv_drake.scenario.variants import scenario_with_field
 from usv_drake.simulation import simulate, simulate_batch
+from usv_drake.studies.batching import batch_size, in_batches
 from usv_drake.studies.compare import Variant, variants, with_variant
 
 #: The combinations the benchmark runs on every field.
@@ -38,11 +39,6 @@ CSV_COLUMNS = (
     "success",
     *BENCH_METRICS,
 )
-
-
-#: Fields per batch: large enough that a step's fixed cost is shared, small enough that
-#: two workers get several batches each and a batch's logs stay small.
-BATCH_SIZE = 50
 
 
 def run_one(job: tuple[Scenario, int, Variant]) -> dict:
@@ -125,11 +121,7 @@ def run_benchmark(
 
 def _batched(jobs: list, chosen: list[Variant], workers: int) -> list[dict]:
     """The rows of ``jobs``, run in batches of one variant, in the order of ``jobs``."""
-    by_variant = [[job for job in jobs if job[2] == v] for v in chosen]
-    # A batch steps as long as its slowest member: batches of BATCH_SIZE, but at least
-    # two per worker so no worker waits long for the last one.
-    size = max(1, min(BATCH_SIZE, -(-len(jobs) // (2 * workers))))
-    batches = [group[i : i + size] for group in by_variant for i in range(0, len(group), size)]
+    batches = in_batches(jobs, [job[2].label for job in jobs], batch_size(len(jobs), workers))
     if workers == 1:
         done = [run_batch(b) for b in batches]
     else:

@@ -22,6 +22,13 @@ runs finish, so a killed sweep keeps what it finished; started again it skips th
 A failed run is a row with ``status = failed`` and its error. When every run has a row
 the CSV is rewritten in run order, so the same sweep gives the same file whichever
 executor ran it.
+
+Runs that can share a batch (the same :func:`usv_drake.build.batched.batch_key`: they
+differ only in seeds, obstacles, goals, starts, steps or stop rule) are sent together and
+simulated side by side in one diagram (:func:`usv_drake.simulation.simulate_batch`); each
+row is the one its run alone gives, value for value. A batch that fails in any way is run
+again one run at a time, so a failing run fails alone with its own error and the others
+keep their rows.
 """
 
 import csv
@@ -41,6 +48,8 @@ import numpy as np
 import yaml
 
 from usv_drake.analysis.columns import columns
+from usv_drake.analysis.metrics import RunMetrics
+from usv_drake.build.batched import batch_key
 from usv_drake.errors import InputError, Problem
 from usv_drake.outputs.files import write_atomically
 from usv_drake.progress import ProgressBar
@@ -50,7 +59,8 @@ from usv_drake.scenario.loading import (
     scenario_from_yaml,
     schema_problems,
 )
-from usv_drake.simulation import simulate
+from usv_drake.simulation import simulate, simulate_batch
+from usv_drake.studies.batching import batch_size, in_batches
 
 #: The columns every sweep CSV starts with; the varied parameters follow, then METRIC_COLUMNS.
 LEAD_COLUMNS = ("run", "status", "error")
@@ -329,15 +339,78 @@ def run_one(spec: RunSpec) -> dict[str, str]:
     Returns:
         The row, ``column -> text``.
     """
-    row = {"run": str(spec.run), "status": "ok", "error": "", **spec.values}
     try:
         scenario = scenario_from_yaml(spec.scenario_text, spec.source, spec.overrides)
-        metrics = simulate(scenario).metrics
-        row.update({column.name: column.csv(metrics) for column in columns(METRIC_COLUMNS)})
+        return _row(spec, simulate(scenario).metrics)
     except Exception as error:  # noqa: BLE001 (a failed run is recorded, not raised)
-        row["status"] = "failed"
-        row["error"] = f"{type(error).__name__}: {error}".replace("\n", "; ")
+        return _failed_row(spec, f"{type(error).__name__}: {error}")
+
+
+def run_batch(specs: list[RunSpec]) -> list[dict[str, str]]:
+    """Simulates runs side by side in one batch and returns their rows (never raises).
+
+    Each row is the one :func:`run_one` gives for its run. When the batch fails in any way
+    (a member diverges, the runs cannot share a batch after all, memory runs out), every
+    run is done again alone: a failing run then fails with its own error, as it does
+    unbatched, and the others keep their rows.
+
+    Args:
+        specs: The runs, meant to share a :func:`usv_drake.build.batched.batch_key`.
+
+    Returns:
+        Their rows, in order.
+    """
+    if len(specs) == 1:
+        return [run_one(specs[0])]
+    try:
+        scenarios = [scenario_from_yaml(s.scenario_text, s.source, s.overrides) for s in specs]
+        results = simulate_batch(scenarios)
+        return [_row(spec, result.metrics) for spec, result in zip(specs, results, strict=True)]
+    except Exception:  # noqa: BLE001 (each run again alone, each recorded as it does)
+        return [run_one(spec) for spec in specs]
+
+
+def _row(spec: RunSpec, metrics: RunMetrics) -> dict[str, str]:
+    row = {"run": str(spec.run), "status": "ok", "error": "", **spec.values}
+    row.update({column.name: column.csv(metrics) for column in columns(METRIC_COLUMNS)})
     return row
+
+
+def _failed_row(spec: RunSpec, error: str) -> dict[str, str]:
+    return {
+        "run": str(spec.run),
+        "status": "failed",
+        "error": error.replace("\n", "; "),
+        **spec.values,
+    }
+
+
+def plan_batches(specs: list[RunSpec], workers: int) -> list[list[RunSpec]]:
+    """The runs in batches: runs with equal batch keys together, every other run alone.
+
+    Each run's scenario is loaded here to read its key; a run that does not load (it will
+    fail as a row) or cannot be batched is a batch of its own. Batches are bounded by
+    :func:`usv_drake.studies.batching.batch_size` and by the vessel-steps they log.
+
+    Args:
+        specs: The runs to do.
+        workers: The workers that will share them.
+
+    Returns:
+        The batches, each a list of runs.
+    """
+    keys: list[str | None] = []
+    samples: list[int] = []
+    for spec in specs:
+        try:
+            scenario = scenario_from_yaml(spec.scenario_text, spec.source, spec.overrides)
+            key = batch_key(scenario)
+            vessel_steps = len(scenario.vessels) * (scenario.steps + 1)
+        except Exception:  # noqa: BLE001 (the run fails in its worker, with its row)
+            key, vessel_steps = None, 0
+        keys.append(key)
+        samples.append(vessel_steps)
+    return in_batches(specs, keys, batch_size(len(specs), workers), samples)
 
 
 # --- The CSV: append as runs finish, resume, and a final sort. ---
@@ -436,9 +509,9 @@ class CsvAppender:
         self._stream.flush()
         os.fsync(self._stream.fileno())
 
-    def write(self, row: dict[str, str]) -> None:
-        """Appends one row and makes it durable."""
-        self._writer.writerow(row)
+    def write(self, rows: list[dict[str, str]]) -> None:
+        """Appends rows (a run's, or a batch's) and makes them durable."""
+        self._writer.writerows(rows)
         self._flush()
 
     def close(self) -> None:
@@ -456,38 +529,41 @@ def write_sorted(csv_path: Path, columns: tuple[str, ...], rows: list[dict[str, 
     write_atomically(csv_path, buffer.getvalue())
 
 
-# --- Executors: where runs happen. Each yields rows as runs finish. ---
+# --- Executors: where runs happen. Each yields a batch's rows as the batch finishes. ---
 
 
 def process_pool_rows(
-    specs: list[RunSpec], workers: int, runs_per_worker: int
-) -> Iterator[dict[str, str]]:
+    batches: list[list[RunSpec]], workers: int, runs_per_worker: int
+) -> Iterator[list[dict[str, str]]]:
     """Runs on local worker processes, each replaced by a fresh one after ``runs_per_worker``.
 
-    Each worker gets one run at a time over its own pipe, so the parent always knows what a
-    worker is doing: a worker that dies (a crash in native code) has its run recorded as
-    failed, and a new worker takes its place. (``ProcessPoolExecutor``'s own
-    ``max_tasks_per_child`` deadlocks on Python 3.12.1 when it replaces workers.)
+    Each worker gets one batch at a time over its own pipe, so the parent always knows
+    what a worker is doing: a worker that dies (a crash in native code) has its run
+    recorded as failed, and a new worker takes its place; a batch's members are done again
+    one by one, each by a worker of its own turn, so only the run that kills its worker
+    fails. (``ProcessPoolExecutor``'s own ``max_tasks_per_child`` deadlocks on Python
+    3.12.1 when it replaces workers.)
 
     Args:
-        specs: The runs to do.
+        batches: The runs to do, in batches (see :func:`run_batch`; one run is a batch of one).
         workers: Number of worker processes.
-        runs_per_worker: Runs after which a worker process is replaced by a fresh one.
+        runs_per_worker: Batches after which a worker process is replaced by a fresh one
+            (a batch is one diagram, as a run alone is).
 
     Yields:
-        Rows, in the order runs finish.
+        Each batch's rows, in the order batches finish.
     """
     context = multiprocessing.get_context("spawn")
-    pending = deque(specs)
-    busy: dict = {}  # connection -> [process, spec being run, runs done]
+    pending = deque(batches)
+    busy: dict = {}  # connection -> [process, batch being run, batches done]
 
-    def start_worker(spec: RunSpec) -> None:
+    def start_worker(batch: list[RunSpec]) -> None:
         parent, child = context.Pipe()
         process = context.Process(target=_worker_loop, args=(child,), daemon=True)
         process.start()
         child.close()
-        parent.send(spec)
-        busy[parent] = [process, spec, 0]
+        parent.send(batch)
+        busy[parent] = [process, batch, 0]
 
     try:
         while pending or busy:
@@ -498,25 +574,24 @@ def process_pool_rows(
                 connection = sentinels.get(ready, ready)
                 if connection not in busy:
                     continue  # already handled through its pipe
-                process, spec, done = busy[connection]
+                process, batch, done = busy[connection]
                 try:
-                    row = connection.recv()
+                    rows = connection.recv()
                 except (EOFError, OSError):
                     process.join()
                     del busy[connection]
-                    yield {
-                        "run": str(spec.run),
-                        "status": "failed",
-                        "error": f"the worker process died (exit code {process.exitcode})",
-                        **spec.values,
-                    }
+                    if len(batch) > 1:  # which member killed it? each alone says
+                        pending.extendleft([spec] for spec in reversed(batch))
+                        continue
+                    died = f"the worker process died (exit code {process.exitcode})"
+                    yield [_failed_row(batch[0], died)]
                     continue
-                yield row
+                yield rows
                 done += 1
                 if done < runs_per_worker and pending:
-                    next_spec = pending.popleft()
-                    connection.send(next_spec)
-                    busy[connection] = [process, next_spec, done]
+                    next_batch = pending.popleft()
+                    connection.send(next_batch)
+                    busy[connection] = [process, next_batch, done]
                 else:
                     connection.send(None)
                     process.join()
@@ -529,25 +604,27 @@ def process_pool_rows(
 
 
 def _worker_loop(connection) -> None:
-    """A worker process: runs what arrives on its pipe until told to stop (``None``)."""
+    """A worker process: runs the batches arriving on its pipe until told to stop (``None``)."""
     while True:
-        spec = connection.recv()
-        if spec is None:
+        batch = connection.recv()
+        if batch is None:
             return
-        connection.send(run_one(spec))
+        connection.send(run_batch(batch))
 
 
-def dask_rows(specs: list[RunSpec], address: str | None, workers: int) -> Iterator[dict[str, str]]:
+def dask_rows(
+    batches: list[list[RunSpec]], address: str | None, workers: int
+) -> Iterator[list[dict[str, str]]]:
     """Runs on a Dask cluster (a local one of ``workers`` processes when no address).
 
     Args:
-        specs: The runs to do.
+        batches: The runs to do, in batches (see :func:`run_batch`).
         address: The scheduler, e.g. ``tcp://10.0.0.5:8786``; ``None`` starts a local
             cluster for the sweep's duration.
         workers: Worker processes of the local cluster.
 
     Yields:
-        Rows, in the order runs finish.
+        Each batch's rows, in the order batches finish.
     """
     try:
         from distributed import Client, LocalCluster, as_completed  # noqa: PLC0415 (an optional extra)
@@ -567,7 +644,7 @@ def dask_rows(specs: list[RunSpec], address: str | None, workers: int) -> Iterat
         address = cluster.scheduler_address
     try:
         with Client(address) as client:
-            futures = [client.submit(run_one, spec, pure=False) for spec in specs]
+            futures = [client.submit(run_batch, batch, pure=False) for batch in batches]
             for future in as_completed(futures):
                 yield future.result()
     finally:
@@ -606,6 +683,7 @@ def run_sweep(
     runs_per_worker: int = 20,
     address: str | None = None,
     retry_failed: bool = False,
+    batch: bool = True,
     progress: Callable[[int, int, int], None] | None = None,
 ) -> SweepSummary:
     """Runs every run of a sweep that the CSV does not hold yet.
@@ -615,10 +693,14 @@ def run_sweep(
         csv_path: Where rows go (appended as runs finish; sorted when all are done).
         executor: ``process`` (local worker processes) or ``dask``.
         workers: Worker processes (default: the machine's cores).
-        runs_per_worker: Runs after which a local worker process is replaced.
+        runs_per_worker: Runs after which a local worker process is replaced (a batch
+            counts as one).
         address: The Dask scheduler's address (``None``: a local cluster).
         retry_failed: Run again the runs an earlier attempt recorded as failed.
-        progress: Called as ``progress(finished, total, failed)`` after every run.
+        batch: Run the runs that can share a batch side by side (:func:`plan_batches`);
+            the rows are the same either way.
+        progress: Called as ``progress(finished, total, failed)`` after every run alone and
+            every batch.
 
     Returns:
         The summary.
@@ -635,18 +717,20 @@ def run_sweep(
     if progress:
         progress(len(rows), len(sweep.runs), failed)
     if todo:
-        if executor == "process":
-            stream = process_pool_rows(todo, workers, runs_per_worker)
-        elif executor == "dask":
-            stream = dask_rows(todo, address, workers)
-        else:
+        if executor not in ("process", "dask"):
             raise InputError("--executor", [Problem(executor, "must be process or dask")])
+        batches = plan_batches(todo, workers) if batch else [[spec] for spec in todo]
+        if executor == "process":
+            stream = process_pool_rows(batches, workers, runs_per_worker)
+        else:
+            stream = dask_rows(batches, address, workers)
         appender = CsvAppender(csv_path, sweep.columns)
         try:
-            for row in stream:
-                appender.write(row)
-                rows[int(row["run"])] = row
-                failed += row["status"] != "ok"
+            for done in stream:
+                appender.write(done)
+                for row in done:
+                    rows[int(row["run"])] = row
+                    failed += row["status"] != "ok"
                 if progress:
                     progress(len(rows), len(sweep.runs), failed)
         finally:
