@@ -39,7 +39,7 @@ import multiprocessing
 import os
 import time
 from collections import deque
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from multiprocessing.connection import wait
 from pathlib import Path
@@ -413,6 +413,11 @@ def plan_batches(specs: list[RunSpec], workers: int) -> list[list[RunSpec]]:
     return in_batches(specs, keys, batch_size(len(specs), workers), samples)
 
 
+def _planned(specs: list[RunSpec], workers: int, batch: bool) -> Iterator[list[RunSpec]]:
+    """The batches to run, planned on first use (loading every run takes a while)."""
+    yield from plan_batches(specs, workers) if batch else ([spec] for spec in specs)
+
+
 # --- The CSV: append as runs finish, resume, and a final sort. ---
 
 
@@ -533,7 +538,7 @@ def write_sorted(csv_path: Path, columns: tuple[str, ...], rows: list[dict[str, 
 
 
 def process_pool_rows(
-    batches: list[list[RunSpec]], workers: int, runs_per_worker: int
+    batches: Iterable[list[RunSpec]], workers: int, runs_per_worker: int
 ) -> Iterator[list[dict[str, str]]]:
     """Runs on local worker processes, each replaced by a fresh one after ``runs_per_worker``.
 
@@ -543,6 +548,9 @@ def process_pool_rows(
     one by one, each by a worker of its own turn, so only the run that kills its worker
     fails. (``ProcessPoolExecutor``'s own ``max_tasks_per_child`` deadlocks on Python
     3.12.1 when it replaces workers.)
+
+    The workers are started before ``batches`` is read, so a lazy plan is made while they
+    import Drake.
 
     Args:
         batches: The runs to do, in batches (see :func:`run_batch`; one run is a batch of one).
@@ -554,18 +562,24 @@ def process_pool_rows(
         Each batch's rows, in the order batches finish.
     """
     context = multiprocessing.get_context("spawn")
-    pending = deque(batches)
     busy: dict = {}  # connection -> [process, batch being run, batches done]
+    idle: list = []  # (connection, process) of workers started before there was work
 
-    def start_worker(batch: list[RunSpec]) -> None:
+    def new_worker() -> tuple:
         parent, child = context.Pipe()
         process = context.Process(target=_worker_loop, args=(child,), daemon=True)
         process.start()
         child.close()
+        return parent, process
+
+    def start_worker(batch: list[RunSpec]) -> None:
+        parent, process = idle.pop() if idle else new_worker()
         parent.send(batch)
         busy[parent] = [process, batch, 0]
 
     try:
+        idle.extend(new_worker() for _ in range(workers))
+        pending = deque(batches)
         while pending or busy:
             while pending and len(busy) < workers:
                 start_worker(pending.popleft())
@@ -598,7 +612,7 @@ def process_pool_rows(
                     connection.close()
                     del busy[connection]
     finally:
-        for process, _, _ in busy.values():
+        for process in [entry[0] for entry in busy.values()] + [p for _, p in idle]:
             process.terminate()
             process.join()
 
@@ -719,9 +733,9 @@ def run_sweep(
     if todo:
         if executor not in ("process", "dask"):
             raise InputError("--executor", [Problem(executor, "must be process or dask")])
-        batches = plan_batches(todo, workers) if batch else [[spec] for spec in todo]
+        batches = _planned(todo, workers, batch)
         if executor == "process":
-            stream = process_pool_rows(batches, workers, runs_per_worker)
+            stream = process_pool_rows(batches, min(workers, len(todo)), runs_per_worker)
         else:
             stream = dask_rows(batches, address, workers)
         appender = CsvAppender(csv_path, sweep.columns)
