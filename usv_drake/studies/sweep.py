@@ -24,11 +24,11 @@ the CSV is rewritten in run order, so the same sweep gives the same file whichev
 executor ran it.
 
 Runs that can share a batch (the same :func:`usv_drake.build.batched.batch_key`: they
-differ only in seeds, obstacles, goals, starts, steps or stop rule) are sent together and
-simulated side by side in one diagram (:func:`usv_drake.simulation.simulate_batch`); each
-row is the one its run alone gives, value for value. A batch that fails in any way is run
-again one run at a time, so a failing run fails alone with its own error and the others
-keep their rows.
+differ only in seeds, obstacles, goals, starts, formations, steps or stop rule) are sent
+together and simulated side by side in one diagram
+(:func:`usv_drake.simulation.simulate_batch`); each row is the one its run alone gives,
+value for value. A batch that fails in any way is run again one run at a time, so a
+failing run fails alone with its own error and the others keep their rows.
 """
 
 import csv
