@@ -27,6 +27,7 @@ from usv_drake.model.benchmark_fields import FAMILIES
 from usv_drake.scenario.schema import Scenario
 from usv_drake.scenario.variants import scenario_with_field
 from usv_drake.simulation import simulate, simulate_batch
+from usv_drake.studies.batching import batch_size, in_batches
 
 #: What each run records of its metrics (names of :data:`usv_drake.analysis.columns.COLUMNS`).
 BENCH_METRICS = (
@@ -81,10 +82,6 @@ class Combination:
 
 #: The safety filters benched: none, and the CBF filter (ORCA is a law, ``avoidance.law``).
 FILTERS_BENCHED = (NO_FILTER, "cbf")
-
-#: Fields per batch: large enough that a step's fixed cost is shared, small enough that
-#: two workers get several batches each and a batch's logs stay small.
-BATCH_SIZE = 50
 
 
 def combinations(
@@ -186,16 +183,11 @@ def run_benchmark(
     chosen = combinations() if chosen is None else list(chosen)
     jobs = [(base, family, seed + k, c) for family in families for k in range(runs) for c in chosen]
     workers = workers or min(4, os.cpu_count() or 1)
-    groups: dict[str | None, list] = {}
-    for job in jobs:
-        key = batch_key(bench_scenario(*job)) if batch else None
-        groups.setdefault(key, []).append(job)
-    alone = groups.pop(None, [])
-    # A batch steps as long as its slowest member: batches of BATCH_SIZE, but at least
-    # two per worker so no worker waits long for the last one.
-    batched = sum(len(group) for group in groups.values())
-    size = max(1, min(BATCH_SIZE, -(-batched // (2 * workers))))
-    batches = [group[i : i + size] for group in groups.values() for i in range(0, len(group), size)]
+    keys = [batch_key(bench_scenario(*job)) if batch else None for job in jobs]
+    alone = [job for job, key in zip(jobs, keys, strict=True) if key is None]
+    batchable = [(job, key) for job, key in zip(jobs, keys, strict=True) if key is not None]
+    size = batch_size(len(batchable), workers)
+    batches = in_batches([job for job, _ in batchable], [key for _, key in batchable], size)
     done: list[list[dict]] = []
     finished = 0
 
