@@ -1,6 +1,7 @@
 """Moving obstacles in runs: sensors, laws, metrics, figures and the visualiser see them move."""
 
 import copy
+import dataclasses
 
 import numpy as np
 import pytest
@@ -9,8 +10,16 @@ from tests.test_visual_system import RecordingMeshcat, publish
 from usv_drake import simulate
 from usv_drake.analysis.measures import collision_count, min_clearance
 from usv_drake.analysis.plots import figure_arrival, figure_separation, figure_trajectories
-from usv_drake.model.moving_obstacles import make_tracks, obstacle_positions, obstacle_rows_at
+from usv_drake.build.safety_filters import cbf_params, cbf_rate, orca_parts, scenario_obstacles
+from usv_drake.model.cbf import max_rate
+from usv_drake.model.moving_obstacles import (
+    make_tracks,
+    obstacle_positions,
+    obstacle_rows_at,
+    step_velocities,
+)
 from usv_drake.model.neighbours import NeighbourSearch
+from usv_drake.model.orca import disc_polygons
 from usv_drake.scenario.loading import scenario_from_yaml
 from usv_drake.scenario.schema import ObstacleConfig
 from usv_drake.systems import ObstacleSensor
@@ -226,3 +235,38 @@ def test_a_fixed_field_builds_sensors_without_tracks(scenario):
     fixed.obstacles = [ObstacleConfig(position=[6.0, 0.8], radius=0.4)]
     assert not fixed.has_moving_obstacles
     assert not fixed.obstacle_tracks.moving.any()
+
+
+def test_the_safety_filter_and_orca_see_the_obstacles_where_they_are(scenario):
+    tracks = scenario.obstacle_tracks
+    params = cbf_params(scenario)
+    assert params.obstacle_speed == pytest.approx(0.45, abs=1e-15)  # the fastest track
+    assert cbf_rate(scenario) == max_rate(0.5, 0.5, 0.1, obstacle_speed=0.45)
+    fixed = dataclasses.replace(params, obstacle_speed=0.0)
+    assert params.obstacle_reach(0.25) > fixed.obstacle_reach(0.25)  # senses farther
+    rows, velocities = scenario_obstacles(scenario)(12.3)
+    np.testing.assert_array_equal(rows, obstacle_rows_at(tracks, 12.3))
+    np.testing.assert_array_equal(velocities, step_velocities(tracks, 12.3, 0.1))
+    _, polygons, moving_at = orca_parts(scenario)
+    # Only the fixed buoy is a polygon (at its place, grown by half ORCA's margin).
+    orca = scenario.avoidance.orca
+    buoy = np.array([[6.0, 0.8, 0.4 + orca.margin / 2.0]])
+    np.testing.assert_array_equal(polygons.point, disc_polygons(buoy, orca.polygon_tolerance).point)
+    moving, moving_velocities = moving_at(12.3)
+    grown = obstacle_rows_at(tracks, 12.3)[1:]
+    grown[:, 2] += orca.margin / 2.0
+    np.testing.assert_array_equal(moving, grown)
+    np.testing.assert_array_equal(moving_velocities, step_velocities(tracks, 12.3, 0.1)[1:])
+
+
+@pytest.mark.parametrize("mode", ["per_vessel", "vectorized"])
+def test_the_cbf_filter_keeps_its_margin_from_crossing_obstacles(scenario, mode):
+    filtered = copy.deepcopy(scenario)
+    filtered.fleet_mode, filtered.safety.filter = mode, "cbf"
+    result = simulate(filtered, progress=False)
+    margin = filtered.safety.margin
+    hull = filtered.hull_radius
+    clearance = min_clearance(result.positions, result.obstacles_over_time)
+    assert clearance.min() - hull >= margin - 1e-9
+    assert result.metrics.min_separation - 2 * hull >= margin - 1e-9
+    assert result.metrics.collisions == 0 and result.metrics.filter_event_count == 0

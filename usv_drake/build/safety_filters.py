@@ -53,6 +53,13 @@ def fastest_obstacle(tracks: ObstacleTracks) -> float:
     return float(speeds.max())
 
 
+def obstacle_speed(scenario: Scenario) -> float:
+    """The fastest obstacle's speed in a scenario (m/s); 0 when none moves."""
+    if not scenario.has_moving_obstacles:
+        return 0.0
+    return fastest_obstacle(scenario.obstacle_tracks)
+
+
 def cbf_rate(scenario: Scenario) -> float:
     """``safety.rate``, or the largest rate for which the guarantee holds.
 
@@ -62,14 +69,12 @@ def cbf_rate(scenario: Scenario) -> float:
     if scenario.safety.rate is not None:
         return float(scenario.safety.rate)
     limits = scenario.limits
-    obstacle_speed = (
-        fastest_obstacle(scenario.obstacle_tracks) if scenario.has_moving_obstacles else 0.0
-    )
-    return max_rate(limits.max_speed, limits.max_acceleration, scenario.time_step, obstacle_speed)
+    speed = obstacle_speed(scenario)
+    return max_rate(limits.max_speed, limits.max_acceleration, scenario.time_step, speed)
 
 
 def cbf_params(scenario: Scenario) -> CbfParams:
-    """The filter's parameters for a scenario."""
+    """The filter's parameters for a scenario (it senses as far as a moving row can bind)."""
     return CbfParams(
         hull_radius=scenario.hull_radius,
         margin=scenario.safety.margin,
@@ -77,6 +82,7 @@ def cbf_params(scenario: Scenario) -> CbfParams:
         max_speed=scenario.limits.max_speed,
         max_acceleration=scenario.limits.max_acceleration,
         time_step=scenario.time_step,
+        obstacle_speed=obstacle_speed(scenario),
         solver=scenario.safety.solver,
     )
 
@@ -203,7 +209,7 @@ def orca_params(scenario: Scenario) -> OrcaParams:
     )
 
 
-def _orca_parts(scenario: Scenario):
+def orca_parts(scenario: Scenario):
     """The parameters, the fixed obstacles as polygons, and the moving ones at a time.
 
     ORCA treats a moving obstacle as an agent that does not give way (responsibility 1),
@@ -234,7 +240,7 @@ def _orca_parts(scenario: Scenario):
 def _orca_per_vessel(
     builder: DiagramBuilder, scenario: Scenario, commands: list[OutputPort], fleet_state
 ) -> FilterPorts:
-    params, polygons, moving_at = _orca_parts(scenario)
+    params, polygons, moving_at = orca_parts(scenario)
     systems: dict[str, System] = {}
     stages = []
     for i, name in enumerate(scenario.names):
@@ -252,7 +258,7 @@ def _orca_per_vessel(
 def _orca_vectorized(
     builder: DiagramBuilder, scenario: Scenario, commands: OutputPort, fleet_state
 ) -> FilterPorts:
-    params, polygons, moving_at = _orca_parts(scenario)
+    params, polygons, moving_at = orca_parts(scenario)
     system = OrcaStage(len(scenario.vessels), params, polygons, moving_at)
     system = builder.AddNamedSystem("fleet_orca", system)
     builder.Connect(commands, system.nominal_port)
