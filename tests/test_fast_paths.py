@@ -1,8 +1,8 @@
 """The per-vessel diagram's fast paths give exactly the results of the plain ones.
 
-The C++ link of unlimited range delivers bit-for-bit the messages of the Python link, and
-the leader decides once per step (its command and its escape update share one cached
-decision).
+The C++ link of unlimited range delivers bit-for-bit the messages of the Python link, the
+controllers' float paths command bit-for-bit what their array paths do, and the leader
+decides once per step (its command and its escape update share one cached decision).
 """
 
 import dataclasses
@@ -12,8 +12,8 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 import usv_drake.build.per_vessel
-from usv_drake import build_fleet, simulate
-from usv_drake.systems import LeaderController
+from usv_drake import build_fleet, scenario_from_yaml, simulate
+from usv_drake.systems import FollowerController, LeaderController
 from usv_drake.systems.comm_link import CommLink, UnlimitedRangeLink, make_comm_link
 
 
@@ -109,3 +109,61 @@ def test_the_leader_decides_once_per_step(reference_scenario, monkeypatch):
     # and its counter still advanced twice).
     assert len(calls) == 200 and len(set(calls)) == 200
     assert result.escape_steps == [171, 196]
+
+
+#: Followers listening to three vessels each, over links that lose messages beyond 3 m,
+#: through obstacles and each other: every case of the followers' float path.
+_CROWDED = """
+name: crowded
+goal: [40.0, 0.0]
+generate:
+  formation: {shape: wedge, count: 12, spacing: 1.5, start: [0.0, 0.0]}
+  topology: {kind: knn, neighbours: 3}
+  obstacles: {density: 0.04, region: [4.0, -8.0, 30.0, 8.0], radius: [0.1, 0.5], seed: 3}
+sensing: {detection_range: 1.2, leader_sees_vessels: true}
+communication: {delay_steps: 1, range: 3.0}
+fleet_mode: per_vessel
+steps: 300
+stop_at_goal: false
+"""
+
+
+def _array_paths(monkeypatch) -> None:
+    """Makes the controllers compute every command with their array paths."""
+    monkeypatch.setattr(
+        FollowerController,
+        "_float_command",
+        lambda self, context: tuple(self._plain_command(context)[0].tolist()),
+    )
+    monkeypatch.setattr(LeaderController, "_plain_decision", lambda self, context: None)
+
+
+@pytest.mark.parametrize("law", ["traditional", "improved", "sensor_weighted"])
+def test_the_float_paths_command_exactly_what_the_array_paths_do(monkeypatch, law):
+    scenario = scenario_from_yaml(
+        _CROWDED + f"avoidance: {{law: {law}}}\nescape: {{strategy: random_kick}}\n",
+        source="crowded",
+    )
+    calls = {"several": 0, "lost": 0, "in range": 0}
+    several = FollowerController._several_neighbours_term
+    push = FollowerController._float_push
+
+    def counted_several(self, context, position):
+        calls["several"] += 1
+        flags = [port.EvalBasicVector(context)[5] for port in self.neighbour_ports]
+        calls["lost"] += any(flag < 0.5 for flag in flags)
+        return several(self, context, position)
+
+    def counted_push(self, position, reading, beta):
+        calls["in range"] += 1
+        return push(self, position, reading, beta)
+
+    monkeypatch.setattr(FollowerController, "_several_neighbours_term", counted_several)
+    monkeypatch.setattr(FollowerController, "_float_push", counted_push)
+    fast = simulate(scenario, progress=False)
+    assert min(calls.values()) > 20, calls  # each case happened, many times
+    _array_paths(monkeypatch)
+    plain = simulate(scenario, progress=False)
+    np.testing.assert_array_equal(fast.states, plain.states)
+    np.testing.assert_array_equal(np.signbit(fast.states), np.signbit(plain.states))
+    assert fast.escape_steps == plain.escape_steps

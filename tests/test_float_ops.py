@@ -14,10 +14,20 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from usv_drake.model import confine, consensus_term, float_ops, goal_attraction, saturate
+from usv_drake.model import (
+    LAWS,
+    RepulsionParams,
+    confine,
+    consensus_term,
+    float_ops,
+    goal_attraction,
+    saturate,
+    traditional_repulsion,
+)
 from usv_drake.model.attraction import goal_attraction_xy
-from usv_drake.model.consensus import one_neighbour_term, saturate_xy
+from usv_drake.model.consensus import consensus_xy, one_neighbour_term, saturate_xy
 from usv_drake.model.limits import confine_axis
+from usv_drake.model.repulsion import traditional_repulsion_xy
 
 #: Any float64, NaN and infinities included.
 anything = st.floats(allow_nan=True, allow_infinity=True, width=64)
@@ -107,6 +117,48 @@ def test_one_neighbour_consensus_is_the_consensus_term(position, neighbour, offs
         np.array(position), np.array([neighbour]), np.array([offset]), np.array([weight])
     )
     assert bits(as_floats) == bits(as_array)
+    assert bits(consensus_xy(position, [neighbour], [offset], [weight])) == bits(as_array)
+
+
+#: One neighbour's received position, relative offset and weight.
+neighbour_rows = st.tuples(
+    st.tuples(ordinary, ordinary),
+    st.tuples(ordinary, ordinary),
+    st.one_of(positive, st.just(1.0), st.just(0.5)),
+)
+
+
+@given(position=st.tuples(ordinary, ordinary), rows=st.lists(neighbour_rows, max_size=5))
+@example(position=(0.0, 0.0), rows=[])  # nobody heard: +0
+@example(  # two terms that cancel exactly: the sum order decides the sign of zero
+    position=(0.0, 0.0),
+    rows=[((1.0, -0.0), (0.0, 0.0), 1.0), ((-1.0, 0.0), (0.0, 0.0), 1.0)],
+)
+@example(  # three terms where a fused or reordered sum would round otherwise
+    position=(0.1, 0.2),
+    rows=[
+        ((0.3, 0.7), (1.5, 0.0), 1.0),
+        ((-2.9, 1.1), (-3.0, 0.0), 0.5),
+        ((4.0, 4.0), (2.0, 2.0), 1.0),
+    ],
+)
+@example(position=(math.nan, 0.0), rows=[((1.0, 1.0), (0.0, 0.0), 1.0)] * 2)
+@example(
+    position=(0.0, 0.0), rows=[((math.inf, 1.0), (0.0, 0.0), 1.0), ((1.0, 1.0), (0.0, 0.0), 1.0)]
+)
+@settings(max_examples=400)
+def test_consensus_over_several_neighbours_is_the_consensus_term(position, rows):
+    neighbours = [row[0] for row in rows]
+    offsets = [row[1] for row in rows]
+    weights = [row[2] for row in rows]
+    as_floats = consensus_xy(position, neighbours, offsets, weights)
+    as_array = consensus_term(
+        np.array(position),
+        np.array(neighbours, dtype=float).reshape(-1, 2),
+        np.array(offsets, dtype=float).reshape(-1, 2),
+        np.array(weights, dtype=float),
+    )
+    assert bits(as_floats) == bits(as_array)
 
 
 @given(x=anything, y=anything, max_length=positive)
@@ -131,3 +183,86 @@ def test_goal_attraction_on_floats_is_goal_attraction_on_arrays(position, goal, 
     as_floats = goal_attraction_xy(position, goal, gain, max_length)
     as_array = goal_attraction(np.array(position), np.array(goal), gain, max_length)
     assert bits(as_floats) == bits(as_array)
+
+
+#: Obstacle rows ``(x, y, radius)`` near the origin, where the vessels are drawn from, so
+#: that rows in range, out of range and exactly at its edge all occur.
+near = st.one_of(
+    st.floats(-3.0, 3.0, width=64),
+    st.sampled_from([0.0, -0.0, 1.0, -1.0, 0.5, 1e-7, -1e-7, 1e-300]),
+)
+obstacle_rows = st.tuples(near, near, st.one_of(st.just(0.0), st.floats(0.0, 2.0, width=64)))
+
+
+def assert_traditional_float_form_exact(position, rows, gain, influence_range):
+    flat = [value for row in rows for value in row]
+    as_floats = traditional_repulsion_xy(position, flat, gain, influence_range)
+    as_array = traditional_repulsion(
+        np.array(position), np.array(rows, dtype=float).reshape(-1, 3), gain, influence_range
+    )
+    if as_floats is None:  # only where Python's division raises and NumPy's gives inf/NaN
+        assert not np.all(np.isfinite(as_array)) or influence_range < 1e-150
+        return
+    assert bits(as_floats) == bits(as_array)
+
+
+@given(
+    position=st.tuples(near, near),
+    rows=st.lists(obstacle_rows, max_size=6),
+    gain=st.one_of(st.just(1.0), positive),
+    influence_range=st.one_of(st.just(1.0), st.floats(0.05, 5.0, width=64)),
+)
+@example(position=(0.0, 0.0), rows=[(0.0, 0.0, 0.0)], gain=1.0, influence_range=1.0)  # centre
+@example(position=(-0.0, 0.0), rows=[(0.0, -0.0, 0.5)], gain=1.0, influence_range=1.0)
+@example(position=(1.0, 0.0), rows=[(0.0, 0.0, 0.0)], gain=1.0, influence_range=1.0)  # edge
+@example(position=(0.5, 0.0), rows=[(0.0, 0.0, 0.5)], gain=1.0, influence_range=1.0)  # surface
+@example(position=(0.2, 0.0), rows=[(0.0, 0.0, 0.5)], gain=1.0, influence_range=1.0)  # inside
+@example(position=(1e-7, 0.0), rows=[(0.0, 0.0, 0.0)], gain=1.0, influence_range=1.0)  # floor
+@example(  # equal and opposite pushes: the sum order decides the sign of zero
+    position=(0.0, 0.0), rows=[(0.5, 0.0, 0.0), (-0.5, 0.0, 0.0)], gain=1.0, influence_range=1.0
+)
+@example(  # one in range, one beyond: the one beyond adds 0.0 * direction
+    position=(0.0, 0.0), rows=[(-2.0, -0.0, 0.0), (0.5, 0.25, 0.0)], gain=1.0, influence_range=1.0
+)
+@settings(max_examples=500)
+def test_traditional_repulsion_on_floats_is_the_array_form(position, rows, gain, influence_range):
+    assert_traditional_float_form_exact(position, rows, gain, influence_range)
+
+
+@given(
+    position=st.tuples(anything, anything),
+    rows=st.lists(st.tuples(anything, anything, anything), min_size=1, max_size=3),
+    influence_range=st.one_of(st.just(1.0), st.floats(1e-310, 1e300, width=64)),
+)
+@example(position=(math.nan, 0.0), rows=[(0.0, 0.0, 0.0)], influence_range=1.0)
+@example(position=(math.inf, 0.0), rows=[(0.0, 0.0, 0.0)], influence_range=1.0)
+@example(position=(0.0, 0.0), rows=[(0.0, 0.0, 0.0)], influence_range=1e-300)  # rho² underflows
+def test_traditional_repulsion_on_floats_is_exact_or_declines_on_any_input(
+    position, rows, influence_range
+):
+    assert_traditional_float_form_exact(position, rows, 1.0, influence_range)
+
+
+@pytest.mark.parametrize("name", sorted(LAWS.names()))
+@given(
+    position=st.tuples(near, near),
+    rows=st.lists(obstacle_rows, min_size=1, max_size=4),
+    goal=st.tuples(near, near),
+)
+@settings(max_examples=150)
+def test_every_law_with_a_float_form_gives_its_array_force(name, position, rows, goal):
+    """A law's ``force_xy``, where it has one, is its ``force`` to the last bit."""
+    law = LAWS[name]
+    force_xy = getattr(law, "force_xy", None)
+    if force_xy is None:
+        return  # the per-vessel diagram calls its array force
+    params = RepulsionParams(gain=1.0, influence_range=1.0)
+    as_floats = force_xy(position, [v for row in rows for v in row], goal, params)
+    as_array = law.force(np.array(position), np.array(rows), np.array(goal), params)
+    assert as_floats is not None
+    assert bits(as_floats) == bits(as_array)
+
+
+def test_the_paper_reference_law_has_a_float_form():
+    """The law of paper_reference.yaml; the others use their array force per vessel."""
+    assert hasattr(LAWS["traditional"], "force_xy")

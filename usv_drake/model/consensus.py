@@ -1,6 +1,7 @@
 """The first-order consensus term that keeps a follower in its formation slot."""
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -72,17 +73,50 @@ def consensus_term(
     return total
 
 
+def consensus_xy(
+    position: tuple[float, float],
+    neighbours: Sequence[tuple[float, float]],
+    relative_offsets: Sequence[tuple[float, float]],
+    weights: Sequence[float],
+) -> tuple[float, float]:
+    """:func:`consensus_term` for one follower, in Python floats, bit-identical.
+
+    The same operations in the same order: ``x * x`` is what NumPy's ``** 2`` computes,
+    ``float_ops.exp`` is NumPy's exp, and the sum starts from zero and adds one neighbour
+    at a time (``0.0 + c₁ e₁ + c₂ e₂ …``), as the array form does. The per-vessel diagram
+    calls this for every follower every step.
+
+    Args:
+        position: ``p_i``.
+        neighbours: ``p_j`` as received, one pair per neighbour.
+        relative_offsets: ``δ_j - δ_i`` for each neighbour.
+        weights: ``a_ij`` for each neighbour.
+
+    Returns:
+        ``s_i`` as ``(x, y)``; zero without neighbours.
+    """
+    px, py = position
+    total_x = total_y = 0.0
+    # Without strict=: it costs a check per call, every step; the caller passes equal lengths.
+    for (nx, ny), (ox, oy), weight in zip(neighbours, relative_offsets, weights):  # noqa: B905
+        ex = (nx - px) - ox
+        ey = (ny - py) - oy
+        coefficient = weight * (2.0 - float_ops.exp(-(ex * ex + ey * ey)))
+        total_x = total_x + coefficient * ex
+        total_y = total_y + coefficient * ey
+    return total_x, total_y
+
+
 def one_neighbour_term(
     position: tuple[float, float],
     neighbour: tuple[float, float],
     relative_offset: tuple[float, float],
     weight: float,
 ) -> tuple[float, float]:
-    """:func:`consensus_term` for one follower with one neighbour, in Python floats.
+    """:func:`consensus_xy` for one neighbour, without its loop (the common case).
 
-    The same operations in the same order (``x * x`` is what NumPy's ``** 2`` computes, and
-    the sum over one neighbour starts from zero: ``0.0 + c · e``), so the result is
-    bit-identical; the per-vessel diagram calls this for the common case of one neighbour.
+    The same operations in the same order (the sum over one neighbour starts from zero:
+    ``0.0 + c · e``), so the result is bit-identical to :func:`consensus_term`'s.
 
     Args:
         position: ``p_i``.

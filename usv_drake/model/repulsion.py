@@ -1,5 +1,7 @@
 """Obstacle repulsion laws and their potentials (paper Eq. 16-17, 20-21 and 22)."""
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -93,6 +95,57 @@ def traditional_repulsion(
     for j in range(terms.shape[-2]):
         force = force + terms[..., j, :]
     return force
+
+
+def traditional_repulsion_xy(
+    position: tuple[float, float],
+    obstacles: Sequence[float],
+    gain: float,
+    influence_range: float,
+) -> tuple[float, float] | None:
+    """:func:`traditional_repulsion` on one vessel in Python floats, bit-identical.
+
+    The same IEEE operations in the same order, obstacle by obstacle (``np.sqrt`` is
+    correctly rounded, as ``math.sqrt``; an obstacle out of the influence range adds
+    ``0.0 · direction``, as the array form's ``np.where`` does). The per-vessel diagram
+    calls it whenever a sensor reports something, where a NumPy call per tiny operation
+    would cost far more than the arithmetic.
+
+    Args:
+        position: The vessel's position ``(x, y)``.
+        obstacles: The rows ``(x, y, radius)`` one after another, flat:
+            ``[x₁, y₁, r₁, x₂, …]``.
+        gain: ``k``.
+        influence_range: ``ρ₀`` (m).
+
+    Returns:
+        The force as ``(x, y)``, or None where a division by zero would raise in Python
+        (NumPy returns infinity there; call :func:`traditional_repulsion`).
+    """
+    px, py = position
+    floor = _distance_floor(influence_range)
+    force_x = force_y = 0.0
+    try:
+        inverse_range = 1.0 / influence_range
+        for row in range(0, len(obstacles), 3):
+            dx = px - obstacles[row]
+            dy = py - obstacles[row + 1]
+            centre_distance = math.sqrt(dx * dx + dy * dy)
+            if centre_distance == 0.0:  # no direction: push along +x
+                dx, dy, length = 1.0, 0.0, 1.0
+            else:
+                length = centre_distance
+            distance = centre_distance - obstacles[row + 2]
+            if distance <= influence_range:
+                rho = distance if (distance > floor or distance != distance) else floor
+                scale = gain * ((1.0 / rho - inverse_range) / (rho * rho * length))
+            else:
+                scale = 0.0
+            force_x = force_x + scale * dx
+            force_y = force_y + scale * dy
+    except ZeroDivisionError:
+        return None
+    return force_x, force_y
 
 
 def traditional_repulsion_potential(
@@ -316,6 +369,11 @@ class RepulsionLaw(Protocol):
 
     The force returns shape ``(..., 2)``, the potential shape ``(...)``.
 
+    A law may also have ``force_xy(position, obstacles, goal, params)``: its force on one
+    vessel in Python floats (``position`` and ``goal`` as ``(x, y)``, ``obstacles`` the
+    rows flat), bit-identical to ``force``, returning ``(x, y)`` or None where it cannot
+    be (the caller then calls ``force``). The per-vessel diagram uses it when present.
+
     Attributes:
         name: The name scenarios use (``avoidance.law``).
     """
@@ -346,6 +404,10 @@ class TraditionalLaw(_ForceAndPotential):
     def force(self, position, obstacles, goal, params, mask=None) -> np.ndarray:
         """:func:`traditional_repulsion` with ``k`` and ``ρ₀`` from ``params``."""
         return traditional_repulsion(position, obstacles, params.gain, params.influence_range, mask)
+
+    def force_xy(self, position, obstacles, goal, params) -> tuple[float, float] | None:
+        """:func:`traditional_repulsion_xy`: ``force`` for one vessel, in Python floats."""
+        return traditional_repulsion_xy(position, obstacles, params.gain, params.influence_range)
 
     def potential(self, position, obstacles, goal, params, mask=None) -> np.ndarray:
         """:func:`traditional_repulsion_potential` with ``k`` and ``ρ₀`` from ``params``."""

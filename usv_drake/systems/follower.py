@@ -6,13 +6,21 @@ import numpy as np
 from pydrake.common.value import Value
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from usv_drake.model import ESCAPES, RepulsionParams, confine, consensus_term, repulsion, saturate
-from usv_drake.model.consensus import one_neighbour_term, saturate_xy
+from usv_drake.model import (
+    ESCAPES,
+    LAWS,
+    RepulsionParams,
+    confine,
+    consensus_term,
+    repulsion,
+    saturate,
+)
+from usv_drake.model.consensus import consensus_xy, one_neighbour_term, saturate_xy
 from usv_drake.model.limits import confine_axis
 from usv_drake.systems.comm_link import MESSAGE_SIZE
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.ports import input_view
-from usv_drake.systems.sensor import unpack_detections
+from usv_drake.systems.sensor import DETECTION_SIZE, unpack_detections
 
 
 @dataclass(frozen=True)
@@ -90,19 +98,19 @@ class FollowerController(LeafSystem):
         self._relative_offsets = neighbour_offsets - offset
         self._weights = np.array(params.neighbour_weights, dtype=float)
         self._goal = np.array(params.goal, dtype=float)
-        # The float form of the law (see _one_neighbour_command) needs these as floats.
-        self._one_neighbour = None
-        if len(params.neighbour_names) == 1:
-            self._one_neighbour = (
-                tuple(self._relative_offsets[0].tolist()),
-                float(self._weights[0]),
-                params.saturation_length,
-                params.leader_feedforward,
-                params.consensus_gain,
-                params.repulsion_weight,
-                params.max_speed,
-                params.max_acceleration * params.time_step,  # as confine computes it
-            )
+        # The float form of the law (see _float_command) needs these as floats.
+        self._float_offsets = [tuple(row) for row in self._relative_offsets.tolist()]
+        self._float_weights = self._weights.tolist()
+        self._float_gains = (
+            params.saturation_length,
+            params.leader_feedforward,
+            params.consensus_gain,
+            params.repulsion_weight,
+            params.max_speed,
+            params.max_acceleration * params.time_step,  # as confine computes it
+        )
+        self._goal_xy = tuple(self._goal.tolist())
+        self._force_xy = getattr(LAWS[params.law], "force_xy", None)
         self.state_port = self.DeclareVectorInputPort("state", STATE_SIZE)
         self.leader_state_port = self.DeclareVectorInputPort("leader_state", STATE_SIZE)
         self.obstacles_port = self.DeclareVectorInputPort("obstacles", sensor_size)
@@ -110,6 +118,7 @@ class FollowerController(LeafSystem):
             self.DeclareVectorInputPort(name, MESSAGE_SIZE) for name in params.neighbour_names
         ]
         self._messages_buffer = np.zeros((len(self.neighbour_ports), MESSAGE_SIZE))
+        self._single = self.neighbour_ports[0] if len(self.neighbour_ports) == 1 else None
         inputs = [self.state_port, self.leader_state_port, self.obstacles_port]
         prerequisites = {port.ticket() for port in inputs + self.neighbour_ports}
         self._escape_index = None
@@ -164,25 +173,32 @@ class FollowerController(LeafSystem):
         limited = confine(velocity, ideal, p.max_speed, p.max_acceleration, p.time_step)
         return limited + push, ideal, push
 
-    def _one_neighbour_command(self, context) -> tuple[float, float] | None:
-        """:meth:`_plain_command`'s command in Python floats, for one delivered neighbour.
+    def _float_command(self, context) -> tuple[float, float]:
+        """:meth:`_plain_command`'s command in Python floats, bit-identical.
 
-        The common case of the per-vessel diagram, evaluated for every follower every step:
-        the float forms of the laws round as their array forms, so the command is
-        bit-identical, without the cost of a NumPy call per tiny operation. The repulsion
-        is the law's array function itself, called only when something is in range.
-
-        Returns:
-            The command, or None when the case is not this one (a lost message).
+        The case of the per-vessel diagram without a follower escape, evaluated for every
+        follower every step: the float forms of the laws round as their array forms, so
+        the command is the same to the last bit, without the cost of a NumPy call per tiny
+        operation. A law without a float form (``force_xy``) is called as its array
+        function, only when something is in range.
         """
-        message = self.neighbour_ports[0].EvalBasicVector(context)
-        if not message[STATE_SIZE] > 0.5:  # lost (or NaN): the general path drops it
-            return None
-        offset, weight, d_max, k_0, gamma, beta, max_speed, step = self._one_neighbour
+        d_max, k_0, gamma, beta, max_speed, step = self._float_gains
         state = self.state_port.EvalBasicVector(context)
         position = state[0], state[1]
-        s = one_neighbour_term(position, (message[0], message[1]), offset, weight)
-        sx, sy = saturate_xy(s[0], s[1], d_max)
+        if self._single is not None:  # one neighbour, the usual case: no lists
+            message = self._single.EvalBasicVector(context)
+            if message[STATE_SIZE] > 0.5:
+                sx, sy = one_neighbour_term(
+                    position,
+                    (message[0], message[1]),
+                    self._float_offsets[0],
+                    self._float_weights[0],
+                )
+            else:  # lost (or NaN-flagged): nothing to agree with
+                sx, sy = consensus_xy(position, (), (), ())
+        else:
+            sx, sy = self._several_neighbours_term(context, position)
+        sx, sy = saturate_xy(sx, sy, d_max)
         leader = self.leader_state_port.EvalBasicVector(context)
         ideal_x = k_0 * leader[3] + gamma * sx
         ideal_y = k_0 * leader[4] + gamma * sy
@@ -190,13 +206,38 @@ class FollowerController(LeafSystem):
         if reading[0] == 0.0:
             push_x = push_y = beta * 0.0  # repulsion() of nothing is +0
         else:
-            p = self._params
-            obstacles = unpack_detections(reading.value())
-            force = repulsion(p.law, np.array(position), obstacles, self._goal, p.repulsion)
-            push_x, push_y = (beta * force).tolist()
+            push_x, push_y = self._float_push(position, reading, beta)
         command_x = confine_axis(state[3], ideal_x, max_speed, step) + push_x
         command_y = confine_axis(state[4], ideal_y, max_speed, step) + push_y
         return command_x, command_y
+
+    def _several_neighbours_term(self, context, position) -> tuple[float, float]:
+        """The consensus term over the delivered messages, in floats (any number of them)."""
+        received, delivered = [], []
+        for row, port in enumerate(self.neighbour_ports):
+            message = port.EvalBasicVector(context)
+            if message[STATE_SIZE] > 0.5:  # a lost (or NaN-flagged) message is dropped
+                received.append((message[0], message[1]))
+                delivered.append(row)
+        offsets, weights = self._float_offsets, self._float_weights
+        if len(delivered) < len(offsets):
+            offsets = [offsets[row] for row in delivered]
+            weights = [weights[row] for row in delivered]
+        return consensus_xy(position, received, offsets, weights)
+
+    def _float_push(self, position, reading, beta: float) -> tuple[float, float]:
+        """``β F_rep`` of what the sensor reports, as ``(x, y)``."""
+        p = self._params
+        if self._force_xy is not None:
+            count = int(reading[0])
+            flat = reading.value()[1 : 1 + DETECTION_SIZE * count].tolist()
+            force = self._force_xy(position, flat, self._goal_xy, p.repulsion)
+            if force is not None:
+                return beta * force[0], beta * force[1]
+        obstacles = unpack_detections(reading.value())
+        force = repulsion(p.law, np.array(position), obstacles, self._goal, p.repulsion)
+        push_x, push_y = (beta * force).tolist()
+        return push_x, push_y
 
     def _escaping_command(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The command after the tangent escape, the consensus velocity and the repulsion."""
@@ -220,13 +261,9 @@ class FollowerController(LeafSystem):
 
     def _calc_command(self, context, output) -> None:
         if self._plan is None:
-            if self._one_neighbour is not None:
-                command = self._one_neighbour_command(context)
-                if command is not None:
-                    output.SetAtIndex(0, command[0])
-                    output.SetAtIndex(1, command[1])
-                    return
-            output.set_value(self._plain_command(context)[0])
+            command_x, command_y = self._float_command(context)
+            output.SetAtIndex(0, command_x)
+            output.SetAtIndex(1, command_y)
         else:
             output.set_value(self._plan.Eval(context)[0])
 

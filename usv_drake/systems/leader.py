@@ -7,11 +7,11 @@ import numpy as np
 from pydrake.common.value import Value
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from usv_drake.model import ESCAPES, RepulsionParams, goal_attraction, repulsion
+from usv_drake.model import ESCAPES, LAWS, RepulsionParams, goal_attraction, repulsion
 from usv_drake.model.attraction import goal_attraction_xy
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.ports import input_view
-from usv_drake.systems.sensor import unpack_detections
+from usv_drake.systems.sensor import DETECTION_SIZE, unpack_detections
 
 
 @dataclass(frozen=True)
@@ -93,6 +93,7 @@ class LeaderController(LeafSystem):
         self._params = params
         self._goal = np.array(params.goal, dtype=float)
         self._goal_xy = tuple(self._goal.tolist())
+        self._force_xy = getattr(LAWS[params.law], "force_xy", None)
         self._escape = escape = ESCAPES[params.escape]
         self.state_port = self.DeclareVectorInputPort("state", STATE_SIZE)
         self.obstacles_port = self.DeclareVectorInputPort("obstacles", sensor_size)
@@ -144,21 +145,29 @@ class LeaderController(LeafSystem):
 
         The common case, evaluated every step: the float form of the attraction rounds as
         its array form, so the decision is bit-identical to :meth:`_decide`'s, without a
-        NumPy call per tiny operation. The repulsion is the law's array function itself,
-        called only when something is in range. A stalled command (every axis within the
-        stall speed) goes to :meth:`_decide`, which knows the escape.
+        NumPy call per tiny operation. The repulsion is the law's float form
+        (``force_xy``), or its array function for a law without one, called only when
+        something is in range. A stalled command (every axis within the stall speed) goes
+        to :meth:`_decide`, which knows the escape.
         """
         p = self._params
         state = self.state_port.EvalBasicVector(context)
         position = state[0], state[1]
         attraction = goal_attraction_xy(position, self._goal_xy, p.goal_gain, p.saturation_length)
         reading = self.obstacles_port.EvalBasicVector(context)
+        beta = p.repulsion_weight
         if reading[0] == 0.0:
-            push = (p.repulsion_weight * 0.0,) * 2  # repulsion() of nothing is +0
+            push = beta * 0.0, beta * 0.0  # repulsion() of nothing is +0
         else:
-            obstacles = unpack_detections(reading.value())
-            force = repulsion(p.law, np.array(position), obstacles, self._goal, p.repulsion)
-            push = tuple((p.repulsion_weight * force).tolist())
+            force = None
+            if self._force_xy is not None:
+                flat = reading.value()[1 : 1 + DETECTION_SIZE * int(reading[0])].tolist()
+                force = self._force_xy(position, flat, self._goal_xy, p.repulsion)
+            if force is None:  # no float form, or it cannot be exact here
+                obstacles = unpack_detections(reading.value())
+                force = repulsion(p.law, np.array(position), obstacles, self._goal, p.repulsion)
+                force = force.tolist()
+            push = beta * force[0], beta * force[1]
         command = attraction[0] + push[0], attraction[1] + push[1]
         stall = p.stall_speed
         if self._escape.draws_per_kick and abs(command[0]) <= stall and abs(command[1]) <= stall:
