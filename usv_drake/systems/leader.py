@@ -1,5 +1,6 @@
 """The leader's controller: goal attraction, obstacle repulsion, and the trap escape."""
 
+import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -94,6 +95,8 @@ class LeaderController(LeafSystem):
         self._goal = np.array(params.goal, dtype=float)
         self._goal_xy = tuple(self._goal.tolist())
         self._force_xy = getattr(LAWS[params.law], "force_xy", None)
+        # Below this saturated goal distance a stall is surely no trap (see _plain_decision).
+        self._trap_length = params.min_goal_distance * (1.0 - 1e-9)
         self._escape = escape = ESCAPES[params.escape]
         self.state_port = self.DeclareVectorInputPort("state", STATE_SIZE)
         self.obstacles_port = self.DeclareVectorInputPort("obstacles", sensor_size)
@@ -171,9 +174,13 @@ class LeaderController(LeafSystem):
         command = attraction[0] + push[0], attraction[1] + push[1]
         stall = p.stall_speed
         if self._escape.draws_per_kick and abs(command[0]) <= stall and abs(command[1]) <= stall:
-            # Stalled; a trap only while the goal is far (at the goal the leader stalls too).
-            distance = float(np.linalg.norm(self._goal - np.array(position)))
-            if min(distance, p.saturation_length) > p.min_goal_distance:
+            # Stalled; a trap only while the goal is far (at the goal the leader stalls too,
+            # every step once there). _decide measures the distance with np.linalg.norm,
+            # which may round an ulp away from this √: near the threshold or beyond it, it
+            # decides; clearly within it, this is no trap either way.
+            dx, dy = self._goal_xy[0] - position[0], self._goal_xy[1] - position[1]
+            length = min(math.sqrt(dx * dx + dy * dy), p.saturation_length)
+            if not length < self._trap_length:
                 return None
         return LeaderDecision(command, False, position, attraction, push)
 
