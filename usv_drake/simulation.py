@@ -167,6 +167,9 @@ def simulate(
     # The monitor runs after every step: it does only what this run needs (a handful of
     # NumPy calls on the flat 5N state; the divergence test is one reduction).
     leader_xy = slice(STATE_SIZE * leader, STATE_SIZE * leader + 2)
+    # One status object for every step that goes on: making a new one each step costs more
+    # than the divergence test (Drake copies the value it is given).
+    carry_on = EventStatus.Succeeded()
 
     def monitor(context) -> EventStatus:
         if bar.enabled:
@@ -181,7 +184,7 @@ def simulate(
                 return EventStatus.ReachedTermination(diagram, "the fleet reached its slots")
         elif stop_at_goal and np.linalg.norm(flat[leader_xy] - goal) < scenario.goal_tolerance:
             return EventStatus.ReachedTermination(diagram, "the leader reached the goal")
-        return EventStatus.Succeeded()
+        return carry_on
 
     simulator.set_monitor(monitor)
     if meshcat is not None:
