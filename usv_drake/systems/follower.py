@@ -135,8 +135,10 @@ class FollowerController(LeafSystem):
                 "plan", ValueProducer(allocate=Value[object], calc=self._calc_plan), prerequisites
             )
             prerequisites = {self._plan.ticket()}
+        # Without a follower escape the command is the float path's, computed directly.
+        calc = self._calc_command if self._plan is not None else self._calc_float_command
         self.command_port = self.DeclareVectorOutputPort(
-            "velocity_command", 2, self._calc_command, prerequisites_of_calc=prerequisites
+            "velocity_command", 2, calc, prerequisites_of_calc=prerequisites
         )
         if self._escape is not None:
             self.escape_state_port = self.DeclareStateOutputPort("escape_state", self._escape_index)
@@ -259,13 +261,13 @@ class FollowerController(LeafSystem):
     def _calc_plan(self, context, value) -> None:
         value.set_value(self._escaping_command(context))
 
+    def _calc_float_command(self, context, output) -> None:
+        command_x, command_y = self._float_command(context)
+        output.SetAtIndex(0, command_x)
+        output.SetAtIndex(1, command_y)
+
     def _calc_command(self, context, output) -> None:
-        if self._plan is None:
-            command_x, command_y = self._float_command(context)
-            output.SetAtIndex(0, command_x)
-            output.SetAtIndex(1, command_y)
-        else:
-            output.set_value(self._plan.Eval(context)[0])
+        output.set_value(self._plan.Eval(context)[0])
 
     def _update_escape(self, context, discrete_state) -> None:
         p = self._params

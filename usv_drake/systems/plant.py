@@ -10,6 +10,8 @@ from usv_drake.model.limits import confine_axis
 #: The state of every vessel plant: ``[x, y, θ, vx, vy]``.
 STATE_SIZE = 5
 
+_atan2 = math.atan2  # a global, not an attribute lookup, in the update run every step
+
 
 class UsvPlant(LeafSystem):
     """Kinematic vessel with a periodic discrete update.
@@ -42,6 +44,7 @@ class UsvPlant(LeafSystem):
         self._max_acceleration = max_acceleration
         self._time_step = time_step
         self._step = max_acceleration * time_step  # as confine computes it
+        self._limits = max_speed, self._step, time_step  # one attribute read per update
         x, y, theta = (float(v) for v in initial_pose)
         state_index = self.DeclareDiscreteState(BasicVector([x, y, theta, 0.0, 0.0]))
         self.command_port = self.DeclareVectorInputPort("velocity_command", 2)
@@ -54,12 +57,12 @@ class UsvPlant(LeafSystem):
         # cost per NumPy call dwarfs the arithmetic.
         state = context.get_discrete_state_vector()
         command = self.command_port.EvalBasicVector(context)
-        vx = confine_axis(state[3], command[0], self._max_speed, self._step)
-        vy = confine_axis(state[4], command[1], self._max_speed, self._step)
-        dt = self._time_step
+        max_speed, step, dt = self._limits
+        vx = confine_axis(state[3], command[0], max_speed, step)
+        vy = confine_axis(state[4], command[1], max_speed, step)
         out = discrete_state.get_mutable_vector()
         out.SetAtIndex(0, state[0] + dt * vx)
         out.SetAtIndex(1, state[1] + dt * vy)
-        out.SetAtIndex(2, math.atan2(vy, vx))
+        out.SetAtIndex(2, _atan2(vy, vx))
         out.SetAtIndex(3, vx)
         out.SetAtIndex(4, vy)
