@@ -26,7 +26,7 @@ from usv_drake.model import (
 )
 from usv_drake.model.attraction import goal_attraction_xy
 from usv_drake.model.consensus import consensus_xy, one_neighbour_term, saturate_xy
-from usv_drake.model.limits import confine_axis
+from usv_drake.model.limits import confine_xy
 from usv_drake.model.repulsion import traditional_repulsion_xy
 
 #: Any float64, NaN and infinities included.
@@ -80,26 +80,23 @@ def test_unary_float_ops_round_as_numpy_arrays(name, array_form, values):
     assert bits(one_by_one) == bits(array_form(np.array(values)))
 
 
-@given(velocity=ordinary, command=anything, max_speed=positive, acceleration=positive)
-@example(velocity=0.0, command=-0.0, max_speed=1.0, acceleration=1.0)
-@example(velocity=-0.0, command=0.0, max_speed=1.0, acceleration=1.0)
-@example(velocity=0.45, command=0.5, max_speed=0.5, acceleration=0.5)
-@example(velocity=0.5, command=0.5, max_speed=0.5, acceleration=0.5)
-@example(velocity=math.nan, command=0.1, max_speed=0.5, acceleration=0.5)
-def test_confine_axis_is_confine_on_arrays(velocity, command, max_speed, acceleration):
+@given(
+    velocity=st.tuples(ordinary, ordinary),
+    command=st.tuples(anything, anything),
+    max_speed=positive,
+    acceleration=positive,
+)
+@example(velocity=(0.0, -0.0), command=(-0.0, 0.0), max_speed=1.0, acceleration=1.0)
+@example(velocity=(-0.0, 0.0), command=(0.0, -0.0), max_speed=1.0, acceleration=1.0)
+@example(velocity=(0.45, -0.45), command=(0.5, -0.5), max_speed=0.5, acceleration=0.5)
+@example(velocity=(0.5, 0.05), command=(0.5, -0.0), max_speed=0.5, acceleration=0.5)
+@example(velocity=(0.05, 0.0), command=(0.0, math.nan), max_speed=0.5, acceleration=0.5)
+@example(velocity=(math.nan, 0.1), command=(0.1, math.inf), max_speed=0.5, acceleration=0.5)
+def test_confine_on_floats_is_confine_on_arrays(velocity, command, max_speed, acceleration):
     time_step = 0.1
     step = acceleration * time_step
-    as_floats = [
-        confine_axis(velocity, command, max_speed, step),
-        confine_axis(-velocity, -command, max_speed, step),
-    ]
-    as_array = confine(
-        np.array([velocity, -velocity]),
-        np.array([command, -command]),
-        max_speed,
-        acceleration,
-        time_step,
-    )
+    as_floats = confine_xy(*velocity, *command, max_speed, step)
+    as_array = confine(np.array(velocity), np.array(command), max_speed, acceleration, time_step)
     assert bits(as_floats) == bits(as_array)
 
 

@@ -174,7 +174,8 @@ def simulate(
     def monitor(context) -> EventStatus:
         if bar.enabled:
             bar.update(round(context.get_time() / dt))
-        flat = fleet_state.Eval(fleet_state_context)
+        # A view of Drake's value, not a copy: it is read here, before the context changes.
+        flat = fleet_state.EvalBasicVector(fleet_state_context).value()
         if not np.abs(flat).max() < SANE_BOUND:  # also true for NaN (max propagates it)
             _raise_diverged(flat.reshape(-1, STATE_SIZE), names, context.get_time(), dt)
         if until_fleet_arrives:

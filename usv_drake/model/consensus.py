@@ -146,5 +146,6 @@ def saturate_xy(x: float, y: float, max_length: float) -> tuple[float, float]:
     """
     length = math.sqrt(x * x + y * y)  # correctly rounded, as np.sqrt
     safe = 1.0 if length == 0.0 else length
-    shortened = float_ops.minimum(length, max_length)
+    # float_ops.minimum(length, max_length), written out: this runs per follower per step.
+    shortened = length if (length < max_length or length != length) else max_length
     return shortened * x / safe, shortened * y / safe

@@ -32,25 +32,35 @@ def confine(
     return np.minimum(np.maximum(limited, -max_speed), max_speed)
 
 
-def confine_axis(velocity: float, command: float, max_speed: float, step: float) -> float:
-    """:func:`confine` on one axis of one vessel, in Python floats, bit-identical.
+def confine_xy(
+    vx: float, vy: float, ux: float, uy: float, max_speed: float, step: float
+) -> tuple[float, float]:
+    """:func:`confine` of one vessel in Python floats, bit-identical.
 
-    The per-vessel diagram calls this twice per vessel per step, so the four
-    ``float_ops.maximum``/``minimum`` of ``confine(..., ops=float_ops)`` are written out
-    here (a NaN command stays NaN; on a tie of zeros the second operand wins, as in NumPy).
+    The per-vessel diagram calls this for every plant and follower every step, so
+    ``np.minimum(np.maximum(…))`` is written out, the same four steps for each axis (a
+    NaN command stays NaN; on a tie of zeros the second operand wins, as in NumPy).
 
     Args:
-        velocity: The current velocity on this axis (m/s).
-        command: The requested one.
+        vx: The current velocity's first axis (m/s).
+        vy: Its second axis.
+        ux: The requested velocity's first axis.
+        uy: Its second axis.
         max_speed: Speed limit (m/s).
         step: ``max_acceleration · time_step``, computed once by the caller (m/s).
 
     Returns:
-        The confined velocity on this axis.
+        The confined velocity as ``(x, y)``.
     """
-    low = velocity - step
-    value = command if (command > low or command != command) else low
-    high = velocity + step
+    low = vx - step
+    value = ux if (ux > low or ux != ux) else low
+    high = vx + step
     value = value if (value < high or value != value) else high
     value = value if (value > -max_speed or value != value) else -max_speed
-    return value if (value < max_speed or value != value) else max_speed
+    x = value if (value < max_speed or value != value) else max_speed
+    low = vy - step
+    value = uy if (uy > low or uy != uy) else low
+    high = vy + step
+    value = value if (value < high or value != value) else high
+    value = value if (value > -max_speed or value != value) else -max_speed
+    return x, value if (value < max_speed or value != value) else max_speed

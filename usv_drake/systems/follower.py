@@ -16,7 +16,7 @@ from usv_drake.model import (
     saturate,
 )
 from usv_drake.model.consensus import consensus_xy, one_neighbour_term, saturate_xy
-from usv_drake.model.limits import confine_axis
+from usv_drake.model.limits import confine_xy
 from usv_drake.systems.comm_link import MESSAGE_SIZE
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.ports import input_view
@@ -209,9 +209,8 @@ class FollowerController(LeafSystem):
             push_x = push_y = beta * 0.0  # repulsion() of nothing is +0
         else:
             push_x, push_y = self._float_push(position, reading, beta)
-        command_x = confine_axis(state[3], ideal_x, max_speed, step) + push_x
-        command_y = confine_axis(state[4], ideal_y, max_speed, step) + push_y
-        return command_x, command_y
+        limited_x, limited_y = confine_xy(state[3], state[4], ideal_x, ideal_y, max_speed, step)
+        return limited_x + push_x, limited_y + push_y
 
     def _several_neighbours_term(self, context, position) -> tuple[float, float]:
         """The consensus term over the delivered messages, in floats (any number of them)."""

@@ -5,7 +5,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from usv_drake.model.limits import confine_axis
+from usv_drake.model.limits import confine_xy
 
 #: The state of every vessel plant: ``[x, y, θ, vx, vy]``.
 STATE_SIZE = 5
@@ -58,8 +58,7 @@ class UsvPlant(LeafSystem):
         state = context.get_discrete_state_vector()
         command = self.command_port.EvalBasicVector(context)
         max_speed, step, dt = self._limits
-        vx = confine_axis(state[3], command[0], max_speed, step)
-        vy = confine_axis(state[4], command[1], max_speed, step)
+        vx, vy = confine_xy(state[3], state[4], command[0], command[1], max_speed, step)
         out = discrete_state.get_mutable_vector()
         out.SetAtIndex(0, state[0] + dt * vx)
         out.SetAtIndex(1, state[1] + dt * vy)
