@@ -132,8 +132,8 @@ def _array_paths(monkeypatch) -> None:
     """Makes the controllers compute every command with their array paths."""
     monkeypatch.setattr(
         FollowerController,
-        "_float_command",
-        lambda self, context: tuple(self._plain_command(context)[0].tolist()),
+        "_calc_float_command",
+        lambda self, context, output: output.set_value(self._plain_command(context)[0]),
     )
     monkeypatch.setattr(LeaderController, "_plain_decision", lambda self, context: None)
 

@@ -118,7 +118,18 @@ class FollowerController(LeafSystem):
             self.DeclareVectorInputPort(name, MESSAGE_SIZE) for name in params.neighbour_names
         ]
         self._messages_buffer = np.zeros((len(self.neighbour_ports), MESSAGE_SIZE))
-        self._single = self.neighbour_ports[0] if len(self.neighbour_ports) == 1 else None
+        # Everything the float path reads, in one tuple: an attribute of a Drake system
+        # costs twice a plain object's, and the path runs per follower per step.
+        single = None
+        if len(self.neighbour_ports) == 1:
+            single = self.neighbour_ports[0], self._float_offsets[0], self._float_weights[0]
+        self._float_inputs = (
+            self.state_port,
+            self.leader_state_port,
+            self.obstacles_port,
+            single,
+            *self._float_gains,
+        )
         inputs = [self.state_port, self.leader_state_port, self.obstacles_port]
         prerequisites = {port.ticket() for port in inputs + self.neighbour_ports}
         self._escape_index = None
@@ -175,7 +186,7 @@ class FollowerController(LeafSystem):
         limited = confine(velocity, ideal, p.max_speed, p.max_acceleration, p.time_step)
         return limited + push, ideal, push
 
-    def _float_command(self, context) -> tuple[float, float]:
+    def _calc_float_command(self, context, output) -> None:
         """:meth:`_plain_command`'s command in Python floats, bit-identical.
 
         The case of the per-vessel diagram without a follower escape, evaluated for every
@@ -184,33 +195,41 @@ class FollowerController(LeafSystem):
         operation. A law without a float form (``force_xy``) is called as its array
         function, only when something is in range.
         """
-        d_max, k_0, gamma, beta, max_speed, step = self._float_gains
-        state = self.state_port.EvalBasicVector(context)
+        (
+            state_port,
+            leader_port,
+            obstacles_port,
+            single,
+            d_max,
+            k_0,
+            gamma,
+            beta,
+            max_speed,
+            step,
+        ) = self._float_inputs
+        state = state_port.EvalBasicVector(context)
         position = state[0], state[1]
-        if self._single is not None:  # one neighbour, the usual case: no lists
-            message = self._single.EvalBasicVector(context)
+        if single is not None:  # one neighbour, the usual case: no lists
+            port, offset, weight = single
+            message = port.EvalBasicVector(context)
             if message[STATE_SIZE] > 0.5:
-                sx, sy = one_neighbour_term(
-                    position,
-                    (message[0], message[1]),
-                    self._float_offsets[0],
-                    self._float_weights[0],
-                )
+                sx, sy = one_neighbour_term(position, (message[0], message[1]), offset, weight)
             else:  # lost (or NaN-flagged): nothing to agree with
                 sx, sy = consensus_xy(position, (), (), ())
         else:
             sx, sy = self._several_neighbours_term(context, position)
         sx, sy = saturate_xy(sx, sy, d_max)
-        leader = self.leader_state_port.EvalBasicVector(context)
+        leader = leader_port.EvalBasicVector(context)
         ideal_x = k_0 * leader[3] + gamma * sx
         ideal_y = k_0 * leader[4] + gamma * sy
-        reading = self.obstacles_port.EvalBasicVector(context)
+        reading = obstacles_port.EvalBasicVector(context)
         if reading[0] == 0.0:
             push_x = push_y = beta * 0.0  # repulsion() of nothing is +0
         else:
             push_x, push_y = self._float_push(position, reading, beta)
         limited_x, limited_y = confine_xy(state[3], state[4], ideal_x, ideal_y, max_speed, step)
-        return limited_x + push_x, limited_y + push_y
+        output.SetAtIndex(0, limited_x + push_x)
+        output.SetAtIndex(1, limited_y + push_y)
 
     def _several_neighbours_term(self, context, position) -> tuple[float, float]:
         """The consensus term over the delivered messages, in floats (any number of them)."""
@@ -259,11 +278,6 @@ class FollowerController(LeafSystem):
 
     def _calc_plan(self, context, value) -> None:
         value.set_value(self._escaping_command(context))
-
-    def _calc_float_command(self, context, output) -> None:
-        command_x, command_y = self._float_command(context)
-        output.SetAtIndex(0, command_x)
-        output.SetAtIndex(1, command_y)
 
     def _calc_command(self, context, output) -> None:
         output.set_value(self._plan.Eval(context)[0])

@@ -44,20 +44,22 @@ class UsvPlant(LeafSystem):
         self._max_acceleration = max_acceleration
         self._time_step = time_step
         self._step = max_acceleration * time_step  # as confine computes it
-        self._limits = max_speed, self._step, time_step  # one attribute read per update
         x, y, theta = (float(v) for v in initial_pose)
         state_index = self.DeclareDiscreteState(BasicVector([x, y, theta, 0.0, 0.0]))
         self.command_port = self.DeclareVectorInputPort("velocity_command", 2)
         self.state_port = self.DeclareStateOutputPort("state", state_index)
+        # What the update reads, in one tuple: an attribute of a Drake system costs twice a
+        # plain object's, and the update runs per vessel per step.
+        self._update_inputs = self.command_port, max_speed, self._step, time_step
         self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
 
     def _update(self, context, discrete_state) -> None:
         # One vessel, every step: Python floats through the law's float form (the same
         # rounding as its array form) and element access instead of tiny arrays, whose
         # cost per NumPy call dwarfs the arithmetic.
+        command_port, max_speed, step, dt = self._update_inputs
         state = context.get_discrete_state_vector()
-        command = self.command_port.EvalBasicVector(context)
-        max_speed, step, dt = self._limits
+        command = command_port.EvalBasicVector(context)
         vx, vy = confine_xy(state[3], state[4], command[0], command[1], max_speed, step)
         out = discrete_state.get_mutable_vector()
         out.SetAtIndex(0, state[0] + dt * vx)
