@@ -167,11 +167,15 @@ def simulate(
     # The monitor runs after every step: it does only what this run needs (a handful of
     # NumPy calls on the flat 5N state; the divergence test is one reduction).
     leader_xy = slice(STATE_SIZE * leader, STATE_SIZE * leader + 2)
+    # One status object for every step that goes on: making a new one each step costs more
+    # than the divergence test (Drake copies the value it is given).
+    carry_on = EventStatus.Succeeded()
 
     def monitor(context) -> EventStatus:
         if bar.enabled:
             bar.update(round(context.get_time() / dt))
-        flat = fleet_state.Eval(fleet_state_context)
+        # A view of Drake's value, not a copy: it is read here, before the context changes.
+        flat = fleet_state.EvalBasicVector(fleet_state_context).value()
         if not np.abs(flat).max() < SANE_BOUND:  # also true for NaN (max propagates it)
             _raise_diverged(flat.reshape(-1, STATE_SIZE), names, context.get_time(), dt)
         if until_fleet_arrives:
@@ -181,7 +185,7 @@ def simulate(
                 return EventStatus.ReachedTermination(diagram, "the fleet reached its slots")
         elif stop_at_goal and np.linalg.norm(flat[leader_xy] - goal) < scenario.goal_tolerance:
             return EventStatus.ReachedTermination(diagram, "the leader reached the goal")
-        return EventStatus.Succeeded()
+        return carry_on
 
     simulator.set_monitor(monitor)
     if meshcat is not None:

@@ -5,10 +5,12 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from usv_drake.model.limits import confine_axis
+from usv_drake.model.limits import confine_xy
 
 #: The state of every vessel plant: ``[x, y, θ, vx, vy]``.
 STATE_SIZE = 5
+
+_atan2 = math.atan2  # a global, not an attribute lookup, in the update run every step
 
 
 class UsvPlant(LeafSystem):
@@ -46,20 +48,22 @@ class UsvPlant(LeafSystem):
         state_index = self.DeclareDiscreteState(BasicVector([x, y, theta, 0.0, 0.0]))
         self.command_port = self.DeclareVectorInputPort("velocity_command", 2)
         self.state_port = self.DeclareStateOutputPort("state", state_index)
+        # What the update reads, in one tuple: an attribute of a Drake system costs twice a
+        # plain object's, and the update runs per vessel per step.
+        self._update_inputs = self.command_port, max_speed, self._step, time_step
         self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
 
     def _update(self, context, discrete_state) -> None:
         # One vessel, every step: Python floats through the law's float form (the same
         # rounding as its array form) and element access instead of tiny arrays, whose
         # cost per NumPy call dwarfs the arithmetic.
+        command_port, max_speed, step, dt = self._update_inputs
         state = context.get_discrete_state_vector()
-        command = self.command_port.EvalBasicVector(context)
-        vx = confine_axis(state[3], command[0], self._max_speed, self._step)
-        vy = confine_axis(state[4], command[1], self._max_speed, self._step)
-        dt = self._time_step
+        command = command_port.EvalBasicVector(context)
+        vx, vy = confine_xy(state[3], state[4], command[0], command[1], max_speed, step)
         out = discrete_state.get_mutable_vector()
         out.SetAtIndex(0, state[0] + dt * vx)
         out.SetAtIndex(1, state[1] + dt * vy)
-        out.SetAtIndex(2, math.atan2(vy, vx))
+        out.SetAtIndex(2, _atan2(vy, vx))
         out.SetAtIndex(3, vx)
         out.SetAtIndex(4, vy)
