@@ -272,5 +272,6 @@ def test_bad_avoidance_settings_are_one_clear_line_each():
     assert done.stderr.strip().splitlines() == [
         f"error: {path}: avoidance.exponent: must be a number ≥ 0, got -1.0",
         f"error: {path}: avoidance.reference_length: must be a positive number, got 0.0",
-        f"error: {path}: escape.strategy: must be one of none, random_kick, tangent, got 'wiggle'",
+        f"error: {path}: escape.strategy: must be one of none, random_kick, tangent, boundary, "
+        "got 'wiggle'",
     ]

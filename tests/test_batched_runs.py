@@ -39,7 +39,11 @@ def assert_same_run(alone, member) -> None:
 
 @pytest.mark.parametrize(
     "variant",
-    [Variant("improved", "tangent"), Variant("traditional", "random_kick")],
+    [
+        Variant("improved", "tangent"),
+        Variant("traditional", "random_kick"),
+        Variant("sensor_weighted", "boundary"),
+    ],
     ids=lambda v: v.label if hasattr(v, "label") else str(v),
 )
 def test_each_member_of_a_batch_is_its_vectorised_run_alone(variant):

@@ -1,10 +1,13 @@
-"""The tangent escape's functions give, for a fleet at once, each vessel's own numbers."""
+"""The tangent and boundary rules' functions give, for a fleet at once, each vessel's numbers."""
 
 import numpy as np
 
 from usv_drake.model.escape import (
+    BOUNDARY_GIVE_UP,
+    boundary_command,
     escape_command,
     escape_side,
+    next_boundary_state,
     next_escape_state,
     should_escape,
     should_leave_escape,
@@ -93,3 +96,28 @@ def test_one_vessel_gets_python_scalars_and_a_fresh_state():
     np.testing.assert_array_equal(entered, [1.0, -1.0, 2.0])
     np.testing.assert_array_equal(tangent_push(np.zeros(2), 1.0, 1.0), [0.0, 0.0])
     assert not np.signbit(tangent_push(np.zeros(2), 1.0, -1.0)).any()
+
+
+def test_the_boundary_rule_gives_each_row_what_it_gives_that_vessel_alone():
+    attraction, force, velocity, distance, state, speed, side = fleet_inputs(seed=5)
+    state[::23, 2] = distance[::23] + BOUNDARY_GIVE_UP + 0.25  # carried off: gives up
+    state[1::23, 2] = distance[1::23] - BOUNDARY_GIVE_UP - 0.25
+    rows = range(len(attraction))
+    command = boundary_command(attraction, force, speed, side)
+    alone = [boundary_command(attraction[i], force[i], speed[i], side[i]) for i in rows]
+    np.testing.assert_array_equal(command, alone)
+    np.testing.assert_array_equal(np.signbit(command), np.signbit(alone))
+    fleet = next_boundary_state(state, velocity, attraction, force, distance, 1.0, 0.1)
+    one_by_one = [
+        next_boundary_state(state[i], velocity[i], attraction[i], force[i], distance[i], 1.0, 0.1)
+        for i in rows
+    ]
+    np.testing.assert_array_equal(fleet, one_by_one)
+    # Every transition occurs: entering, leaving, a closer point beside the wall, no change.
+    entered = (state[:, 0] == 0) & (fleet[:, 0] == 1)
+    left = (state[:, 0] == 1) & (fleet[:, 0] == 0)
+    closer = (state[:, 0] == 1) & (fleet[:, 0] == 1) & (fleet[:, 2] < state[:, 2])
+    assert entered.sum() >= 5 and left.sum() >= 5 and closer.sum() >= 5
+    assert ((fleet == state).all(axis=1)).sum() >= 100
+    result = next_boundary_state(state[0], velocity[0], attraction[0], force[0], 2.0, 1.0, 0.1)
+    assert result is not state[0] and result.shape == (3,)

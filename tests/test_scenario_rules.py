@@ -87,7 +87,7 @@ def test_a_fixed_length_reads_the_same_from_yaml_and_from_python(override, key, 
         (
             "escape.strategy",
             "teleport",
-            "must be one of none, random_kick, tangent, got 'teleport'",
+            "must be one of none, random_kick, tangent, boundary, got 'teleport'",
         ),
         ("autopilot.surge_bandwidth", 0.0, "must be a positive number, got 0.0"),
         ("environment.wind.direction", float("inf"), "must be a finite number, got inf"),

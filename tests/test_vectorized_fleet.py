@@ -113,6 +113,21 @@ def test_the_escape_state_log_has_the_per_vessel_layout_and_numbers():
     assert set(np.unique(vectorized[1::3])) == {-1.0, 0.0, 1.0}  # both sides are taken
 
 
+def test_the_boundary_escape_keeps_the_same_states_and_numbers_in_both_modes():
+    scenario = load_scenario(GENERATED_TANGENT_36, overrides=["escape.strategy=boundary"])
+    assert_same_run(*both_modes(scenario))
+    per_vessel = escape_state_log(scenario, "per_vessel")
+    vectorized = escape_state_log(scenario, "vectorized")
+    assert vectorized.shape == per_vessel.shape == (3 * 36, scenario.steps + 1)
+    np.testing.assert_array_equal(vectorized, per_vessel)  # flags, sides, closest distances
+    active = vectorized[0::3] > 0.5
+    assert active[1:].sum(axis=0).max() >= 3  # several followers follow walls at once
+    # While following, the closest distance moves as the vessel gets closer beside a wall.
+    closest = vectorized[2::3]
+    updated = active[:, 1:] & active[:, :-1] & (closest[:, 1:] < closest[:, :-1])
+    assert updated.sum() >= 10
+
+
 @pytest.mark.parametrize(
     "overrides",
     [
@@ -120,8 +135,15 @@ def test_the_escape_state_log_has_the_per_vessel_layout_and_numbers():
         ["sensing.followers_see_vessels=false", "escape.strategy=none"],
         ["communication.range=2.5", "gains.leader_feedforward=0.5"],
         ["escape.strategy=tangent", "avoidance.law=sensor_weighted"],
+        ["escape.strategy=boundary", "avoidance.law=sensor_weighted"],
     ],
-    ids=["delay-3", "blind-followers", "short-range", "tangent-sensor-weighted"],
+    ids=[
+        "delay-3",
+        "blind-followers",
+        "short-range",
+        "tangent-sensor-weighted",
+        "boundary-sensor-weighted",
+    ],
 )
 def test_modes_agree_under_other_settings(overrides):
     scenario = load_scenario(GENERATED_30, overrides=[*overrides, "steps=250"])

@@ -1,4 +1,4 @@
-# expect: escape.strategy: must be one of none, random_kick, tangent, got 'teleport'
+# expect: escape.strategy: must be one of none, random_kick, tangent, boundary, got 'teleport'
 name: bad_example
 vessels:
   - {name: flagship, pose: [0.0, 0.0, 0.0], offset: [0.0, 0.0]}

@@ -1,4 +1,4 @@
-"""Escape from potential-field traps: the reference program's random kick, and the tangent rule.
+"""Escape from potential-field traps: the random kick, the tangent rule, the boundary rule.
 
 The tangent rule is deterministic, so it also gets out of exactly symmetric traps (an
 obstacle dead on the line to the goal, two obstacles balancing the attraction) where a
@@ -24,6 +24,15 @@ random kick only works by luck and the improved field alone still has an equilib
 
 For the leader the target is the goal; for a follower it is its formation slot
 ``p_L + δ_i``, and its attraction is its consensus velocity.
+
+The tangent rule does not get out of a cup (a concave arc across the route, mouth toward
+the vessel): on the arc's sides the attraction points back along the wall as strongly as
+the tangential push points out, so the two cancel; the vessel stalls, or leaves the
+escape while still inside and falls back in. The *boundary rule*
+(:func:`boundary_command`, :func:`next_boundary_state`) enters in the same way, but
+slides along the wall at full speed whatever the attraction's part along it, and leaves
+only once closer to its target than the closest point it reached beside the wall, by a
+margin (the Bug planners' leave rule).
 
 Every function works for one vessel (vectors of shape ``(2,)``, scalar distances, speeds
 and sides) and for a whole fleet at once (vectors ``(N, 2)``, the rest ``(N,)``), with
@@ -171,13 +180,7 @@ def escape_command(
     """
     attraction = np.asarray(attraction, dtype=float)
     force = np.asarray(repulsive_force, dtype=float)
-    pull_x, pull_y = _xy(attraction)
-    length = np.hypot(pull_x, pull_y)
-    # The pull is held to ``speed``: a follower's consensus velocity can exceed what it
-    # can sail, and would then drag it straight back into the trap.
-    held = length > speed
-    ratio = speed / _pick(held, length, 1.0)  # unused where not held
-    pull = _pick_rows(held, attraction * _column(ratio), attraction)
+    pull = _held_pull(attraction, speed)
     force_x, force_y = _xy(force)
     repelled = (force_x != 0.0) | (force_y != 0.0)  # NaN counts, as in np.any
     if not isinstance(repelled, np.ndarray):  # one vessel: only the branch it takes
@@ -189,6 +192,19 @@ def escape_command(
     # the vessel would circle it instead of spiralling in.
     out_of_range = pull + tangent_push(-attraction, 0.5 * speed, side)
     return _pick_rows(repelled, within_range, out_of_range)
+
+
+def _held_pull(attraction: np.ndarray, speed) -> np.ndarray:
+    """The attraction held to ``speed`` (its direction kept).
+
+    A follower's consensus velocity can exceed what it can sail, and would then drag it
+    straight back into the trap.
+    """
+    pull_x, pull_y = _xy(attraction)
+    length = np.hypot(pull_x, pull_y)
+    held = length > speed
+    ratio = speed / _pick(held, length, 1.0)  # unused where not held
+    return _pick_rows(held, attraction * _column(ratio), attraction)
 
 
 def should_leave_escape(
@@ -259,6 +275,144 @@ def next_escape_state(
     side = escape_side(repulsive_force, attraction)
     entered = _vectors(np.ones_like(side), side, target_distance)
     state = _pick_rows(leave, np.zeros_like(state), state)
+    return _pick_rows(enter, entered, state)
+
+
+# --- The boundary rule: the tangent rule made to follow concave walls out. ---
+
+#: How much closer to its target than the closest point it reached beside the obstacle a
+#: vessel must come before the boundary rule lets it go (m): a hysteresis, so that the
+#: wobble of sliding along a wall cannot count as progress.
+BOUNDARY_LEAVE_MARGIN = 0.5
+
+#: How much farther from its target than that closest point a vessel may be carried
+#: before it gives the boundary up (m). A follower's target moves with the leader, and
+#: followers sense each other: two of them sliding along each other would otherwise
+#: sail off together, each taking the other for a wall.
+BOUNDARY_GIVE_UP = 10.0
+
+#: Out of range, the share of the held attraction kept in the command, and the length of
+#: the sidestep, both as fractions of ``speed``. The sidestep is longer than the tangent
+#: rule's half: on the side of a concave arc the attraction points back along the wall,
+#: and a half sidestep only brought the vessel back to the wall where it left it. With a
+#: pull of ¾ and a sidestep of 1 the vessel still spirals in toward its target (at 37°).
+BOUNDARY_PULL, BOUNDARY_SIDESTEP = 0.75, 1.0
+
+
+def boundary_command(
+    attraction: np.ndarray,
+    repulsive_force: np.ndarray,
+    speed: float | np.ndarray,
+    side: float | np.ndarray,
+) -> np.ndarray:
+    """The command of a vessel following an obstacle's boundary (the ``boundary`` rule).
+
+    Within range, the attraction's part along the repulsion ``F`` is kept (it holds the
+    vessel against the wall, where the repulsion balances it) and its part along the
+    wall is replaced by a slide at ``speed`` on the chosen side. In the tangent rule that
+    part stays, and on the sides of a concave arc it points back into the arc as strongly
+    as the tangential push points out, so the two cancel and the vessel stalls in the
+    arc. Out of range, the command is a share of the attraction and a sidestep on the
+    same side (:data:`BOUNDARY_PULL`, :data:`BOUNDARY_SIDESTEP`).
+
+    Args:
+        attraction: Its attraction (goal or consensus velocity), shape ``(2,)`` (or
+            ``(N, 2)`` for ``N`` vessels).
+        repulsive_force: Its weighted repulsion, same shape.
+        speed: Speed along the wall (m/s); scalar or ``(N,)``.
+        side: ``+1`` counter-clockwise, ``-1`` clockwise; scalar or ``(N,)``.
+
+    Returns:
+        ``(1 + a'·F / |F|²) F + speed · τ(F)`` within range (``a'`` the attraction held
+        to ``speed``), ``¾ a' + speed · τ(-a)`` out of it; shaped as ``attraction``.
+    """
+    attraction = np.asarray(attraction, dtype=float)
+    force = np.asarray(repulsive_force, dtype=float)
+    pull = _held_pull(attraction, speed)
+    force_x, force_y = _xy(force)
+    repelled = (force_x != 0.0) | (force_y != 0.0)  # NaN counts, as in np.any
+    squared = force_x * force_x + force_y * force_y
+    out_pull = BOUNDARY_PULL * pull
+    if not isinstance(repelled, np.ndarray):  # one vessel: only the branch it takes
+        if repelled:
+            return force * (_dot(pull, force) / squared + 1.0) + tangent_push(force, speed, side)
+        return out_pull + tangent_push(-attraction, BOUNDARY_SIDESTEP * speed, side)
+    along = _dot(pull, force) / _pick(repelled, squared, 1.0)  # unused where not repelled
+    within_range = force * _column(along + 1.0) + tangent_push(force, speed, side)
+    out_of_range = out_pull + tangent_push(-attraction, BOUNDARY_SIDESTEP * speed, side)
+    return _pick_rows(repelled, within_range, out_of_range)
+
+
+def boundary_threshold(closest_distance, min_length: float):
+    """The distance to its target below which a vessel may leave the boundary rule.
+
+    Args:
+        closest_distance: The closest it came to its target beside the obstacle (m);
+            scalar or ``(N,)``.
+        min_length: Within this of its target a stall is no trap (m), and it may always
+            leave: a follower's closest distance can be near zero.
+
+    Returns:
+        ``max(closest - margin, min_length)``, shaped as ``closest_distance``.
+    """
+    return np.maximum(closest_distance - BOUNDARY_LEAVE_MARGIN, min_length)
+
+
+def next_boundary_state(
+    state: np.ndarray,
+    velocity: np.ndarray,
+    attraction: np.ndarray,
+    repulsive_force: np.ndarray,
+    target_distance: float | np.ndarray,
+    min_length: float,
+    stall_speed: float,
+) -> np.ndarray:
+    """One period of the boundary rule's state machine.
+
+    It enters as the tangent rule does (:func:`next_escape_state`), remembering the
+    distance to the target. While it follows, that entry becomes the closest the vessel
+    has come to its target at a step within range of a repulsion: a point beside the
+    wall (the Bug planners' closest point on the boundary). It leaves when its target is
+    closer than :func:`boundary_threshold` of that distance (taken before this step's
+    update) and the attraction does not point into the repulsion; inside a cup every
+    point is farther from the target than the closest one beside the arc, so it leaves
+    only once round the arc's end. It gives up when carried :data:`BOUNDARY_GIVE_UP`
+    farther than that distance.
+
+    Args:
+        state: ``[active, side, closest distance]`` now, shape ``(3,)`` (or ``(N, 3)``).
+        velocity: The vessel's velocity now, shape ``(2,)`` (or ``(N, 2)``).
+        attraction: Its attraction, same shape.
+        repulsive_force: Its total repulsion (already weighted by ``β``), same shape.
+        target_distance: Distance to its target (m); scalar or ``(N,)``.
+        min_length: A stall is a trap only when the target is farther than this (m).
+        stall_speed: Per-axis speed at or below which the vessel stalls (m/s).
+
+    Returns:
+        The state for the next period: a new array shaped as ``state``.
+    """
+    state = np.array(state, dtype=float)  # a copy: the result never aliases the input
+    active, side, closest = state.T
+    following = active > 0.5
+    dot = _dot(attraction, repulsive_force)
+    past = _leaves(target_distance, boundary_threshold(closest, min_length), dot)
+    carried_off = target_distance > closest + BOUNDARY_GIVE_UP
+    leave = _both(following, past | carried_off)
+    enter_if_trapped = (active <= 0.5) & (dot < 0.0)
+    enter = _both(
+        enter_if_trapped, should_escape(velocity, target_distance, min_length, stall_speed)
+    )
+    force_x, force_y = _xy(repulsive_force)
+    beside = (force_x != 0.0) | (force_y != 0.0)
+    closer = _both(_both(following, beside), target_distance < closest)
+    if not (_any(leave) or _any(enter) or _any(closer)):
+        return state  # the usual period: nothing changes
+    state = _vectors(active, side, _pick(closer, target_distance, closest))
+    state = _pick_rows(leave, np.zeros_like(state), state)
+    if not _any(enter):
+        return state
+    new_side = escape_side(repulsive_force, attraction)
+    entered = _vectors(np.ones_like(new_side), new_side, target_distance)
     return _pick_rows(enter, entered, state)
 
 
@@ -348,11 +502,32 @@ class TangentEscape:
     next_state = staticmethod(next_escape_state)
 
 
+class BoundaryEscape:
+    """The boundary rule (see the module's description), for every vessel.
+
+    The tangent rule's entry, a slide along the wall that the attraction cannot cancel
+    (:func:`boundary_command`), and a Bug-style leave (:func:`next_boundary_state`).
+
+    Its state is :data:`ESCAPE_STATE_SIZE` entries ``[active, side, closest distance]``.
+    """
+
+    name = "boundary"
+    state_size = ESCAPE_STATE_SIZE
+    followers = True
+    draws_per_kick = 0
+
+    #: The command while following a boundary.
+    command = staticmethod(boundary_command)
+    #: One period of the state machine.
+    next_state = staticmethod(next_boundary_state)
+
+
 #: Every selectable escape strategy, by the name scenarios use (``escape.strategy``).
 ESCAPES: Registry[EscapeStrategy] = Registry("escape strategy")
 ESCAPES.register(NoEscape())
 ESCAPES.register(RandomKick())
 ESCAPES.register(TangentEscape())
+ESCAPES.register(BoundaryEscape())
 
 
 # --- One vessel or many: the helpers that let every function above take either. ---

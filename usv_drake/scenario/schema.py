@@ -33,7 +33,7 @@ from usv_drake.model.topology import Topology, make_topology
 from usv_drake.scenario.snapshot import VIEW_ATTRIBUTE, current_view
 
 AVOIDANCE_LAWS = tuple(LAWS)
-ESCAPE_STRATEGIES = ("none", "random_kick", "tangent")
+ESCAPE_STRATEGIES = ("none", "random_kick", "tangent", "boundary")
 FORMATION_SHAPES = ("line", "wedge", "circle", "grid", "explicit")
 TOPOLOGY_KINDS = ("star", "chain", "tree", "knn", "explicit")
 
@@ -239,8 +239,10 @@ class Escape:
     """How a trapped vessel gets out of a potential-field minimum.
 
     Attributes:
-        strategy: ``none``, ``random_kick`` (the reference program's, leader only) or
-            ``tangent`` (deterministic, leader and followers: see ``usv_drake.model.escape``).
+        strategy: ``none``, ``random_kick`` (the reference program's, leader only),
+            ``tangent`` (deterministic, leader and followers: see ``usv_drake.model.escape``)
+            or ``boundary`` (the tangent rule's entry, then it follows the obstacle's
+            boundary out of concave traps, Bug-style: leader and followers).
         stall_speed: Per-axis command at or below which the leader counts as stalled (m/s).
         min_goal_distance: The saturated goal distance must exceed this for a stall to be a
             trap (m).
