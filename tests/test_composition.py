@@ -69,7 +69,7 @@ def test_the_built_ins_are_registered_by_the_names_scenarios_use():
     assert CONTROLLERS.names() == ("paper",)
     assert LAWS.names() == ("traditional", "improved", "sensor_weighted", "orca")
     assert SAFETY_FILTERS.names() == ("none", "cbf", "orca")
-    assert ESCAPES.names() == ("none", "random_kick", "tangent")
+    assert ESCAPES.names() == ("none", "random_kick", "tangent", "boundary")
     assert [m.supports_vectorized for m in VESSEL_MODELS.values()] == [True, True]
     assert CONTROLLERS["paper"].supports_vectorized
 
