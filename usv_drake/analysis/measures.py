@@ -18,6 +18,11 @@ def formation_errors(positions: np.ndarray, offsets: np.ndarray, leader: int) ->
     return positions[:, leader : leader + 1, :] + offsets[None, :, :] - positions
 
 
+def lengths(vectors: np.ndarray) -> np.ndarray:
+    """Euclidean lengths of 2-vectors ``(..., 2)``, as ``np.linalg.norm(axis=-1)`` rounds them."""
+    return _distances(vectors)
+
+
 #: Fleets larger than this find their close pairs with neighbour lists instead of all pairs.
 ALL_PAIRS_MAX_VESSELS = 64
 
@@ -32,9 +37,38 @@ LARGE_CLEARANCE_PAIRS = 4_000
 SKIN = 1.0
 
 
+def _squared_lengths(dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
+    """``dx² + dy²``: the one formula every path of this module measures with.
+
+    A sum over an axis of two is this one addition, so the numbers are those of
+    ``np.sum(gaps * gaps, axis=-1)`` (and of ``np.linalg.norm`` under a square root); a
+    reduction over so short an axis costs several times as much.
+    """
+    return dx * dx + dy * dy
+
+
 def _distances(gaps: np.ndarray) -> np.ndarray:
-    """Lengths of the last axis (size 2): the one formula every path of this module uses."""
-    return np.sqrt(np.sum(gaps * gaps, axis=-1))
+    """Lengths of the last axis (size 2)."""
+    return np.sqrt(_squared_lengths(gaps[..., 0], gaps[..., 1]))
+
+
+def _coordinates(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``x`` and ``y`` of positions ``(T, N, 2)`` as contiguous ``(T, N)`` arrays.
+
+    Gathering listed vessels' columns from these costs a fraction of gathering 2-vectors
+    out of the states the positions are a view of. Positions from :func:`planar` are
+    already laid out so, and are not copied.
+    """
+    return np.ascontiguousarray(positions[..., 0]), np.ascontiguousarray(positions[..., 1])
+
+
+def planar(positions: np.ndarray) -> np.ndarray:
+    """The same positions ``(T, N, 2)``, stored as an ``x`` plane and a ``y`` plane.
+
+    Every measure gives the same numbers from them; those that gather vessels' columns
+    skip their own copy of the coordinates, so copy once for several measures.
+    """
+    return np.moveaxis(np.ascontiguousarray(np.moveaxis(positions, -1, 0)), 0, -1)
 
 
 def _widened(distance) -> float:
@@ -63,6 +97,7 @@ def neighbour_blocks(positions: np.ndarray) -> list[tuple[int, int]]:
         ``(first, end)`` per block: its first step and the step after its last.
     """
     steps = len(positions)
+    x, y = _coordinates(positions)
     # A squared displacement above this is beyond SKIN / 2 even after the widening of
     # _spread (the square root and the sum round far below the margin).
     limit = ((0.5 * SKIN - 1e-9) / (1 + 1e-9)) ** 2 * (1 - 1e-12)
@@ -71,12 +106,13 @@ def neighbour_blocks(positions: np.ndarray) -> list[tuple[int, int]]:
     while first < steps:
         end = first + 1
         while end < steps:
-            ahead = positions[end : min(steps, end + window)] - positions[first]
-            beyond = np.flatnonzero(np.sum(ahead * ahead, axis=-1).max(axis=-1) > limit)
+            stop = min(steps, end + window)
+            moved = _squared_lengths(x[end:stop] - x[first], y[end:stop] - y[first])
+            beyond = np.flatnonzero(moved.max(axis=-1) > limit)
             if beyond.size:
                 end += int(beyond[0])
                 break
-            end += len(ahead)
+            end += stop - end
         blocks.append((first, end))
         window = max(4, 2 * (end - first))
         first = end
@@ -120,6 +156,7 @@ def min_separation(positions: np.ndarray, blocks: list | None = None) -> np.ndar
     if count <= ALL_PAIRS_MAX_VESSELS:
         rows, cols = np.triu_indices(count, k=1)
         return _distances(positions[:, rows, :] - positions[:, cols, :]).min(axis=1)
+    x, y = _coordinates(positions)
     result = np.empty(positions.shape[0])
     for first, end in neighbour_blocks(positions) if blocks is None else blocks:
         tree = cKDTree(positions[first])
@@ -129,11 +166,22 @@ def min_separation(positions: np.ndarray, blocks: list | None = None) -> np.ndar
         else:  # the closest pair a step ago has closed in by at most twice the spread
             closest = result[first - 1] + 2.0 * _spread(positions[first] - positions[first - 1])
         pairs = tree.query_pairs(_widened(closest + 2.0 * SKIN), output_type="ndarray")
+        one, other = pairs[:, 0], pairs[:, 1]
         for start, stop in _chunks(first, end, len(pairs)):
-            block = positions[start:stop]
-            gaps = block[:, pairs[:, 0]] - block[:, pairs[:, 1]]
-            result[start:stop] = _distances(gaps).min(axis=1)
+            squared = _squared_lengths(*_pair_gaps(x[start:stop], y[start:stop], one, other))
+            # The square root rounds monotonically, so the root of the smallest square is
+            # the smallest distance, bit for bit.
+            result[start:stop] = np.sqrt(squared.min(axis=1))
     return result
+
+
+def _pair_gaps(x: np.ndarray, y: np.ndarray, one: np.ndarray, other: np.ndarray):
+    """``(dx, dy)`` from vessels ``one`` to vessels ``other`` at every step of ``x``, ``y``."""
+    dx = np.take(x, one, axis=1)
+    dx -= np.take(x, other, axis=1)
+    dy = np.take(y, one, axis=1)
+    dy -= np.take(y, other, axis=1)
+    return dx, dy
 
 
 def min_clearance(
@@ -163,16 +211,31 @@ def min_clearance(
         return surface.min(axis=(1, 2))
     obstacle_tree = cKDTree(obstacles[:, :2])
     largest = obstacles[:, 2].max()
+    x, y = _coordinates(positions)
     result = np.empty(positions.shape[0])
     for first, end in neighbour_blocks(positions) if blocks is None else blocks:
         points = positions[first]
-        _, nearest = obstacle_tree.query(points)
-        bound = (_distances(points - obstacles[nearest, :2]) - obstacles[nearest, 2]).min()
+        if first == 0:
+            _, nearest = obstacle_tree.query(points)
+            bound = (_distances(points - obstacles[nearest, :2]) - obstacles[nearest, 2]).min()
+        else:  # a step ago's clearance plus the farthest any vessel moved since bounds it
+            bound = result[first - 1] + _spread(points - positions[first - 1])
         vessel, obstacle = _pairs_within(points, obstacle_tree, bound + largest + 2.0 * SKIN)
         for start, stop in _chunks(first, end, len(vessel)):
-            gaps = positions[start:stop, vessel] - obstacles[obstacle, :2]
-            result[start:stop] = (_distances(gaps) - obstacles[obstacle, 2]).min(axis=1)
+            surface = _surface_distances(x[start:stop], y[start:stop], vessel, obstacle, obstacles)
+            result[start:stop] = surface.min(axis=1)
     return result
+
+
+def _surface_distances(x, y, vessel: np.ndarray, obstacle: np.ndarray, obstacles: np.ndarray):
+    """From vessels ``vessel`` to the surfaces of obstacles ``obstacle`` (pair by pair).
+
+    ``x`` and ``y`` are the vessels' coordinates ``(steps, N)``; the result is
+    ``(steps, pairs)``.
+    """
+    dx = np.take(x, vessel, axis=1) - obstacles[obstacle, 0]
+    dy = np.take(y, vessel, axis=1) - obstacles[obstacle, 1]
+    return np.sqrt(_squared_lengths(dx, dy)) - obstacles[obstacle, 2]
 
 
 def _pairs_within(points: np.ndarray, obstacle_tree: cKDTree, reach: float):
@@ -192,8 +255,8 @@ def path_lengths(positions: np.ndarray) -> np.ndarray:
     Returns:
         Shape ``(N,)``.
     """
-    steps = np.diff(positions, axis=0)
-    return np.sqrt(np.sum(steps * steps, axis=-1)).sum(axis=0)
+    x, y = positions[..., 0], positions[..., 1]
+    return np.sqrt(_squared_lengths(np.diff(x, axis=0), np.diff(y, axis=0))).sum(axis=0)
 
 
 def arrival_step(leader_positions: np.ndarray, goal: np.ndarray, tolerance: float) -> int | None:
@@ -223,7 +286,9 @@ def slot_errors(positions: np.ndarray, offsets: np.ndarray, goal: np.ndarray) ->
     Returns:
         Shape ``(T, N)``.
     """
-    return np.linalg.norm(np.asarray(goal)[None, None, :] + offsets[None] - positions, axis=-1)
+    slots = np.asarray(goal)[None, :] + offsets
+    gaps = slots[:, 0] - positions[..., 0], slots[:, 1] - positions[..., 1]
+    return np.sqrt(_squared_lengths(*gaps))
 
 
 def fleet_arrival_step(
@@ -297,6 +362,7 @@ def _collision_count_large(
     """
     count = positions.shape[1]
     blocks = neighbour_blocks(positions) if blocks is None else blocks
+    x, y = _coordinates(positions)
     total = 0
     if len(obstacles):
         obstacle_tree = cKDTree(obstacles[:, :2])
@@ -304,9 +370,8 @@ def _collision_count_large(
 
         def obstacle_contacts(first: int, end: int) -> tuple[np.ndarray, np.ndarray]:
             vessel, obstacle = _pairs_within(positions[first], obstacle_tree, reach)
-            gaps = positions[first:end, vessel] - obstacles[obstacle, :2]
-            touching = _distances(gaps) - obstacles[obstacle, 2] < hull_radius
-            return vessel * len(obstacles) + obstacle, touching
+            surface = _surface_distances(x[first:end], y[first:end], vessel, obstacle, obstacles)
+            return vessel * len(obstacles) + obstacle, surface < hull_radius
 
         total += _onsets(blocks, obstacle_contacts)
     if count > 1:
@@ -315,8 +380,8 @@ def _collision_count_large(
             pairs = cKDTree(positions[first]).query_pairs(
                 _widened(2.0 * hull_radius + SKIN), output_type="ndarray"
             )
-            block = positions[first:end]
-            distance = _distances(block[:, pairs[:, 0]] - block[:, pairs[:, 1]])
+            gaps = _pair_gaps(x[first:end], y[first:end], pairs[:, 0], pairs[:, 1])
+            distance = np.sqrt(_squared_lengths(*gaps))
             return pairs[:, 0] * count + pairs[:, 1], distance < 2.0 * hull_radius
 
         total += _onsets(blocks, vessel_contacts)

@@ -22,9 +22,11 @@ from usv_drake.analysis.measures import (
     collision_count,
     finite_or_none,
     fleet_arrival_step,
+    lengths,
     min_clearance,
     min_separation,
     path_lengths,
+    planar,
     shared_blocks,
 )
 
@@ -210,9 +212,9 @@ def summarize(result: "SimulationResult") -> RunMetrics:
     """
     scenario = result.scenario
     names, leader, t = result.names, result.leader, result.t
-    positions = result.positions
+    positions = planar(result.positions)  # one copy of the coordinates for every measure
     goal = np.asarray(result.goal)
-    errors = np.linalg.norm(result.formation_errors(), axis=-1)
+    errors = lengths(result.formation_errors())
     followers = [i for i in range(len(names)) if i != leader]
     arrived = arrival_step(positions[:, leader], goal, scenario.goal_tolerance)
     fleet_arrived = fleet_arrival_step(positions, result.offsets, goal, scenario.goal_tolerance)
