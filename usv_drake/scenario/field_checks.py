@@ -113,6 +113,8 @@ def _optional_of(hint: object) -> object | None:
 
 
 def _is_real(value: object) -> bool:
+    if type(value) is float or type(value) is int:  # the common case: skips the ABC check
+        return True
     return isinstance(value, numbers.Real) and not isinstance(value, bool)
 
 

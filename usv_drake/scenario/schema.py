@@ -46,8 +46,9 @@ AUTO_PER_VESSEL_MAX = 12
 # far beyond what the shipped scenarios use; a larger one is meant, not mistyped, only by
 # someone who changes the constant (the messages say which).
 
-#: Most vessels in a fleet: its adjacency is N² numbers, and every step relates all pairs.
-MAX_VESSELS = 2000
+#: Most vessels in a fleet: its adjacency is N² numbers (5000 vessels: 25 million, about 2 GB
+#: at peak while it is loaded and checked), and every step relates all pairs.
+MAX_VESSELS = 5000
 
 #: Most obstacles: every step measures every vessel against each, and so does the potential
 #: figure at each point of its grid.
