@@ -1,14 +1,24 @@
 """The scaling table of `bench speed`, and the 1000-vessel wedge from the command line."""
 
 import json
+import math
 import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from usv_drake import build_fleet, load_scenario
 from usv_drake.studies import speed_bench
-from usv_drake.studies.speed_bench import scaling_scenario, speed_report
+from usv_drake.studies.speed_bench import (
+    TableRow,
+    format_table,
+    growth_exponent,
+    growth_exponents,
+    row_steps,
+    scaling_scenario,
+    speed_report,
+)
 
 from .conftest import ROOT, SCENARIOS
 
@@ -47,37 +57,162 @@ def test_bench_speed_builds_the_fleet_once_and_names_the_mode_it_ran(monkeypatch
     assert built == ["scaling_8"] and report.splitlines()[0].endswith("runs (per-vessel mode)")
 
 
-def test_bench_speed_table_lists_both_modes_and_their_ratio():
+def test_growth_exponent_is_the_slope_of_the_time_against_the_fleet_on_log_axes():
+    assert growth_exponent(100, 1.0, 1000, 10.0) == pytest.approx(1.0, rel=1e-12)
+    assert growth_exponent(10, 2.0, 20, 8.0) == pytest.approx(2.0, rel=1e-12)
+    assert growth_exponent(200, 0.55, 1000, 1.65) == pytest.approx(
+        math.log(3.0) / math.log(5.0), rel=1e-12
+    )
+    assert growth_exponent(6, 0.3, 50, 0.3) == 0.0  # the same time: no growth
+    assert growth_exponent(50, 2.0, 200, 1.0) == pytest.approx(-0.5, rel=1e-12)
+    for bad in [(6, 1.0, 6, 2.0), (0, 1.0, 6, 2.0), (6, 0.0, 50, 1.0), (6, 1.0, 50, -1.0)]:
+        with pytest.raises(ValueError):
+            growth_exponent(*bad)
+
+
+def row(mode, vessels, seconds, simulating=None, steps=1000, repeats=5):
+    """A table row whose runs' median is ``seconds`` (and ``simulating``), per ``steps``."""
+    simulating = seconds / 2 if simulating is None else simulating
+    spread = [0.9, 1.2, 1.0, 0.8, 1.1][:repeats]  # the median run is the middle one
+    return TableRow(
+        mode,
+        vessels,
+        steps,
+        whole=tuple(seconds * f for f in spread),
+        simulating=tuple(simulating * f for f in spread),
+        metrics=tuple(seconds / 4 * f for f in spread),
+        peak_mib=150.0,
+        build=0.01,
+    )
+
+
+def test_growth_exponents_follow_each_mode_and_skip_batches_and_skipped_entries():
+    rows = [
+        row("per_vessel", 6, 0.3),
+        row("vectorized", 6, 0.35, 0.30),
+        row("per_vessel", 50, 5.0),
+        row("vectorized", 50, 0.6, 0.4),
+        TableRow("per_vessel", 200, skipped="N > per-vessel max 50"),
+        row("vectorized", 200, 0.9, 0.55),
+        row("vectorized", 5000, 0.9 * 25 * 0.2, 0.55 * 25 * 0.2, steps=200),  # per 200 steps
+        row("otter vectorized", 6, 2.0),
+        row("otter vectorized", 50, 4.0),
+        row("batch 64x6", 384, 3.0),
+    ]
+    exponents = growth_exponents(rows)
+    assert sorted(exponents) == [2, 3, 5, 6, 8]  # every mode's first row, the batch, skips: none
+    assert exponents[2] == pytest.approx((math.log(5.0 / 0.3) / math.log(50 / 6),) * 2)
+    assert exponents[3][0] == pytest.approx(math.log(0.6 / 0.35) / math.log(50 / 6))
+    assert exponents[3][1] == pytest.approx(math.log(0.4 / 0.30) / math.log(50 / 6))
+    assert exponents[5] == pytest.approx(
+        (math.log(0.9 / 0.6) / math.log(4.0), math.log(0.55 / 0.4) / math.log(4.0))
+    )
+    assert exponents[6] == pytest.approx((1.0, 1.0))  # 200 steps scaled to 1000: 25 x the time
+    assert exponents[8] == pytest.approx((math.log(2.0) / math.log(50 / 6),) * 2)
+
+
+def test_the_table_prints_every_row_its_growth_and_its_speed_up():
+    rows = [
+        row("per_vessel", 6, 0.3),
+        row("vectorized", 6, 0.35),
+        row("per_vessel", 50, 5.0),
+        row("vectorized", 50, 0.5),
+        TableRow("per_vessel", 200, skipped="N > per-vessel max 50"),
+        row("vectorized", 200, 1.0),
+        row("otter per-vessel", 6, 6.0),
+        row("otter vectorized", 6, 2.0),
+        row("batch 64x6", 384, 3.2),
+    ]
+    header, *lines = format_table(rows)
+    assert header.split()[:2] == ["N", "mode"] and "growth" in header and "peak" in header
+    cells = [line.split() for line in lines]
+    assert [c[:2] for c in cells[:4]] == [["6", "per_vessel"], ["6", "vectorized"]] + [
+        ["50", "per_vessel"],
+        ["50", "vectorized"],
+    ]
+    assert cells[4] == ["200", "per_vessel", "skipped:", "N", ">", "per-vessel", "max", "50"]
+    assert cells[5][:2] == ["200", "vectorized"] and cells[-1][:3] == ["384", "batch", "64x6"]
+    assert [c[1:3] for c in cells[6:8]] == [["otter", "per-vessel"], ["otter", "vectorized"]]
+    # N, mode, s/1000, sim, metrics, µs, MiB, build, steps, growth, sim growth, speed-up
+    fifty = cells[3]
+    assert float(fifty[2]) == 0.5 and float(fifty[5]) == pytest.approx(10.0)  # µs/vessel/step
+    assert (
+        fifty[8] == "1000"
+        and fifty[9] == fifty[10] == f"{math.log(0.5 / 0.35) / math.log(50 / 6):.2f}"
+    )
+    assert fifty[11] == "10.00x"  # per-vessel / vectorised at N = 50
+    assert cells[5][9] == "0.50" and len(cells[5]) == 11  # log 2 / log 4; no per-vessel row
+    assert cells[1][9:11] == ["—", "—"] and cells[1][11] == f"{0.3 / 0.35:.2f}x"
+    assert cells[7][-1] == "3.00x"  # the Otter per vessel / vectorised
+    assert cells[-1][-1] == f"{64 * 0.3 / 3.2:.2f}x"  # 64 single runs of the faster 6-row
+
+
+def test_fleets_beyond_the_vessel_step_budget_run_fewer_steps():
+    assert row_steps(1000, 1000, 1_000_000) == 1000
+    assert row_steps(5000, 1000, 1_000_000) == 200
+    assert row_steps(5000, 100, 1_000_000) == 100  # never more than asked
+    assert row_steps(5000, 1000, 0) == 1000  # no budget
+    assert row_steps(10**7, 1000, 1_000_000) == 1  # at least one step
+
+
+def test_bench_speed_table_lists_every_mode_the_skipped_ones_and_the_growth():
     done = run_cli(
         "bench",
         "speed",
         "--sizes",
-        "6,30",
+        "6,30,70",
         "--steps",
-        "20",
+        "5",
         "--repeats",
         "1",
         "--per-vessel-max",
+        "30",
+        "--otter-sizes",
         "6",
+        "--batch",
+        "2",
+        "--max-vessel-steps",
+        "210",
     )
     assert done.returncode == 0, done.stderr
     lines = done.stdout.splitlines()
-    rows = [line.split() for line in lines if line.strip()[:1].isdigit()]
-    assert [(r[0], r[1]) for r in rows] == [
-        ("6", "per_vessel"),
-        ("6", "vectorized"),
-        ("30", "vectorized"),
-        ("384", "batch"),  # 64 members of 6 vessels
+    assert lines[0].startswith("bench speed:") and "1 runs per entry" in lines[0]
+    cells = [line.split() for line in lines if line.strip()[:1].isdigit()]
+    assert [c[:2] for c in cells] == [
+        ["6", "per_vessel"],
+        ["6", "vectorized"],
+        ["30", "per_vessel"],
+        ["30", "vectorized"],
+        ["70", "per_vessel"],
+        ["70", "vectorized"],
+        ["6", "otter"],
+        ["6", "otter"],
+        ["12", "batch"],
     ]
-    assert rows[-1][2] == "64x6"
-    rows = rows[:-1]
-    assert rows[1][-1].endswith("x")  # per-vessel / vectorised ratio at N = 6
-    for row in rows:
-        seconds, simulating, metrics = float(row[2]), float(row[3]), float(row[4])
-        micro, peak = float(row[5]), float(row[6])
-        assert 0 < simulating <= seconds  # the Simulator alone is part of the whole call
-        assert 0 < metrics <= seconds  # and so are the metrics
+    assert cells[4][2] == "skipped:"
+    assert lines[-1].startswith("note: N = 70 ran 3 steps a run")  # 210 vessel-steps / 70
+    kinematic = [c for c in cells[:6] if c[2] != "skipped:"]
+    for c in kinematic:
+        seconds, simulating, metrics, micro, peak = map(float, c[2:7])
+        assert 0 < simulating <= seconds and 0 < metrics <= seconds  # parts of the whole
         assert micro > 0 and peak > 50  # MiB: drake alone is more
+    assert [c[8] for c in kinematic] == ["5", "5", "5", "5", "3"]  # steps a run
+    by_mode = {}
+    for c in kinematic:
+        by_mode.setdefault(c[1], []).append((int(c[0]), float(c[2]), float(c[3]), c[9], c[10]))
+    for entries in by_mode.values():
+        assert entries[0][3:] == ("—", "—")
+        for (n1, t1, s1, _, _), (n2, t2, s2, growth, sim_growth) in zip(
+            entries, entries[1:], strict=False
+        ):
+            # the printed exponents are those of the printed (rounded) times
+            assert float(growth) == pytest.approx(math.log(t2 / t1) / math.log(n2 / n1), abs=0.02)
+            assert float(sim_growth) == pytest.approx(
+                math.log(s2 / s1) / math.log(n2 / n1), abs=0.02
+            )
+    assert cells[1][-1].endswith("x") and cells[3][-1].endswith("x")  # per-vessel / vectorised
+    assert cells[7][1:3] == ["otter", "vectorized"] and cells[7][-1].endswith("x")
+    assert cells[8][2] == "2x6" and cells[8][-1].endswith("x")
 
 
 def test_the_1000_vessel_wedge_runs_from_the_command_line_without_collisions(tmp_path):

@@ -16,8 +16,10 @@ from usv_drake.studies.avoidance_bench import (
     summary_markdown,
 )
 from usv_drake.studies.speed_bench import (
+    MAX_VESSEL_STEPS,
+    TABLE_OTTER_SIZES,
+    TABLE_SIZES,
     avoidance_cost_report,
-    extra_rows,
     speed_report,
     speed_table,
     versus_numpy_report,
@@ -34,13 +36,26 @@ def add_command(commands) -> None:
     speed.add_argument("scenario", nargs="?", type=Path, default=None)
     speed.add_argument("--steps", type=int, default=1000)
     speed.add_argument(
-        "--repeats", type=int, default=None, help="timed runs (default 7; 3 for the table)"
+        "--repeats", type=int, default=None, help="timed runs (default 7; 5 for the table)"
     )
     speed.add_argument(
         "--sizes",
         default=None,
         help="fleet sizes of the table (without SCENARIO), comma-separated "
-        "(default 6,50,200,1000; with --plant otter 6,100)",
+        f"(default {_listed(TABLE_SIZES)}; with --plant otter 6,100)",
+    )
+    speed.add_argument(
+        "--otter-sizes",
+        default=_listed(TABLE_OTTER_SIZES),
+        help="sizes of the table's vectorised Otter rows, comma-separated ('' for none; "
+        "default %(default)s)",
+    )
+    speed.add_argument(
+        "--max-vessel-steps",
+        type=int,
+        default=MAX_VESSEL_STEPS,
+        help="most vessel-steps in one timed run of the table: larger fleets run fewer "
+        "steps, scaled to 1000 (0: no bound; default %(default)s)",
     )
     speed.add_argument(
         "--plant",
@@ -137,18 +152,21 @@ def _versus_numpy(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _speed_table(args: argparse.Namespace) -> int:
-    otter = args.plant == "otter"
-    text = args.sizes or ("6,100" if otter else "6,50,200,1000")
+def _listed(sizes) -> str:
+    return ",".join(str(n) for n in sizes)
+
+
+def _sizes(option: str, text: str, empty: bool = False) -> list[int]:
+    """Fleet sizes from a comma-separated option (``empty``: none is allowed)."""
     try:
         sizes = [int(n) for n in text.split(",") if n.strip()]
     except ValueError:
-        raise InputError("--sizes", [Problem(text, "must be whole numbers")]) from None
-    if not sizes or min(sizes) < 2:
-        raise InputError("--sizes", [Problem(text, "must be fleet sizes ≥ 2")])
-    if max(sizes) > MAX_VESSELS:
+        raise InputError(option, [Problem(text, "must be whole numbers")]) from None
+    if (not sizes and not empty) or (sizes and min(sizes) < 2):
+        raise InputError(option, [Problem(text, "must be fleet sizes ≥ 2")])
+    if sizes and max(sizes) > MAX_VESSELS:
         raise InputError(
-            "--sizes",
+            option,
             [
                 Problem(
                     text,
@@ -157,19 +175,44 @@ def _speed_table(args: argparse.Namespace) -> int:
                 )
             ],
         )
-    repeats = 3 if args.repeats is None else args.repeats
+    return sizes
+
+
+def _speed_table(args: argparse.Namespace) -> int:
+    otter = args.plant == "otter"
+    sizes = _sizes("--sizes", args.sizes or ("6,100" if otter else _listed(TABLE_SIZES)))
+    otter_sizes = [] if otter else _sizes("--otter-sizes", args.otter_sizes, empty=True)
+    repeats = 5 if args.repeats is None else args.repeats
     if args.steps < 1 or repeats < 1:
         raise InputError("--steps", [Problem("", "--steps and --repeats must be ≥ 1")])
     if args.batch < 0:
         raise InputError("--batch", [Problem(str(args.batch), "must be ≥ 0")])
+    if args.max_vessel_steps < 0:
+        raise InputError("--max-vessel-steps", [Problem(str(args.max_vessel_steps), "must be ≥ 0")])
     if otter:
-        per_vessel_max = min(args.per_vessel_max, 6)  # an Otter costs ~1 ms per vessel-step
-        print(f"bench speed --plant otter: {args.steps} steps x {repeats} runs each (median)")
-        print(extra_rows("otter", sizes, args.steps, repeats, per_vessel_max, 0))
+        print(
+            speed_table(
+                [],
+                steps=args.steps,
+                repeats=repeats,
+                otter_sizes=sizes,
+                max_vessel_steps=args.max_vessel_steps,
+                otter_per_vessel_max=min(args.per_vessel_max, 6),  # ~1 ms per vessel-step
+            )
+        )
         return EXIT_OK
-    print(speed_table(sizes, steps=args.steps, repeats=repeats, per_vessel_max=args.per_vessel_max))
-    if args.batch:
-        print(extra_rows("kinematic", [], args.steps, repeats, 0, args.batch))
+    print(
+        speed_table(
+            sizes,
+            steps=args.steps,
+            repeats=repeats,
+            per_vessel_max=args.per_vessel_max,
+            otter_sizes=otter_sizes,
+            batch_members=args.batch,
+            max_vessel_steps=args.max_vessel_steps,
+            otter_per_vessel_max=min(args.per_vessel_max, 6),
+        )
+    )
     return EXIT_OK
 
 

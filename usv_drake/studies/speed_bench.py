@@ -1,11 +1,13 @@
 """Benchmarks that print figures (``usv-drake bench …``); no timed tests."""
 
 import dataclasses
+import math
 import multiprocessing
 import resource
 import statistics
 import time
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
 
 from usv_drake.analysis.metrics import summarize
 from usv_drake.build.fleet import build_fleet, resolved_fleet_mode
@@ -232,116 +234,6 @@ stop_at_goal: false
     return scenario_from_yaml(text, source=f"scaling_{size}")
 
 
-def _time_one(size: int, fleet_mode: str, steps: int, repeats: int) -> dict:
-    """Times one (size, mode) in this process; run in a fresh process for its peak memory."""
-    scenario = scaling_scenario(size, fleet_mode)
-    start = time.perf_counter()
-    fleet = build_fleet(scenario)
-    build = time.perf_counter() - start
-    times, simulating, metrics = timed_runs(scenario, fleet, steps, repeats)
-    peak_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB on Linux
-    return {
-        "build": build,
-        "times": times,
-        "simulating": simulating,
-        "metrics": metrics,
-        "peak_mib": peak_kib / 1024,
-    }
-
-
-def speed_table(
-    sizes: list[int], steps: int = 1000, repeats: int = 3, per_vessel_max: int = 200
-) -> str:
-    """The ``bench speed`` scaling table: both fleet modes over fleet sizes.
-
-    Every (size, mode) runs in a fresh worker process, so its peak memory (resident set,
-    which includes Drake's and NumPy's native memory) is its own. ``s/1000 steps`` is the
-    whole ``simulate()`` call (simulation, logging and metrics, not building the diagram);
-    ``sim only`` is the ``Simulator`` alone, ``metrics`` the end-of-run metrics alone.
-
-    Args:
-        sizes: Fleet sizes.
-        steps: Control steps per timed run (reported per 1000 steps).
-        repeats: Timed runs per entry; the median is reported.
-        per_vessel_max: Largest size also timed in per-vessel mode.
-
-    Returns:
-        Printable lines.
-    """
-    context = multiprocessing.get_context("spawn")
-    rows = []
-    for size in sizes:
-        entry = {"size": size}
-        for mode in ("per_vessel", "vectorized"):
-            if mode == "per_vessel" and size > per_vessel_max:
-                continue
-            with ProcessPoolExecutor(max_workers=1, mp_context=context) as pool:
-                entry[mode] = pool.submit(_time_one, size, mode, steps, repeats).result()
-        rows.append(entry)
-    scale = 1000.0 / steps
-    lines = [
-        f"bench speed: wedge fleets through an obstacle field, {steps} steps x {repeats} runs "
-        "each (median), one fresh process per entry",
-        f"{'N':>5}  {'mode':<10} {'s/1000 steps':>12} {'sim only':>9} {'metrics':>8} "
-        f"{'µs/vessel/step':>15} "
-        f"{'peak MiB':>9} {'build s':>8}  {'per-vessel/vectorised':>21}",
-    ]
-    for entry in rows:
-        medians = {}
-        for mode in ("per_vessel", "vectorized"):
-            if mode not in entry:
-                continue
-            data = entry[mode]
-            median = statistics.median(data["times"]) * scale
-            medians[mode] = median
-            per_vessel_step = median / 1000.0 / entry["size"] * 1e6
-            ratio = ""
-            if mode == "vectorized" and "per_vessel" in medians:
-                ratio = f"{medians['per_vessel'] / median:.2f}x"
-            simulating = statistics.median(data["simulating"]) * scale
-            metrics = statistics.median(data["metrics"]) * scale
-            lines.append(
-                f"{entry['size']:>5}  {mode:<10} {median:>12.3f} {simulating:>9.3f} "
-                f"{metrics:>8.3f} "
-                f"{per_vessel_step:>15.1f} "
-                f"{data['peak_mib']:>9.0f} {data['build']:>8.2f}  {ratio:>21}"
-            )
-    return "\n".join(lines)
-
-
-# The batch row and the Otter rows of the table.
-
-
-def _peak_mib() -> float:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # KiB on Linux
-
-
-def _time_batch(members: int, size: int, steps: int, repeats: int) -> dict:
-    """Times a batch of ``members`` scaling fleets of ``size`` (fields seeded 1, 2, …)."""
-    scenarios = [
-        dataclasses.replace(scaling_scenario(size, "vectorized", 1 + b), steps=steps)
-        for b in range(members)
-    ]
-    times, simulating, metrics = [], [], []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        results = simulate_batch(scenarios)  # stop rule off: every member runs all steps
-        metrics_start = time.perf_counter()
-        for result in results:
-            summarize(result)
-        end = time.perf_counter()
-        times.append(end - start)
-        metrics.append(end - metrics_start)
-        simulating.append(sum(r.wall_time["simulating"] for r in results))
-    return {
-        "build": 0.0,
-        "times": times,
-        "simulating": simulating,
-        "metrics": metrics,
-        "peak_mib": _peak_mib(),
-    }
-
-
 def otter_scaling_scenario(size: int, fleet_mode: str) -> Scenario:
     """The Otter rows' fleet: ``size`` Otters in a wedge, in a current, through obstacles.
 
@@ -378,19 +270,350 @@ stop_at_goal: false
     return scenario_from_yaml(text, source=f"otter_scaling_{size}")
 
 
-def _time_otter(size: int, fleet_mode: str, steps: int, repeats: int) -> dict:
-    scenario = otter_scaling_scenario(size, fleet_mode)
+def _peak_mib() -> float:
+    """This process's peak resident memory (MiB), Drake's and NumPy's native memory included."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # KiB on Linux
+
+
+def _time_built(scenario: Scenario, steps: int, repeats: int) -> dict:
+    """Builds ``scenario`` once and times ``repeats`` runs of it (a worker's whole job)."""
     start = time.perf_counter()
     fleet = build_fleet(scenario)
     build = time.perf_counter() - start
-    times, simulating, metrics = timed_runs(scenario, fleet, steps, repeats)
+    whole, simulating, metrics = timed_runs(scenario, fleet, steps, repeats)
     return {
         "build": build,
-        "times": times,
+        "whole": whole,
         "simulating": simulating,
         "metrics": metrics,
         "peak_mib": _peak_mib(),
     }
+
+
+def _time_one(size: int, fleet_mode: str, steps: int, repeats: int) -> dict:
+    """Times one (size, mode) of the kinematic wedge; run in a fresh process."""
+    return _time_built(scaling_scenario(size, fleet_mode), steps, repeats)
+
+
+def _time_otter(size: int, fleet_mode: str, steps: int, repeats: int) -> dict:
+    """Times one (size, mode) of the Otter wedge; run in a fresh process."""
+    return _time_built(otter_scaling_scenario(size, fleet_mode), steps, repeats)
+
+
+def _time_batch(members: int, size: int, steps: int, repeats: int) -> dict:
+    """Times a batch of ``members`` scaling fleets of ``size`` (fields seeded 1, 2, …)."""
+    scenarios = [
+        dataclasses.replace(scaling_scenario(size, "vectorized", 1 + b), steps=steps)
+        for b in range(members)
+    ]
+    whole, simulating, metrics = [], [], []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        results = simulate_batch(scenarios)  # stop rule off: every member runs all steps
+        metrics_start = time.perf_counter()
+        for result in results:
+            summarize(result)
+        end = time.perf_counter()
+        whole.append(end - start)
+        metrics.append(end - metrics_start)
+        simulating.append(sum(r.wall_time["simulating"] for r in results))
+    return {
+        "build": 0.0,
+        "whole": whole,
+        "simulating": simulating,
+        "metrics": metrics,
+        "peak_mib": _peak_mib(),
+    }
+
+
+# The scaling table: every entry timed in a fresh process, then one formatted table.
+
+#: Fleet sizes of the table's kinematic rows.
+TABLE_SIZES = (6, 50, 200, 1000, 5000)
+
+#: Fleet sizes of the table's vectorised Otter rows (an Otter costs more per vessel-step).
+TABLE_OTTER_SIZES = (6, 50, 200)
+
+#: Most vessel-steps in one timed run: larger fleets run fewer steps (scaled per 1000).
+MAX_VESSEL_STEPS = 1_000_000
+
+#: The mode column of each kind of row, and the column that is the kind's reference.
+KINEMATIC, KINEMATIC_PER_VESSEL = "vectorized", "per_vessel"
+OTTER, OTTER_PER_VESSEL = "otter vectorized", "otter per-vessel"
+
+
+@dataclass(frozen=True)
+class TableRow:
+    """One entry of the scaling table: a fleet in one mode and its timed runs.
+
+    Attributes:
+        mode: The mode column (``per_vessel``, ``vectorized``, ``otter vectorized``,
+            ``otter per-vessel`` or ``batch BxS``).
+        vessels: Vessels stepped together (a batch's members counted together).
+        steps: Control steps per timed run.
+        whole: Each run's whole ``simulate()`` call with its metrics (s).
+        simulating: Each run's ``Simulator`` alone (s).
+        metrics: Each run's end-of-run metrics alone (s).
+        peak_mib: The worker process's peak resident memory (MiB).
+        build: Building the diagram (s).
+        skipped: Why the entry was not timed (then no figures), else empty.
+    """
+
+    mode: str
+    vessels: int
+    steps: int = 0
+    whole: tuple[float, ...] = ()
+    simulating: tuple[float, ...] = ()
+    metrics: tuple[float, ...] = ()
+    peak_mib: float = 0.0
+    build: float = 0.0
+    skipped: str = ""
+
+    def per_1000_steps(self, times: tuple[float, ...]) -> float:
+        """The median of ``times``, scaled to 1000 steps."""
+        return statistics.median(times) * 1000.0 / self.steps
+
+    @property
+    def seconds(self) -> float:
+        """The whole call's median per 1000 steps."""
+        return self.per_1000_steps(self.whole)
+
+    @property
+    def micro_per_vessel_step(self) -> float:
+        """The whole call's median per vessel and step (µs)."""
+        return self.seconds / 1000.0 / self.vessels * 1e6
+
+
+def growth_exponent(size: int, seconds: float, next_size: int, next_seconds: float) -> float:
+    """How a time grows with the fleet: ``log(t₂ / t₁) / log(N₂ / N₁)``.
+
+    1 is linear growth, 2 quadratic; ``N log N`` shows as a little above 1.
+
+    Args:
+        size: The smaller fleet ``N₁``.
+        seconds: Its time ``t₁``.
+        next_size: The larger fleet ``N₂``.
+        next_seconds: Its time ``t₂``.
+
+    Returns:
+        The exponent.
+
+    Raises:
+        ValueError: When the sizes are equal or a size or time is not positive.
+    """
+    if min(size, next_size, seconds, next_seconds) <= 0 or size == next_size:
+        raise ValueError("growth needs two different positive sizes and positive times")
+    return math.log(next_seconds / seconds) / math.log(next_size / size)
+
+
+def growth_exponents(rows: list[TableRow]) -> dict[int, tuple[float, float]]:
+    """Each timed row's growth from the previous timed row of its mode, in table order.
+
+    Args:
+        rows: The table's rows.
+
+    Returns:
+        By row index: the exponents of the whole call and of the ``Simulator`` alone (a
+        mode's first row, a batch and a skipped row have none).
+    """
+    previous: dict[str, TableRow] = {}
+    exponents = {}
+    for index, row in enumerate(rows):
+        if row.skipped or row.mode.startswith("batch"):
+            continue
+        before = previous.get(row.mode)
+        if before is not None and before.vessels != row.vessels:
+            exponents[index] = (
+                growth_exponent(before.vessels, before.seconds, row.vessels, row.seconds),
+                growth_exponent(
+                    before.vessels,
+                    before.per_1000_steps(before.simulating),
+                    row.vessels,
+                    row.per_1000_steps(row.simulating),
+                ),
+            )
+        previous[row.mode] = row
+    return exponents
+
+
+def _speed_up(row: TableRow, rows: list[TableRow]) -> str:
+    """The last column: how many times faster than the row's reference.
+
+    A vectorised row against the per-vessel row of the same fleet; a batch of ``B`` fleets
+    of ``S`` vessels against ``B`` single runs of the faster ``S``-vessel kinematic row.
+    """
+    timed = [r for r in rows if not r.skipped]
+    if row.mode in (KINEMATIC, OTTER):
+        wanted = KINEMATIC_PER_VESSEL if row.mode == KINEMATIC else OTTER_PER_VESSEL
+        for other in timed:
+            if other.mode == wanted and other.vessels == row.vessels:
+                return f"{other.seconds / row.seconds:.2f}x"
+    if row.mode.startswith("batch "):
+        members, size = (int(n) for n in row.mode.split()[1].split("x"))
+        singles = [
+            r.seconds
+            for r in timed
+            if r.mode in (KINEMATIC, KINEMATIC_PER_VESSEL) and r.vessels == size
+        ]
+        if singles:
+            return f"{members * min(singles) / row.seconds:.2f}x"
+    return ""
+
+
+#: The table's header line.
+TABLE_HEADER = (
+    f"{'N':>5}  {'mode':<16} {'s/1000 steps':>12} {'sim only':>9} {'metrics':>8} "
+    f"{'µs/vessel/step':>15} {'peak MiB':>9} {'build s':>8} {'steps':>6} "
+    f"{'growth':>7} {'sim growth':>10}  {'speed-up':>9}"
+)
+
+
+def format_table(rows: list[TableRow]) -> list[str]:
+    """The rows as the table's lines, header first (figures per 1000 steps, medians).
+
+    Args:
+        rows: The rows, in table order.
+
+    Returns:
+        Printable lines.
+    """
+    exponents = growth_exponents(rows)
+    lines = [TABLE_HEADER]
+    for index, row in enumerate(rows):
+        if row.skipped:
+            lines.append(f"{row.vessels:>5}  {row.mode:<16} skipped: {row.skipped}")
+            continue
+        growth, sim_growth = (f"{e:.2f}" for e in exponents.get(index, (math.nan,) * 2))
+        growth, sim_growth = (g if g != "nan" else "—" for g in (growth, sim_growth))
+        lines.append(
+            f"{row.vessels:>5}  {row.mode:<16} {row.seconds:>12.3f} "
+            f"{row.per_1000_steps(row.simulating):>9.3f} {row.per_1000_steps(row.metrics):>8.3f} "
+            f"{row.micro_per_vessel_step:>15.1f} {row.peak_mib:>9.0f} {row.build:>8.2f} "
+            f"{row.steps:>6} {growth:>7} {sim_growth:>10}  {_speed_up(row, rows):>9}"
+        )
+    return lines
+
+
+def row_steps(vessels: int, steps: int, max_vessel_steps: int) -> int:
+    """Steps per timed run of a fleet: ``steps``, or fewer so as not to pass the budget.
+
+    Args:
+        vessels: Vessels stepped together.
+        steps: The steps asked for.
+        max_vessel_steps: Most vessel-steps per run (0: no bound).
+    """
+    if max_vessel_steps <= 0:
+        return steps
+    return max(1, min(steps, max_vessel_steps // vessels))
+
+
+def table_rows(
+    sizes: list[int],
+    otter_sizes: list[int],
+    batch_members: int,
+    steps: int = 1000,
+    repeats: int = 5,
+    per_vessel_max: int = 200,
+    otter_per_vessel_max: int = 6,
+    max_vessel_steps: int = MAX_VESSEL_STEPS,
+) -> list[TableRow]:
+    """Times every entry of the scaling table, each in a fresh worker process.
+
+    A fresh process per entry makes its peak memory its own. The kinematic wedge runs in
+    both fleet modes over ``sizes`` (per vessel up to ``per_vessel_max``), the Otter wedge
+    vectorised over ``otter_sizes`` (per vessel up to ``otter_per_vessel_max``), then a
+    batch of ``batch_members`` 6-vessel wedges.
+
+    Args:
+        sizes: Kinematic fleet sizes.
+        otter_sizes: Otter fleet sizes (may be empty).
+        batch_members: Members of the batch row (0: none).
+        steps: Control steps per timed run (fewer for fleets beyond ``max_vessel_steps``).
+        repeats: Timed runs per entry; the tables report medians.
+        per_vessel_max: Largest kinematic fleet also timed per vessel.
+        otter_per_vessel_max: Largest Otter fleet also timed per vessel.
+        max_vessel_steps: Most vessel-steps per timed run (0: no bound).
+
+    Returns:
+        The rows, in table order, skipped entries included.
+    """
+    jobs = []
+    for size in sizes:
+        for mode in (KINEMATIC_PER_VESSEL, KINEMATIC):
+            jobs.append((mode, size, _time_one, (size, mode), per_vessel_max))
+    for size in otter_sizes:
+        for mode, fleet_mode in ((OTTER_PER_VESSEL, "per_vessel"), (OTTER, "vectorized")):
+            jobs.append((mode, size, _time_otter, (size, fleet_mode), otter_per_vessel_max))
+    if batch_members:
+        jobs.append(
+            (f"batch {batch_members}x6", 6 * batch_members, _time_batch, (batch_members, 6), 0)
+        )
+    context = multiprocessing.get_context("spawn")
+    rows = []
+    for mode, vessels, function, arguments, per_vessel_bound in jobs:
+        if mode in (KINEMATIC_PER_VESSEL, OTTER_PER_VESSEL) and vessels > per_vessel_bound:
+            rows.append(TableRow(mode, vessels, skipped=f"N > per-vessel max {per_vessel_bound}"))
+            continue
+        run_steps = row_steps(vessels, steps, max_vessel_steps)
+        with ProcessPoolExecutor(max_workers=1, mp_context=context) as pool:
+            data = pool.submit(function, *arguments, run_steps, repeats).result()
+        rows.append(
+            TableRow(
+                mode,
+                vessels,
+                run_steps,
+                tuple(data["whole"]),
+                tuple(data["simulating"]),
+                tuple(data["metrics"]),
+                data["peak_mib"],
+                data["build"],
+            )
+        )
+    return rows
+
+
+def speed_table(
+    sizes: list[int],
+    steps: int = 1000,
+    repeats: int = 5,
+    per_vessel_max: int = 200,
+    otter_sizes: list[int] = (),
+    batch_members: int = 0,
+    max_vessel_steps: int = MAX_VESSEL_STEPS,
+    otter_per_vessel_max: int = 6,
+) -> str:
+    """The ``bench speed`` scaling table, with a heading and notes that say how it was run.
+
+    ``s/1000 steps`` is the whole ``simulate()`` call (simulation, logging and metrics, not
+    building the diagram); ``sim only`` is the ``Simulator`` alone, ``metrics`` the
+    end-of-run metrics alone; ``growth`` and ``sim growth`` are :func:`growth_exponent`
+    of those from the mode's previous size. Arguments as :func:`table_rows`.
+
+    Returns:
+        Printable lines.
+    """
+    rows = table_rows(
+        list(sizes),
+        list(otter_sizes),
+        batch_members,
+        steps,
+        repeats,
+        per_vessel_max,
+        otter_per_vessel_max,
+        max_vessel_steps,
+    )
+    lines = [
+        f"bench speed: wedge fleets through an obstacle field, {repeats} runs per entry "
+        "(medians), one fresh process per entry, figures per 1000 steps",
+        *format_table(rows),
+    ]
+    fewer = sorted({(r.vessels, r.steps) for r in rows if not r.skipped and r.steps < steps})
+    for vessels, run_steps in fewer:
+        lines.append(
+            f"note: N = {vessels} ran {run_steps} steps a run (at most {max_vessel_steps} "
+            f"vessel-steps), scaled to 1000; fixed costs of a call are scaled with them"
+        )
+    return "\n".join(lines)
 
 
 def extra_rows(
@@ -401,10 +624,9 @@ def extra_rows(
     per_vessel_max: int,
     batch_members: int,
 ) -> str:
-    """Rows for the Otter (``plant == "otter"``) or the batch row, formatted as the table's.
+    """Rows for the Otter (``plant == "otter"``) or the batch row alone, as the table's.
 
-    Each entry runs in a fresh worker process, as the table's do. ``µs/vessel/step`` of
-    the batch row counts every member's vessels.
+    The Otter rows come under the table's header; the batch row alone has none.
 
     Args:
         plant: ``otter`` for the Otter rows over ``sizes``; otherwise the batch row only.
@@ -417,41 +639,15 @@ def extra_rows(
     Returns:
         Printable lines.
     """
-    context = multiprocessing.get_context("spawn")
-    scale = 1000.0 / steps
-    lines = []
-    if plant == "otter":
-        lines.append(
-            f"{'N':>5}  {'mode':<16} {'s/1000 steps':>12} {'sim only':>9} {'metrics':>8} "
-            f"{'µs/vessel/step':>15} {'peak MiB':>9} {'build s':>8}  "
-            f"{'per-vessel/vectorised':>21}"
-        )
-    jobs = []
-    if plant == "otter":
-        for size in sizes:
-            for mode in ("per_vessel", "vectorized"):
-                if mode == "per_vessel" and size > per_vessel_max:
-                    continue
-                jobs.append((f"otter {mode.replace('_', '-')}", size, _time_otter, (size, mode)))
-    if batch_members:
-        jobs.append(
-            (f"batch {batch_members}x6", 6 * batch_members, _time_batch, (batch_members, 6))
-        )
-    medians: dict[int, float] = {}
-    for label, vessels, function, arguments in jobs:
-        with ProcessPoolExecutor(max_workers=1, mp_context=context) as pool:
-            data = pool.submit(function, *arguments, steps, repeats).result()
-        median = statistics.median(data["times"]) * scale
-        ratio = ""
-        if label == "otter vectorized" and vessels in medians:
-            ratio = f"{medians[vessels] / median:.2f}x"
-        if label == "otter per-vessel":
-            medians[vessels] = median
-        simulating = statistics.median(data["simulating"]) * scale
-        metrics = statistics.median(data["metrics"]) * scale
-        lines.append(
-            f"{vessels:>5}  {label:<16} {median:>12.3f} {simulating:>9.3f} {metrics:>8.3f} "
-            f"{median / 1000.0 / vessels * 1e6:>15.1f} {data['peak_mib']:>9.0f} "
-            f"{data['build']:>8.2f}  {ratio:>21}"
-        )
-    return "\n".join(lines)
+    otter = plant == "otter"
+    rows = table_rows(
+        [],
+        sizes if otter else [],
+        batch_members,
+        steps,
+        repeats,
+        otter_per_vessel_max=per_vessel_max,
+        max_vessel_steps=0,
+    )
+    lines = format_table([r for r in rows if not r.skipped])
+    return "\n".join(lines if otter else lines[1:])
