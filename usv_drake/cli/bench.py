@@ -46,9 +46,9 @@ def add_command(commands) -> None:
     )
     speed.add_argument(
         "--otter-sizes",
-        default=_listed(TABLE_OTTER_SIZES),
+        default=None,
         help="sizes of the table's vectorised Otter rows, comma-separated ('' for none; "
-        "default %(default)s)",
+        f"default {_listed(TABLE_OTTER_SIZES)} without --sizes, else none)",
     )
     speed.add_argument(
         "--max-vessel-steps",
@@ -181,7 +181,10 @@ def _sizes(option: str, text: str, empty: bool = False) -> list[int]:
 def _speed_table(args: argparse.Namespace) -> int:
     otter = args.plant == "otter"
     sizes = _sizes("--sizes", args.sizes or ("6,100" if otter else _listed(TABLE_SIZES)))
-    otter_sizes = [] if otter else _sizes("--otter-sizes", args.otter_sizes, empty=True)
+    otter_text = args.otter_sizes
+    if otter_text is None:  # the whole default table has Otter rows; a row asked for, not
+        otter_text = "" if args.sizes is not None else _listed(TABLE_OTTER_SIZES)
+    otter_sizes = [] if otter else _sizes("--otter-sizes", otter_text, empty=True)
     repeats = 5 if args.repeats is None else args.repeats
     if args.steps < 1 or repeats < 1:
         raise InputError("--steps", [Problem("", "--steps and --repeats must be ≥ 1")])
