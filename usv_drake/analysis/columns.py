@@ -176,3 +176,12 @@ register_column(Column("collisions", "collisions", lambda m: m.collisions))
 register_column(Column("escapes", "escape steps", lambda m: len(m.escape_steps)))
 # Steps at which a vessel's safety filter fell back to the brake (infeasible QPs).
 register_column(Column("filter_events", "filter events", lambda m: m.filter_event_count))
+register_column(Column("assembly_time", "assembled s", lambda m: m["assembly_time"], 1))
+register_column(
+    Column(
+        "assembled_rms_formation_error",
+        "RMS e after assembly m",
+        lambda m: m["assembled_rms_formation_error"],
+    )
+)
+register_column(Column("path_ratio", "path / line", lambda m: m["path_ratio"], 2))

@@ -19,6 +19,7 @@ import numpy as np
 
 from usv_drake.analysis.measures import (
     arrival_step,
+    assembly_step,
     collision_count,
     finite_or_none,
     fleet_arrival_step,
@@ -26,7 +27,9 @@ from usv_drake.analysis.measures import (
     min_clearance,
     min_separation,
     path_lengths,
+    path_ratios,
     planar,
+    rms_from,
     shared_blocks,
 )
 
@@ -218,6 +221,7 @@ def summarize(result: "SimulationResult") -> RunMetrics:
     followers = [i for i in range(len(names)) if i != leader]
     arrived = arrival_step(positions[:, leader], goal, scenario.goal_tolerance)
     fleet_arrived = fleet_arrival_step(positions, result.offsets, goal, scenario.goal_tolerance)
+    obstacles = result.obstacles_over_time
     blocks = shared_blocks(positions, result.obstacles)  # one set of neighbour lists for all
     return RunMetrics(
         steps=int(len(t) - 1),
@@ -233,14 +237,14 @@ def summarize(result: "SimulationResult") -> RunMetrics:
             names[i]: float(np.sqrt(np.mean(errors[:, i] ** 2))) for i in followers
         },
         min_separation=finite_or_none(min_separation(positions, blocks).min()),
-        min_clearance=finite_or_none(min_clearance(positions, result.obstacles, blocks).min()),
+        min_clearance=finite_or_none(min_clearance(positions, obstacles, blocks).min()),
         path_length={names[i]: float(v) for i, v in enumerate(path_lengths(positions))},
         escape_steps=tuple(int(k) for k in result.escape_steps),
         fleet_arrived=fleet_arrived is not None,
         fleet_arrival_step=fleet_arrived,
         fleet_arrival_time=None if fleet_arrived is None else float(t[fleet_arrived]),
         hull_radius=float(scenario.hull_radius),
-        collisions=collision_count(positions, result.obstacles, scenario.hull_radius, blocks),
+        collisions=collision_count(positions, obstacles, scenario.hull_radius, blocks),
         escapes=None if result.escapes is None else dict(result.escapes),
         filter_events=None
         if result.filter_events is None
@@ -252,3 +256,40 @@ def summarize(result: "SimulationResult") -> RunMetrics:
 def _plain(value) -> Json:
     """NumPy scalars and arrays as the Python numbers and lists ``json`` writes."""
     return value.tolist() if isinstance(value, np.ndarray | np.generic) else value
+
+
+# The built-in registered metrics: figures of the avoidance benchmark that every run carries.
+
+
+def _follower_errors(result: "SimulationResult") -> np.ndarray:
+    """Each follower's formation error norm, shape ``(T, F)``."""
+    errors = lengths(result.formation_errors())
+    return np.delete(errors, result.leader, axis=1)
+
+
+def _assembly_time(result: "SimulationResult") -> float | None:
+    step = assembly_step(_follower_errors(result), result.scenario.goal_tolerance)
+    return None if step is None else float(result.t[step])
+
+
+def _assembled_rms(result: "SimulationResult") -> float | None:
+    errors = _follower_errors(result)
+    step = assembly_step(errors, result.scenario.goal_tolerance)
+    if step is None:
+        return None
+    return float(rms_from(errors, step).max(initial=0.0))
+
+
+def _path_ratio(result: "SimulationResult") -> float | None:
+    return finite_or_none(
+        float(np.mean(path_ratios(result.positions, result.offsets, result.goal)))
+    )
+
+
+#: When every follower first sits within the goal tolerance of its slot (s; ``None``: never).
+register_metric(Metric("assembly_time", _assembly_time))
+#: The worst follower's RMS formation error from then on: the formation's keeping, without
+#: the initial assembly (m; ``None`` when it never assembles).
+register_metric(Metric("assembled_rms_formation_error", _assembled_rms))
+#: The fleet's mean path length over the straight line from start to goal slot.
+register_metric(Metric("path_ratio", _path_ratio))

@@ -64,26 +64,36 @@ class NeighbourSearch:
         # Members are kept apart by a third tree coordinate, the member index times a gap
         # wider than any search radius between sane positions: the trees only propose
         # candidates, and within a member the third coordinates are equal.
-        self._member_axis = None
-        obstacle_points = self._obstacles[:, :2]
+        self._member_axis = self._obstacle_axis = None
         if members is not None:
             self._member_axis = MEMBER_GAP * np.asarray(members, dtype=float)[:, None]
-            obstacle_axis = MEMBER_GAP * np.asarray(obstacle_members, dtype=float)[:, None]
-            obstacle_points = np.hstack([obstacle_points, obstacle_axis.reshape(-1, 1)])
-        self._obstacle_tree = cKDTree(obstacle_points) if len(self._obstacles) else None
+            obstacle_axis = MEMBER_GAP * np.asarray(obstacle_members, dtype=float)
+            self._obstacle_axis = obstacle_axis.reshape(-1, 1)
+        obstacles_present = len(self._obstacles) > 0
+        self._obstacle_tree = (
+            cKDTree(self._obstacle_points(self._obstacles)) if obstacles_present else None
+        )
         largest = float(self._obstacles[:, 2].max()) if len(self._obstacles) else 0.0
         self._obstacle_radius = self._padded(self._range + largest)
         self._vessel_radius = self._padded(self._range)
+
+    def _obstacle_points(self, obstacles: np.ndarray) -> np.ndarray:
+        """The obstacles' tree coordinates: their centres, and their member's axis."""
+        if self._obstacle_axis is None:
+            return obstacles[:, :2]
+        return np.hstack([obstacles[:, :2], self._obstacle_axis])
 
     @staticmethod
     def _padded(radius: float) -> float:
         return radius * (1.0 + SEARCH_MARGIN) + SEARCH_MARGIN
 
-    def detect(self, positions: np.ndarray) -> Detections:
+    def detect(self, positions: np.ndarray, obstacles: np.ndarray | None = None) -> Detections:
         """What every vessel detects.
 
         Args:
             positions: Every vessel's position, shape ``(N, 2)``.
+            obstacles: The obstacles' rows now, when they move (same count and radii as
+                at construction); ``None``: the fixed rows given then.
 
         Returns:
             The detections, ordered per vessel as the per-vessel sensor orders them.
@@ -94,6 +104,10 @@ class NeighbourSearch:
             positions if self._member_axis is None else np.hstack([positions, self._member_axis])
         )
         tree = cKDTree(points)
+        obstacle_tree, all_obstacles = self._obstacle_tree, self._obstacles
+        if obstacles is not None and obstacle_tree is not None:
+            all_obstacles = np.asarray(obstacles, dtype=float).reshape(-1, 3)
+            obstacle_tree = cKDTree(self._obstacle_points(all_obstacles))
         if self._sees_vessels.any() and size > 1:
             pairs = tree.query_pairs(self._vessel_radius, output_type="ndarray")
             i = np.concatenate([pairs[:, 0], pairs[:, 1]])
@@ -107,15 +121,15 @@ class NeighbourSearch:
             holders.append(i)
             codes.append(j)
             rows.append(np.column_stack([positions[j], np.zeros(len(j))]))
-        if self._obstacle_tree is not None:
+        if obstacle_tree is not None:
             near = tree.sparse_distance_matrix(
-                self._obstacle_tree, self._obstacle_radius, output_type="ndarray"
+                obstacle_tree, self._obstacle_radius, output_type="ndarray"
             )
             i = near["i"].astype(np.intp)
             m = near["j"].astype(np.intp)
             keep = self._active[i]
             i, m = i[keep], m[keep]
-            obstacle = self._obstacles[m]
+            obstacle = all_obstacles[m]
             surface = (
                 np.hypot(obstacle[:, 0] - positions[i, 0], obstacle[:, 1] - positions[i, 1])
                 - obstacle[:, 2]
