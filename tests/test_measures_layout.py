@@ -1,9 +1,9 @@
 """The measures' cheaper formulations give the numbers of the plain ones, bit for bit.
 
 Every distance is ``sqrt(dx² + dy²)`` written out instead of a sum over an axis of two or
-``np.linalg.norm``; the minimum separation is the root of the smallest square; and the
-metrics run on :func:`planar` positions (an ``x`` plane and a ``y`` plane) instead of the
-states' strided view. Each must change nothing.
+``np.linalg.norm`` (formation errors coordinate by coordinate); the minimum separation is
+the root of the smallest square; and the metrics run on :func:`planar` positions (an ``x``
+plane and a ``y`` plane) instead of the states' strided view. Each must change nothing.
 """
 
 import numpy as np
@@ -26,12 +26,19 @@ def awkward_vectors(seed: int) -> np.ndarray:
 
 
 @pytest.mark.parametrize("seed", range(3))
-def test_lengths_round_as_numpy_norm_and_the_axis_sum(seed):
-    vectors = awkward_vectors(seed)
-    with np.errstate(over="ignore", under="ignore"):  # squares beyond the doubles, on purpose
-        ours = measures.lengths(vectors)
-        assert ours.tobytes() == np.linalg.norm(vectors, axis=-1).tobytes()
-        assert ours.tobytes() == np.sqrt(np.sum(vectors * vectors, axis=-1)).tobytes()
+def test_formation_error_lengths_round_as_numpy_norm_of_the_errors(seed):
+    positions = awkward_vectors(seed).reshape(200, 20, 2)
+    offsets = awkward_vectors(seed + 10)[:20]
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):  # beyond the doubles
+        for leader in (0, 7):
+            ours = measures.formation_error_lengths(positions, offsets, leader)
+            errors = measures.formation_errors(positions, offsets, leader)
+            assert ours.tobytes() == np.linalg.norm(errors, axis=-1).tobytes()
+            assert ours.tobytes() == np.sqrt(np.sum(errors * errors, axis=-1)).tobytes()
+            planes = measures.planar(positions)
+            assert measures.formation_error_lengths(planes, offsets, leader).tobytes() == (
+                ours.tobytes()
+            )
 
 
 def test_planar_positions_are_the_same_positions_stored_as_two_planes():

@@ -18,9 +18,23 @@ def formation_errors(positions: np.ndarray, offsets: np.ndarray, leader: int) ->
     return positions[:, leader : leader + 1, :] + offsets[None, :, :] - positions
 
 
-def lengths(vectors: np.ndarray) -> np.ndarray:
-    """Euclidean lengths of 2-vectors ``(..., 2)``, as ``np.linalg.norm(axis=-1)`` rounds them."""
-    return _distances(vectors)
+def formation_error_lengths(positions: np.ndarray, offsets: np.ndarray, leader: int) -> np.ndarray:
+    """``‖e_i‖`` of :func:`formation_errors` at every step, as ``np.linalg.norm`` rounds it.
+
+    The same sums coordinate by coordinate, without the ``(T, N, 2)`` array.
+
+    Args:
+        positions: Shape ``(T, N, 2)``.
+        offsets: Formation offsets, shape ``(N, 2)``.
+        leader: Index of the leader.
+
+    Returns:
+        Shape ``(T, N)``.
+    """
+    x, y = positions[..., 0], positions[..., 1]
+    ex = x[:, leader : leader + 1] + offsets[:, 0] - x
+    ey = y[:, leader : leader + 1] + offsets[:, 1] - y
+    return np.sqrt(_squared_lengths(ex, ey))
 
 
 #: Fleets larger than this find their close pairs with neighbour lists instead of all pairs.

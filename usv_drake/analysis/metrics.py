@@ -23,7 +23,7 @@ from usv_drake.analysis.measures import (
     collision_count,
     finite_or_none,
     fleet_arrival_step,
-    lengths,
+    formation_error_lengths,
     min_clearance,
     min_separation,
     path_lengths,
@@ -217,7 +217,7 @@ def summarize(result: "SimulationResult") -> RunMetrics:
     names, leader, t = result.names, result.leader, result.t
     positions = planar(result.positions)  # one copy of the coordinates for every measure
     goal = np.asarray(result.goal)
-    errors = lengths(result.formation_errors())
+    errors = formation_error_lengths(positions, result.offsets, leader)
     followers = [i for i in range(len(names)) if i != leader]
     arrived = arrival_step(positions[:, leader], goal, scenario.goal_tolerance)
     fleet_arrived = fleet_arrival_step(positions, result.offsets, goal, scenario.goal_tolerance)
@@ -263,7 +263,7 @@ def _plain(value) -> Json:
 
 def _follower_errors(result: "SimulationResult") -> np.ndarray:
     """Each follower's formation error norm, shape ``(T, F)``."""
-    errors = lengths(result.formation_errors())
+    errors = formation_error_lengths(result.positions, result.offsets, result.leader)
     return np.delete(errors, result.leader, axis=1)
 
 
