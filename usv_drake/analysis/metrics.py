@@ -23,10 +23,12 @@ from usv_drake.analysis.measures import (
     collision_count,
     finite_or_none,
     fleet_arrival_step,
+    formation_error_lengths,
     min_clearance,
     min_separation,
     path_lengths,
     path_ratios,
+    planar,
     rms_from,
     shared_blocks,
 )
@@ -213,9 +215,9 @@ def summarize(result: "SimulationResult") -> RunMetrics:
     """
     scenario = result.scenario
     names, leader, t = result.names, result.leader, result.t
-    positions = result.positions
+    positions = planar(result.positions)  # one copy of the coordinates for every measure
     goal = np.asarray(result.goal)
-    errors = np.linalg.norm(result.formation_errors(), axis=-1)
+    errors = formation_error_lengths(positions, result.offsets, leader)
     followers = [i for i in range(len(names)) if i != leader]
     arrived = arrival_step(positions[:, leader], goal, scenario.goal_tolerance)
     fleet_arrived = fleet_arrival_step(positions, result.offsets, goal, scenario.goal_tolerance)
@@ -261,7 +263,7 @@ def _plain(value) -> Json:
 
 def _follower_errors(result: "SimulationResult") -> np.ndarray:
     """Each follower's formation error norm, shape ``(T, F)``."""
-    errors = np.linalg.norm(result.formation_errors(), axis=-1)
+    errors = formation_error_lengths(result.positions, result.offsets, result.leader)
     return np.delete(errors, result.leader, axis=1)
 
 
