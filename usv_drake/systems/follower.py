@@ -43,7 +43,7 @@ class FollowerParams:
         max_acceleration: Per-axis acceleration limit (m/s²).
         time_step: Control period (s).
         escape: The escape strategy's name (a key of ``usv_drake.model.ESCAPES``); only a
-            strategy for followers (``tangent``) gives the follower one (the reference
+            strategy for followers (``tangent``, ``boundary``) gives the follower one (the reference
             program's followers have none).
         stall_speed: Per-axis command at or below which the follower stalls (m/s).
         min_slot_distance: A stall is a trap only farther than this from the slot (m).
@@ -81,8 +81,8 @@ class FollowerController(LeafSystem):
         obstacles (input): this follower's sensor reading.
         one input per neighbour, named after it (6: a link message).
         velocity_command (output, 2).
-        escape_state (output, 3): ``[active, side, entry distance]``, only with the
-            ``tangent`` escape; the target is the slot ``p_L + δ_i``.
+        escape_state (output, 3): ``[active, side, distance]``, only with the
+            ``tangent`` or ``boundary`` escape; the target is the slot ``p_L + δ_i``.
 
     Args:
         params: The law's parameters.

@@ -72,16 +72,16 @@ class LeaderController(LeafSystem):
     escape, a stalled command (see :func:`usv_drake.model.should_escape`) is replaced by a
     random one; the draws come from a seeded stream whose position, the number of draws
     taken, is this system's discrete state, so the output stays a pure function of the
-    context and runs are reproducible. With the ``tangent`` escape, the discrete state
-    ``[active, side, entry distance]`` of :func:`usv_drake.model.escape.next_escape_state`
-    says whether the leader is sliding around an obstacle and on which side.
+    context and runs are reproducible. With the ``tangent`` or ``boundary`` escape, the
+    discrete state ``[active, side, distance]`` (see :mod:`usv_drake.model.escape`) says
+    whether the leader is sliding around an obstacle and on which side.
 
     Ports:
         state (input, 5): the leader's state.
         obstacles (input): its sensor's reading.
         velocity_command (output, 2).
         draws_taken (output, 1): how many random draws the escape has used so far.
-        escape_state (output, 3): only with the ``tangent`` escape.
+        escape_state (output, 3): only with the ``tangent`` or ``boundary`` escape.
 
     Args:
         params: The law's parameters.

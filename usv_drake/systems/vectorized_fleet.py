@@ -241,7 +241,7 @@ class FleetFollowerParams:
         max_acceleration: Per-axis acceleration limit (m/s²).
         time_step: Control period (s).
         escape: The escape strategy's name (a key of ``usv_drake.model.ESCAPES``); only a
-            strategy for followers (``tangent``) gives them one (as in the per-vessel
+            strategy for followers (``tangent``, ``boundary``) gives them one (as in the per-vessel
             diagram: the random kick is the leader's alone).
         stall_speed: Per-axis speed at or below which a follower stalls (m/s).
         min_slot_distance: A stall is a trap only farther than this from the slot (m).
@@ -274,9 +274,9 @@ class FleetFollowerController(LeafSystem):
     neighbours heard (or obstacles detected). The leader's row of the output is its own
     controller's command.
 
-    With the ``tangent`` escape, every follower's ``[active, side, entry distance]`` (see
-    :func:`usv_drake.model.escape.next_escape_state`, whose target for a follower is its
-    slot ``p_L + δ_i``) is one numeric discrete state of ``3N`` entries, a row per vessel
+    With the ``tangent`` or ``boundary`` escape, every follower's ``[active, side,
+    distance]`` (see :mod:`usv_drake.model.escape`; a follower's target is its slot
+    ``p_L + δ_i``) is one numeric discrete state of ``3N`` entries, a row per vessel
     (the leader's row is unused: its escape state is its own controller's), advanced
     every period for all followers at once; an escaping follower's command is
     :func:`usv_drake.model.escape.escape_command`.
@@ -287,7 +287,7 @@ class FleetFollowerController(LeafSystem):
         detections (input, abstract): the followers' sensor readings.
         leader_command (input, 2): the leader controller's command.
         leader_escape_state (input, 3): the leader controller's escape state (``tangent``
-            only).
+            or ``boundary`` only).
         velocity_commands (output, 2N).
         escape_states (output, 3N): every vessel's escape state side by side, the
             leader's from its controller, laid out as the per-vessel diagram's
