@@ -12,6 +12,9 @@ from usv_drake.model import goal_attraction, repulsion
 
 from .conftest import SCENARIOS
 
+#: The benchmark families as error messages list them.
+_FAMILIES = "corridor, cup, on_line, gap, clutter, crossing"
+
 
 def run(name, *overrides):
     return simulate(
@@ -275,3 +278,21 @@ def test_bad_avoidance_settings_are_one_clear_line_each():
         f"error: {path}: escape.strategy: must be one of none, random_kick, tangent, boundary, "
         "got 'wiggle'",
     ]
+
+
+@pytest.mark.parametrize(
+    ("option", "value", "ending"),
+    [
+        ("--filters", "cbf,qp", "must name some of none, cbf; unknown: qp"),
+        ("--family", ",", "it names none"),
+    ],
+)
+def test_bench_avoidance_refuses_an_unknown_or_empty_list(option, value, ending):
+    from .test_cli import run_cli
+
+    done = run_cli("bench", "avoidance", "--runs", "1", option, value)
+    assert done.returncode == 2
+    (line,) = done.stderr.strip().splitlines()
+    assert line == f"error: {option}: {value}: " + (
+        ending if ending.startswith("must") else f"must name some of {_FAMILIES}; {ending}"
+    )

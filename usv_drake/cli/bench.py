@@ -266,10 +266,8 @@ def _names(option: str, text: str | None, known: Sequence[str]) -> list[str] | N
     names = [n.strip() for n in text.split(",") if n.strip()]
     unknown = [n for n in names if n not in known]
     if not names or unknown:
-        raise InputError(
-            option,
-            [Problem(text, f"must name some of {', '.join(known)}; unknown: {', '.join(unknown)}")],
-        )
+        wrong = f"unknown: {', '.join(unknown)}" if unknown else "it names none"
+        raise InputError(option, [Problem(text, f"must name some of {', '.join(known)}; {wrong}")])
     return names
 
 
