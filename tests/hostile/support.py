@@ -42,7 +42,7 @@ def assert_answered(outcome: Outcome) -> None:
 
 
 def assert_refused(outcome: Outcome, *names: str, code: int = 2, usage: bool = False) -> str:
-    """Refused with ``code`` and one ``error:`` line that names every one of ``names``.
+    """Refused with ``code`` and one ``error:`` line (besides ``note:`` lines) naming ``names``.
 
     Args:
         outcome: The command's outcome.
@@ -67,8 +67,10 @@ def assert_refused(outcome: Outcome, *names: str, code: int = 2, usage: bool = F
             for other in lines[:-1]
         ), outcome.describe()
     else:
-        assert len(lines) == 1, f"not one line\n{outcome.describe()}"
-        line = lines[0]
+        # One error line; ``note:`` lines before it (a missing Graphviz) are not errors.
+        errors = [other for other in lines if not other.startswith("note: ")]
+        assert len(errors) == 1, f"not one line\n{outcome.describe()}"
+        line = errors[0]
         assert line.startswith("error: "), outcome.describe()
     assert "internal error" not in line, outcome.describe()
     for name in names:

@@ -61,8 +61,15 @@ def test_a_forced_run_onto_a_full_disk_keeps_the_previous_results(sandbox, mount
     sandbox.assert_untouched(before)
 
 
-def test_a_diagram_onto_a_full_disk_says_so_and_leaves_nothing(sandbox, mounts):
-    disk = full_disk(sandbox, mounts, free=8192)
+@pytest.mark.parametrize("free", [0, 8192])
+def test_a_diagram_onto_a_full_disk_says_so_and_leaves_nothing(sandbox, mounts, free):
+    # With 8 KB free the .dot fits and the SVG beside it does not: that needs Graphviz.
+    if free and shutil.which("dot") is None:
+        pytest.skip(
+            "the SVG is what overflows 8 KB: Graphviz's dot is not installed "
+            "(Debian package graphviz)"
+        )
+    disk = full_disk(sandbox, mounts, free=free)
     before = sandbox.snapshot()
     outcome = sandbox.cli("diagram", "base.yaml", "--out", disk / "graph.dot", budget=RUN)
     assert_refused(outcome, "No space left", code=1)
