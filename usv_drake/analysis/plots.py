@@ -52,7 +52,7 @@ def _followers_entry(axes, result: SimulationResult) -> None:
         axes.plot([], [], color="0.5", label=f"followers ({count}, one colour each)")
 
 
-def _draw_obstacles(
+def draw_obstacles(
     axes, result: SimulationResult, label: bool = True, step: int | None = None
 ) -> None:
     """Obstacles as discs of their radius (point obstacles as small dots), and the goal.
@@ -165,7 +165,7 @@ def figure_trajectories(result: SimulationResult) -> Figure:
         axes.plot(*positions[0, i], "o", color=colors[i], markersize=7, gid=f"start:{name}")
         axes.plot(*positions[-1, i], "s", color=colors[i], markersize=7, gid=f"end:{name}")
     _followers_entry(axes, result)
-    _draw_obstacles(axes, result)
+    draw_obstacles(axes, result)
     axes.plot([], [], "o", color="black", fillstyle="none", label="start")
     axes.plot([], [], "s", color="black", fillstyle="none", label="end")
     _plane_axes(axes, f"{result.scenario.name or 'run'}: trajectories ({result.t[-1]:.1f} s)")
@@ -232,7 +232,7 @@ def figure_arrival(result: SimulationResult) -> Figure:
         )
     axes.plot([], [], color=EDGE_COLOR, label="link (sender → receiver)")
     _followers_entry(axes, result)
-    _draw_obstacles(axes, result, step=step)
+    draw_obstacles(axes, result, step=step)
     when = "arrival" if result.metrics.arrival_step is not None else "end of run"
     _plane_axes(axes, f"Fleet at {when}: step {step}, t = {result.t[step]:.1f} s")
     axes.legend(loc="upper left", fontsize="small")
@@ -358,7 +358,7 @@ def figure_potential(result: SimulationResult, resolution: int = 241) -> Figure:
         label=f"{result.names[leader]} (leader) path",
         gid="leader_path",
     )
-    _draw_obstacles(axes, result)
+    draw_obstacles(axes, result)
     axes.set_xlim(low[0], high[0])
     axes.set_ylim(low[1], high[1])
     law = result.scenario.avoidance.law

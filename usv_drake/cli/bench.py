@@ -18,6 +18,7 @@ from usv_drake.scenario.schema import MAX_VESSELS
 from usv_drake.scenario.variants import scenario_with_field
 from usv_drake.studies.avoidance_bench import (
     FILTERS_BENCHED,
+    Combination,
     combinations,
     failing_runs,
     figure_success_table,
@@ -308,10 +309,9 @@ def avoidance_command(args: argparse.Namespace) -> int:
         write_atomically(staging / names[1], markdown)
         save_figure(figure_success_table(summary), staging / names[2])
         for row in failing_runs(rows, args.failures):
-            combination = "_".join(
-                [row["law"], row["escape"]] + ([row["filter"]] if row["filter"] != "none" else [])
-            )
-            names.append(f"failure_{row['family']}_{row['field_seed']}_{combination}.png")
+            label = Combination(row["law"], row["escape"], row["filter"]).label
+            slug = label.replace(" + ", "_")
+            names.append(f"failure_{row['family']}_{row['field_seed']}_{slug}.png")
             save_figure(figure_trajectories(rerun(base, row)), staging / names[-1])
     for name in names:
         print(f"wrote {args.out / name}")

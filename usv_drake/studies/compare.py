@@ -11,6 +11,7 @@ import numpy as np
 from matplotlib.patches import Circle
 
 from usv_drake.analysis.columns import columns, metrics_table
+from usv_drake.analysis.plots import draw_obstacles
 from usv_drake.analysis.result import SimulationResult
 from usv_drake.outputs.figures import save_figure
 from usv_drake.scenario.schema import Scenario
@@ -114,23 +115,12 @@ def write_trajectories_figure(
     low, high = everything.min(axis=0) - 1.5, everything.max(axis=0) + 1.5
     for axis, variant, result in zip(axes.flat[:count], chosen, results, strict=True):
         hull = result.scenario.hull_radius
-        rows = result.obstacles
-        if result.moving_obstacles:  # where they are at the end, and their dashed tracks
-            rows = result.obstacles_over_time[-1]
-            for k in np.flatnonzero(result.scenario.obstacle_tracks.moving):
-                track = result.obstacles_over_time[:, k, :2]
-                axis.plot(track[:, 0], track[:, 1], "--", color="0.25", lw=0.8)
-        for x, y, radius in rows:
-            axis.add_patch(Circle((x, y), max(radius, 0.08), color="0.25"))
-            axis.add_patch(
-                Circle((x, y), radius + result.scenario.influence_range, fill=False, ls=":")
-            )
+        draw_obstacles(axis, result, label=False)  # moving ones at the end, with tracks
         for i, name in enumerate(result.names):
             path_xy = result.positions[:, i]
             style = "-" if i == result.leader else "--"
             axis.plot(path_xy[:, 0], path_xy[:, 1], style, lw=1.2, label=name)
             axis.add_patch(Circle(path_xy[-1], hull, fill=False, lw=0.8))
-        axis.plot(*result.goal, marker="*", ms=14, color="red", ls="none")
         m = result.metrics
         status = (
             f"arrived {m.fleet_arrival_time:.1f} s"
