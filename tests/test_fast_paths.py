@@ -1,19 +1,21 @@
 """The per-vessel diagram's fast paths give exactly the results of the plain ones.
 
 The C++ link of unlimited range delivers bit-for-bit the messages of the Python link, the
-controllers' float paths command bit-for-bit what their array paths do, and the leader
-decides once per step (its command and its escape update share one cached decision).
+controllers' float paths command bit-for-bit what their array paths do, the sensor's float
+loop reports what its array path does, and the leader decides once per step (its command and its escape update share one cached decision).
 """
 
 import dataclasses
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from pydrake.systems.analysis import Simulator
 
 import usv_drake.build.per_vessel
 from usv_drake import build_fleet, scenario_from_yaml, simulate
-from usv_drake.systems import FollowerController, LeaderController
+from usv_drake.systems import FollowerController, LeaderController, ObstacleSensor
 from usv_drake.systems.comm_link import CommLink, UnlimitedRangeLink, make_comm_link
 
 
@@ -167,3 +169,59 @@ def test_the_float_paths_command_exactly_what_the_array_paths_do(monkeypatch, la
     np.testing.assert_array_equal(fast.states, plain.states)
     np.testing.assert_array_equal(np.signbit(fast.states), np.signbit(plain.states))
     assert fast.escape_steps == plain.escape_steps
+
+
+def _reading(sensor, path, state, fleet) -> np.ndarray:
+    """The sensor's output computed by ``path`` (its float loop or its array path)."""
+    context = sensor.CreateDefaultContext()
+    sensor.state_port.FixValue(context, state)
+    if sensor.fleet_state_port is not None:
+        sensor.fleet_state_port.FixValue(context, fleet)
+    output = sensor.obstacles_port.Allocate().get_mutable_value()
+    path(context, output)
+    return output.get_value().copy()
+
+
+def _on_the_edge(centre: np.ndarray, reach: float, angle: float, ulps: int) -> np.ndarray:
+    """A point ``ulps`` float steps beyond (or within) ``reach`` of ``centre``."""
+    distance = reach
+    for _ in range(abs(ulps)):
+        distance = np.nextafter(distance, np.inf if ulps > 0 else 0.0)
+    return centre + distance * np.array([np.cos(angle), np.sin(angle)])
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    detection_range=st.floats(0.1, 5.0),
+    sees_vessels=st.booleans(),
+    ulps=st.integers(-3, 3),
+)
+def test_the_sensors_float_loop_reports_what_its_array_path_does(
+    seed, detection_range, sees_vessels, ulps
+):
+    rng = np.random.default_rng(seed)
+    own = np.array([rng.uniform(-5, 5), rng.uniform(-5, 5)])
+    obstacles = np.column_stack(
+        [
+            own + rng.uniform(-2 * detection_range, 2 * detection_range, (6, 2)),
+            rng.choice([0.0, 0.3, 1.0], 6),
+        ]
+    )
+    fleet = rng.uniform(-5, 5, (5, 5))
+    # Candidates exactly on, and a few float steps either side of, the edge of the range
+    # (surface distance = range), where the two paths' bounds and hypot must agree.
+    for row in range(3):
+        angle = rng.uniform(0, 2 * np.pi)
+        obstacles[row, :2] = _on_the_edge(own, detection_range + obstacles[row, 2], angle, ulps)
+    fleet[1, :2] = _on_the_edge(own, detection_range, rng.uniform(0, 2 * np.pi), ulps)
+    fleet[2, :2] = own + [detection_range, 0.0]
+    fleet[0, :2] = own
+    state = [*own, 0.0, 0.0, 0.0]
+    fleet[3] = state
+    sensor = ObstacleSensor(obstacles, detection_range, 3, 5, sees_vessels)
+    flat_fleet = fleet.ravel()
+    loop = _reading(sensor, sensor._calc_one_by_one, state, flat_fleet)
+    array = _reading(sensor, sensor._calc_obstacles, state, flat_fleet)
+    np.testing.assert_array_equal(loop, array)
+    assert np.array_equal(np.signbit(loop), np.signbit(array))

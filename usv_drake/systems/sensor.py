@@ -15,6 +15,8 @@ DETECTION_SIZE = 3
 #: one NumPy expression over all of them costs less than the loop.
 FLOAT_LOOP_CANDIDATES = 24
 
+_hypot = float_ops.hypot  # a global, not an attribute lookup, in the loop run every step
+
 
 def _reach(distance: float) -> float:
     """A bound above ``distance`` by far more than the rounding of a hypot and a subtraction."""
@@ -85,28 +87,39 @@ class ObstacleSensor(LeafSystem):
         self._radii = self._candidates_buffer[:, 2].copy()
         self._nothing = np.zeros(1 + DETECTION_SIZE * self.capacity)
         # The float loop reads the fixed rows kept below; moving rows take the array path.
-        self._float_loop = tracks is None and self.capacity <= FLOAT_LOOP_CANDIDATES
-        self._others_x_index = (STATE_SIZE * self._others).tolist()
-        # Each obstacle with the largest axis offset at which it may still be in range,
-        # with a margin far above the rounding of hypot: one farther on one axis alone is
-        # out of range without the test (hypot is at least either offset).
-        self._far = _reach(detection_range)
-        self._obstacle_rows = [
-            ((x, y, r), _reach(detection_range + r)) for x, y, r in self._obstacles.tolist()
-        ]
+        float_loop = tracks is None and self.capacity <= FLOAT_LOOP_CANDIDATES
         self.state_port = self.DeclareVectorInputPort("state", STATE_SIZE)
         prerequisites = {self.state_port.ticket()}
         if tracks is not None:
             prerequisites.add(self.time_ticket())
+        self.fleet_state_port = None
         if sees_vessels:
             self.fleet_state_port = self.DeclareVectorInputPort(
                 "fleet_state", STATE_SIZE * fleet_size
             )
             prerequisites.add(self.fleet_state_port.ticket())
+        # What the float loop reads, in one tuple (an attribute of a Drake system costs
+        # twice a plain object's, and the loop runs per vessel per step). Each candidate
+        # comes with the largest offset at which it may still be in range, with a margin
+        # far above the rounding of hypot: one farther on one axis alone, or farther in
+        # squared distance, is out of range without computing the hypot.
+        vessel_reach = _reach(detection_range)
+        self._float_loop_inputs = (
+            self.state_port,
+            self.fleet_state_port,
+            (STATE_SIZE * self._others).tolist(),
+            vessel_reach,
+            vessel_reach * vessel_reach,
+            [
+                (x, y, r, _reach(detection_range + r), _reach(detection_range + r) ** 2)
+                for x, y, r in self._obstacles.tolist()
+            ],
+            detection_range,
+        )
         self.obstacles_port = self.DeclareVectorOutputPort(
             "obstacles",
             1 + DETECTION_SIZE * self.capacity,
-            self._calc_obstacles,
+            self._calc_one_by_one if float_loop else self._calc_obstacles,
             prerequisites_of_calc=prerequisites,
         )
 
@@ -125,9 +138,6 @@ class ObstacleSensor(LeafSystem):
     def _calc_obstacles(self, context, output) -> None:
         state = self.state_port.EvalBasicVector(context)  # two scalars: no array needed
         x, y = state[0], state[1]
-        if self._float_loop:
-            self._calc_one_by_one(context, x, y, output)
-            return
         candidates = self.candidates(context)
         surface = np.hypot(candidates[:, 0] - x, candidates[:, 1] - y) - self._radii
         inside = surface <= self._range
@@ -140,36 +150,50 @@ class ObstacleSensor(LeafSystem):
         reading[1 : 1 + DETECTION_SIZE * count] = candidates[inside].ravel()
         output.set_value(reading)
 
-    def _calc_one_by_one(self, context, x: float, y: float, output) -> None:
-        """:meth:`_calc_obstacles` for few candidates: the same test in Python floats.
+    def _calc_one_by_one(self, context, output) -> None:
+        """:meth:`_calc_obstacles` for few fixed candidates: the same test in Python floats.
 
         ``float_ops.hypot`` is NumPy's ``hypot``, so the same candidates are found, and they
-        are written in the same order (other vessels, then the obstacles).
+        are written in the same order (other vessels, then the obstacles). ``hypot - 0.0``
+        of a vessel (radius 0) is the hypot itself, so it is not subtracted.
         """
-        detection_range = self._range
+        (
+            state_port,
+            fleet_state_port,
+            others_x_index,
+            vessel_reach,
+            vessel_reach_squared,
+            obstacle_rows,
+            detection_range,
+        ) = self._float_loop_inputs
+        state = state_port.EvalBasicVector(context)
+        x, y = state[0], state[1]
         found = []
-        if self._sees_vessels:
-            far = self._far
-            fleet = self.fleet_state_port.EvalBasicVector(context)
-            for index in self._others_x_index:
-                dx = fleet[index] - x
-                if dx > far or dx < -far:
+        if others_x_index:
+            fleet = fleet_state_port.EvalBasicVector(context)
+            for index in others_x_index:
+                other_x = fleet[index]
+                dx = other_x - x
+                if dx > vessel_reach or dx < -vessel_reach:
                     continue
-                dy = fleet[index + 1] - y
-                if float_ops.hypot(dx, dy) - 0.0 <= detection_range:
-                    found.append((fleet[index], fleet[index + 1], 0.0))
-        for obstacle, far in self._obstacle_rows:
-            dx = obstacle[0] - x
-            if dx > far or dx < -far:
+                other_y = fleet[index + 1]
+                dy = other_y - y
+                if dx * dx + dy * dy > vessel_reach_squared:
+                    continue
+                if _hypot(dx, dy) <= detection_range:
+                    found += (other_x, other_y, 0.0)
+        for obstacle_x, obstacle_y, radius, reach, reach_squared in obstacle_rows:
+            dx = obstacle_x - x
+            if dx > reach or dx < -reach:
                 continue
-            if float_ops.hypot(dx, obstacle[1] - y) - obstacle[2] <= detection_range:
-                found.append(obstacle)
+            dy = obstacle_y - y
+            if dx * dx + dy * dy > reach_squared:
+                continue
+            if _hypot(dx, dy) - radius <= detection_range:
+                found += (obstacle_x, obstacle_y, radius)
         output.SetZero()
         if not found:
             return
-        output.SetAtIndex(0, float(len(found)))
-        index = 1
-        for row in found:
-            for value in row:
-                output.SetAtIndex(index, value)
-                index += 1
+        output.SetAtIndex(0, float(len(found) // DETECTION_SIZE))
+        for index, value in enumerate(found, 1):
+            output.SetAtIndex(index, value)
