@@ -17,7 +17,7 @@ from usv_drake.errors import InputError, Problem
 from usv_drake.model.constraints import constraint_of
 from usv_drake.progress import ProgressBar
 from usv_drake.scenario.schema import SANE_BOUND, Scenario
-from usv_drake.scenario.snapshot import current_view
+from usv_drake.scenario.snapshot import ValidatedView
 from usv_drake.scenario.validation import require_valid
 from usv_drake.systems import STATE_SIZE
 
@@ -59,9 +59,13 @@ def _check_arguments(steps: object, stop_at_goal: object) -> None:
         raise InputError("simulate", problems)
 
 
-def _check_fleet_is_the_scenarios(fleet: Fleet, scenario: Scenario) -> None:
-    """The fleet was built from this scenario's present content (else it sails another)."""
-    view = current_view(scenario)  # require_valid just kept it, unless it does not pickle
+def _check_fleet_is_the_scenarios(
+    fleet: Fleet, scenario: Scenario, view: ValidatedView | None
+) -> None:
+    """The fleet was built from this scenario's present content (else it sails another).
+
+    ``view`` is what :func:`require_valid` just returned for the scenario.
+    """
     if view is not None and fleet.fingerprint is not None:
         same = view.fingerprint == fleet.fingerprint
     else:
@@ -126,12 +130,12 @@ def simulate(
         ValueError: When ``meshcat`` is given with a ``fleet`` not built with it, or the
             diagram to run is missing or does not contain the fleet.
     """
-    require_valid(scenario)  # also when it was changed in Python after loading
+    view = require_valid(scenario)  # also when it was changed in Python after loading
     _check_arguments(steps, stop_at_goal)
     steps = scenario.steps if steps is None else int(steps)
     stop_at_goal = scenario.stop_at_goal if stop_at_goal is None else stop_at_goal
     if fleet is not None:
-        _check_fleet_is_the_scenarios(fleet, scenario)
+        _check_fleet_is_the_scenarios(fleet, scenario, view)
     if fleet is None:
         if diagram is not None:
             raise ValueError("simulate(diagram=…) needs the fleet=… that add_fleet returned")
@@ -145,7 +149,8 @@ def simulate(
         raise ValueError("a fleet from add_fleet has no diagram: pass diagram=builder.Build()")
     dt = scenario.time_step
     goal = np.asarray(scenario.goal, dtype=float)
-    leader = fleet.leader
+    # The view's topology: asking the scenario would fingerprint it again.
+    leader = view.topology.leader if view is not None else scenario.leader_index
     names = scenario.names
     fleet_state = fleet.fleet_state_port
     slots = goal[None, :] + scenario.offsets
@@ -214,7 +219,7 @@ def simulate(
     if fleet.escape_state_log is not None:
         active = fleet.escape_state_log.FindLog(root).data()[0::3] > 0.5
     filter_events = _filter_events(fleet, root, names, len(t))
-    return _result(scenario, t, states, draws, active, simulating, filter_events)
+    return _result(scenario, t, states, draws, active, simulating, filter_events, leader)
 
 
 def simulate_batch(
@@ -296,15 +301,16 @@ def _result(
     active: np.ndarray | None,
     simulating: float,
     filter_events: dict | None = None,
+    leader: int | None = None,
 ) -> SimulationResult:
     """A run's result from its logs.
 
     The logs: times, states ``(T, N, 5)``, the leader's draw count ``(T,)``, with a
     stateful escape every vessel's escape activity ``(N, T)``, and with a safety stage its
-    events (see :func:`_filter_events`).
+    events (see :func:`_filter_events`); ``leader`` is the scenario's, when known already.
     """
     names = scenario.names
-    leader = scenario.leader_index
+    leader = scenario.leader_index if leader is None else leader
     escape_steps = [int(k) + 1 for k in np.flatnonzero(np.diff(draws) > 0)]
     escapes = None
     if active is not None:

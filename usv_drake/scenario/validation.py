@@ -34,16 +34,10 @@ def validate(scenario: Scenario) -> list[Problem]:
     Returns:
         The problems found (empty when the scenario can run).
     """
-    key = fingerprint(scenario)
-    if current_view(scenario, key) is not None:
-        return []
-    topology, problems = _problems_and_topology(scenario)
-    if topology is not None and not problems and key is not None:
-        remember(scenario, ValidatedView(fingerprint=key, topology=topology))
-    return problems
+    return _validated(scenario)[0]
 
 
-def require_valid(scenario: Scenario, source: str | None = None) -> None:
+def require_valid(scenario: Scenario, source: str | None = None) -> ValidatedView | None:
     """Raises unless :func:`validate` finds nothing: the guard before building or running.
 
     A scenario loaded from a file was validated already; one built or changed in Python
@@ -54,12 +48,31 @@ def require_valid(scenario: Scenario, source: str | None = None) -> None:
         scenario: The scenario.
         source: What to call it in messages (default: its name).
 
+    Returns:
+        What validation derived, for a caller that would otherwise ask for it again (each
+        question fingerprints the scenario anew); ``None`` when the scenario does not
+        pickle.
+
     Raises:
         InputError: With every problem :func:`validate` finds.
     """
-    problems = validate(scenario)
+    problems, view = _validated(scenario)
     if problems:
         raise InputError(source or f"scenario {scenario.name or '(unnamed)'}", problems)
+    return view
+
+
+def _validated(scenario: Scenario) -> tuple[list[Problem], ValidatedView | None]:
+    """The problems, and the view kept beside the scenario when there are none."""
+    key = fingerprint(scenario)
+    view = current_view(scenario, key)
+    if view is not None:
+        return [], view
+    topology, problems = _problems_and_topology(scenario)
+    if topology is not None and not problems and key is not None:
+        view = ValidatedView(fingerprint=key, topology=topology)
+        remember(scenario, view)
+    return problems, view
 
 
 def _problems_and_topology(scenario: Scenario) -> tuple[Topology | None, list[Problem]]:
