@@ -52,7 +52,7 @@ def test_each_follower_listens_to_exactly_its_adjacency_row(reference_scenario):
             (sender_system, _sender_port) = connections[(controller, port.get_index())]
             j = names.index(port_name)
             assert sender_system.get_name() == f"link_{j + 1}_to_{i + 1}"
-            link_input = sender_system.GetInputPort("sender_state")
+            link_input = fleet.links[(j, i)].sender_port
             (source, _) = connections[(sender_system, link_input.get_index())]
             assert source is fleet.plants[j]
 

@@ -2,7 +2,8 @@
 
 The C++ link of unlimited range delivers bit-for-bit the messages of the Python link, the
 controllers' float paths command bit-for-bit what their array paths do, the sensor's float
-loop reports what its array path does, and the leader decides once per step (its command and its escape update share one cached decision).
+loop reports what its array path does, and the leader decides once per step (its command
+and its escape update share one cached decision).
 """
 
 import dataclasses
@@ -12,6 +13,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from pydrake.systems.analysis import Simulator
+from pydrake.systems.primitives import AffineSystem
 
 import usv_drake.build.per_vessel
 from usv_drake import build_fleet, scenario_from_yaml, simulate
@@ -71,13 +73,13 @@ def test_the_cpp_link_is_used_only_where_it_is_exact():
     )
 
 
-def test_the_cpp_link_has_no_feedthrough_and_keeps_the_ports_names(reference_scenario):
+def test_the_cpp_link_is_one_leaf_system_without_feedthrough(reference_scenario):
     fleet = build_fleet(reference_scenario)
     assert all(isinstance(link, UnlimitedRangeLink) for link in fleet.links.values())
     for link in fleet.links.values():
+        assert isinstance(link, AffineSystem)
         assert not link.HasAnyDirectFeedthrough()
-        assert link.sender_port.get_name() == "sender_state"
-        assert link.message_port.get_name() == "message" and link.message_port.size() == 6
+        assert link.sender_port.size() == 5 and link.message_port.size() == 6
 
 
 @pytest.mark.parametrize("delay_steps", [1, 3])

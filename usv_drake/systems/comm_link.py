@@ -8,7 +8,7 @@ unlimited, and costs no Python call per step. :func:`make_comm_link` picks one.
 import math
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.framework import BasicVector, LeafSystem
 from pydrake.systems.primitives import AffineSystem
 
 from usv_drake.systems.plant import STATE_SIZE
@@ -88,20 +88,22 @@ class CommLink(LeafSystem):
         discrete_state.get_mutable_vector(1).SetFromVector(queue[MESSAGE_SIZE:])
 
 
-class UnlimitedRangeLink(Diagram):
+class UnlimitedRangeLink(AffineSystem):
     """A link without range limit: the sender's state ``delay_steps`` periods late, in C++.
 
-    Every message is delivered, so there is no receiver to measure a distance to. Inside is
-    one Drake ``AffineSystem`` named ``delay_line``: its discrete state holds the
-    ``delay_steps`` messages in flight, oldest first, and every period it shifts them by one
-    and appends ``[sender state, 1]``; the output is the oldest. It is exact: each value is
-    multiplied by 1 and summed with zeros, which changes nothing except that a negative
-    zero becomes a positive one (see :func:`make_comm_link`). Before the first samples
-    arrive it delivers the sender's initial state, as :class:`CommLink` does.
+    Every message is delivered, so there is no receiver to measure a distance to. It is a
+    Drake ``AffineSystem`` itself, one leaf system (a diagram around it would cost its own
+    share of every step): its discrete state holds the ``delay_steps`` messages in flight,
+    oldest first, and every period it shifts them by one and appends ``[sender state, 1]``;
+    the output is the oldest. It is exact: each value is multiplied by 1 and summed with
+    zeros, which changes nothing except that a negative zero becomes a positive one (see
+    :func:`make_comm_link`). Before the first samples arrive it delivers the sender's
+    initial state, as :class:`CommLink` does.
 
-    Ports (exported from ``delay_line``, named as :class:`CommLink`'s):
-        sender_state (input, 5).
-        message (output, 6): ``[x, y, θ, vx, vy, delivered = 1]``; it depends on the
+    Ports (an ``AffineSystem``'s names; :attr:`sender_port` and :attr:`message_port` are
+    the handles, as :class:`CommLink`'s):
+        u0 (input, 5): the sender's state.
+        y0 (output, 6): the message ``[x, y, θ, vx, vy, delivered = 1]``; it depends on the
             state only, so the link has no direct feedthrough.
 
     Args:
@@ -111,7 +113,6 @@ class UnlimitedRangeLink(Diagram):
     """
 
     def __init__(self, initial_sender_state: np.ndarray, delay_steps: int, time_step: float):
-        super().__init__()
         if delay_steps < 1:
             raise ValueError(f"delay_steps must be at least 1, got {delay_steps}")
         size = MESSAGE_SIZE * delay_steps
@@ -122,25 +123,19 @@ class UnlimitedRangeLink(Diagram):
         sample[size - MESSAGE_SIZE : size - 1, :] = np.eye(STATE_SIZE)
         flag = np.zeros(size)
         flag[size - 1] = 1.0
-        oldest = np.eye(MESSAGE_SIZE, size)
-        delay_line = AffineSystem(
+        super().__init__(
             A=shift,
             B=sample,
             f0=flag,
-            C=oldest,
+            C=np.eye(MESSAGE_SIZE, size),
             D=np.zeros((MESSAGE_SIZE, STATE_SIZE)),
             y0=np.zeros(MESSAGE_SIZE),
             time_period=time_step,
         )
         first = np.append(np.asarray(initial_sender_state, dtype=float), 1.0)
-        delay_line.configure_default_state(np.tile(first, delay_steps))
-        builder = DiagramBuilder()
-        builder.AddNamedSystem("delay_line", delay_line)
-        builder.ExportInput(delay_line.get_input_port(), "sender_state")
-        builder.ExportOutput(delay_line.get_output_port(), "message")
-        builder.BuildInto(self)
-        self.sender_port = self.get_input_port(0)
-        self.message_port = self.get_output_port(0)
+        self.configure_default_state(np.tile(first, delay_steps))
+        self.sender_port = self.get_input_port()
+        self.message_port = self.get_output_port()
         #: There is no receiver port: nothing depends on the distance.
         self.receiver_port = None
 
