@@ -128,6 +128,21 @@ class LeaderController(LeafSystem):
         )
         self.draws_port = self.DeclareStateOutputPort("draws_taken", draws_index)
         self.escape_state_port = None
+        # What the float path reads, in one tuple: an attribute of a Drake system costs twice
+        # a plain object's, and the path runs every step.
+        self._float_inputs = (
+            self.state_port,
+            self.obstacles_port,
+            self._goal_xy,
+            params.goal_gain,
+            params.saturation_length,
+            params.repulsion_weight,
+            self._force_xy,
+            params.repulsion,
+            bool(escape.draws_per_kick),
+            params.stall_speed,
+            self._trap_length,
+        )
         if escape.draws_per_kick:
             self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._count_draws)
         elif escape.state_size:
@@ -153,34 +168,45 @@ class LeaderController(LeafSystem):
         something is in range. A stalled command (every axis within the stall speed) goes
         to :meth:`_decide`, which knows the escape.
         """
-        p = self._params
-        state = self.state_port.EvalBasicVector(context)
+        (
+            state_port,
+            obstacles_port,
+            goal_xy,
+            goal_gain,
+            saturation_length,
+            beta,
+            force_xy,
+            repulsion_params,
+            kicks,
+            stall,
+            trap_length,
+        ) = self._float_inputs
+        state = state_port.EvalBasicVector(context)
         position = state[0], state[1]
-        attraction = goal_attraction_xy(position, self._goal_xy, p.goal_gain, p.saturation_length)
-        reading = self.obstacles_port.EvalBasicVector(context)
-        beta = p.repulsion_weight
+        attraction = goal_attraction_xy(position, goal_xy, goal_gain, saturation_length)
+        reading = obstacles_port.EvalBasicVector(context)
         if reading[0] == 0.0:
             push = beta * 0.0, beta * 0.0  # repulsion() of nothing is +0
         else:
             force = None
-            if self._force_xy is not None:
+            if force_xy is not None:
                 flat = reading.value()[1 : 1 + DETECTION_SIZE * int(reading[0])].tolist()
-                force = self._force_xy(position, flat, self._goal_xy, p.repulsion)
+                force = force_xy(position, flat, goal_xy, repulsion_params)
             if force is None:  # no float form, or it cannot be exact here
+                p = self._params
                 obstacles = unpack_detections(reading.value())
                 force = repulsion(p.law, np.array(position), obstacles, self._goal, p.repulsion)
                 force = force.tolist()
             push = beta * force[0], beta * force[1]
         command = attraction[0] + push[0], attraction[1] + push[1]
-        stall = p.stall_speed
-        if self._escape.draws_per_kick and abs(command[0]) <= stall and abs(command[1]) <= stall:
+        if kicks and abs(command[0]) <= stall and abs(command[1]) <= stall:
             # Stalled; a trap only while the goal is far (at the goal the leader stalls too,
             # every step once there). _decide measures the distance with np.linalg.norm,
             # which may round an ulp away from this √: near the threshold or beyond it, it
             # decides; clearly within it, this is no trap either way.
-            dx, dy = self._goal_xy[0] - position[0], self._goal_xy[1] - position[1]
-            length = min(math.sqrt(dx * dx + dy * dy), p.saturation_length)
-            if not length < self._trap_length:
+            dx, dy = goal_xy[0] - position[0], goal_xy[1] - position[1]
+            length = min(math.sqrt(dx * dx + dy * dy), saturation_length)
+            if not length < trap_length:
                 return None
         return LeaderDecision(command, False, position, attraction, push)
 
