@@ -217,6 +217,30 @@ def test_compare_prints_the_table_and_writes_the_figure(tmp_path):
     assert (out / "compare.txt").read_text().splitlines()[2:] == lines[-6:-2]
 
 
+def test_compare_batches_the_variants_that_can_share_one_and_prints_the_same_table(
+    tmp_path, monkeypatch
+):
+    from usv_drake.studies import compare
+
+    scenario = load_scenario(SCENARIOS / "paper.yaml")
+    chosen = compare.variants(["traditional", "improved", "sensor_weighted"], ["none", "tangent"])
+    batches = []
+    real = compare.simulate_batch
+    monkeypatch.setattr(
+        compare, "simulate_batch", lambda s, **k: batches.append(len(s)) or real(s, **k)
+    )
+    batched = compare.run_variants(scenario, chosen)
+    assert batches == [3, 3]  # the three laws together, once per escape
+    alone = compare.run_variants(scenario, chosen, batch=False)
+    assert batches == [3, 3]
+    assert compare.format_table(chosen, batched) == compare.format_table(chosen, alone)
+    for one, other in zip(batched, alone, strict=True):
+        assert one.metrics.as_dict() == other.metrics.as_dict()
+        np.testing.assert_array_equal(
+            one.states[..., [0, 1, 3, 4]], other.states[..., [0, 1, 3, 4]]
+        )
+
+
 def test_bench_avoidance_writes_csv_markdown_and_figures(tmp_path):
     from .test_cli import run_cli
 

@@ -89,15 +89,45 @@ def test_a_stopped_member_keeps_its_final_state():
     assert list(stopped) == [51.0, 201.0]
 
 
+@pytest.mark.parametrize("escape", ["random_kick", "tangent"])
+def test_members_with_their_own_gains_and_laws_are_their_runs_alone(escape):
+    # Five members: each law, and gains of their own (every gain changes somewhere).
+    laws = ["traditional", "improved", "sensor_weighted", "improved", "traditional"]
+    gains = [
+        {},
+        {"consensus": 0.8, "leader_feedforward": 0.9},
+        {"goal": 0.3, "saturation_length": 1.5},
+        {"repulsion": 6.0},
+        {"consensus": 0.3, "repulsion": 14.0, "saturation_length": 2.5},
+    ]
+    scenarios = []
+    for k, (law, changed) in enumerate(zip(laws, gains, strict=True)):
+        (scenario,) = members(Variant(law, escape), [k])
+        scenario.gains = dataclasses.replace(scenario.gains, **changed)
+        if k == 3:  # the improved law with parameters of its own
+            scenario.avoidance.exponent, scenario.avoidance.gain = 1.0, 2.0
+        scenarios.append(scenario)
+    assert len({batch_key(s) for s in scenarios}) == 1
+    batch = simulate_batch(scenarios, until_fleet_arrives=True)
+    pushed = 0
+    for scenario, member in zip(scenarios, batch, strict=True):
+        alone = simulate(scenario, until_fleet_arrives=True)
+        assert_same_run(alone, member)
+        pushed += alone.metrics["min_clearance"] < scenario.influence_range
+    assert pushed >= 3  # the laws acted: most members came within their range
+
+
 def test_scenarios_that_differ_in_more_than_the_field_cannot_share_a_batch():
     scenarios = members(Variant("improved", "none"), [0, 1])
-    other_gains = dataclasses.replace(
-        scenarios[1], gains=dataclasses.replace(scenarios[1].gains, consensus=0.7)
+    other_limits = dataclasses.replace(
+        scenarios[1], limits=dataclasses.replace(scenarios[1].limits, max_speed=0.7)
     )
+    other_escape = with_variant(scenarios[1], Variant("improved", "tangent"))
     assert batch_key(scenarios[0]) == batch_key(scenarios[1])
-    assert batch_key(scenarios[0]) != batch_key(other_gains)
+    assert batch_key(scenarios[0]) != batch_key(other_limits)
+    assert batch_key(scenarios[0]) != batch_key(other_escape)
     with pytest.raises(ValueError, match="cannot share a batch"):
-        build_batch([scenarios[0], other_gains])
+        build_batch([scenarios[0], other_limits])
     otter = dataclasses.replace(scenarios[0], plant="otter")
     assert batch_key(otter) is None
 

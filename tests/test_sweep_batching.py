@@ -91,12 +91,14 @@ def test_runs_that_share_a_key_are_planned_together_and_the_others_alone(mixed):
     plan = plan_batches(list(loaded.runs), workers=2)
     assert sorted(spec.run for batch in plan for spec in batch) == list(range(36))
     shared = [batch for batch in plan if len(batch) > 1]
-    # Two laws' runs with a delay of 1: two goals × three seeds each, one batch a law.
-    assert len(shared) == 2 and all(len(batch) == 6 for batch in shared)
-    for batch in shared:
-        assert len({key_of(spec) for spec in batch}) == 1
-        assert key_of(batch[0]) is not None
-        assert len({spec.values["avoidance.law"] for spec in batch}) == 1
+    # The two potential-field laws' runs with a delay of 1 (two goals × three seeds each)
+    # share one key: members may differ in their law; no batch is larger than batch_size.
+    size = batching.batch_size(36, 2)
+    assert sum(len(batch) for batch in shared) == 12
+    assert all(len(batch) <= size for batch in shared)
+    assert len({key_of(spec) for batch in shared for spec in batch}) == 1
+    assert key_of(shared[0][0]) is not None
+    assert any(len({spec.values["avoidance.law"] for spec in batch}) == 2 for batch in shared)
     alone = [batch[0] for batch in plan if len(batch) == 1]
     assert len(alone) == 36 - 12
     assert all(
@@ -114,9 +116,10 @@ def test_a_batched_sweep_writes_the_same_csv_bytes_as_one_by_one(mixed, tmp_path
     )
     assert out.read_bytes() == alone
     assert summary.done == 36 and summary.failed == 18
-    # Progress moves once a batch: by six twice, by one for every run alone.
+    # Progress moves once a batch: by its size, and by one for every run alone.
+    shared = [len(batch) for batch in plan_batches(list(loaded.runs), 2) if len(batch) > 1]
     steps = sorted(b - a for a, b in zip(calls, calls[1:], strict=False))
-    assert steps == [1] * 24 + [6, 6]
+    assert steps == sorted([1] * 24 + shared)
     assert calls[0] == 0 and calls[-1] == 36
 
 
@@ -132,7 +135,7 @@ def test_run_batch_simulates_a_batch_once_and_gives_each_runs_own_row(mixed, mon
 
     monkeypatch.setattr(sweep, "simulate_batch", counted)
     rows = run_batch(shared)
-    assert calls == [6]
+    assert calls == [len(shared)]
     assert rows == [run_one(spec) for spec in shared]
     # Members stopped on different steps: the ones at the near goal arrived.
     assert {row["arrived"] for row in rows} == {"true", "false"}

@@ -12,9 +12,9 @@ sensor does, in the same order). A member's numbers are those of its scenario ru
 in vectorised mode, bit for bit (the batch tests show it).
 
 What may differ between members: obstacles, goal, goal tolerance, initial poses, formation,
-adjacency, seed, steps and stop rule. Everything else (gains, limits, laws, sensing,
-communication, time step, plant) must be equal: :func:`batch_key` says which scenarios
-can share a batch.
+adjacency, seed, steps, stop rule, the gains and the avoidance law with its parameters.
+Everything else (limits, escape, sensing, communication, time step, plant) must be equal:
+:func:`batch_key` says which scenarios can share a batch.
 """
 
 import dataclasses
@@ -27,7 +27,7 @@ from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 from usv_drake.build import controllers as _built_in_controllers  # noqa: F401 (registers)
 from usv_drake.build.controllers.paper import PAPER, fleet_follower_params, leader_params
 from usv_drake.model.neighbours import NeighbourSearch
-from usv_drake.scenario.schema import Scenario
+from usv_drake.scenario.schema import Avoidance, Gains, Scenario
 from usv_drake.scenario.validation import require_valid
 from usv_drake.systems import STATE_SIZE
 from usv_drake.systems.batched_plant import BatchedPlant, MemberStop
@@ -44,7 +44,8 @@ def batch_key(scenario: Scenario) -> str | None:
 
     Batched: the kinematic plant with the paper's controllers, and no stage between them
     (no safety filter, no ORCA), among fixed obstacles. Two scenarios with equal keys can
-    be members of one batch.
+    be members of one batch: what the key leaves out (the fleet, the field, the goal, the
+    seed, the gains, the avoidance law) may differ.
     """
     if scenario.plant != "kinematic" or scenario.controller != PAPER.name:
         return None
@@ -67,6 +68,8 @@ def batch_key(scenario: Scenario) -> str | None:
         seed=0,
         generate=None,
         fleet_mode="auto",
+        gains=Gains(),
+        avoidance=Avoidance(),
     )
     return f"{len(scenario.vessels)}|{shared!r}"
 
@@ -195,19 +198,28 @@ def build_batch(scenarios: list[Scenario], until_fleet_arrives: bool = False) ->
     )
     builder.Connect(plant.state_port, links.fleet_state_port)
 
-    followers = builder.AddNamedSystem(
-        "followers",
-        FleetFollowerController(
-            fleet_follower_params(
-                first,
-                leader=leaders,
-                leader_of=leader_of,
-                offsets=offsets,
-                adjacency=adjacency,
-                goals=goals,
-            )
-        ),
+    def per_row(value_of) -> list:
+        """A member's value on each of its rows, member after member."""
+        return [value_of(s) for s in scenarios for _ in range(size)]
+
+    shared = fleet_follower_params(
+        first,
+        leader=leaders,
+        leader_of=leader_of,
+        offsets=offsets,
+        adjacency=adjacency,
+        goals=goals,
     )
+    params = dataclasses.replace(
+        shared,
+        consensus_gain=np.array(per_row(lambda s: s.gains.consensus)),
+        leader_feedforward=np.array(per_row(lambda s: s.gains.leader_feedforward)),
+        saturation_length=np.array(per_row(lambda s: s.gains.saturation_length)),
+        repulsion_weight=np.array(per_row(lambda s: s.gains.repulsion)),
+        law=per_row(lambda s: s.avoidance.law),
+        repulsion=per_row(lambda s: s.repulsion_params),
+    )
+    followers = builder.AddNamedSystem("followers", FleetFollowerController(params))
     builder.Connect(plant.state_port, followers.GetInputPort("fleet_state"))
     builder.Connect(links.positions_port, followers.GetInputPort("positions"))
     builder.Connect(links.delivered_port, followers.GetInputPort("delivered"))

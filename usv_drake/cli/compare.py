@@ -39,6 +39,12 @@ def add_commands(commands) -> None:
         choices=ESCAPE_STRATEGIES,
         help="an escape strategy (repeatable; default: the scenario's)",
     )
+    compare.add_argument(
+        "--no-batch",
+        dest="batch",
+        action="store_false",
+        help="run every variant alone (by default variants that can share a batch run in one)",
+    )
     compare.add_argument("--out", type=Path, help="output folder (default out/compare_<name>)")
     compare.add_argument(
         "--force", action="store_true", help="replace an earlier comparison's files in --out"
@@ -73,7 +79,7 @@ def compare_command(args: argparse.Namespace) -> int:
     name = plain_name(scenario.name or args.scenario.stem, str(args.scenario))
     out = args.out or Path("out") / f"compare_{name}"
     with output_folder(out, args.force) as staging:
-        results = run_variants(scenario, chosen)
+        results = run_variants(scenario, chosen, batch=args.batch)
         table = format_table(chosen, results)
         print(
             f"{scenario.name}: whole fleet in its slots at the goal, within {scenario.steps} steps"

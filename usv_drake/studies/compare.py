@@ -13,9 +13,11 @@ from matplotlib.patches import Circle
 from usv_drake.analysis.columns import columns, metrics_table
 from usv_drake.analysis.plots import draw_obstacles
 from usv_drake.analysis.result import SimulationResult
+from usv_drake.build.batched import batch_key
 from usv_drake.outputs.figures import save_figure
 from usv_drake.scenario.schema import Scenario
-from usv_drake.simulation import simulate
+from usv_drake.simulation import simulate, simulate_batch
+from usv_drake.studies.batching import BATCH_SIZE, in_batches
 
 
 @dataclass
@@ -49,17 +51,41 @@ def with_variant(scenario: Scenario, variant: Variant) -> Scenario:
     return changed
 
 
-def run_variants(scenario: Scenario, chosen: list[Variant]) -> list[SimulationResult]:
+def run_variants(
+    scenario: Scenario, chosen: list[Variant], batch: bool = True
+) -> list[SimulationResult]:
     """Runs each variant until the whole fleet is in its slots at the goal (or time is up).
+
+    Variants that can share a batch (:func:`usv_drake.build.batched.batch_key`: the laws
+    may differ, the escape may not) run side by side in one; their metrics are those of
+    the runs alone. A batch that fails in any way is run again one variant at a time, so
+    a failing variant fails with its own error.
 
     Args:
         scenario: The scenario.
         chosen: The variants.
+        batch: Batch the variants that can share a batch (``False``: each runs alone).
 
     Returns:
         One result per variant, in order.
     """
-    return [simulate(with_variant(scenario, v), until_fleet_arrives=True) for v in chosen]
+    scenarios = [with_variant(scenario, v) for v in chosen]
+    keys = [batch_key(s) if batch else None for s in scenarios]
+    results: list[SimulationResult | None] = [None] * len(scenarios)
+    for group in in_batches(list(range(len(scenarios))), keys, BATCH_SIZE):
+        for index, result in zip(group, _run_together([scenarios[i] for i in group]), strict=True):
+            results[index] = result
+    return results
+
+
+def _run_together(scenarios: list[Scenario]) -> list[SimulationResult]:
+    """The scenarios' results, in one batch when there are several."""
+    if len(scenarios) > 1:
+        try:
+            return simulate_batch(scenarios, until_fleet_arrives=True)
+        except Exception:  # noqa: BLE001, S110 (each again alone, where it fails as it does)
+            pass
+    return [simulate(s, until_fleet_arrives=True) for s in scenarios]
 
 
 #: The figures ``compare`` shows per variant (names of :data:`COLUMNS`).

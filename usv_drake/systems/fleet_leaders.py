@@ -51,7 +51,8 @@ class FleetLeaders(LeafSystem):
         escape_states (output, 3B): each leader's escape state (``tangent`` only).
 
     Args:
-        params: Each member's leader parameters (equal but for ``goal`` and ``seed``).
+        params: Each member's leader parameters (their escapes equal: the goal, the seed,
+            the gains and the repulsion law may differ).
         rows: Each member's leader row in the batch, shape ``(B,)``.
         total_rows: ``R``, rows in the batch.
         time_step: Control period (s).
@@ -63,8 +64,12 @@ class FleetLeaders(LeafSystem):
         super().__init__()
         first = params[0]
         self._params = first
+        self._members_params = list(params)
         self._seeds = [p.seed for p in params]
         self._goals = np.array([p.goal for p in params], dtype=float)
+        # Columns, one row per member: the attraction's arithmetic is row by row.
+        self._goal_gains = np.array([[p.goal_gain] for p in params], dtype=float)
+        self._saturation_lengths = np.array([[p.saturation_length] for p in params], dtype=float)
         self._rows = np.asarray(rows, dtype=np.intp)
         members = len(params)
         self._members = members
@@ -119,14 +124,21 @@ class FleetLeaders(LeafSystem):
     def _decide(self, context) -> LeadersDecision:
         p = self._params
         positions = self._states(context)[:, :2]
-        attraction = goal_attraction(positions, self._goals, p.goal_gain, p.saturation_length)
+        attraction = goal_attraction(
+            positions, self._goals, self._goal_gains, self._saturation_lengths
+        )
         detections: Detections = self.detections_port.Eval(context)
         push = np.zeros((self._members, 2))
         counts = detections.counts[self._rows]
         for b in np.flatnonzero(counts):  # as the controller: one vessel's force at a time
             row = self._rows[b]
-            push[b] = p.repulsion_weight * repulsion(
-                p.law, positions[b], detections.rows[row, : counts[b]], self._goals[b], p.repulsion
+            member = self._members_params[b]
+            push[b] = member.repulsion_weight * repulsion(
+                member.law,
+                positions[b],
+                detections.rows[row, : counts[b]],
+                self._goals[b],
+                member.repulsion,
             )
         commands = attraction + push
         escaped = np.zeros(self._members, dtype=bool)
@@ -140,7 +152,12 @@ class FleetLeaders(LeafSystem):
                 )
                 escaped[active] = True
         elif self._escape.draws_per_kick:
-            lengths = [min(d, p.saturation_length) for d in self._goal_distances(positions)]
+            lengths = [
+                min(d, member.saturation_length)
+                for d, member in zip(
+                    self._goal_distances(positions), self._members_params, strict=True
+                )
+            ]
             taken = context.get_discrete_state(0).value()
             # The fleet-axis test only picks candidates; the kick decides per member.
             stalled = should_escape(commands, np.array(lengths), p.min_goal_distance, p.stall_speed)

@@ -11,6 +11,7 @@ Shapes: states are ``(N, 5)`` rows ``[x, y, θ, vx, vy]`` flattened to ``5N``; c
 ordered by receiver then sender, as :meth:`usv_drake.model.topology.Topology.edges` lists them.
 """
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -237,6 +238,10 @@ class FleetFollowerParams:
         repulsion_weight: ``β``.
         law: The repulsion law's name (a key of ``usv_drake.model.LAWS``).
         repulsion: The law's parameters.
+
+            For a batch, each of these six may be given per row instead (the four gains as
+            arrays of shape ``(N,)``, the law and its parameters as sequences of ``N``),
+            since the members' gains and laws may differ.
         max_speed: Per-axis speed limit (m/s).
         max_acceleration: Per-axis acceleration limit (m/s²).
         time_step: Control period (s).
@@ -251,12 +256,12 @@ class FleetFollowerParams:
     offsets: np.ndarray
     adjacency: np.ndarray
     goals: np.ndarray
-    consensus_gain: float
-    leader_feedforward: float
-    saturation_length: float
-    repulsion_weight: float
-    law: str
-    repulsion: RepulsionParams
+    consensus_gain: float | np.ndarray
+    leader_feedforward: float | np.ndarray
+    saturation_length: float | np.ndarray
+    repulsion_weight: float | np.ndarray
+    law: str | Sequence[str]
+    repulsion: RepulsionParams | Sequence[RepulsionParams]
     max_speed: float
     max_acceleration: float
     time_step: float
@@ -332,6 +337,11 @@ class FleetFollowerController(LeafSystem):
         self._relative_offsets = offsets[self._neighbour] - offsets[:, None, :]
         self._present = self._link_of >= 0
         self._goals = np.asarray(params.goals, dtype=float)
+        self._consensus_gain = _per_follower(params.consensus_gain, followers)
+        self._leader_feedforward = _per_follower(params.leader_feedforward, followers)
+        self._saturation_length = _per_follower(params.saturation_length, followers)
+        self._repulsion_weight = _per_follower(params.repulsion_weight, followers)
+        self._repulsion_groups = _repulsion_groups(params.law, params.repulsion, followers)
         self.fleet_state_port = self.DeclareVectorInputPort("fleet_state", STATE_SIZE * size)
         self.positions_port = self.DeclareVectorInputPort("positions", 2 * size)
         self.delivered_port = self.DeclareVectorInputPort("delivered", len(receivers))
@@ -447,19 +457,24 @@ class FleetFollowerController(LeafSystem):
                 weights[rows, :count],
             )
         leader_velocity = state[self._leader_rows, 3:5]
-        ideal = p.leader_feedforward * leader_velocity + p.consensus_gain * saturate(
-            s, p.saturation_length
+        ideal = self._leader_feedforward * leader_velocity + self._consensus_gain * saturate(
+            s, self._saturation_length
         )
         detections: Detections = self.detections_port.Eval(context)
         push = np.zeros((len(f), 2))  # nothing detected: no push (exactly +0, as per vessel)
-        law = LAWS[p.law].force
-        for count, rows in _groups(detections.counts[f]):
-            vessels = f[rows]
-            push[rows] = law(
-                position[rows], detections.rows[vessels, :count], self._goals[vessels], p.repulsion
-            )
+        counts = detections.counts[f]
+        for force, repulsion, members in self._repulsion_groups:
+            for count, rows in _groups(counts[members]):
+                rows = members[rows]
+                vessels = f[rows]
+                push[rows] = force(
+                    position[rows],
+                    detections.rows[vessels, :count],
+                    self._goals[vessels],
+                    repulsion,
+                )
         limited = confine(velocity, ideal, p.max_speed, p.max_acceleration, p.time_step)
-        weighted_push = p.repulsion_weight * push
+        weighted_push = self._repulsion_weight * push
         return limited + weighted_push, ideal, weighted_push
 
     def _plain_terms(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -509,6 +524,41 @@ class FleetFollowerController(LeafSystem):
             p.stall_speed,
         )
         discrete_state.get_mutable_vector(self._escape_index).set_value(escape.ravel())
+
+
+def _per_follower(value: float | np.ndarray, followers: np.ndarray) -> float | np.ndarray:
+    """A gain as the followers' arithmetic takes it: one float, or a column, one per follower.
+
+    Multiplying by a column of per-row values is the same IEEE operation, row by row, as
+    multiplying by a float, so a batch member's rows compute what its fleet alone does.
+    """
+    array = np.asarray(value, dtype=float)
+    return float(array) if array.ndim == 0 else array[followers][:, None]
+
+
+def _repulsion_groups(
+    law: str | Sequence[str],
+    repulsion: RepulsionParams | Sequence[RepulsionParams],
+    followers: np.ndarray,
+) -> list[tuple[Callable, RepulsionParams, np.ndarray]]:
+    """The followers by repulsion law and parameters: ``(force, params, positions in F)``.
+
+    One group for a single fleet; a batch whose members differ in their law has one group
+    per law (and parameters), each computed on its own rows.
+    """
+    count = len(followers)
+    laws = [law] * count if isinstance(law, str) else [law[i] for i in followers]
+    if isinstance(repulsion, RepulsionParams):
+        repulsions = [repulsion] * count
+    else:
+        repulsions = [repulsion[i] for i in followers]
+    groups: dict[tuple[str, RepulsionParams], list[int]] = {}
+    for position, key in enumerate(zip(laws, repulsions, strict=True)):
+        groups.setdefault(key, []).append(position)
+    return [
+        (LAWS[name].force, params, np.array(rows, dtype=np.intp))
+        for (name, params), rows in groups.items()
+    ]
 
 
 def _groups(counts: np.ndarray):
