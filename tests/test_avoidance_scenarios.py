@@ -229,6 +229,9 @@ def test_compare_batches_the_variants_that_can_share_one_and_prints_the_same_tab
     monkeypatch.setattr(
         compare, "simulate_batch", lambda s, **k: batches.append(len(s)) or real(s, **k)
     )
+    compare.run_variants(scenario, chosen)
+    assert batches == []  # six vessels run per vessel, alone: a batch would be no faster
+    scenario.fleet_mode = "vectorized"
     batched = compare.run_variants(scenario, chosen)
     assert batches == [3, 3]  # the three laws together, once per escape
     alone = compare.run_variants(scenario, chosen, batch=False)
@@ -236,9 +239,7 @@ def test_compare_batches_the_variants_that_can_share_one_and_prints_the_same_tab
     assert compare.format_table(chosen, batched) == compare.format_table(chosen, alone)
     for one, other in zip(batched, alone, strict=True):
         assert one.metrics.as_dict() == other.metrics.as_dict()
-        np.testing.assert_array_equal(
-            one.states[..., [0, 1, 3, 4]], other.states[..., [0, 1, 3, 4]]
-        )
+        assert np.array_equal(one.states.view(np.uint64), other.states.view(np.uint64))
 
 
 def test_bench_avoidance_writes_csv_markdown_and_figures(tmp_path):

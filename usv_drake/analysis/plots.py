@@ -34,7 +34,7 @@ def _colors(result: SimulationResult) -> list[str]:
 LEGEND_MAX_VESSELS = 12
 
 
-def _label(result: SimulationResult, i: int) -> str:
+def legend_label(result: SimulationResult, i: int) -> str:
     """Legend label of vessel ``i`` (``_nolegend_`` for followers of large fleets)."""
     if i == result.leader:
         return f"{result.names[i]} (leader)"
@@ -45,7 +45,7 @@ def _names_in_legend(result: SimulationResult) -> bool:
     return len(result.names) <= LEGEND_MAX_VESSELS
 
 
-def _followers_entry(axes, result: SimulationResult) -> None:
+def followers_legend_entry(axes, result: SimulationResult) -> None:
     """For large fleets: one legend entry standing for every follower."""
     if not _names_in_legend(result):
         count = len(result.names) - 1
@@ -159,12 +159,12 @@ def figure_trajectories(result: SimulationResult) -> Figure:
             positions[:, i, 1],
             color=colors[i],
             linewidth=2.2 if i == result.leader else 1.4,
-            label=_label(result, i),
+            label=legend_label(result, i),
             gid=f"trajectory:{name}",
         )
         axes.plot(*positions[0, i], "o", color=colors[i], markersize=7, gid=f"start:{name}")
         axes.plot(*positions[-1, i], "s", color=colors[i], markersize=7, gid=f"end:{name}")
-    _followers_entry(axes, result)
+    followers_legend_entry(axes, result)
     draw_obstacles(axes, result)
     axes.plot([], [], "o", color="black", fillstyle="none", label="start")
     axes.plot([], [], "s", color="black", fillstyle="none", label="end")
@@ -202,7 +202,13 @@ def figure_arrival(result: SimulationResult) -> Figure:
         axes.add_patch(Polygon(corners, closed=True, color=colors[i], zorder=5, gid=f"hull:{name}"))
         axes.plot(x, y, ".", color="white", markersize=2, zorder=6, gid=f"at:{name}")
         axes.plot(
-            [], [], "p", color=colors[i], markersize=9, linestyle="none", label=_label(result, i)
+            [],
+            [],
+            "p",
+            color=colors[i],
+            markersize=9,
+            linestyle="none",
+            label=legend_label(result, i),
         )
     slots = states[result.leader, :2] + result.offsets
     axes.plot(
@@ -231,7 +237,7 @@ def figure_arrival(result: SimulationResult) -> Figure:
             )
         )
     axes.plot([], [], color=EDGE_COLOR, label="link (sender → receiver)")
-    _followers_entry(axes, result)
+    followers_legend_entry(axes, result)
     draw_obstacles(axes, result, step=step)
     when = "arrival" if result.metrics.arrival_step is not None else "end of run"
     _plane_axes(axes, f"Fleet at {when}: step {step}, t = {result.t[step]:.1f} s")
@@ -261,7 +267,7 @@ def figure_formation_error(result: SimulationResult) -> Figure:
                 result.t,
                 values[:, i],
                 color=colors[i],
-                label=_label(result, i),
+                label=legend_label(result, i),
                 gid=f"error_{component}:{result.names[i]}",
             )
         axes.axhline(0.0, color="black", linewidth=0.6)
@@ -276,7 +282,7 @@ def figure_formation_error(result: SimulationResult) -> Figure:
     panels[0].set_title("Formation error e = p_L + δ_i − p_i of each follower")
     panels[-1].set_xlabel("time (s)")
     if followers:
-        _followers_entry(panels[0], result)
+        followers_legend_entry(panels[0], result)
         named = len(followers) if _names_in_legend(result) else 1
         panels[0].legend(loc="upper right", fontsize="small", ncols=min(named, 5))
     else:

@@ -11,9 +11,10 @@ import numpy as np
 from matplotlib.patches import Circle
 
 from usv_drake.analysis.columns import columns, metrics_table
-from usv_drake.analysis.plots import draw_obstacles
+from usv_drake.analysis.plots import draw_obstacles, followers_legend_entry, legend_label
 from usv_drake.analysis.result import SimulationResult
 from usv_drake.build.batched import batch_key
+from usv_drake.build.fleet import resolved_fleet_mode
 from usv_drake.outputs.figures import save_figure
 from usv_drake.scenario.schema import Scenario
 from usv_drake.simulation import simulate, simulate_batch
@@ -56,10 +57,12 @@ def run_variants(
 ) -> list[SimulationResult]:
     """Runs each variant until the whole fleet is in its slots at the goal (or time is up).
 
-    Variants that can share a batch (:func:`usv_drake.build.batched.batch_key`: the laws
-    may differ, the escape may not) run side by side in one; their metrics are those of
-    the runs alone. A batch that fails in any way is run again one variant at a time, so
-    a failing variant fails with its own error.
+    Variants of a fleet that runs vectorised that can share a batch
+    (:func:`usv_drake.build.batched.batch_key`: the laws may differ, the escape may not)
+    run side by side in one; their results are those of the runs alone. A small fleet
+    runs per vessel, alone, since a batch of a few of them is no faster. A batch that
+    fails in any way is run again one variant at a time, so a failing variant fails with
+    its own error.
 
     Args:
         scenario: The scenario.
@@ -70,7 +73,10 @@ def run_variants(
         One result per variant, in order.
     """
     scenarios = [with_variant(scenario, v) for v in chosen]
-    keys = [batch_key(s) if batch else None for s in scenarios]
+    keys = [
+        batch_key(s) if batch and resolved_fleet_mode(s) == "vectorized" else None
+        for s in scenarios
+    ]
     results: list[SimulationResult | None] = [None] * len(scenarios)
     for group in in_batches(list(range(len(scenarios))), keys, BATCH_SIZE):
         for index, result in zip(group, _run_together([scenarios[i] for i in group]), strict=True):
@@ -142,10 +148,10 @@ def write_trajectories_figure(
     for axis, variant, result in zip(axes.flat[:count], chosen, results, strict=True):
         hull = result.scenario.hull_radius
         draw_obstacles(axis, result, label=False)  # moving ones at the end, with tracks
-        for i, name in enumerate(result.names):
+        for i in range(len(result.names)):
             path_xy = result.positions[:, i]
             style = "-" if i == result.leader else "--"
-            axis.plot(path_xy[:, 0], path_xy[:, 1], style, lw=1.2, label=name)
+            axis.plot(path_xy[:, 0], path_xy[:, 1], style, lw=1.2, label=legend_label(result, i))
             axis.add_patch(Circle(path_xy[-1], hull, fill=False, lw=0.8))
         m = result.metrics
         status = (
@@ -158,6 +164,7 @@ def write_trajectories_figure(
         axis.set_ylim(low[1], high[1])
         axis.set_aspect("equal")
         axis.grid(alpha=0.3)
+    followers_legend_entry(axes[0][0], results[0])  # a large fleet's followers: one entry
     axes[0][0].legend(fontsize=7, loc="best")
     figure.tight_layout()
     save_figure(figure, path, dpi=110)
