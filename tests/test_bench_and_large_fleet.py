@@ -232,3 +232,25 @@ def test_the_1000_vessel_wedge_runs_from_the_command_line_without_collisions(tmp
         first = np.array(stream.readline().split(","), dtype=float)
     assert len(header) == 1 + 5 * 1000 and header[-1] == "usv_1000.vy"
     np.testing.assert_array_equal(first[1:].reshape(1000, 5)[:, :3], scenario.initial_poses)
+
+
+def test_simulate_fingerprints_the_scenario_once(monkeypatch):
+    # A fingerprint pickles the whole scenario: for 5000 vessels, its N² adjacency. A run
+    # on a built fleet takes one, to see that the scenario is still the fleet's.
+    import usv_drake.scenario.snapshot as snapshot
+    import usv_drake.scenario.validation as validation
+    from usv_drake import simulate
+
+    scenario = load_scenario(SCENARIOS / "paper_reference.yaml")
+    fleet = build_fleet(scenario)
+    calls = []
+    real = snapshot.fingerprint
+
+    def counted(value):
+        calls.append(value)
+        return real(value)
+
+    monkeypatch.setattr(snapshot, "fingerprint", counted)
+    monkeypatch.setattr(validation, "fingerprint", counted)
+    result = simulate(scenario, steps=20, fleet=fleet, progress=False)
+    assert len(calls) == 1 and result.leader == scenario.leader_index
