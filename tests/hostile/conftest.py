@@ -20,6 +20,13 @@ import pytest
 from .runner import Budget, Children, Outcome, console_script, kill_group
 from .support import QUICK, RUN, assert_done, changes, tree
 
+# A user's shell starts a command with Ctrl-C at its default. A test run started in the
+# background (``make test &``, nohup) inherits SIGINT ignored, and would pass that on to
+# every console script it starts, which would then sail through the Ctrl-C cases. Handled
+# here, SIGINT is at its default again in every program this process executes.
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+
 #: The user's scenario: three vessels, one obstacle, five steps (a run costs about 1.5 s,
 #: nearly all of it drawing the figures).
 BASE_YAML = """\
