@@ -140,11 +140,18 @@ def write_trajectories_figure(
     count = len(results)
     columns = min(count, 3)  # wrap into rows of three panels
     rows = -(-count // columns)
-    figure, axes = plt.subplots(rows, columns, figsize=(4.6 * columns, 4.0 * rows), squeeze=False)
-    for unused in axes.flat[count:]:
-        unused.set_visible(False)
     everything = np.vstack([r.positions.reshape(-1, 2) for r in results])
     low, high = everything.min(axis=0) - 1.5, everything.max(axis=0) + 1.5
+    # Panels of the paths' own shape (equal axes; the plotting area is about 0.8 in
+    # narrower than the panel), within bounds, plus room for the two-line title and ticks.
+    width = 4.6
+    aspect = (high[1] - low[1]) / (high[0] - low[0])
+    height = min(max((width - 0.8) * aspect, 1.4), 6.0) + 1.2
+    figure, axes = plt.subplots(
+        rows, columns, figsize=(width * columns, height * rows), squeeze=False
+    )
+    for unused in axes.flat[count:]:
+        unused.set_visible(False)
     for axis, variant, result in zip(axes.flat[:count], chosen, results, strict=True):
         hull = result.scenario.hull_radius
         draw_obstacles(axis, result, label=False)  # moving ones at the end, with tracks
