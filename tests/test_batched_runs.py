@@ -117,6 +117,21 @@ def test_members_with_their_own_gains_and_laws_are_their_runs_alone(escape):
     assert pushed >= 3  # the laws acted: most members came within their range
 
 
+def test_members_whose_gains_differ_only_in_the_sign_of_zero_keep_their_own():
+    # A repulsion gain of -0.0 equals 0.0 but gives forces of the other sign of zero, which
+    # a heading shows (atan2 of ±0); each member must compute what it does alone.
+    overrides = ["steps=60", "goal=[-20.0, -20.0]", "gains.consensus=0.0"]
+    overrides.append("gains.leader_feedforward=0.0")  # followers moved by repulsion alone
+    scenarios = [
+        load_scenario(SCENARIOS / "paper.yaml", overrides + [f"avoidance.gain={gain}"])
+        for gain in ("0.0", "-0.0")
+    ]
+    scenarios = [dataclasses.replace(s, fleet_mode="vectorized") for s in scenarios]
+    for order in (scenarios, scenarios[::-1]):
+        for scenario, member in zip(order, simulate_batch(order), strict=True):
+            assert_same_run(simulate(scenario), member)
+
+
 def test_scenarios_that_differ_in_more_than_the_field_cannot_share_a_batch():
     scenarios = members(Variant("improved", "none"), [0, 1])
     other_limits = dataclasses.replace(

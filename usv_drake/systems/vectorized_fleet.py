@@ -552,12 +552,14 @@ def _repulsion_groups(
         repulsions = [repulsion] * count
     else:
         repulsions = [repulsion[i] for i in followers]
-    groups: dict[tuple[str, RepulsionParams], list[int]] = {}
-    for position, key in enumerate(zip(laws, repulsions, strict=True)):
-        groups.setdefault(key, []).append(position)
+    # Grouped by the parameters' repr, not by equality: -0.0 == 0.0, but a gain of -0.0
+    # gives forces of the other sign of zero, and a member must compute what it does alone.
+    groups: dict[tuple[str, str], tuple[RepulsionParams, list[int]]] = {}
+    for position, (name, params) in enumerate(zip(laws, repulsions, strict=True)):
+        groups.setdefault((name, repr(params)), (params, []))[1].append(position)
     return [
         (LAWS[name].force, params, np.array(rows, dtype=np.intp))
-        for (name, params), rows in groups.items()
+        for (name, _), (params, rows) in groups.items()
     ]
 
 
