@@ -18,7 +18,12 @@ from pydrake.systems.primitives import AffineSystem
 import usv_drake.build.per_vessel
 from usv_drake import build_fleet, scenario_from_yaml, simulate
 from usv_drake.systems import FollowerController, LeaderController, ObstacleSensor
-from usv_drake.systems.comm_link import CommLink, UnlimitedRangeLink, make_comm_link
+from usv_drake.systems.comm_link import (
+    CPP_LINK_MAX_DELAY,
+    CommLink,
+    UnlimitedRangeLink,
+    make_comm_link,
+)
 
 
 def _python_links(monkeypatch) -> None:
@@ -71,6 +76,9 @@ def test_the_cpp_link_is_used_only_where_it_is_exact():
     assert isinstance(
         make_comm_link([0.0, 2.0, -0.0, -0.0, 0.0], start, 1, 0.1), UnlimitedRangeLink
     )
+    # Its matrices grow as the square of the delay: long delays take the Python link.
+    assert isinstance(make_comm_link(start, start, CPP_LINK_MAX_DELAY, 0.1), UnlimitedRangeLink)
+    assert isinstance(make_comm_link(start, start, CPP_LINK_MAX_DELAY + 1, 0.1), CommLink)
 
 
 def test_the_cpp_link_is_one_leaf_system_without_feedthrough(reference_scenario):

@@ -16,6 +16,11 @@ from usv_drake.systems.plant import STATE_SIZE
 #: A message is the sender's state followed by a delivered flag (1 delivered, 0 lost).
 MESSAGE_SIZE = STATE_SIZE + 1
 
+#: Longest delay (in steps) carried by the C++ delay line. Its matrices grow as the square
+#: of the delay (a 600-step delay held 100 MB per link); up to this delay it costs less
+#: per step than the Python link, beyond it about as much or more.
+CPP_LINK_MAX_DELAY = 16
+
 
 class CommLink(LeafSystem):
     """Delivers the sender's state ``delay_steps`` control periods late.
@@ -149,7 +154,8 @@ def make_comm_link(
 ) -> CommLink | UnlimitedRangeLink:
     """The link from one vessel to another: C++ when it cannot lose messages, else Python.
 
-    An unlimited range gets an :class:`UnlimitedRangeLink`, unless the sender starts on a
+    An unlimited range gets an :class:`UnlimitedRangeLink` (for delays up to
+    :data:`CPP_LINK_MAX_DELAY`), unless the sender starts on a
     coordinate of negative zero (``-0.0``): the C++ delay line would deliver it as ``+0.0``,
     which could flip the sign of a zero velocity and so a heading downstream. Followers
     read only the positions of a message, and a position is ``-0.0`` only if it has been
@@ -169,6 +175,6 @@ def make_comm_link(
     """
     sender = np.asarray(initial_sender_state, dtype=float)
     negative_zero = bool(np.any((sender[:2] == 0.0) & np.signbit(sender[:2])))
-    if range is None and not negative_zero:
+    if range is None and not negative_zero and delay_steps <= CPP_LINK_MAX_DELAY:
         return UnlimitedRangeLink(sender, delay_steps, time_step)
     return CommLink(sender, initial_receiver_state, delay_steps, time_step, range)
