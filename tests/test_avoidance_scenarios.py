@@ -242,6 +242,24 @@ def test_compare_batches_the_variants_that_can_share_one_and_prints_the_same_tab
         assert np.array_equal(one.states.view(np.uint64), other.states.view(np.uint64))
 
 
+@pytest.mark.parametrize("batch", [[], ["--no-batch"]])
+def test_compare_says_in_one_line_which_variant_diverged(tmp_path, batch):
+    from .test_cli import run_cli
+
+    # The improved law with a huge exponent overflows at once; the traditional one does not.
+    done = run_cli(
+        "compare", SCENARIOS / "paper.yaml", "--law", "traditional", "--law", "improved",
+        "--escape", "none", "--set", "fleet_mode=vectorized", "--set", "avoidance.exponent=400",
+        "--set", "avoidance.reference_length=0.001", "--set", "avoidance.influence_range=0.3",
+        "--out", tmp_path / "cmp", *batch,
+    )  # fmt: skip
+    assert done.returncode == 1
+    lines = [line for line in done.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1, done.stderr  # no NumPy warning before it, batched or not
+    assert "the run diverged: improved + none: usv_2.x = nan at step 1" in lines[0]
+    assert not (tmp_path / "cmp").exists()
+
+
 def test_bench_avoidance_writes_csv_markdown_and_figures(tmp_path):
     from .test_cli import run_cli
 

@@ -264,8 +264,9 @@ def simulate_batch(
 
     simulator.set_monitor(monitor)
     start = time.perf_counter()
-    simulator.Initialize()
-    simulator.AdvanceTo(steps * dt)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # as simulate()
+        simulator.Initialize()
+        simulator.AdvanceTo(steps * dt)
     simulating = (time.perf_counter() - start) / len(scenarios)
     lengths = batch.plant.stopped_port.Eval(plant_context).astype(int)
     log = batch.fleet_log.FindLog(root)

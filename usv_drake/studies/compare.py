@@ -17,7 +17,7 @@ from usv_drake.build.batched import batch_key
 from usv_drake.build.fleet import resolved_fleet_mode
 from usv_drake.outputs.figures import save_figure
 from usv_drake.scenario.schema import Scenario
-from usv_drake.simulation import simulate, simulate_batch
+from usv_drake.simulation import SimulationDivergedError, simulate, simulate_batch
 from usv_drake.studies.batching import BATCH_SIZE, in_batches
 
 
@@ -79,19 +79,33 @@ def run_variants(
     ]
     results: list[SimulationResult | None] = [None] * len(scenarios)
     for group in in_batches(list(range(len(scenarios))), keys, BATCH_SIZE):
-        for index, result in zip(group, _run_together([scenarios[i] for i in group]), strict=True):
+        members = [scenarios[i] for i in group]
+        labels = [chosen[i].label for i in group]
+        for index, result in zip(group, _run_together(members, labels), strict=True):
             results[index] = result
     return results
 
 
-def _run_together(scenarios: list[Scenario]) -> list[SimulationResult]:
+def _run_together(scenarios: list[Scenario], labels: list[str]) -> list[SimulationResult]:
     """The scenarios' results, in one batch when there are several."""
     if len(scenarios) > 1:
         try:
             return simulate_batch(scenarios, until_fleet_arrives=True)
         except Exception:  # noqa: BLE001, S110 (each again alone, where it fails as it does)
             pass
-    return [simulate(s, until_fleet_arrives=True) for s in scenarios]
+    return [_run_alone(s, label) for s, label in zip(scenarios, labels, strict=True)]
+
+
+def _run_alone(scenario: Scenario, label: str) -> SimulationResult:
+    """One variant's result; a diverged run's error says which variant it was."""
+    try:
+        return simulate(scenario, until_fleet_arrives=True)
+    except SimulationDivergedError as error:
+        vessel = f"{label}: {error.vessel}"
+        time_at = error.step * scenario.time_step
+        raise SimulationDivergedError(
+            vessel, error.component, error.step, time_at, error.value
+        ) from None
 
 
 #: The figures ``compare`` shows per variant (names of :data:`COLUMNS`).
