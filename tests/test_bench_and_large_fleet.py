@@ -254,3 +254,16 @@ def test_simulate_fingerprints_the_scenario_once(monkeypatch):
     monkeypatch.setattr(validation, "fingerprint", counted)
     result = simulate(scenario, steps=20, fleet=fleet, progress=False)
     assert len(calls) == 1 and result.leader == scenario.leader_index
+
+
+def test_a_fleet_is_refused_for_its_scenario_changed_even_with_an_attribute_that_does_not_pickle():
+    from usv_drake import simulate
+    from usv_drake.errors import InputError
+
+    scenario = load_scenario(SCENARIOS / "paper.yaml")
+    scenario.note = lambda: "the user's own"  # not a field: neither built from nor digested
+    fleet = build_fleet(scenario)
+    assert fleet.fingerprint is not None
+    scenario.gains.goal = 0.0
+    with pytest.raises(InputError, match="was not built from this scenario as it is now"):
+        simulate(scenario, fleet=fleet, steps=5, progress=False)

@@ -12,6 +12,7 @@ used and the next check validates afresh. Copies and pickles of a scenario leave
 behind (see ``Scenario.__getstate__``).
 """
 
+import dataclasses
 import hashlib
 import pickle
 from dataclasses import dataclass
@@ -43,16 +44,21 @@ def fingerprint(scenario: object) -> bytes | None:
     bits, so it tells ``0`` from ``0.0`` and ``-0.0``: equal digests mean the same content.
     For a 1000-vessel fleet it costs about what one conversion of the adjacency to an array
     does, a quarter of validating it. SHA-1 serves as a checksum here, not for security.
+    Only the dataclass's fields are content: an attribute a user hung on the scenario (a
+    note, a callback that does not pickle) is neither read when building nor digested.
 
     Args:
         scenario: The scenario.
 
     Returns:
-        The digest, or ``None`` when the scenario holds something that does not pickle
-        (it is then validated every time).
+        The digest, or ``None`` when a field holds something that does not pickle (the
+        scenario is then validated every time).
     """
+    content = scenario
+    if dataclasses.is_dataclass(scenario):
+        content = [getattr(scenario, field.name) for field in dataclasses.fields(scenario)]
     try:
-        data = pickle.dumps(scenario, protocol=pickle.HIGHEST_PROTOCOL)
+        data = pickle.dumps(content, protocol=pickle.HIGHEST_PROTOCOL)
     except (pickle.PicklingError, TypeError, AttributeError):
         return None
     return hashlib.sha1(data, usedforsecurity=False).digest()
