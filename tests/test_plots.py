@@ -201,7 +201,7 @@ def test_large_fleets_name_only_the_leader_in_legends():
             if axes.get_legend()
             for text in axes.get_legend().get_texts()
         ]
-        assert "followers (19, one colour each)" in labels
+        assert "followers (19)" in labels
         assert not any(label.startswith("usv_2") for label in labels)
     # Every vessel's data is still drawn.
     trajectories = plots.figure_trajectories(result)

@@ -49,7 +49,7 @@ def followers_legend_entry(axes, result: SimulationResult) -> None:
     """For large fleets: one legend entry standing for every follower."""
     if not _names_in_legend(result):
         count = len(result.names) - 1
-        axes.plot([], [], color="0.5", label=f"followers ({count}, one colour each)")
+        axes.plot([], [], "--", color="0.5", label=f"followers ({count})")
 
 
 def draw_obstacles(

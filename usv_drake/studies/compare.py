@@ -11,11 +11,17 @@ import numpy as np
 from matplotlib.patches import Circle
 
 from usv_drake.analysis.columns import columns, metrics_table
-from usv_drake.analysis.plots import draw_obstacles, followers_legend_entry, legend_label
+from usv_drake.analysis.plots import (
+    LEGEND_MAX_VESSELS,
+    draw_obstacles,
+    followers_legend_entry,
+    legend_label,
+)
 from usv_drake.analysis.result import SimulationResult
 from usv_drake.build.batched import batch_key
 from usv_drake.build.fleet import resolved_fleet_mode
 from usv_drake.outputs.figures import save_figure
+from usv_drake.palette import vessel_colors
 from usv_drake.scenario.schema import Scenario
 from usv_drake.simulation import SimulationDivergedError, simulate, simulate_batch
 from usv_drake.studies.batching import BATCH_SIZE, in_batches
@@ -139,6 +145,20 @@ def format_table(
     return metrics_table(("variant", labels), [r.metrics for r in results], columns(names))
 
 
+def _extent(results: list[SimulationResult]) -> tuple[np.ndarray, np.ndarray]:
+    """The corners of what every panel shows: the paths, the goal and the obstacles."""
+    first = results[0]
+    obstacles = first.obstacles
+    points = [r.positions.reshape(-1, 2) for r in results]
+    points.append(np.asarray(first.goal, dtype=float).reshape(1, 2))
+    low = np.min([p.min(axis=0) for p in points], axis=0) - 1.5
+    high = np.max([p.max(axis=0) for p in points], axis=0) + 1.5
+    if len(obstacles):
+        low = np.minimum(low, (obstacles[:, :2] - obstacles[:, 2:3]).min(axis=0) - 0.5)
+        high = np.maximum(high, (obstacles[:, :2] + obstacles[:, 2:3]).max(axis=0) + 0.5)
+    return low, high
+
+
 def write_trajectories_figure(
     chosen: list[Variant], results: list[SimulationResult], path: Path
 ) -> None:
@@ -154,25 +174,29 @@ def write_trajectories_figure(
     count = len(results)
     columns = min(count, 3)  # wrap into rows of three panels
     rows = -(-count // columns)
-    everything = np.vstack([r.positions.reshape(-1, 2) for r in results])
-    low, high = everything.min(axis=0) - 1.5, everything.max(axis=0) + 1.5
+    low, high = _extent(results)
     # Panels of the paths' own shape (equal axes; the plotting area is about 0.8 in
     # narrower than the panel), within bounds, plus room for the two-line title and ticks.
     width = 4.6
     aspect = (high[1] - low[1]) / (high[0] - low[0])
     height = min(max((width - 0.8) * aspect, 1.4), 6.0) + 1.2
+    vessels = len(results[0].names)
+    entries = vessels if vessels <= LEGEND_MAX_VESSELS else 2  # the leader and "followers"
+    legend_rows = 1 if entries <= 6 else 2
     figure, axes = plt.subplots(
-        rows, columns, figsize=(width * columns, height * rows), squeeze=False
+        rows, columns, figsize=(width * columns, height * rows + 0.3 * legend_rows), squeeze=False
     )
     for unused in axes.flat[count:]:
         unused.set_visible(False)
     for axis, variant, result in zip(axes.flat[:count], chosen, results, strict=True):
         hull = result.scenario.hull_radius
+        colors = vessel_colors(len(result.names), result.leader)
         draw_obstacles(axis, result, label=False)  # moving ones at the end, with tracks
         for i in range(len(result.names)):
             path_xy = result.positions[:, i]
             style = "-" if i == result.leader else "--"
-            axis.plot(path_xy[:, 0], path_xy[:, 1], style, lw=1.2, label=legend_label(result, i))
+            label = legend_label(result, i)
+            axis.plot(path_xy[:, 0], path_xy[:, 1], style, color=colors[i], lw=1.2, label=label)
             axis.add_patch(Circle(path_xy[-1], hull, fill=False, lw=0.8))
         m = result.metrics
         status = (
@@ -185,8 +209,12 @@ def write_trajectories_figure(
         axis.set_ylim(low[1], high[1])
         axis.set_aspect("equal")
         axis.grid(alpha=0.3)
+    # One legend for every panel, below them, where it hides no path.
     followers_legend_entry(axes[0][0], results[0])  # a large fleet's followers: one entry
-    axes[0][0].legend(fontsize=7, loc="best")
-    figure.tight_layout()
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    figure.legend(
+        handles, labels, loc="lower center", fontsize=8, ncols=-(-len(labels) // legend_rows)
+    )
+    figure.tight_layout(rect=(0, 0.3 * legend_rows / figure.get_figheight(), 1, 1))
     save_figure(figure, path, dpi=110)
     plt.close(figure)
