@@ -64,7 +64,7 @@ class FleetLeaders(LeafSystem):
         super().__init__()
         first = params[0]
         self._params = first
-        self._members_params = list(params)
+        self._member_params = list(params)
         self._seeds = [p.seed for p in params]
         self._goals = np.array([p.goal for p in params], dtype=float)
         # Columns, one row per member: the attraction's arithmetic is row by row.
@@ -132,7 +132,7 @@ class FleetLeaders(LeafSystem):
         counts = detections.counts[self._rows]
         for b in np.flatnonzero(counts):  # as the controller: one vessel's force at a time
             row = self._rows[b]
-            member = self._members_params[b]
+            member = self._member_params[b]
             push[b] = member.repulsion_weight * repulsion(
                 member.law,
                 positions[b],
@@ -155,7 +155,7 @@ class FleetLeaders(LeafSystem):
             lengths = [
                 min(d, member.saturation_length)
                 for d, member in zip(
-                    self._goal_distances(positions), self._members_params, strict=True
+                    self._goal_distances(positions), self._member_params, strict=True
                 )
             ]
             taken = context.get_discrete_state(0).value()

@@ -104,16 +104,17 @@ class ObstacleSensor(LeafSystem):
         # far above the rounding of hypot: one farther on one axis alone, or farther in
         # squared distance, is out of range without computing the hypot.
         vessel_reach = _reach(detection_range)
+        obstacle_rows = []
+        for x, y, r in self._obstacles.tolist():
+            reach = _reach(detection_range + r)
+            obstacle_rows.append((x, y, r, reach, reach * reach))
         self._float_loop_inputs = (
             self.state_port,
             self.fleet_state_port,
             (STATE_SIZE * self._others).tolist(),
             vessel_reach,
             vessel_reach * vessel_reach,
-            [
-                (x, y, r, _reach(detection_range + r), _reach(detection_range + r) ** 2)
-                for x, y, r in self._obstacles.tolist()
-            ],
+            obstacle_rows,
             detection_range,
         )
         self.obstacles_port = self.DeclareVectorOutputPort(
