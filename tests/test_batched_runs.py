@@ -7,12 +7,12 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from usv_drake import load_scenario, simulate
-from usv_drake.build.batched import batch_key, build_batch
 from usv_drake.model.repulsion import _goal_factor
 from usv_drake.scenario.variants import scenario_with_field
 from usv_drake.simulation import simulate_batch
 from usv_drake.studies import avoidance_bench, speed_bench
 from usv_drake.studies.compare import Variant, with_variant
+from usv_drake.wiring.batched import batch_key, build_batch
 
 from .conftest import SCENARIOS
 

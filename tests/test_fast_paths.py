@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.primitives import AffineSystem
 
-import usv_drake.build.per_vessel
+import usv_drake.wiring.per_vessel
 from usv_drake import build_fleet, scenario_from_yaml, simulate
 from usv_drake.systems import FollowerController, LeaderController, ObstacleSensor
 from usv_drake.systems.comm_link import (
@@ -29,7 +29,7 @@ from usv_drake.systems.comm_link import (
 def _python_links(monkeypatch) -> None:
     """Makes build_fleet use the Python CommLink for every link."""
     monkeypatch.setattr(
-        usv_drake.build.per_vessel,
+        usv_drake.wiring.per_vessel,
         "make_comm_link",
         lambda sender, receiver, delay, dt, range=None: CommLink(  # noqa: A006
             sender, receiver, delay, dt, range

@@ -10,7 +10,6 @@ from tests.test_visual_system import RecordingMeshcat, publish
 from usv_drake import simulate
 from usv_drake.analysis.measures import collision_count, min_clearance
 from usv_drake.analysis.plots import figure_arrival, figure_separation, figure_trajectories
-from usv_drake.build.safety_filters import cbf_params, cbf_rate, orca_parts, scenario_obstacles
 from usv_drake.model.cbf import max_rate
 from usv_drake.model.moving_obstacles import (
     make_tracks,
@@ -26,6 +25,7 @@ from usv_drake.systems import ObstacleSensor
 from usv_drake.systems.sensor import unpack_detections
 from usv_drake.systems.vectorized_fleet import FleetSensor
 from usv_drake.systems.visualizer import ROOT, FleetVisualizer, SceneSpec
+from usv_drake.wiring.safety_filters import cbf_params, cbf_rate, orca_parts, scenario_obstacles
 
 # Three vessels sailing east; a vessel-sized obstacle crosses their route from the north,
 # timed to meet the leader, and a buoy shuttles on a cyclic waypoint track to the south.

@@ -26,11 +26,11 @@ from usv_drake import (
 )
 from usv_drake.analysis.columns import COLUMNS
 from usv_drake.analysis.measures import min_clearance, min_separation
-from usv_drake.build.safety_filters import cbf_params
 from usv_drake.errors import InputError
 from usv_drake.model.cbf import filter_fleet, max_rate
 from usv_drake.scenario.loading import scenario_from_yaml
 from usv_drake.systems.safety_filter import CbfFilter
+from usv_drake.wiring.safety_filters import cbf_params
 
 HULL, MARGIN = 0.25, 0.1
 

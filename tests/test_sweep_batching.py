@@ -5,7 +5,6 @@ import os
 
 import pytest
 
-from usv_drake.build.batched import batch_key
 from usv_drake.cli.main import main
 from usv_drake.scenario.loading import scenario_from_yaml
 from usv_drake.studies import batching, sweep
@@ -17,6 +16,7 @@ from usv_drake.studies.sweep import (
     run_one,
     run_sweep,
 )
+from usv_drake.wiring.batched import batch_key
 
 from .conftest import ROOT
 

@@ -24,8 +24,6 @@ of :data:`LAWS` and :data:`ESCAPES`.
 from usv_drake.analysis.columns import Column, register_column
 from usv_drake.analysis.metrics import Metric, RunMetrics, register_metric, summarize
 from usv_drake.analysis.result import SimulationResult
-from usv_drake.build.fleet import add_fleet, build_fleet, resolved_fleet_mode
-from usv_drake.build.handles import Fleet
 from usv_drake.errors import InputError, Problem
 from usv_drake.model import ESCAPES, LAWS, EscapeStrategy, RepulsionLaw, RepulsionParams
 from usv_drake.model.topology import Topology, TopologyError, make_topology
@@ -52,6 +50,8 @@ from usv_drake.scenario.vessel_model import (
     register_vessel_model,
 )
 from usv_drake.simulation import SimulationDivergedError, simulate
+from usv_drake.wiring.fleet import add_fleet, build_fleet, resolved_fleet_mode
+from usv_drake.wiring.handles import Fleet
 
 __all__ = [
     "Column",

@@ -10,9 +10,6 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, EventStatus
 
 from usv_drake.analysis.result import SimulationResult
-from usv_drake.build.batched import build_batch
-from usv_drake.build.fleet import build_fleet
-from usv_drake.build.handles import Fleet
 from usv_drake.errors import InputError, Problem
 from usv_drake.model.constraints import constraint_of
 from usv_drake.progress import ProgressBar
@@ -20,6 +17,9 @@ from usv_drake.scenario.schema import SANE_BOUND, Scenario
 from usv_drake.scenario.snapshot import ValidatedView
 from usv_drake.scenario.validation import require_valid
 from usv_drake.systems import STATE_SIZE
+from usv_drake.wiring.batched import build_batch
+from usv_drake.wiring.fleet import build_fleet
+from usv_drake.wiring.handles import Fleet
 
 
 class SimulationDivergedError(RuntimeError):
@@ -107,7 +107,7 @@ def simulate(
         fleet: A fleet already built from ``scenario`` (built here when ``None``; with
             ``meshcat`` it must have been built with that same ``meshcat``).
         diagram: The diagram to run, when it is not ``fleet.diagram``: yours, built after
-            :func:`usv_drake.build.fleet.add_fleet` added the fleet to your builder.
+            :func:`usv_drake.wiring.fleet.add_fleet` added the fleet to your builder.
         progress: A progress bar on stderr: ``None`` shows one when stderr is a terminal
             and the run takes more than a few seconds, ``False`` never, ``True`` always
             (after the same delay), or a :class:`ProgressBar` to draw on.
@@ -225,14 +225,14 @@ def simulate(
 def simulate_batch(
     scenarios: list[Scenario], *, until_fleet_arrives: bool = False
 ) -> list[SimulationResult]:
-    """Simulates scenarios side by side in one diagram (see :mod:`usv_drake.build.batched`).
+    """Simulates scenarios side by side in one diagram (see :mod:`usv_drake.wiring.batched`).
 
     Each result is the one :func:`simulate` gives for its scenario in vectorised mode,
     bit for bit: every member runs until its own stop rule (``until_fleet_arrives`` for
     all, or its ``stop_at_goal`` and ``steps``) and then stays frozen.
 
     Args:
-        scenarios: Validated scenarios that share a :func:`usv_drake.build.batched.batch_key`.
+        scenarios: Validated scenarios that share a :func:`usv_drake.wiring.batched.batch_key`.
         until_fleet_arrives: As :func:`simulate`'s.
 
     Returns:

@@ -13,7 +13,7 @@ said once, in :mod:`usv_drake.analysis.columns`.
 
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field, fields
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
@@ -32,9 +32,36 @@ from usv_drake.analysis.measures import (
     rms_from,
     shared_blocks,
 )
+from usv_drake.scenario.schema import Scenario
 
-if TYPE_CHECKING:  # the result holds its metrics, so it imports this module
-    from usv_drake.analysis.result import SimulationResult
+
+class RunRecord(Protocol):
+    """What the metrics read of a finished run.
+
+    :class:`usv_drake.analysis.result.SimulationResult` is one; the result imports this
+    module for its ``metrics``, so this module names only the protocol, never the class.
+    """
+
+    t: np.ndarray
+    names: list[str]
+    states: np.ndarray
+    leader: int
+    offsets: np.ndarray
+    goal: np.ndarray
+    obstacles: np.ndarray
+    escape_steps: list[int]
+    escapes: dict[str, int] | None
+    scenario: Scenario
+    filter_events: dict[str, list[tuple[int, str]]] | None
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Positions, shape ``(T, N, 2)``."""
+
+    @property
+    def obstacles_over_time(self) -> np.ndarray:
+        """Obstacle rows at each logged time (or once, when none moves)."""
+
 
 #: What a metric's value may be: plain JSON data.
 Json = None | bool | int | float | str | list | dict
@@ -172,12 +199,12 @@ class Metric:
 
     Attributes:
         name: Its key in ``metrics.json`` and in ``result.metrics``.
-        compute: Its value from a finished run (a :class:`SimulationResult`): plain JSON
-            data; NumPy scalars and arrays are converted.
+        compute: Its value from a finished run (a :class:`RunRecord`, such as a
+            ``SimulationResult``): plain JSON data; NumPy scalars and arrays are converted.
     """
 
     name: str
-    compute: Callable[["SimulationResult"], Json]
+    compute: Callable[[RunRecord], Json]
 
 
 #: The registered metrics, by name, in registration order (computed in that order).
@@ -204,7 +231,7 @@ def register_metric(metric: Metric) -> Metric:
     return metric
 
 
-def summarize(result: "SimulationResult") -> RunMetrics:
+def summarize(result: RunRecord) -> RunMetrics:
     """The metrics of a finished run (the built-in ones, then every registered one).
 
     Args:
@@ -261,18 +288,18 @@ def _plain(value) -> Json:
 # The built-in registered metrics: figures of the avoidance benchmark that every run carries.
 
 
-def _follower_errors(result: "SimulationResult") -> np.ndarray:
+def _follower_errors(result: RunRecord) -> np.ndarray:
     """Each follower's formation error norm, shape ``(T, F)``."""
     errors = formation_error_lengths(result.positions, result.offsets, result.leader)
     return np.delete(errors, result.leader, axis=1)
 
 
-def _assembly_time(result: "SimulationResult") -> float | None:
+def _assembly_time(result: RunRecord) -> float | None:
     step = assembly_step(_follower_errors(result), result.scenario.goal_tolerance)
     return None if step is None else float(result.t[step])
 
 
-def _assembled_rms(result: "SimulationResult") -> float | None:
+def _assembled_rms(result: RunRecord) -> float | None:
     errors = _follower_errors(result)
     step = assembly_step(errors, result.scenario.goal_tolerance)
     if step is None:
@@ -280,7 +307,7 @@ def _assembled_rms(result: "SimulationResult") -> float | None:
     return float(rms_from(errors, step).max(initial=0.0))
 
 
-def _path_ratio(result: "SimulationResult") -> float | None:
+def _path_ratio(result: RunRecord) -> float | None:
     return finite_or_none(
         float(np.mean(path_ratios(result.positions, result.offsets, result.goal)))
     )

@@ -4,13 +4,13 @@ import argparse
 import sys
 from pathlib import Path
 
-from usv_drake.build.fleet import build_fleet
 from usv_drake.cli.arguments import EXIT_OK, add_scenario_arguments, check_at_least, load
 from usv_drake.errors import InputError, Problem
 from usv_drake.outputs.destination import output_files, output_folder, plain_name
 from usv_drake.outputs.files import write_atomically
 from usv_drake.outputs.graphs import diagram_dot, write_diagram
 from usv_drake.scenario.loading import load_scenario
+from usv_drake.wiring.fleet import build_fleet
 
 
 def add_commands(commands) -> None:

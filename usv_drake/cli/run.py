@@ -9,7 +9,6 @@ from pathlib import Path
 from pydrake.geometry import Meshcat, MeshcatParams
 
 from usv_drake.analysis.result import SimulationResult
-from usv_drake.build.fleet import build_fleet
 from usv_drake.cli.arguments import (
     EXIT_OK,
     add_scenario_arguments,
@@ -27,6 +26,7 @@ from usv_drake.outputs.results import write_metrics, write_trajectory
 from usv_drake.scenario.schema import Scenario
 from usv_drake.simulation import simulate
 from usv_drake.systems.visualizer import VisualizerOptions
+from usv_drake.wiring.fleet import build_fleet
 
 #: Fleets larger than this get no replay.html unless ``--replay`` asks for it: the file grows
 #: by about 1.5 KB and the run by about 0.3 ms per vessel per step.

@@ -1,7 +1,7 @@
 """Controller pairs (``controller:``): what a pair provides, the registry, import paths.
 
 A pair makes the leader's controller and each follower's controller, as Drake systems. The
-paper's laws are the pair ``paper`` (``usv_drake.build.controllers``), registered with
+paper's laws are the pair ``paper`` (``usv_drake.wiring.controllers``), registered with
 :func:`register_controllers` exactly as a user's pair is. A scenario names a registered
 pair (``controller: paper``, the default) or an import path ``controller: module:attribute``,
 looked up with the scenario file's folder and the working directory importable.

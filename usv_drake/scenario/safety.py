@@ -4,7 +4,7 @@ A :class:`SafetyFilter` takes every vessel's command and the fleet's state and g
 command the plant receives, as Drake systems it adds to the builder. The fleet adds, after
 the controllers, the stage its law asks for (a law with a ``velocity_stage``, as ORCA's)
 and then the scenario's ``safety.filter``; both are entries of :data:`SAFETY_FILTERS`, and
-the built-ins (``cbf``, ``orca``, in ``usv_drake.build.safety_filters``) are registered
+the built-ins (``cbf``, ``orca``, in ``usv_drake.wiring.safety_filters``) are registered
 exactly as a user's filter is, with :func:`register_safety_filter`. ``none`` adds nothing:
 the controllers drive the plants directly, as without any filter.
 

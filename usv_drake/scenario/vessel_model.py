@@ -2,7 +2,7 @@
 
 A vessel model checks the parts of a scenario it reads and adds one plant per vessel to a
 caller's ``DiagramBuilder`` (with whatever else it needs: autopilots, an environment). The
-built-in models ``kinematic`` and ``otter`` live in ``usv_drake.build.vessel_models`` and
+built-in models ``kinematic`` and ``otter`` live in ``usv_drake.wiring.vessel_models`` and
 are registered with :func:`register_vessel_model`, exactly as a user's model is::
 
     from usv_drake import register_vessel_model

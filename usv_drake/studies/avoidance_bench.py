@@ -21,13 +21,13 @@ from matplotlib.figure import Figure
 from usv_drake.analysis.columns import columns, csv_cell
 from usv_drake.analysis.intervals import wilson_interval
 from usv_drake.analysis.result import SimulationResult
-from usv_drake.build.batched import batch_key
 from usv_drake.model import ESCAPES, LAWS
 from usv_drake.model.benchmark_fields import FAMILIES
 from usv_drake.scenario.schema import Scenario
 from usv_drake.scenario.variants import scenario_with_field
 from usv_drake.simulation import simulate, simulate_batch
 from usv_drake.studies.batching import batch_size, in_batches
+from usv_drake.wiring.batched import batch_key
 
 #: What each run records of its metrics (names of :data:`usv_drake.analysis.columns.COLUMNS`).
 BENCH_METRICS = (

@@ -2,7 +2,7 @@
 
 A batch (:func:`usv_drake.simulation.simulate_batch`) steps all its members at once for as
 long as its slowest member runs, and logs every member on every one of those steps. So
-runs are grouped by what they must share (:func:`usv_drake.build.batched.batch_key`), and
+runs are grouped by what they must share (:func:`usv_drake.wiring.batched.batch_key`), and
 a batch is bounded both in members and in the vessel-steps its logs hold.
 """
 

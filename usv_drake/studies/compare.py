@@ -18,13 +18,13 @@ from usv_drake.analysis.plots import (
     legend_label,
 )
 from usv_drake.analysis.result import SimulationResult
-from usv_drake.build.batched import batch_key
-from usv_drake.build.fleet import resolved_fleet_mode
 from usv_drake.outputs.figures import save_figure
 from usv_drake.palette import vessel_colors
 from usv_drake.scenario.schema import Scenario
 from usv_drake.simulation import SimulationDivergedError, simulate, simulate_batch
 from usv_drake.studies.batching import BATCH_SIZE, in_batches
+from usv_drake.wiring.batched import batch_key
+from usv_drake.wiring.fleet import resolved_fleet_mode
 
 
 @dataclass
@@ -64,7 +64,7 @@ def run_variants(
     """Runs each variant until the whole fleet is in its slots at the goal (or time is up).
 
     Variants of a fleet that runs vectorised that can share a batch
-    (:func:`usv_drake.build.batched.batch_key`: the laws may differ, the escape may not)
+    (:func:`usv_drake.wiring.batched.batch_key`: the laws may differ, the escape may not)
     run side by side in one; their results are those of the runs alone. A small fleet
     runs per vessel, alone, since a batch of a few of them is no faster. A batch that
     fails in any way is run again one variant at a time, so a failing variant fails with

@@ -10,11 +10,11 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 from usv_drake.analysis.metrics import summarize
-from usv_drake.build.fleet import build_fleet, resolved_fleet_mode
 from usv_drake.scenario.loading import load_scenario, scenario_from_yaml
 from usv_drake.scenario.schema import Scenario
 from usv_drake.simulation import simulate, simulate_batch
 from usv_drake.studies.numpy_loop import run_numpy_loop
+from usv_drake.wiring.fleet import build_fleet, resolved_fleet_mode
 
 
 def time_steps(scenario: Scenario, steps: int, repeats: int) -> list[float]:

@@ -23,7 +23,7 @@ A failed run is a row with ``status = failed`` and its error. When every run has
 the CSV is rewritten in run order, so the same sweep gives the same file whichever
 executor ran it.
 
-Runs that can share a batch (the same :func:`usv_drake.build.batched.batch_key`: they
+Runs that can share a batch (the same :func:`usv_drake.wiring.batched.batch_key`: they
 differ only in seeds, obstacles, goals, starts, formations, steps or stop rule) are sent
 together and simulated side by side in one diagram
 (:func:`usv_drake.simulation.simulate_batch`); each row is the one its run alone gives,
@@ -49,7 +49,6 @@ import yaml
 
 from usv_drake.analysis.columns import columns
 from usv_drake.analysis.metrics import RunMetrics
-from usv_drake.build.batched import batch_key
 from usv_drake.errors import InputError, Problem
 from usv_drake.outputs.files import write_atomically
 from usv_drake.progress import ProgressBar
@@ -61,6 +60,7 @@ from usv_drake.scenario.loading import (
 )
 from usv_drake.simulation import simulate, simulate_batch
 from usv_drake.studies.batching import batch_size, in_batches
+from usv_drake.wiring.batched import batch_key
 
 #: The columns every sweep CSV starts with; the varied parameters follow, then METRIC_COLUMNS.
 LEAD_COLUMNS = ("run", "status", "error")
@@ -355,7 +355,7 @@ def run_batch(specs: list[RunSpec]) -> list[dict[str, str]]:
     unbatched, and the others keep their rows.
 
     Args:
-        specs: The runs, meant to share a :func:`usv_drake.build.batched.batch_key`.
+        specs: The runs, meant to share a :func:`usv_drake.wiring.batched.batch_key`.
 
     Returns:
         Their rows, in order.

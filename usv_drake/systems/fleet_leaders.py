@@ -1,6 +1,6 @@
 """Every batch member's leader in one system (see :class:`usv_drake.systems.LeaderController`).
 
-A batch (:mod:`usv_drake.build.batched`) has one leader per member; stepping them as one
+A batch (:mod:`usv_drake.wiring.batched`) has one leader per member; stepping them as one
 array system instead of one ``LeaderController`` and one ``ObstacleSensor`` each saves a
 few Python callbacks per member and step. The law is the leader controller's, with the
 same ``model/`` functions on rows ``(B, …)``; what the leader controller computes with a

@@ -1,4 +1,4 @@
-"""The handles :func:`usv_drake.build.fleet.add_fleet` returns: a fleet's systems and ports."""
+"""The handles :func:`usv_drake.wiring.fleet.add_fleet` returns: a fleet's systems and ports."""
 
 from dataclasses import dataclass, field
 
@@ -38,7 +38,7 @@ class Fleet:
         event_logs: Per stage between controllers and plants that reports events (the
             ``cbf`` filter's infeasible QPs), the logger of its per-vessel events, by the
             stage's name.
-        diagram: The diagram, when :func:`usv_drake.build.fleet.build_fleet` built it
+        diagram: The diagram, when :func:`usv_drake.wiring.fleet.build_fleet` built it
             (``None`` after ``add_fleet`` alone: the caller builds it).
         fingerprint: The content of the scenario when the fleet was built from it
             (``usv_drake.scenario.snapshot.fingerprint``): ``simulate`` refuses to sail the

@@ -24,8 +24,6 @@ import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 
-from usv_drake.build import controllers as _built_in_controllers  # noqa: F401 (registers)
-from usv_drake.build.controllers.paper import PAPER, fleet_follower_params, leader_params
 from usv_drake.model.neighbours import NeighbourSearch
 from usv_drake.scenario.schema import Avoidance, Gains, Scenario
 from usv_drake.scenario.validation import require_valid
@@ -37,6 +35,8 @@ from usv_drake.systems.vectorized_fleet import (
     FleetFollowerController,
     FleetSensor,
 )
+from usv_drake.wiring import controllers as _built_in_controllers  # noqa: F401 (registers)
+from usv_drake.wiring.controllers.paper import PAPER, fleet_follower_params, leader_params
 
 
 def batch_key(scenario: Scenario) -> str | None:

@@ -10,9 +10,9 @@ from collections.abc import Callable
 from pydrake.systems.framework import DiagramBuilder, OutputPort, System
 from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 
-from usv_drake.build import safety_filters as _built_in_filters  # noqa: F401 (registers)
 from usv_drake.scenario.safety import FilterPorts, SafetyFilter, command_stages
 from usv_drake.scenario.schema import Scenario
+from usv_drake.wiring import safety_filters as _built_in_filters  # noqa: F401 (registers)
 
 
 def add_command_stages(

@@ -3,7 +3,7 @@
 ``kinematic`` first: registration order is the order in which the models are listed.
 """
 
-from usv_drake.build.vessel_models.kinematic import KINEMATIC
-from usv_drake.build.vessel_models.otter import OTTER
+from usv_drake.wiring.vessel_models.kinematic import KINEMATIC
+from usv_drake.wiring.vessel_models.otter import OTTER
 
 __all__ = ["KINEMATIC", "OTTER"]

@@ -10,8 +10,6 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.framework import DiagramBuilder, OutputPort, System
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Multiplexer
 
-from usv_drake.build.command_stages import add_command_stages
-from usv_drake.build.handles import Fleet
 from usv_drake.model import ESCAPES
 from usv_drake.scenario.controller import (
     COMMAND,
@@ -27,6 +25,8 @@ from usv_drake.scenario.vessel_model import VesselModel
 from usv_drake.systems import STATE_SIZE, ObstacleSensor
 from usv_drake.systems.comm_link import make_comm_link
 from usv_drake.systems.visualizer import FleetVisualizer, SceneSpec, VisualizerOptions
+from usv_drake.wiring.command_stages import add_command_stages
+from usv_drake.wiring.handles import Fleet
 
 
 def add_per_vessel_fleet(

@@ -1,7 +1,7 @@
 """Adds a scenario's fleet to a caller's diagram builder, per vessel or vectorised.
 
 Drake style: :func:`add_fleet` adds every system of the fleet to *your* ``DiagramBuilder``
-and returns handles (:class:`~usv_drake.build.handles.Fleet`), so you can connect systems of
+and returns handles (:class:`~usv_drake.wiring.handles.Fleet`), so you can connect systems of
 your own to it before building; :func:`build_fleet` is ``add_fleet`` plus ``Build``. The
 plants come from the scenario's vessel model (``plant``), the controllers from its
 controller pair (``controller``); both are looked up in their registries.
@@ -10,17 +10,17 @@ controller pair (``controller``); both are looked up in their registries.
 from pydrake.geometry import Meshcat
 from pydrake.systems.framework import DiagramBuilder
 
-from usv_drake.build import controllers as _built_in_controllers  # noqa: F401 (registers)
-from usv_drake.build import vessel_models as _built_in_models  # noqa: F401 (registers)
-from usv_drake.build.handles import Fleet
-from usv_drake.build.per_vessel import add_per_vessel_fleet
-from usv_drake.build.vectorized import add_vectorized_fleet
 from usv_drake.scenario.controller import resolve_controllers
 from usv_drake.scenario.schema import AUTO_PER_VESSEL_MAX, Scenario
 from usv_drake.scenario.snapshot import current_view
 from usv_drake.scenario.validation import require_valid
 from usv_drake.scenario.vessel_model import VESSEL_MODELS
 from usv_drake.systems.visualizer import VisualizerOptions
+from usv_drake.wiring import controllers as _built_in_controllers  # noqa: F401 (registers)
+from usv_drake.wiring import vessel_models as _built_in_models  # noqa: F401 (registers)
+from usv_drake.wiring.handles import Fleet
+from usv_drake.wiring.per_vessel import add_per_vessel_fleet
+from usv_drake.wiring.vectorized import add_vectorized_fleet
 
 
 def resolved_fleet_mode(scenario: Scenario) -> str:

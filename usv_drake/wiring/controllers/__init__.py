@@ -1,5 +1,5 @@
 """The built-in controller pairs, registered on import (see ``usv_drake.scenario.controller``)."""
 
-from usv_drake.build.controllers.paper import PAPER
+from usv_drake.wiring.controllers.paper import PAPER
 
 __all__ = ["PAPER"]

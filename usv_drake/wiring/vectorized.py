@@ -21,9 +21,6 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.framework import DiagramBuilder, System
 from pydrake.systems.primitives import LogVectorOutput
 
-from usv_drake.build.command_stages import add_command_stages
-from usv_drake.build.handles import Fleet
-from usv_drake.build.per_vessel import output_or_zeros, scene_spec
 from usv_drake.model.neighbours import NeighbourSearch
 from usv_drake.scenario.controller import (
     COMMAND,
@@ -38,6 +35,9 @@ from usv_drake.scenario.vessel_model import VesselModel
 from usv_drake.systems import STATE_SIZE, ObstacleSensor
 from usv_drake.systems.vectorized_fleet import FleetCommLink, FleetSensor
 from usv_drake.systems.visualizer import FleetVisualizer, VisualizerOptions
+from usv_drake.wiring.command_stages import add_command_stages
+from usv_drake.wiring.handles import Fleet
+from usv_drake.wiring.per_vessel import output_or_zeros, scene_spec
 
 
 def add_vectorized_fleet(
