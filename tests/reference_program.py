@@ -1,12 +1,16 @@
 """An independent, straight-line transcription of ALGORITHM.md §2 (the test oracle).
 
-It shares no code with usv_drake on purpose: the project's Drake diagram must agree with it
-at every step, and both must match the checkpoints printed in ALGORITHM.md.
+It shares no code with usv_drake on purpose, but for the elementary functions of
+``usv_drake.model.ieee_math`` (checked against mpmath on their own): the project's Drake
+diagram must agree with it at every step, and both must match the checkpoints printed in
+ALGORITHM.md.
 """
 
 import math
 
 import numpy as np
+
+from usv_drake.model import ieee_math
 
 GOAL = np.array([12.0, 12.0])
 OFFSETS = np.array([(-1.5, 1.5), (1.5, 1.5), (-3, 0), (-1.5, -1.5), (1.5, -1.5), (0, 0)], float)
@@ -58,7 +62,8 @@ def run(
     n = len(initial)
     # Plain Python floats, one axis at a time: + - × / and √ round as IEEE says in any
     # code, so the result does not depend on how numpy vectorises. The transcendental
-    # functions are numpy's, as the project's. Vectors are (x, y) tuples.
+    # functions are usv_drake.model.ieee_math's, as the project's, so the bits are the same
+    # on any CPU. Vectors are (x, y) tuples.
     goal = (float(goal[0]), float(goal[1]))
     obstacles = [(float(x), float(y)) for x, y in obstacles]
     offsets = [(float(x), float(y)) for x, y in offsets]
@@ -100,11 +105,11 @@ def run(
         u = [None] * n
         tx, ty = goal[0] - p[leader][0], goal[1] - p[leader][1]
         dist = min(norm(tx, ty), dmax)
-        th = np.arctan2(ty, tx)
+        th = ieee_math.atan2(ty, tx)
         fx, fy = repulse(p[leader], obstacles)
         u_leader = (
-            kn * dist * float(np.cos(th)) + beta * fx,
-            kn * dist * float(np.sin(th)) + beta * fy,
+            kn * dist * ieee_math.cos(th) + beta * fx,
+            kn * dist * ieee_math.sin(th) + beta * fy,
         )
         if dist > 1 and abs(u_leader[0]) <= 0.1 and abs(u_leader[1]) <= 0.1:
             u_leader = (-1 + 2 * rng.random_sample(), -1 + 2 * rng.random_sample())
@@ -117,7 +122,7 @@ def run(
             for j, a in links[i]:
                 ex = (previous[j][0] - p[i][0]) - (offsets[j][0] - offsets[i][0])
                 ey = (previous[j][1] - p[i][1]) - (offsets[j][1] - offsets[i][1])
-                c = a * (2 - float(np.exp(-(ex * ex + ey * ey))))
+                c = a * (2 - ieee_math.exp(-(ex * ex + ey * ey)))
                 sx, sy = sx + c * ex, sy + c * ey
             satx, saty = sat((sx, sy))
             ideal = (k0 * v[leader][0] + gamma * satx, k0 * v[leader][1] + gamma * saty)

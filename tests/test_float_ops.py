@@ -1,10 +1,10 @@
 """The float forms of the laws are bit-identical to their array forms.
 
-The per-vessel diagram computes one vessel in Python floats (``model/float_ops.py`` and the
-``*_xy`` / one-neighbour forms of the laws); the vectorised engine and every other caller
-use the array forms. Bit identity, compared as the float64 bit patterns so that ``-0.0``
-differs from ``0.0`` and NaN equals NaN, over wide ranges, tiny and huge magnitudes, signed
-zeros, ties and non-finite values.
+The per-vessel diagram computes one vessel in Python floats (the float forms of
+``model/ieee_math.py`` and the ``*_xy`` / one-neighbour forms of the laws); the vectorised
+engine and every other caller use the array forms. Bit identity, compared as the float64
+bit patterns so that ``-0.0`` differs from ``0.0`` and NaN equals NaN, over wide ranges,
+tiny and huge magnitudes, signed zeros, ties and non-finite values.
 """
 
 import math
@@ -19,8 +19,8 @@ from usv_drake.model import (
     RepulsionParams,
     confine,
     consensus_term,
-    float_ops,
     goal_attraction,
+    ieee_math,
     saturate,
     traditional_repulsion,
 )
@@ -54,8 +54,8 @@ def bits(values) -> list[int]:
     [
         ("maximum", np.maximum),
         ("minimum", np.minimum),
-        ("hypot", np.hypot),
-        ("arctan2", np.arctan2),
+        ("hypot", ieee_math.hypot_array),
+        ("atan2", ieee_math.atan2_array),
     ],
 )
 @given(a=anything, b=anything)
@@ -64,19 +64,26 @@ def bits(values) -> list[int]:
 @example(a=math.nan, b=1.0)
 @example(a=1.0, b=math.nan)
 @example(a=2.0, b=2.0)
-def test_binary_float_ops_round_as_numpy(name, array_form, a, b):
-    assert bits(getattr(float_ops, name)(a, b)) == bits(array_form(np.array([a]), np.array([b])))
+def test_binary_float_forms_round_as_the_array_forms(name, array_form, a, b):
+    assert bits(getattr(ieee_math, name)(a, b)) == bits(array_form(np.array([a]), np.array([b])))
 
 
 @pytest.mark.parametrize(
-    ("name", "array_form"), [("exp", np.exp), ("cos", np.cos), ("sin", np.sin)]
+    ("name", "array_form"),
+    [
+        ("exp", ieee_math.exp_array),
+        ("cos", ieee_math.cos_array),
+        ("sin", ieee_math.sin_array),
+        ("tanh", ieee_math.tanh_array),
+        ("expm1", ieee_math.expm1_array),
+    ],
 )
 @given(
     values=st.lists(st.one_of(anything, st.floats(-50.0, 50.0, width=64)), min_size=1, max_size=40)
 )
-def test_unary_float_ops_round_as_numpy_arrays(name, array_form, values):
-    """Compared with a whole array, which takes NumPy's vectorised loop, not its scalar one."""
-    one_by_one = [getattr(float_ops, name)(v) for v in values]
+def test_unary_float_forms_round_as_the_array_forms(name, array_form, values):
+    """Compared with a whole array: the array form's masks must pick each element's branch."""
+    one_by_one = [getattr(ieee_math, name)(v) for v in values]
     assert bits(one_by_one) == bits(array_form(np.array(values)))
 
 

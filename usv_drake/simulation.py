@@ -1,6 +1,7 @@
 """Runs a fleet's diagram with Drake's ``Simulator`` and returns plain arrays."""
 
 import dataclasses
+import math
 import numbers
 import time
 
@@ -11,6 +12,7 @@ from pydrake.systems.framework import Diagram, EventStatus
 
 from usv_drake.analysis.result import SimulationResult
 from usv_drake.errors import InputError, Problem
+from usv_drake.model import ieee_math
 from usv_drake.model.constraints import constraint_of
 from usv_drake.progress import ProgressBar
 from usv_drake.scenario.schema import SANE_BOUND, Scenario
@@ -43,6 +45,12 @@ class SimulationDivergedError(RuntimeError):
 
 #: What a scenario's ``steps`` accepts, and so ``simulate(steps=…)``: one bound, one message.
 _STEPS = constraint_of(next(f for f in dataclasses.fields(Scenario) if f.name == "steps"))
+
+
+def _length(vector: np.ndarray) -> float:
+    """``√(x·x + y·y)`` of a 2-vector: the distance every stop rule measures."""
+    x, y = float(vector[0]), float(vector[1])
+    return math.sqrt(x * x + y * y)
 
 
 def _check_arguments(steps: object, stop_at_goal: object) -> None:
@@ -185,10 +193,10 @@ def simulate(
             _raise_diverged(flat.reshape(-1, STATE_SIZE), names, context.get_time(), dt)
         if until_fleet_arrives:
             states = flat.reshape(-1, STATE_SIZE)
-            slot_gaps = np.hypot(*(slots - states[:, :2]).T)
+            slot_gaps = ieee_math.hypot_array(*(slots - states[:, :2]).T)
             if np.all(slot_gaps < scenario.goal_tolerance):
                 return EventStatus.ReachedTermination(diagram, "the fleet reached its slots")
-        elif stop_at_goal and np.linalg.norm(flat[leader_xy] - goal) < scenario.goal_tolerance:
+        elif stop_at_goal and _length(flat[leader_xy] - goal) < scenario.goal_tolerance:
             return EventStatus.ReachedTermination(diagram, "the leader reached the goal")
         return carry_on
 

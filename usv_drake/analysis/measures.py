@@ -114,7 +114,8 @@ def neighbour_blocks(positions: np.ndarray) -> list[tuple[int, int]]:
     x, y = _coordinates(positions)
     # A squared displacement above this is beyond SKIN / 2 even after the widening of
     # _spread (the square root and the sum round far below the margin).
-    limit = ((0.5 * SKIN - 1e-9) / (1 + 1e-9)) ** 2 * (1 - 1e-12)
+    half = (0.5 * SKIN - 1e-9) / (1 + 1e-9)
+    limit = half * half * (1 - 1e-12)
     blocks = []
     first, window = 0, 4
     while first < steps:
@@ -321,7 +322,8 @@ def arrival_step(leader_positions: np.ndarray, goal: np.ndarray, tolerance: floa
     Returns:
         The step index, or ``None`` when it never arrives.
     """
-    distance = np.linalg.norm(leader_positions - goal, axis=1)
+    gap = leader_positions - goal
+    distance = np.sqrt(gap[:, 0] * gap[:, 0] + gap[:, 1] * gap[:, 1])
     hits = np.flatnonzero(distance < tolerance)
     return int(hits[0]) if hits.size else None
 

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from usv_drake.model import float_ops
+from usv_drake.model import ieee_math
 
 
 def goal_attraction(
@@ -28,11 +28,14 @@ def goal_attraction(
     # √(x·x + y·y) rather than hypot: it rounds as the reference program's transcription.
     x, y = to_goal[..., 0:1], to_goal[..., 1:2]
     distance = np.sqrt(x * x + y * y)
-    heading = np.arctan2(to_goal[..., 1:2], to_goal[..., 0:1])
+    heading = ieee_math.atan2_array(y, x)
     magnitude = gain * np.minimum(distance, max_length)
     # The reference program goes through the angle (cos, sin of atan2); so do we, to stay
     # bit-compatible with it.
-    return np.concatenate([magnitude * np.cos(heading), magnitude * np.sin(heading)], axis=-1)
+    return np.concatenate(
+        [magnitude * ieee_math.cos_array(heading), magnitude * ieee_math.sin_array(heading)],
+        axis=-1,
+    )
 
 
 def goal_attraction_potential(
@@ -52,8 +55,8 @@ def goal_attraction_potential(
     Returns:
         The potential, shape ``(...)``.
     """
-    distance = np.linalg.norm(np.asarray(goal, dtype=float) - position, axis=-1)
-    inside = 0.5 * gain * distance**2
+    distance = ieee_math.norm_array(np.asarray(goal, dtype=float) - position)
+    inside = 0.5 * gain * (distance * distance)
     outside = gain * max_length * (distance - 0.5 * max_length)
     return np.where(distance <= max_length, inside, outside)
 
@@ -74,7 +77,7 @@ def goal_attraction_xy(
     """
     dx = goal[0] - position[0]
     dy = goal[1] - position[1]
-    heading = float_ops.arctan2(dy, dx)
+    heading = ieee_math.atan2(dy, dx)
     distance = math.sqrt(dx * dx + dy * dy)  # as the array form: no hypot
-    magnitude = gain * float_ops.minimum(distance, max_length)
-    return magnitude * float_ops.cos(heading), magnitude * float_ops.sin(heading)
+    magnitude = gain * ieee_math.minimum(distance, max_length)
+    return magnitude * ieee_math.cos(heading), magnitude * ieee_math.sin(heading)

@@ -33,6 +33,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from usv_drake.model import ieee_math
+from usv_drake.model.small_matrices import dot2
+
 #: Radii the corridor and on-line fields draw from (m): buoys, small and large islands.
 FIELD_RADII = (0.3, 0.6, 1.0, 1.5)
 
@@ -95,17 +98,22 @@ class Route(NamedTuple):
     keep_clear: np.ndarray
 
 
+def _to_world(route, local: np.ndarray) -> np.ndarray:
+    """Points given in the route frame ``(along, across)``, in the world frame."""
+    return route.start + (local[:, :1] * route.along + local[:, 1:] * route.across)
+
+
 def draw_route(
     rng: np.random.Generator, fleet: Fleet, distance_range: tuple[float, float] = (20.0, 30.0)
 ) -> Route:
     """The seeded route, drawn exactly as the corridor benchmark draws it."""
     start = fleet.positions[fleet.leader]
-    base_heading = np.arctan2(*(np.asarray(fleet.base_goal, float) - start)[::-1])
+    base_heading = ieee_math.atan2_array(*(np.asarray(fleet.base_goal, float) - start)[::-1])
     heading = base_heading + rng.uniform(-np.pi / 4, np.pi / 4)
     distance = rng.uniform(*distance_range)
-    goal = start + distance * np.array([np.cos(heading), np.sin(heading)])
+    goal = start + distance * np.array([ieee_math.cos_array(heading), ieee_math.sin_array(heading)])
     axis = goal - start
-    length = float(np.hypot(*axis))
+    length = ieee_math.hypot(float(axis[0]), float(axis[1]))
     along = axis / length
     return Route(
         start=start,
@@ -122,7 +130,7 @@ def _clear(route: Route, centres: np.ndarray, radii: np.ndarray) -> bool:
     if len(centres) == 0:
         return True
     gaps = route.keep_clear[:, None, :] - centres[None, :, :]
-    return bool(np.all(np.hypot(gaps[..., 0], gaps[..., 1]) - radii >= CLEAR_MARGIN))
+    return bool(np.all(ieee_math.hypot_array(gaps[..., 0], gaps[..., 1]) - radii >= CLEAR_MARGIN))
 
 
 def scatter(
@@ -149,9 +157,11 @@ def scatter(
             + rng.uniform(0.0, route.length) * route.along
             + rng.uniform(-half_width, half_width) * route.across
         )
-        if np.min(np.hypot(*(route.keep_clear - centre).T)) < radius + CLEAR_MARGIN:
+        if np.min(ieee_math.hypot_array(*(route.keep_clear - centre).T)) < radius + CLEAR_MARGIN:
             continue
-        if any(np.hypot(*(row[:2] - centre)) < row[2] + radius + min_gap for row in rows):
+        if any(
+            ieee_math.hypot_array(*(row[:2] - centre)) < row[2] + radius + min_gap for row in rows
+        ):
             continue
         rows.append(np.array([centre[0], centre[1], radius]))
     return np.array(rows).reshape(-1, 3)
@@ -189,7 +199,7 @@ def on_line(rng: np.random.Generator, route: Route, fleet: Fleet) -> BenchmarkFi
         centre = route.start + rng.uniform(0.0, route.length) * route.along
         if not _clear(route, centre[None], np.array([radius])):
             continue
-        if any(np.hypot(*(row[:2] - centre)) < row[2] + radius + 2.0 for row in rows):
+        if any(ieee_math.hypot_array(*(row[:2] - centre)) < row[2] + radius + 2.0 for row in rows):
             continue
         rows.append(np.array([centre[0], centre[1], radius]))
     return _field("on_line", route, np.array(rows).reshape(-1, 3))
@@ -199,7 +209,9 @@ def arc_buoys(centre: np.ndarray, radius: float, first: float, last: float, spac
     """Buoy centres along an arc from angle ``first`` to ``last``, at most ``spacing`` apart."""
     steps = max(1, math.ceil(radius * (last - first) / spacing))
     angle = np.linspace(first, last, steps + 1)
-    return centre + radius * np.column_stack([np.cos(angle), np.sin(angle)])
+    return centre + radius * np.column_stack(
+        [ieee_math.cos_array(angle), ieee_math.sin_array(angle)]
+    )
 
 
 def _buoy_spacing(hull_radius: float) -> float:
@@ -210,7 +222,6 @@ def _buoy_spacing(hull_radius: float) -> float:
 def cup(rng: np.random.Generator, route: Route, fleet: Fleet) -> BenchmarkField:
     """One or two concave arcs across the route, their mouths toward the fleet."""
     spacing = _buoy_spacing(fleet.hull_radius)
-    frame = np.column_stack([route.along, route.across])  # route frame → world
     cups = int(rng.integers(1, 3))
     for _ in range(LAYOUT_ATTEMPTS):
         blobs = []
@@ -221,12 +232,12 @@ def cup(rng: np.random.Generator, route: Route, fleet: Fleet) -> BenchmarkField:
             local = arc_buoys(where, radius, -half, half, spacing)
             # The arc's middle is ahead of its centre: the mouth faces the fleet.
             local[:, 0] -= radius
-            blobs.append(route.start + local @ frame.T)
+            blobs.append(_to_world(route, local))
         if not all(_clear(route, b, np.full(len(b), BUOY_RADIUS)) for b in blobs):
             continue
         if len(blobs) == 2:
             d = blobs[0][:, None, :] - blobs[1][None, :, :]
-            gap = np.hypot(d[..., 0], d[..., 1]).min() - 2 * BUOY_RADIUS
+            gap = ieee_math.hypot_array(d[..., 0], d[..., 1]).min() - 2 * BUOY_RADIUS
             if gap < 2.0 * fleet.hull_radius + 1.0:
                 continue
         centres = np.vstack(blobs)
@@ -236,7 +247,7 @@ def cup(rng: np.random.Generator, route: Route, fleet: Fleet) -> BenchmarkField:
 
 def formation_width(fleet: Fleet, route: Route) -> float:
     """The formation's extent across the route, hulls included (m)."""
-    across = fleet.offsets @ route.across
+    across = dot2(np.asarray(fleet.offsets, float), route.across)
     return float(across.max() - across.min() + 2.0 * fleet.hull_radius)
 
 
@@ -254,7 +265,6 @@ def gap(rng: np.random.Generator, route: Route, fleet: Fleet) -> BenchmarkField:
             f"no gap fits between a hull ({2 * hull:.2f} m) and it"
         )
     spacing = _buoy_spacing(hull)
-    frame = np.column_stack([route.along, route.across])
     for _ in range(LAYOUT_ATTEMPTS):
         width = rng.uniform(narrowest, widest)
         distance = rng.uniform(0.35, 0.65) * route.length
@@ -266,7 +276,7 @@ def gap(rng: np.random.Generator, route: Route, fleet: Fleet) -> BenchmarkField:
         left = middle + edge + spacing * np.arange(count + 1)
         across = np.concatenate([right[::-1], left])
         local = np.column_stack([np.full(len(across), distance), across])
-        centres = route.start + local @ frame.T
+        centres = _to_world(route, local)
         if not _clear(route, centres, np.full(len(centres), BUOY_RADIUS)):
             continue
         rows = np.column_stack([centres, np.full(len(centres), BUOY_RADIUS)])
@@ -276,7 +286,7 @@ def gap(rng: np.random.Generator, route: Route, fleet: Fleet) -> BenchmarkField:
 
 def _track_clearance(route: Route, start: np.ndarray, velocity: np.ndarray) -> float:
     """Closest approach of a straight track to any start or slot, centre to centre (m)."""
-    unit = velocity / np.hypot(*velocity)
+    unit = velocity / ieee_math.hypot_array(*velocity)
     rel = route.keep_clear - start
     return float(np.min(np.abs(rel[:, 0] * unit[1] - rel[:, 1] * unit[0])))
 
@@ -292,7 +302,6 @@ def crossing(rng: np.random.Generator, route: Route, fleet: Fleet) -> BenchmarkF
     per equal share of it), so they meet the fleet one after another.
     """
     radius = fleet.hull_radius
-    frame = np.column_stack([route.along, route.across])
     count = int(rng.integers(1, 5))
     share = 0.5 / count
     fractions = 0.25 + share * (np.arange(count) + 0.5 + rng.uniform(-0.25, 0.25, count))
@@ -303,7 +312,9 @@ def crossing(rng: np.random.Generator, route: Route, fleet: Fleet) -> BenchmarkF
             side = rng.choice([-1.0, 1.0])
             angle = rng.uniform(-np.pi / 6, np.pi / 6)
             # From the side ``side``, heading across within 30° of square.
-            velocity = speed * (frame @ np.array([np.sin(angle), -side * np.cos(angle)]))
+            # In the route frame (sin, -side·cos), turned into the world frame.
+            along_part, across_part = ieee_math.sin(angle), -side * ieee_math.cos(angle)
+            velocity = speed * (along_part * route.along + across_part * route.across)
             meet = route.start + fraction * route.length * route.along
             start = meet - (fraction * route.length / FLEET_SPEED) * velocity
             miss = _track_clearance(route, start, velocity)

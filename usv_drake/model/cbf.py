@@ -65,6 +65,7 @@ import numpy as np
 
 from usv_drake.model.halfplanes import project
 from usv_drake.model.limits import confine
+from usv_drake.model.small_matrices import dot2
 
 #: The filter's default clearance between hulls, and between a hull and a surface (m).
 DEFAULT_MARGIN = 0.1
@@ -117,7 +118,8 @@ def vessel_rows(
         ``(normals, offsets)``, shapes ``(..., K, 2)`` and ``(..., K)``.
     """
     d = np.asarray(position, float)[..., None, :] - np.asarray(others, float)
-    h = np.einsum("...kc,...kc->...k", d, d) - (2.0 * hull_radius + margin) ** 2
+    reach = 2.0 * hull_radius + margin
+    h = dot2(d, d) - reach * reach
     return _padded(2.0 * d, -share * rate * h, mask)
 
 
@@ -154,9 +156,11 @@ def uncooperative_rows(
         ``(normals, offsets)``, shapes ``(..., K, 2)`` and ``(..., K)``.
     """
     d = np.asarray(position, float)[..., None, :] - np.asarray(others, float)
-    h = np.einsum("...kc,...kc->...k", d, d) - (2.0 * hull_radius + margin) ** 2
+    reach = 2.0 * hull_radius + margin
+    h = dot2(d, d) - reach * reach
     lower, upper = velocity_box(other_velocities, max_speed, max_acceleration, time_step)
-    worst = np.sum(np.maximum(d * lower, d * upper), axis=-1)
+    extreme = np.maximum(d * lower, d * upper)
+    worst = extreme[..., 0] + extreme[..., 1]
     return _padded(2.0 * d, -rate * h + 2.0 * worst, mask)
 
 
@@ -187,10 +191,10 @@ def obstacle_rows(
     obstacles = np.asarray(obstacles, float)
     d = np.asarray(position, float)[..., None, :] - obstacles[..., :2]
     reach = obstacles[..., 2] + hull_radius + margin
-    h = np.einsum("...kc,...kc->...k", d, d) - reach**2
+    h = dot2(d, d) - reach * reach
     offsets = -rate * h
     if obstacle_velocities is not None:
-        offsets = offsets + 2.0 * np.einsum("...kc,...kc->...k", d, obstacle_velocities)
+        offsets = offsets + 2.0 * dot2(d, np.asarray(obstacle_velocities, float))
     return _padded(2.0 * d, offsets, mask)
 
 
@@ -266,7 +270,7 @@ def braking_share(max_speed: float, max_acceleration: float, time_step: float) -
             f"the CBF rate bound needs 0 < a·Δt < v_max; got a·Δt = "
             f"{max_acceleration * time_step:g} m/s with v_max = {max_speed:g} m/s"
         )
-    return float((1.0 - beta) / np.sqrt(1.0 + (1.0 - beta) ** 2))
+    return float((1.0 - beta) / np.sqrt(1.0 + (1.0 - beta) * (1.0 - beta)))
 
 
 def max_rate(
@@ -310,7 +314,7 @@ def engagement_distance(
         obstacle_speed: The other thing's speed (m/s).
     """
     q = (np.sqrt(2.0) * max_speed + obstacle_speed) / (share * rate)
-    return float(q + np.sqrt(q * q + safe_distance**2))
+    return float(q + np.sqrt(q * q + safe_distance * safe_distance))
 
 
 def fleet_rows(

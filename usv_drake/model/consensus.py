@@ -5,7 +5,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from usv_drake.model import float_ops
+from usv_drake.model import ieee_math
 
 
 def edge_weight(error: np.ndarray) -> np.ndarray:
@@ -19,7 +19,8 @@ def edge_weight(error: np.ndarray) -> np.ndarray:
     Returns:
         The weights, shape ``(...)``.
     """
-    return 2.0 - np.exp(-(error[..., 0] ** 2 + error[..., 1] ** 2))
+    ex, ey = error[..., 0], error[..., 1]
+    return 2.0 - ieee_math.exp_array(-(ex * ex + ey * ey))
 
 
 def saturate(vector: np.ndarray, max_length: float) -> np.ndarray:
@@ -81,10 +82,10 @@ def consensus_xy(
 ) -> tuple[float, float]:
     """:func:`consensus_term` for one follower, in Python floats, bit-identical.
 
-    The same operations in the same order: ``x * x`` is what NumPy's ``** 2`` computes,
-    ``float_ops.exp`` is NumPy's exp, and the sum starts from zero and adds one neighbour
-    at a time (``0.0 + c₁ e₁ + c₂ e₂ …``), as the array form does. The per-vessel diagram
-    calls this for every follower every step.
+    The same operations in the same order (``ieee_math.exp`` gives the bits of
+    ``ieee_math.exp_array``), and the sum starts from zero and adds one neighbour at a
+    time (``0.0 + c₁ e₁ + c₂ e₂ …``), as the array form does. The per-vessel diagram calls
+    this for every follower every step.
 
     Args:
         position: ``p_i``.
@@ -101,7 +102,7 @@ def consensus_xy(
     for (nx, ny), (ox, oy), weight in zip(neighbours, relative_offsets, weights):  # noqa: B905
         ex = (nx - px) - ox
         ey = (ny - py) - oy
-        coefficient = weight * (2.0 - float_ops.exp(-(ex * ex + ey * ey)))
+        coefficient = weight * (2.0 - ieee_math.exp(-(ex * ex + ey * ey)))
         total_x = total_x + coefficient * ex
         total_y = total_y + coefficient * ey
     return total_x, total_y
@@ -129,7 +130,7 @@ def one_neighbour_term(
     """
     ex = (neighbour[0] - position[0]) - relative_offset[0]
     ey = (neighbour[1] - position[1]) - relative_offset[1]
-    coefficient = weight * (2.0 - float_ops.exp(-(ex * ex + ey * ey)))
+    coefficient = weight * (2.0 - ieee_math.exp(-(ex * ex + ey * ey)))
     return 0.0 + coefficient * ex, 0.0 + coefficient * ey
 
 
@@ -146,6 +147,6 @@ def saturate_xy(x: float, y: float, max_length: float) -> tuple[float, float]:
     """
     length = math.sqrt(x * x + y * y)  # correctly rounded, as np.sqrt
     safe = 1.0 if length == 0.0 else length
-    # float_ops.minimum(length, max_length), written out: this runs per follower per step.
+    # ieee_math.minimum(length, max_length), written out: this runs per follower per step.
     shortened = length if (length < max_length or length != length) else max_length
     return shortened * x / safe, shortened * y / safe

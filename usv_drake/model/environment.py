@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from usv_drake.model import ieee_math
 from usv_drake.model.constraints import finite, not_negative, positive
 
 
@@ -78,14 +79,14 @@ def environment_at(params: EnvironmentParams, time: float) -> np.ndarray:
         ``[current_x, current_y, wind_x, wind_y]`` (m/s, world frame).
     """
     current, wind = params.current, params.wind
-    phase = math.sin(2.0 * math.pi * time / current.period)
+    phase = ieee_math.sin(2.0 * math.pi * time / current.period)
     speed = current.speed + current.speed_amplitude * phase
     direction = current.direction + current.direction_amplitude * phase
     return np.array(
         [
-            speed * math.cos(direction),
-            speed * math.sin(direction),
-            wind.speed * math.cos(wind.direction),
-            wind.speed * math.sin(wind.direction),
+            speed * ieee_math.cos(direction),
+            speed * ieee_math.sin(direction),
+            wind.speed * ieee_math.cos(wind.direction),
+            wind.speed * ieee_math.sin(wind.direction),
         ]
     )

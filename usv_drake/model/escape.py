@@ -38,8 +38,9 @@ Every function works for one vessel (vectors of shape ``(2,)``, scalar distances
 and sides) and for a whole fleet at once (vectors ``(N, 2)``, the rest ``(N,)``), with
 the same numbers row by row: the per-vessel controllers call them for one vessel, the
 vectorised fleet for all its followers. Each decision is taken per row (:func:`_pick`),
-and a dot product is ``np.vecdot``, the very BLAS dot of ``np.dot`` (whose rounding
-differs from ``x₁y₁ + x₂y₂``), so the two modes give bit-identical results. One vessel
+a dot product is ``x₁y₁ + x₂y₂`` written out (no BLAS, whose kernels differ between
+CPUs) and a length is ``ieee_math``'s hypot, so the two modes give bit-identical results
+on any machine. One vessel
 is computed on NumPy scalars, which cost a tenth of 0-d arrays: this runs per vessel
 per step in the per-vessel diagram.
 """
@@ -48,6 +49,7 @@ from typing import Protocol
 
 import numpy as np
 
+from usv_drake.model import ieee_math
 from usv_drake.registry import Registry
 
 
@@ -147,7 +149,7 @@ def tangent_push(
         to slide along.
     """
     force_x, force_y = _xy(repulsive_force)
-    length = np.hypot(force_x, force_y)
+    length = _length(force_x, force_y)
     has_length = length != 0.0
     # A stand-in length of 1 where there is none keeps the division finite; those rows
     # become zeros below.
@@ -201,7 +203,7 @@ def _held_pull(attraction: np.ndarray, speed) -> np.ndarray:
     straight back into the trap.
     """
     pull_x, pull_y = _xy(attraction)
-    length = np.hypot(pull_x, pull_y)
+    length = _length(pull_x, pull_y)
     held = length > speed
     ratio = speed / _pick(held, length, 1.0)  # unused where not held
     return _pick_rows(held, attraction * _column(ratio), attraction)
@@ -564,12 +566,17 @@ def _pick_rows(condition, if_true: np.ndarray, if_false: np.ndarray) -> np.ndarr
 
 
 def _dot(first: np.ndarray, second: np.ndarray):
-    """Dot product of vectors (or of rows), rounded exactly as ``np.dot`` rounds it."""
+    """Dot product of vectors (or of rows): ``x₁y₁ + x₂y₂``, in that order."""
     first = np.asarray(first, dtype=float)
     second = np.asarray(second, dtype=float)
-    if first.ndim == 1 and second.ndim == 1:
-        return np.dot(first, second)  # the same BLAS dot as np.vecdot, with less overhead
-    return np.vecdot(first, second)
+    return first[..., 0] * second[..., 0] + first[..., 1] * second[..., 1]
+
+
+def _length(x, y):
+    """``hypot(x, y)`` per vessel: the array form on rows, the float form on one vessel."""
+    if isinstance(x, np.ndarray):
+        return ieee_math.hypot_array(x, y)
+    return ieee_math.hypot(float(x), float(y))
 
 
 def _both(first, second) -> bool | np.ndarray:

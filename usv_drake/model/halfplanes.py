@@ -19,6 +19,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from usv_drake.model import ieee_math
+from usv_drake.model.small_matrices import dot2
+
 #: A candidate counts as feasible when it violates no normalised row by more than this (m/s).
 FEASIBILITY_TOLERANCE = 1e-12
 
@@ -78,7 +81,10 @@ def _binding_rows(
         ],
         axis=-2,
     )
-    at_corners = np.einsum("...kc,...jc->...kj", normals, corners) - offsets[..., None]
+    at_corners = (
+        normals[..., :, None, 0] * corners[..., None, :, 0]
+        + normals[..., :, None, 1] * corners[..., None, :, 1]
+    ) - offsets[..., None]
     needed = ~np.all(at_corners >= 0.0, axis=-1)
     width = int(needed.sum(axis=-1).max(initial=0))
     order = np.argsort(~needed, axis=-1, kind="stable")[..., :width]
@@ -118,7 +124,7 @@ def project(
     offsets = np.broadcast_to(offsets, (*lead, np.shape(offsets)[-1]))
     normals, offsets = _binding_rows(normals, offsets, lower, upper, lead)
     # Unit normals, so that the tolerance and the parallel test are in m/s and radians.
-    length = np.hypot(normals[..., 0], normals[..., 1])
+    length = ieee_math.hypot_array(normals[..., 0], normals[..., 1])
     constant = length < ZERO_NORMAL
     safe = np.where(constant, 1.0, length)
     unit = np.where(constant[..., None], 0.0, normals / safe[..., None])
@@ -130,7 +136,7 @@ def project(
     finite = np.isfinite(bound)
     line = np.where(finite, bound, 0.0)
     # Feet of the perpendiculars from the point on every line.
-    gap = line - np.einsum("...kc,...c->...k", unit, point)
+    gap = line - (unit[..., 0] * point[..., None, 0] + unit[..., 1] * point[..., None, 1])
     feet = point[..., None, :] + gap[..., None] * unit
     # Vertices: every pair of lines that cross.
     rows = unit.shape[-2]
@@ -149,10 +155,13 @@ def project(
         axis=-1,
     )
     candidates = np.where(usable[..., None], candidates, 0.0)
-    slack = np.einsum("...kc,...jc->...jk", unit, candidates) - bound[..., None, :]
+    slack = (
+        unit[..., None, :, 0] * candidates[..., :, None, 0]
+        + unit[..., None, :, 1] * candidates[..., :, None, 1]
+    ) - bound[..., None, :]
     feasible = usable & np.all(slack >= -FEASIBILITY_TOLERANCE, axis=-1)
     offset = candidates - point[..., None, :]
-    distance = np.where(feasible, np.einsum("...jc,...jc->...j", offset, offset), np.inf)
+    distance = np.where(feasible, dot2(offset, offset), np.inf)
     best = np.argmin(distance, axis=-1)
     chosen = np.take_along_axis(candidates, best[..., None, None], axis=-2)[..., 0, :]
     any_feasible = np.any(feasible, axis=-1)

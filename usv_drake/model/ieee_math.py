@@ -119,3 +119,67 @@ def norm_array(v: np.ndarray) -> np.ndarray:
     """The length of every 2-vector along the last axis: ``hypot_array(v[..., 0], v[..., 1])``."""
     v = np.asarray(v, dtype=float)
     return hypot_array(v[..., 0], v[..., 1])
+
+
+def _integer_exponent(exponent: float) -> int | None:
+    """``exponent`` as an int when it is a whole number from 1 to 64, else None."""
+    if exponent == int(exponent) and 1 <= exponent <= 64:
+        return int(exponent)
+    return None
+
+
+def pow(x: float, exponent: float) -> float:  # noqa: A001 (the name every reader expects)
+    """``x`` to the power ``exponent``, for ``x ≥ 0``.
+
+    A whole exponent from 1 to 64 is evaluated by repeated squaring (exact sequence of
+    products); any other as ``exp(exponent · log(x))``, so the result is the same on every
+    CPU though not within an ulp for large results. ``exponent = 0`` gives 1, even at 0.
+    """
+    if exponent == 0.0:
+        return 1.0
+    whole = _integer_exponent(exponent)
+    if whole is None:
+        return exp(exponent * log(x))
+    result, base = 1.0, x
+    first = True
+    while whole:
+        if whole & 1:
+            result = base if first else result * base
+            first = False
+        whole >>= 1
+        if whole:
+            base = base * base
+    return result
+
+
+def pow_array(x: np.ndarray, exponent: float) -> np.ndarray:
+    """:func:`pow` of every element, with one exponent for all."""
+    x = np.asarray(x, dtype=float)
+    if exponent == 0.0:
+        return np.ones_like(x)
+    whole = _integer_exponent(exponent)
+    if whole is None:
+        return exp_array(exponent * log_array(x))
+    result, base = None, x
+    while whole:
+        if whole & 1:
+            result = base if result is None else result * base
+        whole >>= 1
+        if whole:
+            base = base * base
+    return result
+
+
+def ordered_sum(terms: np.ndarray, axis: int = -1) -> np.ndarray:
+    """The sum along ``axis``, added one index at a time from zero: ``((0 + t₀) + t₁) + …``.
+
+    NumPy's ``sum`` adds pairwise or sequentially depending on the array's layout, and a
+    matrix product may use any order, so one vessel and a whole fleet would round their
+    sums differently; this order is the same for every shape.
+    """
+    terms = np.asarray(terms)
+    moved = np.moveaxis(terms, axis, 0)
+    total = np.zeros(moved.shape[1:], dtype=terms.dtype)
+    for term in moved:
+        total = total + term
+    return total

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from usv_drake.model import ieee_math
+
 
 @dataclass(frozen=True)
 class ObstacleTracks:
@@ -110,7 +112,7 @@ def _along(tracks: ObstacleTracks, t: np.ndarray) -> tuple[np.ndarray, np.ndarra
     """Position on the polylines and unit direction of travel at times ``t``."""
     line = _closed(tracks)
     segment = np.diff(line, axis=1)
-    length = np.hypot(segment[..., 0], segment[..., 1])
+    length = ieee_math.hypot_array(segment[..., 0], segment[..., 1])
     cumulative = np.concatenate([np.zeros((len(line), 1)), np.cumsum(length, axis=1)], axis=1)
     total = cumulative[:, -1]
     distance = tracks.speed * t[..., None]

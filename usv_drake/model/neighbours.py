@@ -12,6 +12,8 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import cKDTree
 
+from usv_drake.model import ieee_math
+
 #: Relative and absolute margin on the trees' search radius; candidates are re-tested exactly.
 SEARCH_MARGIN = 1e-9
 
@@ -115,7 +117,9 @@ class NeighbourSearch:
             keep = self._sees_vessels[i]
             i, j = i[keep], j[keep]
             # The sensor's own test: the candidate's position minus the vessel's.
-            gap = np.hypot(positions[j, 0] - positions[i, 0], positions[j, 1] - positions[i, 1])
+            gap = ieee_math.hypot_array(
+                positions[j, 0] - positions[i, 0], positions[j, 1] - positions[i, 1]
+            )
             keep = gap <= self._range
             i, j = i[keep], j[keep]
             holders.append(i)
@@ -131,7 +135,9 @@ class NeighbourSearch:
             i, m = i[keep], m[keep]
             obstacle = all_obstacles[m]
             surface = (
-                np.hypot(obstacle[:, 0] - positions[i, 0], obstacle[:, 1] - positions[i, 1])
+                ieee_math.hypot_array(
+                    obstacle[:, 0] - positions[i, 0], obstacle[:, 1] - positions[i, 1]
+                )
                 - obstacle[:, 2]
             )
             keep = surface <= self._range

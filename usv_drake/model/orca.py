@@ -37,9 +37,11 @@ from typing import NamedTuple
 
 import numpy as np
 
+from usv_drake.model import ieee_math
 from usv_drake.model.cbf import velocity_box
 from usv_drake.model.halfplanes import project
 from usv_drake.model.repulsion import LAWS
+from usv_drake.model.small_matrices import dot2, rotate2
 
 #: RVO2's tolerance for "already covered" and "parallel" tests.
 RVO_EPSILON = 1e-5
@@ -112,7 +114,7 @@ def polygon_sides(radius: float, tolerance: float) -> int:
     """
     if radius <= 0.0:
         return 3
-    return max(3, math.ceil(math.pi / math.acos(radius / (radius + tolerance))))
+    return max(3, math.ceil(math.pi / ieee_math.acos(radius / (radius + tolerance))))
 
 
 def disc_polygons(discs: np.ndarray, tolerance: float) -> Polygons:
@@ -125,9 +127,13 @@ def disc_polygons(discs: np.ndarray, tolerance: float) -> Polygons:
     start = 0
     for x, y, r in np.asarray(discs, float).reshape(-1, 3):
         sides = polygon_sides(r, tolerance)
-        outer = r / math.cos(math.pi / sides) if r > 0.0 else tolerance
+        outer = r / ieee_math.cos(math.pi / sides) if r > 0.0 else tolerance
         angle = 2.0 * math.pi * np.arange(sides) / sides
-        points.append(np.column_stack([x + outer * np.cos(angle), y + outer * np.sin(angle)]))
+        points.append(
+            np.column_stack(
+                [x + outer * ieee_math.cos_array(angle), y + outer * ieee_math.sin_array(angle)]
+            )
+        )
         index = np.arange(sides)
         nexts.append(start + (index + 1) % sides)
         previous.append(start + (index - 1) % sides)
@@ -138,7 +144,7 @@ def disc_polygons(discs: np.ndarray, tolerance: float) -> Polygons:
     point = np.vstack(points)
     following = np.concatenate(nexts)
     edge = point[following] - point
-    direction = edge / np.hypot(edge[:, 0], edge[:, 1])[:, None]
+    direction = edge / ieee_math.hypot_array(edge[:, 0], edge[:, 1])[:, None]
     return Polygons(point, following, np.concatenate(previous), direction)
 
 
@@ -147,7 +153,7 @@ def _det(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _normalize(v: np.ndarray) -> np.ndarray:
-    return v / math.hypot(v[0], v[1])
+    return v / ieee_math.hypot(v[0], v[1])
 
 
 def obstacle_lines(
@@ -179,7 +185,7 @@ def obstacle_lines(
     left_of = _det(p - position, q - position)  # RVO2's leftOf(p, q, position) up to sign
     facing = left_of < 0.0
     # Distance from the vessel to each edge segment.
-    along = np.einsum("kc,kc->k", position - p, edge) / np.einsum("kc,kc->k", edge, edge)
+    along = dot2(position - p, edge) / dot2(edge, edge)
     nearest = p + np.clip(along, 0.0, 1.0)[:, None] * edge
     dist_sq = np.sum((position - nearest) ** 2, axis=1)
     reach = time_horizon * max_speed + radius
@@ -204,9 +210,9 @@ def obstacle_lines(
         )
         if covered:
             continue
-        dist_sq1, dist_sq2 = rel1 @ rel1, rel2 @ rel2
+        dist_sq1, dist_sq2 = dot2(rel1, rel1), dot2(rel2, rel2)
         vector = p[o2] - p[o1]
-        s = (-rel1 @ vector) / (vector @ vector)
+        s = dot2(-rel1, vector) / dot2(vector, vector)
         dist_sq_line = np.sum((-rel1 - s * vector) ** 2)
         if s < 0.0 and dist_sq1 <= r_sq:
             add(np.zeros(2), _normalize(np.array([-rel1[1], rel1[0]])))
@@ -236,9 +242,9 @@ def obstacle_lines(
         right_cut = inv * (p[o2] - position)
         cut = right_cut - left_cut
         same = o1 == o2
-        t = 0.5 if same else ((velocity - left_cut) @ cut) / (cut @ cut)
-        t_left = (velocity - left_cut) @ left
-        t_right = (velocity - right_cut) @ right
+        t = 0.5 if same else dot2(velocity - left_cut, cut) / dot2(cut, cut)
+        t_left = dot2(velocity - left_cut, left)
+        t_right = dot2(velocity - right_cut, right)
         if (t < 0.0 and t_left < 0.0) or (same and t_left < 0.0 and t_right < 0.0):
             unit = _normalize(velocity - left_cut)
             add(left_cut + radius * inv * unit, np.array([unit[1], -unit[0]]))
@@ -329,7 +335,7 @@ def neighbour_lines(
 def _rows(lines: Lines) -> tuple[np.ndarray, np.ndarray]:
     """Lines as rows ``n · v ≥ b``: ``n`` is the direction turned left, ``b = n · point``."""
     normal = np.column_stack([-lines.direction[:, 1], lines.direction[:, 0]])
-    return normal, np.einsum("kc,kc->k", normal, lines.point)
+    return normal, dot2(normal, lines.point)
 
 
 def solve_rows(
@@ -381,7 +387,10 @@ def solve_rows(
     corners = np.stack(
         [lo, np.stack([hi[:, 0], lo[:, 1]], -1), hi, np.stack([lo[:, 0], hi[:, 1]], -1)], 1
     )
-    worst = rows_b[:, None, :] - np.einsum("nkc,njc->njk", rows_n, corners)
+    worst = rows_b[:, None, :] - (
+        corners[:, :, None, 0] * rows_n[:, None, :, 0]
+        + corners[:, :, None, 1] * rows_n[:, None, :, 1]
+    )
     low = np.zeros(len(stuck))
     high = np.max(np.where(soft[:, None, :], worst, -np.inf), axis=(1, 2)) + 1.0
     for _ in range(VIOLATION_BISECTIONS):
@@ -491,7 +500,7 @@ def orca_velocities(
             params.obstacle_time_horizon,
             reach_speed,
         )
-        gap = np.hypot(*(others_all - positions[i]).T)
+        gap = ieee_math.hypot_array(*(others_all - positions[i]).T)
         gap[i] = np.inf
         # RVO2 orders neighbours nearest first; the order matters only to its third LP.
         near = np.flatnonzero(gap < params.neighbour_distance)
@@ -515,8 +524,8 @@ def orca_velocities(
         free = project(preferred, hard_n, hard_b, lower, upper).point
         bound = np.any(result != free, axis=-1)
         if np.any(bound):
-            c, s = math.cos(params.starboard_bias), math.sin(params.starboard_bias)
-            turned = preferred @ np.array([[c, s], [-s, c]]).T
+            c, s = ieee_math.cos(params.starboard_bias), ieee_math.sin(params.starboard_bias)
+            turned = rotate2(preferred, c, -s)
             again, again_held = solve_rows(turned, hard_n, hard_b, soft_n, soft_b, lower, upper)
             result = np.where(bound[:, None], again, result)
             held = np.where(bound, again_held, held)

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from usv_drake.model import ieee_math
 from usv_drake.model.constraints import not_negative, positive
 from usv_drake.model.otter_dynamics import (
     OtterModel,
@@ -114,15 +115,17 @@ def autopilot_command(
         ``(n_left, n_right)`` (rad/s), shape ``(..., 2)``.
     """
     wanted = velocity_command - current if params.current_compensation else velocity_command
-    speed = np.hypot(wanted[..., 0], wanted[..., 1])
+    speed = ieee_math.hypot_array(wanted[..., 0], wanted[..., 1])
     moving = speed >= params.min_speed
-    desired_heading = np.arctan2(wanted[..., 1], wanted[..., 0])
+    desired_heading = ieee_math.atan2_array(wanted[..., 1], wanted[..., 0])
     error = np.where(moving, wrap_angle(desired_heading - heading), 0.0)
     desired_rate = np.minimum(
         np.maximum(params.heading_gain * error, -params.max_turn_rate), params.max_turn_rate
     )
     desired_surge = np.where(
-        moving, np.minimum(speed, params.max_speed) * np.maximum(np.cos(error), 0.0), 0.0
+        moving,
+        np.minimum(speed, params.max_speed) * np.maximum(ieee_math.cos_array(error), 0.0),
+        0.0,
     )
 
     yaw_rate = body_velocity[..., 2]

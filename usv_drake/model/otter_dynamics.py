@@ -45,6 +45,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from usv_drake.model import ieee_math
+from usv_drake.model.small_matrices import inverse3, matrix_product
+
 #: Acceleration of gravity (m/s²).
 GRAVITY = 9.81
 #: One knot (m/s).
@@ -255,7 +258,7 @@ def _rigid_body_mass_matrix_6dof(mass: float, cg: np.ndarray, inertia: np.ndarra
     at_cg = np.zeros((6, 6))
     at_cg[:3, :3] = mass * np.eye(3)
     at_cg[3:, 3:] = inertia
-    return transform.T @ at_cg @ transform
+    return matrix_product(matrix_product(transform.T, at_cg), transform)
 
 
 def otter_model(params: OtterParams | None = None) -> OtterModel:
@@ -306,7 +309,9 @@ def otter_model(params: OtterParams | None = None) -> OtterModel:
     # the hull and by its own position for the payload.
     radii = np.array(p.gyration_ratios) * np.array([p.beam, p.length, p.length])
     inertia = (
-        hull * np.diag(radii**2) - hull * skew(cg) @ skew(cg) - payload * skew(r_p) @ skew(r_p)
+        hull * np.diag(radii * radii)
+        - hull * matrix_product(skew(cg), skew(cg))
+        - payload * matrix_product(skew(r_p), skew(r_p))
     )
     rigid_6 = _rigid_body_mass_matrix_6dof(mass, cg, inertia)
     a_u, a_v, a_w, a_r = p.added_mass_ratios
@@ -323,10 +328,11 @@ def otter_model(params: OtterParams | None = None) -> OtterModel:
     draft = displaced_volume / (2.0 * p.block_coefficient * p.pontoon_beam * p.length)
     cw = p.waterplane_coefficient
     waterplane_area = 2.0 * cw * p.length * p.pontoon_beam
-    longitudinal_moment = 0.8 * 2.0 * p.pontoon_beam * p.length**3 / 12.0
-    transverse_moment = (
-        2.0 / 12.0 * p.length * p.pontoon_beam**3 * 6.0 * cw**3 / ((1.0 + cw) * (1.0 + 2.0 * cw))
-        + waterplane_area * p.pontoon_offset**2
+    longitudinal_moment = 0.8 * 2.0 * p.pontoon_beam * (p.length * p.length * p.length) / 12.0
+    transverse_moment = 2.0 / 12.0 * p.length * (
+        p.pontoon_beam * p.pontoon_beam * p.pontoon_beam
+    ) * 6.0 * (cw * cw * cw) / ((1.0 + cw) * (1.0 + 2.0 * cw)) + waterplane_area * (
+        p.pontoon_offset * p.pontoon_offset
     )
     keel_to_buoyancy = (2.5 * draft - 0.5 * displaced_volume / (p.length * p.pontoon_beam)) / 3.0
     keel_to_gravity = draft - cg[2]
@@ -361,7 +367,7 @@ def otter_model(params: OtterParams | None = None) -> OtterModel:
         rigid_body_mass_matrix=rigid,
         added_mass_matrix=added,
         mass_matrix=mass_matrix,
-        inverse_mass_matrix=np.linalg.inv(mass_matrix),
+        inverse_mass_matrix=inverse3(mass_matrix),
         surge_damping=surge_damping,
         sway_damping=mass_matrix[1, 1] / p.sway_time_constant,
         yaw_damping=mass_matrix[2, 2] / p.yaw_time_constant,
@@ -428,7 +434,7 @@ def trim_angle(relative_surge: np.ndarray, model: OtterModel) -> np.ndarray:
     speed_term = np.minimum(munk * u * u + damping * u, (1.0 - _TRIM_STIFFNESS_FLOOR) * static)
     theta = w * lever / (static - speed_term)
     for _ in range(_TRIM_NEWTON_STEPS):
-        c, s = np.cos(theta), np.sin(theta)
+        c, s = ieee_math.cos_array(theta), ieee_math.sin_array(theta)
         f = w * lever * c - w * z_p * s - model.pitch_stiffness * theta + speed_term * s / c
         slope = -w * lever * s - w * z_p * c - model.pitch_stiffness + speed_term / (c * c)
         theta = theta - f / slope
@@ -483,8 +489,8 @@ def payload_load(relative_surge: np.ndarray, yaw_rate: np.ndarray, model: OtterM
         return zero, zero, zero
     trim = trim_angle(relative_surge, model)
     heel = heel_angle(relative_surge, yaw_rate, model)
-    surge = -model.payload_weight * np.sin(trim)
-    sway = -model.payload_weight * np.sin(heel) * np.cos(trim)
+    surge = -model.payload_weight * ieee_math.sin_array(trim)
+    sway = -model.payload_weight * ieee_math.sin_array(heel) * ieee_math.cos_array(trim)
     return surge, sway, model.params.payload_position[0] * sway
 
 
@@ -577,7 +583,7 @@ def world_to_body(vector: np.ndarray, heading: np.ndarray) -> np.ndarray:
     Returns:
         ``R(ψ)ᵀ vector``, shape ``(..., 2)``.
     """
-    c, s = np.cos(heading), np.sin(heading)
+    c, s = ieee_math.cos_array(heading), ieee_math.sin_array(heading)
     x, y = vector[..., 0], vector[..., 1]
     return np.stack([c * x + s * y, -s * x + c * y], axis=-1)
 
@@ -592,7 +598,7 @@ def body_to_world(vector: np.ndarray, heading: np.ndarray) -> np.ndarray:
     Returns:
         ``R(ψ) vector``, shape ``(..., 2)``.
     """
-    c, s = np.cos(heading), np.sin(heading)
+    c, s = ieee_math.cos_array(heading), ieee_math.sin_array(heading)
     x, y = vector[..., 0], vector[..., 1]
     return np.stack([c * x - s * y, s * x + c * y], axis=-1)
 
@@ -699,7 +705,7 @@ def otter_derivative(
         state.shape[:-1], propeller_command.shape[:-1], current.shape[:-1], wind.shape[:-1]
     )
     heading = state[..., PSI]
-    cos_psi, sin_psi = np.cos(heading), np.sin(heading)
+    cos_psi, sin_psi = ieee_math.cos_array(heading), ieee_math.sin_array(heading)
     u, v, r = state[..., SURGE], state[..., SWAY], state[..., YAW_RATE]
     # The current in the body frame, R(ψ)ᵀ V_c, and the velocity through the water.
     u_c = cos_psi * current[..., 0] + sin_psi * current[..., 1]

@@ -7,6 +7,7 @@ from typing import Protocol
 
 import numpy as np
 
+from usv_drake.model import ieee_math
 from usv_drake.registry import Registry
 
 # Below this surface distance (m) the repulsion is evaluated as if at this distance, so that
@@ -26,7 +27,7 @@ def _surface_geometry(position: np.ndarray, obstacles: np.ndarray) -> tuple[np.n
         exactly on an obstacle's centre, ``away`` is ``(1, 0)`` so the push stays defined.
     """
     delta = position[..., None, :] - obstacles[..., :2]
-    centre_distance = np.hypot(delta[..., 0], delta[..., 1])
+    centre_distance = ieee_math.hypot_array(delta[..., 0], delta[..., 1])
     on_centre = centre_distance == 0.0
     safe = np.where(on_centre, 1.0, centre_distance)
     away = np.where(on_centre[..., None], [1.0, 0.0], delta / safe[..., None])
@@ -169,24 +170,23 @@ def traditional_repulsion_potential(
     """
     distance, _ = _surface_geometry(position, obstacles)
     rho = np.maximum(distance, _distance_floor(influence_range))
-    terms = 0.5 * gain * (1.0 / rho - 1.0 / influence_range) ** 2
-    return np.where(_active(distance, influence_range, mask), terms, 0.0).sum(axis=-1)
+    closeness = 1.0 / rho - 1.0 / influence_range
+    terms = 0.5 * gain * (closeness * closeness)
+    return ieee_math.ordered_sum(np.where(_active(distance, influence_range, mask), terms, 0.0))
 
 
 def _goal_geometry(position: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Distance to the goal, shape ``(...)``, and the unit vector toward it (zero at the goal)."""
     to_goal = np.asarray(goal, dtype=float) - position
-    distance = np.hypot(to_goal[..., 0], to_goal[..., 1])
+    distance = ieee_math.hypot_array(to_goal[..., 0], to_goal[..., 1])
     safe = np.where(distance == 0.0, 1.0, distance)
     return distance, to_goal / safe[..., None]
 
 
 def _goal_factor(goal_distance: np.ndarray, exponent: float, reference_length: float):
     """``(ρ_g/ρ_ref)^n`` and its derivative with respect to ``ρ_g``, shapes ``(...)``."""
-    # An array, even for one vessel: NumPy's scalar ``**`` rounds differently from its
-    # array ``**`` (which squares by multiplication), and both fleet modes must agree.
     scaled = np.asarray(goal_distance / reference_length)
-    factor = scaled**exponent
+    factor = ieee_math.pow_array(scaled, exponent)
     if exponent == 0.0:
         return factor, np.zeros_like(scaled)
     # For n < 1 the derivative is unbounded at the goal; hold it at its value a
@@ -194,7 +194,7 @@ def _goal_factor(goal_distance: np.ndarray, exponent: float, reference_length: f
     # is zero exactly at the goal).
     if exponent < 1.0:
         scaled = np.asarray(np.maximum(scaled, MIN_DISTANCE / reference_length))
-    return factor, exponent * scaled ** (exponent - 1.0) / reference_length
+    return factor, exponent * ieee_math.pow_array(scaled, exponent - 1.0) / reference_length
 
 
 def improved_repulsion(
@@ -238,8 +238,10 @@ def improved_repulsion(
     )
     goal_distance, toward_goal = _goal_geometry(position, goal)
     factor, slope = _goal_factor(goal_distance, exponent, reference_length)
-    push = gain * factor[..., None] * np.matmul((closeness / rho**2)[..., None, :], away)[..., 0, :]
-    pull = 0.5 * gain * slope * np.sum(closeness**2, axis=-1)
+    # Summed one obstacle at a time, in order (a matrix product may reorder the additions).
+    along = ieee_math.ordered_sum((closeness / (rho * rho))[..., None] * away, axis=-2)
+    push = gain * factor[..., None] * along
+    pull = 0.5 * gain * slope * ieee_math.ordered_sum(closeness * closeness)
     return push + pull[..., None] * toward_goal
 
 
@@ -306,7 +308,7 @@ def sensor_weighted_repulsion(
     magnitude = np.where(
         _active(distance, detection_range, mask), gain * (detection_range - rho), 0.0
     )
-    return np.matmul(magnitude[..., None, :], away)[..., 0, :]
+    return ieee_math.ordered_sum(magnitude[..., None] * away, axis=-2)
 
 
 def sensor_weighted_repulsion_potential(
@@ -330,8 +332,9 @@ def sensor_weighted_repulsion_potential(
     """
     distance, _ = _surface_geometry(position, obstacles)
     rho = np.maximum(distance, 0.0)
-    terms = 0.5 * gain * (detection_range - rho) ** 2
-    return np.where(_active(distance, detection_range, mask), terms, 0.0).sum(axis=-1)
+    depth = detection_range - rho
+    terms = 0.5 * gain * (depth * depth)
+    return ieee_math.ordered_sum(np.where(_active(distance, detection_range, mask), terms, 0.0))
 
 
 @dataclass(frozen=True)

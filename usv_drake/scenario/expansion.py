@@ -21,7 +21,9 @@ import math
 import numpy as np
 
 from usv_drake.errors import Problem
+from usv_drake.model import ieee_math
 from usv_drake.model.obstacle_fields import uniform_field
+from usv_drake.model.small_matrices import rotate2
 from usv_drake.scenario.field_checks import field_problems
 from usv_drake.scenario.schema import (
     MAX_OBSTACLES,
@@ -81,10 +83,12 @@ def formation_offsets(
     if shape == "circle":
         followers = count - 1
         # Neighbours on the ring are ``spacing`` apart in a straight line (the chord).
-        chord_radius = spacing / (2.0 * math.sin(math.pi / followers)) if followers > 1 else 0.0
+        chord_radius = (
+            spacing / (2.0 * ieee_math.sin(math.pi / followers)) if followers > 1 else 0.0
+        )
         radius = max(spacing, chord_radius)
         angles = math.pi + 2.0 * math.pi * np.arange(followers) / max(followers, 1)
-        ring = radius * np.column_stack([np.cos(angles), np.sin(angles)])
+        ring = radius * np.column_stack([ieee_math.cos_array(angles), ieee_math.sin_array(angles)])
         return np.vstack([np.zeros((1, 2)), ring]).reshape(-1, 2)
     if shape == "grid":
         cols = columns or math.ceil(math.sqrt(count))
@@ -104,15 +108,15 @@ def formation_offsets(
 
 def _by_distance(slots: np.ndarray) -> np.ndarray:
     """Sorts slots by distance from the origin, then by bearing (the origin comes first)."""
-    distance = np.round(np.hypot(slots[:, 0], slots[:, 1]), 9)
-    bearing = np.round(np.arctan2(slots[:, 1], -slots[:, 0]), 9)
+    distance = np.round(ieee_math.hypot_array(slots[:, 0], slots[:, 1]), 9)
+    bearing = np.round(ieee_math.atan2_array(slots[:, 1], -slots[:, 0]), 9)
     return slots[np.lexsort((bearing, distance))]
 
 
 def rotate(offsets: np.ndarray, heading: float) -> np.ndarray:
     """Turns formation-frame offsets into the world frame (counter-clockwise by ``heading``)."""
-    c, s = math.cos(heading), math.sin(heading)
-    return offsets @ np.array([[c, s], [-s, c]])
+    c, s = ieee_math.cos(heading), ieee_math.sin(heading)
+    return rotate2(np.asarray(offsets, float), c, s)
 
 
 def topology_matrix(
@@ -159,7 +163,7 @@ def topology_matrix(
         adjacency[followers, (followers - 1) // branching] = 1.0
     elif kind == "knn":
         for i in followers:
-            gaps = np.hypot(*(offsets[:i] - offsets[i]).T)
+            gaps = ieee_math.hypot_array(*(offsets[:i] - offsets[i]).T)
             nearest = np.argsort(gaps, kind="stable")[:neighbours]
             adjacency[i, nearest] = 1.0
     else:
@@ -266,7 +270,7 @@ def expand(scenario) -> list[Problem]:
         heading = f.heading
         if heading is None:
             to_goal = np.asarray(scenario.goal, dtype=float) - start
-            heading = math.atan2(to_goal[1], to_goal[0]) if np.any(to_goal) else 0.0
+            heading = ieee_math.atan2(to_goal[1], to_goal[0]) if np.any(to_goal) else 0.0
         world = rotate(local, heading)
         world[0] = 0.0  # the leader's offset is exactly zero
         scenario.vessels = [

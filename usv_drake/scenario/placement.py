@@ -9,6 +9,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from usv_drake.errors import Problem
+from usv_drake.model import ieee_math
 from usv_drake.model.topology import Topology
 from usv_drake.scenario.schema import Scenario
 
@@ -142,7 +143,7 @@ def _overlaps(points: np.ndarray, spacing: float, problem) -> list:
     if len(pairs) == 0:
         return []
     later, earlier = pairs.max(axis=1), pairs.min(axis=1)
-    gaps = np.linalg.norm(points[later] - points[earlier], axis=-1)
+    gaps = ieee_math.norm_array(points[later] - points[earlier])
     keep = gaps < spacing
     later, earlier, gaps = later[keep], earlier[keep], gaps[keep]
     order = np.lexsort((earlier, later))
@@ -162,7 +163,7 @@ def _inside_obstacles(points: np.ndarray, obstacles: np.ndarray, hull: float) ->
     found = []
     for i, near in enumerate(candidates):
         for k in sorted(near):
-            depth = obstacles[k, 2] + hull - np.linalg.norm(points[i] - obstacles[k, :2])
+            depth = obstacles[k, 2] + hull - ieee_math.norm_array(points[i] - obstacles[k, :2])
             if depth > 0:
                 found.append((i, int(k), float(depth)))
     return found

@@ -21,7 +21,7 @@ from matplotlib.figure import Figure
 from usv_drake.analysis.columns import columns, csv_cell
 from usv_drake.analysis.intervals import wilson_interval
 from usv_drake.analysis.result import SimulationResult
-from usv_drake.model import ESCAPES, LAWS
+from usv_drake.model import ESCAPES, LAWS, ieee_math
 from usv_drake.model.benchmark_fields import FAMILIES
 from usv_drake.scenario.schema import Scenario
 from usv_drake.scenario.variants import scenario_with_field
@@ -147,7 +147,7 @@ def _row(scenario: Scenario, job: tuple, result: SimulationResult) -> dict:
         "escape": combination.escape,
         "filter": combination.filter,
         "obstacles": len(scenario.obstacles),
-        "goal_distance": float(np.hypot(*(np.asarray(scenario.goal) - leader_start))),
+        "goal_distance": float(ieee_math.hypot_array(*(np.asarray(scenario.goal) - leader_start))),
         "success": m.fleet_arrived and m.collisions == 0,
         **{column.name: column.read(m) for column in columns(BENCH_METRICS)},
     }

@@ -8,11 +8,13 @@ After every update the plant applies each member's stop rule (the one
 that stops is frozen: its rows keep their final state from then on.
 """
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from usv_drake.model import ieee_math
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.vectorized_fleet import fleet_plant_step
 
@@ -139,8 +141,9 @@ def _stops(stop: MemberStop, states: np.ndarray, step: int) -> bool:
     if step >= stop.steps:
         return True
     if stop.rule == "fleet":
-        slot_gaps = np.hypot(*(stop.slots - states[:, :2]).T)
+        slot_gaps = ieee_math.hypot_array(*(stop.slots - states[:, :2]).T)
         return bool(np.all(slot_gaps < stop.tolerance))
     if stop.rule == "leader":
-        return bool(np.linalg.norm(states[stop.leader, :2] - stop.goal) < stop.tolerance)
+        dx, dy = states[stop.leader, :2] - stop.goal
+        return bool(math.sqrt(dx * dx + dy * dy) < stop.tolerance)
     return False

@@ -5,12 +5,11 @@ limit; :class:`UnlimitedRangeLink` is a Drake C++ delay line for links whose ran
 unlimited, and costs no Python call per step. :func:`make_comm_link` picks one.
 """
 
-import math
-
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 from pydrake.systems.primitives import AffineSystem
 
+from usv_drake.model import ieee_math
 from usv_drake.systems.plant import STATE_SIZE
 
 #: A message is the sender's state followed by a delivered flag (1 delivered, 0 lost).
@@ -77,7 +76,7 @@ class CommLink(LeafSystem):
         message[:STATE_SIZE] = sender
         message[STATE_SIZE] = 1.0
         if self._range is not None:
-            gap = math.hypot(sender[0] - receiver[0], sender[1] - receiver[1])
+            gap = ieee_math.hypot(sender[0] - receiver[0], sender[1] - receiver[1])
             message[STATE_SIZE] = 1.0 if gap <= self._range else 0.0
         return message
 

@@ -4,19 +4,20 @@ A batch (:mod:`usv_drake.wiring.batched`) has one leader per member; stepping th
 array system instead of one ``LeaderController`` and one ``ObstacleSensor`` each saves a
 few Python callbacks per member and step. The law is the leader controller's, with the
 same ``model/`` functions on rows ``(B, …)``; what the leader controller computes with a
-one-vessel reduction (``np.linalg.norm`` of its goal vector, the repulsion of the
+one-vessel reduction (the √ of its goal vector's squared length, the repulsion of the
 obstacles it detected) is computed here per member with the very same call, so each
 member's leader gives the numbers of a ``LeaderController`` alone, bit for bit (the batch
 tests check it for every law and escape).
 """
 
+import math
 from typing import NamedTuple
 
 import numpy as np
 from pydrake.common.value import AbstractValue, Value
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from usv_drake.model import ESCAPES, goal_attraction, repulsion, should_escape
+from usv_drake.model import ESCAPES, goal_attraction, ieee_math, repulsion, should_escape
 from usv_drake.model.neighbours import Detections
 from usv_drake.systems.leader import LeaderParams
 from usv_drake.systems.plant import STATE_SIZE
@@ -119,7 +120,10 @@ class FleetLeaders(LeafSystem):
     def _goal_distances(self, positions: np.ndarray) -> list[float]:
         # The leader controller's one-vessel norm, member by member: a fleet-axis norm
         # may round differently.
-        return [float(np.linalg.norm(g - p)) for g, p in zip(self._goals, positions, strict=True)]
+        return [
+            math.sqrt((g[0] - p[0]) * (g[0] - p[0]) + (g[1] - p[1]) * (g[1] - p[1]))
+            for g, p in zip(self._goals, positions, strict=True)
+        ]
 
     def _decide(self, context) -> LeadersDecision:
         p = self._params
@@ -146,7 +150,7 @@ class FleetLeaders(LeafSystem):
             state = self._escape_states(context)
             active = np.flatnonzero(state[:, 0] > 0.5)
             if len(active):
-                speed = np.hypot(attraction[active, 0], attraction[active, 1])
+                speed = ieee_math.hypot_array(attraction[active, 0], attraction[active, 1])
                 commands[active] = self._escape.command(
                     attraction[active], push[active], speed, state[active, 1]
                 )

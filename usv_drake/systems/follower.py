@@ -12,6 +12,7 @@ from usv_drake.model import (
     RepulsionParams,
     confine,
     consensus_term,
+    ieee_math,
     repulsion,
     saturate,
 )
@@ -267,14 +268,14 @@ class FollowerController(LeafSystem):
             return command, ideal, push
         # The consensus velocity can exceed what the vessel can sail; the tangential push
         # is held to the speed limit so it cannot outrun the pull toward the slot.
-        speed = min(float(np.hypot(ideal[0], ideal[1])), self._params.max_speed)
+        speed = min(ieee_math.hypot(float(ideal[0]), float(ideal[1])), self._params.max_speed)
         return self._escape.command(ideal, push, speed, state[1]), ideal, push
 
     def _slot_distance(self, context) -> float:
         """Distance from this follower to its slot beside the leader, ``|p_L + δ_i - p_i|``."""
         position = input_view(self.state_port, context)[:2]
         slot = input_view(self.leader_state_port, context)[:2] + self._offset
-        return float(np.hypot(slot[0] - position[0], slot[1] - position[1]))
+        return ieee_math.hypot(float(slot[0] - position[0]), float(slot[1] - position[1]))
 
     def _calc_plan(self, context, value) -> None:
         value.set_value(self._escaping_command(context))

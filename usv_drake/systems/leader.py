@@ -8,7 +8,7 @@ import numpy as np
 from pydrake.common.value import Value
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from usv_drake.model import ESCAPES, LAWS, RepulsionParams, goal_attraction, repulsion
+from usv_drake.model import ESCAPES, LAWS, RepulsionParams, goal_attraction, ieee_math, repulsion
 from usv_drake.model.attraction import goal_attraction_xy
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.ports import input_view
@@ -201,9 +201,7 @@ class LeaderController(LeafSystem):
         command = attraction[0] + push[0], attraction[1] + push[1]
         if kicks and abs(command[0]) <= stall and abs(command[1]) <= stall:
             # Stalled; a trap only while the goal is far (at the goal the leader stalls too,
-            # every step once there). _decide measures the distance with np.linalg.norm,
-            # which may round an ulp away from this √: near the threshold or beyond it, it
-            # decides; clearly within it, this is no trap either way.
+            # every step once there). _decide measures the same √ again and decides.
             dx, dy = goal_xy[0] - position[0], goal_xy[1] - position[1]
             length = min(math.sqrt(dx * dx + dy * dy), saturation_length)
             if not length < trap_length:
@@ -222,12 +220,13 @@ class LeaderController(LeafSystem):
             state = context.get_discrete_state(self._escape_index).get_value()
             if state[0] <= 0.5:
                 return LeaderDecision(command, False, position, attraction, push)
-            speed = float(np.hypot(attraction[0], attraction[1]))
+            speed = ieee_math.hypot(float(attraction[0]), float(attraction[1]))
             escaped = self._escape.command(attraction, push, speed, state[1])
             return LeaderDecision(escaped, True, position, attraction, push)
         if not self._escape.draws_per_kick:  # no escape at all
             return LeaderDecision(command, False, position, attraction, push)
-        length = min(float(np.linalg.norm(self._goal - position)), p.saturation_length)
+        dx, dy = self._goal[0] - position[0], self._goal[1] - position[1]
+        length = min(math.sqrt(dx * dx + dy * dy), p.saturation_length)
         taken = int(context.get_discrete_state(0).GetAtIndex(0))
         kick = self._escape.kick(command, length, p.min_goal_distance, p.stall_speed, p.seed, taken)
         if kick is None:
@@ -252,7 +251,9 @@ class LeaderController(LeafSystem):
         decision = self._decision.Eval(context)
         velocity = input_view(self.state_port, context)[3:5]
         state = context.get_discrete_state(self._escape_index).get_value()
-        distance = float(np.linalg.norm(self._goal - decision.position))
+        dx = self._goal[0] - decision.position[0]
+        dy = self._goal[1] - decision.position[1]
+        distance = math.sqrt(dx * dx + dy * dy)
         new_state = self._escape.next_state(
             state,
             velocity,

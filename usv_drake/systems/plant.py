@@ -1,16 +1,15 @@
 """The kinematic USV of the paper: a point whose velocity follows the command within limits."""
 
-import math
-
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from usv_drake.model import ieee_math
 from usv_drake.model.limits import confine_xy
 
 #: The state of every vessel plant: ``[x, y, θ, vx, vy]``.
 STATE_SIZE = 5
 
-_atan2 = math.atan2  # a global, not an attribute lookup, in the update run every step
+_atan2 = ieee_math.atan2  # a global, not an attribute lookup, in the update run every step
 
 
 class UsvPlant(LeafSystem):

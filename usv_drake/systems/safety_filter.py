@@ -17,6 +17,7 @@ import numpy as np
 from pydrake.common.value import Value
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
+from usv_drake.model import ieee_math
 from usv_drake.model.cbf import (
     brake,
     engagement_distance,
@@ -25,6 +26,7 @@ from usv_drake.model.cbf import (
     velocity_box,
     vessel_rows,
 )
+from usv_drake.model.small_matrices import dot2
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.ports import input_view
 from usv_drake.systems.safety_qp import solve_safety_qp
@@ -129,11 +131,11 @@ class CbfFilter(LeafSystem):
         p = self._params
         position, velocity = states[self._index, :2], states[self._index, 3:5]
         others = states[self._others, :2]
-        near = np.hypot(*(others - position).T) < p.vessel_reach
+        near = ieee_math.hypot_array(*(others - position).T) < p.vessel_reach
         vn, vb = vessel_rows(position, others[near], p.hull_radius, p.margin, p.rate)
         obstacles, obstacle_velocities = self._obstacles_at(time)
         reach = np.array([p.obstacle_reach(r) for r in obstacles[:, 2]])
-        close = np.hypot(*(obstacles[:, :2] - position).T) < reach
+        close = ieee_math.hypot_array(*(obstacles[:, :2] - position).T) < reach
         on, ob = obstacle_rows(
             position,
             obstacles[close],
@@ -146,7 +148,7 @@ class CbfFilter(LeafSystem):
         offsets = np.concatenate([vb, ob]).reshape(-1)
         lower, upper = velocity_box(velocity, p.max_speed, p.max_acceleration, p.time_step)
         clipped = np.minimum(np.maximum(nominal, lower), upper)  # confine's answer
-        if np.all(normals @ clipped >= offsets):
+        if np.all(dot2(normals, clipped) >= offsets):
             return clipped, True
         solution = solve_safety_qp(nominal, normals, offsets, lower, upper, p.solver)
         if bool(solution.feasible):

@@ -18,7 +18,9 @@ from pydrake.solvers import (
     SolverOptions,
 )
 
+from usv_drake.model import ieee_math
 from usv_drake.model.halfplanes import Projection
+from usv_drake.model.small_matrices import dot2
 
 #: The solvers this module can use, by the name a scenario would give.
 SOLVERS = ("clarabel", "osqp")
@@ -68,11 +70,11 @@ def solve_safety_qp(
     solver, options = _options(solver_name)
     program = MathematicalProgram()
     u = program.NewContinuousVariables(2, "u")
-    program.AddQuadraticCost(2.0 * np.eye(2), -2.0 * nominal, float(nominal @ nominal), u)
+    program.AddQuadraticCost(2.0 * np.eye(2), -2.0 * nominal, float(dot2(nominal, nominal)), u)
     program.AddBoundingBoxConstraint(np.asarray(lower, float), np.asarray(upper, float), u)
     normals = np.asarray(normals, dtype=float).reshape(-1, 2)
     offsets = np.asarray(offsets, dtype=float).reshape(-1)
-    length = np.hypot(normals[:, 0], normals[:, 1])
+    length = ieee_math.hypot_array(normals[:, 0], normals[:, 1])
     constant = length == 0.0
     if np.any(constant & (offsets > 0.0)):
         return Projection(nominal.copy(), np.bool_(False))

@@ -3,7 +3,7 @@
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from usv_drake.model import float_ops
+from usv_drake.model import ieee_math
 from usv_drake.model.moving_obstacles import ObstacleTracks, obstacle_positions
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.ports import input_view
@@ -15,7 +15,7 @@ DETECTION_SIZE = 3
 #: one NumPy expression over all of them costs less than the loop.
 FLOAT_LOOP_CANDIDATES = 24
 
-_hypot = float_ops.hypot  # a global, not an attribute lookup, in the loop run every step
+_hypot = ieee_math.hypot  # a global, not an attribute lookup, in the loop run every step
 
 
 def _reach(distance: float) -> float:
@@ -140,7 +140,7 @@ class ObstacleSensor(LeafSystem):
         state = self.state_port.EvalBasicVector(context)  # two scalars: no array needed
         x, y = state[0], state[1]
         candidates = self.candidates(context)
-        surface = np.hypot(candidates[:, 0] - x, candidates[:, 1] - y) - self._radii
+        surface = ieee_math.hypot_array(candidates[:, 0] - x, candidates[:, 1] - y) - self._radii
         inside = surface <= self._range
         count = np.count_nonzero(inside)
         if not count:  # the usual case: nothing within range
@@ -154,9 +154,9 @@ class ObstacleSensor(LeafSystem):
     def _calc_one_by_one(self, context, output) -> None:
         """:meth:`_calc_obstacles` for few fixed candidates: the same test in Python floats.
 
-        ``float_ops.hypot`` is NumPy's ``hypot``, so the same candidates are found, and they
-        are written in the same order (other vessels, then the obstacles). ``hypot - 0.0``
-        of a vessel (radius 0) is the hypot itself, so it is not subtracted.
+        ``ieee_math.hypot`` gives the bits of ``hypot_array``, so the same candidates are
+        found, and they are written in the same order (other vessels, then the obstacles).
+        ``hypot - 0.0`` of a vessel (radius 0) is the hypot itself, so it is not subtracted.
         """
         (
             state_port,

@@ -18,7 +18,15 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from usv_drake.model import ESCAPES, LAWS, RepulsionParams, confine, consensus_term, saturate
+from usv_drake.model import (
+    ESCAPES,
+    LAWS,
+    RepulsionParams,
+    confine,
+    consensus_term,
+    ieee_math,
+    saturate,
+)
 from usv_drake.model.moving_obstacles import ObstacleTracks, obstacle_rows_at
 from usv_drake.model.neighbours import Detections, NeighbourSearch
 from usv_drake.systems.plant import STATE_SIZE
@@ -100,7 +108,7 @@ def fleet_plant_step(
     velocity = confine(state[:, 3:5], command, max_speed, max_acceleration, time_step)
     new_state = np.empty_like(state)
     new_state[:, :2] = state[:, :2] + time_step * velocity
-    new_state[:, 2] = np.arctan2(velocity[:, 1], velocity[:, 0])
+    new_state[:, 2] = ieee_math.atan2_array(velocity[:, 1], velocity[:, 0])
     new_state[:, 3:5] = velocity
     return new_state
 
@@ -206,7 +214,7 @@ class FleetCommLink(LeafSystem):
             return np.ones(len(self._senders))
         sender = positions[self._senders]
         receiver = positions[self._receivers]
-        gap = np.hypot(sender[:, 0] - receiver[:, 0], sender[:, 1] - receiver[:, 1])
+        gap = ieee_math.hypot_array(sender[:, 0] - receiver[:, 0], sender[:, 1] - receiver[:, 1])
         return (gap <= self._range).astype(float)
 
     def _update(self, context, discrete_state) -> None:
@@ -415,7 +423,9 @@ class FleetFollowerController(LeafSystem):
                 attraction = ideal[escaping]
                 # As per vessel: the tangential push is held to the speed limit so it
                 # cannot outrun the pull toward the slot.
-                speed = np.minimum(np.hypot(attraction[:, 0], attraction[:, 1]), p.max_speed)
+                speed = np.minimum(
+                    ieee_math.hypot_array(attraction[:, 0], attraction[:, 1]), p.max_speed
+                )
                 commands[f[escaping]] = self._escape.command(
                     attraction, push[escaping], speed, escape[escaping, 1]
                 )
@@ -512,7 +522,9 @@ class FleetFollowerController(LeafSystem):
         position, velocity = state[f, :2], state[f, 3:5]
         # A follower's target is its slot beside the leader now, ``p_L + δ_i``.
         slot = state[self._leader_rows, :2] + self._offsets[f]
-        slot_distance = np.hypot(slot[:, 0] - position[:, 0], slot[:, 1] - position[:, 1])
+        slot_distance = ieee_math.hypot_array(
+            slot[:, 0] - position[:, 0], slot[:, 1] - position[:, 1]
+        )
         escape = self._escape_states(context).copy()
         escape[f] = self._escape.next_state(
             escape[f],

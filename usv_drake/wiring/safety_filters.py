@@ -15,6 +15,7 @@ from pydrake.systems.framework import DiagramBuilder, OutputPort, System
 from pydrake.systems.primitives import Multiplexer
 
 from usv_drake.errors import Problem
+from usv_drake.model import ieee_math
 from usv_drake.model.cbf import braking_share, max_rate
 from usv_drake.model.moving_obstacles import ObstacleTracks, obstacle_rows_at, step_velocities
 from usv_drake.model.orca import OrcaParams, disc_polygons
@@ -49,7 +50,7 @@ def scenario_obstacles(scenario: Scenario):
 
 def fastest_obstacle(tracks: ObstacleTracks) -> float:
     """The largest speed of any obstacle (m/s): a constant velocity's or along waypoints."""
-    speeds = np.concatenate([np.hypot(*tracks.velocity.T), tracks.speed, [0.0]])
+    speeds = np.concatenate([ieee_math.hypot_array(*tracks.velocity.T), tracks.speed, [0.0]])
     return float(speeds.max())
 
 
@@ -140,7 +141,7 @@ def _start_problems(scenario: Scenario, margin: float, key: str) -> list[Problem
     reach = 2.0 * scenario.hull_radius + margin
     for i in range(len(positions)):
         for j in range(i + 1, len(positions)):
-            gap = float(np.hypot(*(positions[i] - positions[j])))
+            gap = ieee_math.hypot(*(float(v) for v in positions[i] - positions[j]))
             if gap < reach:
                 problems.append(
                     Problem(
@@ -151,7 +152,7 @@ def _start_problems(scenario: Scenario, margin: float, key: str) -> list[Problem
                 )
     for k, (x, y, r) in enumerate(scenario.obstacle_array):
         for i in range(len(positions)):
-            gap = float(np.hypot(positions[i, 0] - x, positions[i, 1] - y)) - r
+            gap = ieee_math.hypot(float(positions[i, 0] - x), float(positions[i, 1] - y)) - r
             if gap < scenario.hull_radius + margin:
                 problems.append(
                     Problem(
