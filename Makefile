@@ -8,13 +8,19 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 SCENARIO ?= scenarios/paper.yaml
 
-.PHONY: run test lint format diagrams docs bench clean
+.PHONY: run test lint format diagrams docs bench lock clean
 
-$(STAMP): pyproject.toml
+# Every package comes from requirements.lock, exact versions with their hashes, so a clone
+# next year installs today's environment; usv_drake itself is installed last, editable and
+# without build isolation (its build tools are in the lock too).
+$(STAMP): pyproject.toml requirements.lock
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	@$(BIN)/python -c 'import sys; assert sys.version_info[:2] == (3, 12), \
 		"usv_drake needs Python 3.12, .venv has " + sys.version.split()[0]'
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test]'
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --require-hashes \
+		-r requirements.lock
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps \
+		--no-build-isolation -e .
 	@touch $(STAMP)
 
 run: $(STAMP)
@@ -40,6 +46,13 @@ diagrams: $(STAMP)
 # is stale).
 docs: $(STAMP)
 	$(BIN)/python tools/scenario_reference.py
+
+# Regenerates requirements.lock from pyproject.toml (its dependencies and the test extra)
+# and tools/lock-build.in; a test fails when the two disagree.
+lock: $(STAMP)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check uv==0.13.8
+	$(BIN)/uv pip compile --quiet --universal --python-version 3.12 --generate-hashes \
+		--extra test pyproject.toml tools/lock-build.in -o requirements.lock
 
 bench: $(STAMP)
 	$(BIN)/usv-drake bench speed

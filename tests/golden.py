@@ -6,13 +6,22 @@ import tempfile
 from pathlib import Path
 
 from usv_drake import load_scenario, simulate
-from usv_drake.outputs.results import write_metrics, write_trajectory
+from usv_drake.outputs.results import trajectory_csv, write_metrics, write_trajectory
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = sorted((ROOT / "scenarios").glob("*.yaml"))
 GOLDEN = ROOT / "tests" / "data" / "golden"
 #: Scenarios whose trajectory is too large to commit: only its SHA-256 is kept.
 HASHED = {"wedge_1000", "otter_fleet_100"}
+#: Steps of the short runs that other CPU dispatch settings must reproduce to the bit
+#: (``tests/test_portable_bits.py``): enough for any rounding difference to show.
+PREFIX_STEPS = 300
+
+
+def prefix_digest(path: Path) -> str:
+    """SHA-256 of the ``trajectory.csv`` of the scenario's first :data:`PREFIX_STEPS` steps."""
+    result = simulate(load_scenario(path), steps=PREFIX_STEPS, progress=False)
+    return hashlib.sha256(trajectory_csv(result).encode()).hexdigest()
 
 
 def outputs(path: Path) -> tuple[bytes, bytes]:
@@ -39,6 +48,7 @@ def main() -> None:
             (GOLDEN / f"{path.stem}.trajectory.sha256").write_text(digest + "\n")
         else:
             (GOLDEN / f"{path.stem}.trajectory.csv").write_bytes(trajectory)
+        (GOLDEN / f"{path.stem}.prefix.sha256").write_text(prefix_digest(path) + "\n")
         print(path.stem)
 
 
