@@ -16,6 +16,7 @@ from usv_drake.progress import ProgressBar
 from usv_drake.scenario.loading import load_scenario
 from usv_drake.scenario.schema import MAX_VESSELS
 from usv_drake.scenario.variants import scenario_with_field
+from usv_drake.studies import kernel_accuracy
 from usv_drake.studies.avoidance_bench import (
     FILTERS_BENCHED,
     Combination,
@@ -156,6 +157,24 @@ def add_command(commands) -> None:
         "--force", action="store_true", help="replace an earlier benchmark's files in --out"
     )
     avoidance.set_defaults(handler=avoidance_command)
+
+    kernels = benches.add_parser(
+        "kernels",
+        help="the portable elementary functions' error against mpmath, and their two forms' "
+        "agreement",
+    )
+    kernels.add_argument(
+        "--samples", type=int, default=1_000_000, help="random inputs per function (default 10⁶)"
+    )
+    kernels.add_argument("--seed", type=int, default=0, help="seed of the inputs")
+    kernels.add_argument(
+        "--functions",
+        default=None,
+        help=f"functions to measure, comma-separated (default all: "
+        f"{', '.join(kernel_accuracy.KERNELS)})",
+    )
+    kernels.add_argument("--workers", type=int, default=None, help="worker processes for mpmath")
+    kernels.set_defaults(handler=kernels_command)
 
 
 def speed_command(args: argparse.Namespace) -> int:
@@ -315,4 +334,28 @@ def avoidance_command(args: argparse.Namespace) -> int:
             save_figure(figure_trajectories(rerun(base, row)), staging / names[-1])
     for name in names:
         print(f"wrote {args.out / name}")
+    return EXIT_OK
+
+
+def kernels_command(args: argparse.Namespace) -> int:
+    """Prints each kernel's largest error in ulps against mpmath over ``--samples`` inputs."""
+    raise_it = "a bound on work; raise MAX_SAMPLES in usv_drake/studies/kernel_accuracy.py"
+    check_at_least("--samples", args.samples, 1, kernel_accuracy.MAX_SAMPLES, raise_it)
+    check_at_least("--seed", args.seed, 0)
+    check_at_least("--workers", args.workers)
+    names = _names("--functions", args.functions, list(kernel_accuracy.KERNELS))
+    names = names or list(kernel_accuracy.KERNELS)
+    try:
+        kernel_accuracy.require_mpmath()
+    except kernel_accuracy.MissingMpmathError as error:
+        raise InputError("mpmath", [Problem("", str(error))]) from None
+    total = sum(args.samples + len(kernel_accuracy.KERNELS[n].edges) for n in names)
+    bar = ProgressBar(total, label="inputs")
+    try:
+        results = kernel_accuracy.run_study(
+            names, args.samples, args.seed, args.workers, lambda done, name: bar.update(done, name)
+        )
+    finally:
+        bar.close()
+    print(kernel_accuracy.accuracy_table(results, args.samples, args.seed), end="")
     return EXIT_OK

@@ -1,0 +1,252 @@
+"""The portable kernels: float and array forms agree to the bit, C99's special values, ≤ 1 ulp.
+
+The long measurement (10⁶ inputs per function) is ``usv-drake bench kernels``; these checks
+are its cheap part.
+"""
+
+import ast
+import builtins
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from usv_drake.cli import main
+from usv_drake.model import ieee_math
+from usv_drake.model.ieee_math import pi_reduction
+from usv_drake.studies import kernel_accuracy as study
+
+ONE_ARGUMENT = ["sin", "cos", "atan", "exp", "expm1", "log", "tanh", "acos"]
+TWO_ARGUMENTS = ["atan2", "hypot"]
+INF, NAN = math.inf, math.nan
+
+
+def _bits_equal(a: np.ndarray, b: np.ndarray) -> bool:
+    return bool(study.same_bits(np.asarray(a, float), np.asarray(b, float)).all())
+
+
+@pytest.mark.parametrize("name", ONE_ARGUMENT + TWO_ARGUMENTS)
+def test_the_float_and_array_forms_give_the_same_bits(name):
+    kernel = study.KERNELS[name]
+    samples = 50_000 if kernel.arity == 1 else 30_000
+    args = study.inputs(kernel, samples, seed=7)
+    values = study.float_form_values(kernel, args)
+    arrays = getattr(ieee_math, name + "_array")(*args)
+    mismatch = np.flatnonzero(~study.same_bits(values, arrays))
+    assert mismatch.size == 0, [tuple(a[i] for a in args) for i in mismatch[:5]]
+
+
+def test_array_forms_keep_the_shape_and_broadcast():
+    x = np.linspace(-3.0, 3.0, 12).reshape(3, 4)
+    assert ieee_math.sin_array(x).shape == (3, 4)
+    assert _bits_equal(ieee_math.sin_array(x).ravel(), [ieee_math.sin(v) for v in x.ravel()])
+    column = np.array([[1.0], [-2.0]])
+    angles = ieee_math.atan2_array(column, x[0])
+    assert angles.shape == (2, 4)
+    expected = [[ieee_math.atan2(float(c), float(v)) for v in x[0]] for c in column[:, 0]]
+    assert _bits_equal(angles, expected)
+    v = np.array([[3.0, 4.0], [5.0, 12.0], [-8.0, 15.0]])
+    assert ieee_math.norm_array(v).tolist() == [5.0, 13.0, 17.0]
+    assert ieee_math.hypot_array(3.0, 4.0) == 5.0
+
+
+# (function, arguments, expected): the values C99's Annex F fixes (signed zeros, infinities,
+# NaN, thresholds), and a few exact results (hypot(3, 4) = 5).
+EDGES = [
+    ("sin", (0.0,), 0.0),
+    ("sin", (-0.0,), -0.0),
+    ("sin", (5e-324,), 5e-324),
+    ("sin", (-5e-324,), -5e-324),
+    ("sin", (INF,), NAN),
+    ("sin", (-INF,), NAN),
+    ("sin", (NAN,), NAN),
+    ("cos", (0.0,), 1.0),
+    ("cos", (-0.0,), 1.0),
+    ("cos", (INF,), NAN),
+    ("cos", (NAN,), NAN),
+    ("atan", (-0.0,), -0.0),
+    ("atan", (INF,), 1.5707963267948966),
+    ("atan", (-INF,), -1.5707963267948966),
+    ("atan2", (0.0, 0.0), 0.0),
+    ("atan2", (-0.0, 0.0), -0.0),
+    ("atan2", (0.0, -0.0), math.pi),
+    ("atan2", (-0.0, -0.0), -math.pi),
+    ("atan2", (0.0, 3.0), 0.0),
+    ("atan2", (-0.0, 3.0), -0.0),
+    ("atan2", (0.0, -3.0), math.pi),
+    ("atan2", (-0.0, -3.0), -math.pi),
+    ("atan2", (2.0, 0.0), math.pi / 2),
+    ("atan2", (-2.0, -0.0), -math.pi / 2),
+    ("atan2", (INF, INF), math.pi / 4),
+    ("atan2", (-INF, INF), -math.pi / 4),
+    ("atan2", (INF, -INF), 3 * math.pi / 4),
+    ("atan2", (-INF, -INF), -3 * math.pi / 4),
+    ("atan2", (1.0, INF), 0.0),
+    ("atan2", (-1.0, INF), -0.0),
+    ("atan2", (1.0, -INF), math.pi),
+    ("atan2", (-1.0, -INF), -math.pi),
+    ("atan2", (INF, 1.0), math.pi / 2),
+    ("atan2", (-INF, -1.0), -math.pi / 2),
+    ("atan2", (NAN, 1.0), NAN),
+    ("atan2", (1.0, NAN), NAN),
+    ("atan2", (1e-300, -1e300), math.pi),
+    ("atan2", (-5e-324, 1.7976931348623157e308), -0.0),
+    ("atan2", (1.0, 1.0), math.pi / 4),
+    ("exp", (0.0,), 1.0),
+    ("exp", (-0.0,), 1.0),
+    ("exp", (INF,), INF),
+    ("exp", (-INF,), 0.0),
+    ("exp", (NAN,), NAN),
+    ("exp", (709.8,), INF),
+    ("exp", (-745.2,), 0.0),
+    ("exp", (-745.0,), 5e-324),
+    ("expm1", (0.0,), 0.0),
+    ("expm1", (-0.0,), -0.0),
+    ("expm1", (5e-324,), 5e-324),
+    ("expm1", (INF,), INF),
+    ("expm1", (-INF,), -1.0),
+    ("expm1", (-40.0,), -1.0),
+    ("expm1", (NAN,), NAN),
+    ("expm1", (709.8,), INF),
+    ("log", (1.0,), 0.0),
+    ("log", (0.0,), -INF),
+    ("log", (-0.0,), -INF),
+    ("log", (-1.0,), NAN),
+    ("log", (-INF,), NAN),
+    ("log", (INF,), INF),
+    ("log", (NAN,), NAN),
+    ("log", (5e-324,), -744.4400719213812),
+    ("log", (2.0,), 0.6931471805599453),
+    ("tanh", (0.0,), 0.0),
+    ("tanh", (-0.0,), -0.0),
+    ("tanh", (-5e-324,), -5e-324),
+    ("tanh", (INF,), 1.0),
+    ("tanh", (-INF,), -1.0),
+    ("tanh", (30.0,), 1.0),
+    ("tanh", (NAN,), NAN),
+    ("hypot", (3.0, 4.0), 5.0),
+    ("hypot", (0.0, 0.0), 0.0),
+    ("hypot", (-0.0, -0.0), 0.0),
+    ("hypot", (-0.0, 2.5), 2.5),
+    ("hypot", (INF, NAN), INF),
+    ("hypot", (NAN, -INF), INF),
+    ("hypot", (NAN, 1.0), NAN),
+    ("hypot", (1.7976931348623157e308, 1.7976931348623157e308), INF),
+    ("hypot", (1e308, 1e308), 1.4142135623730952e308),
+    ("hypot", (3e-320, 4e-320), 5e-320),
+    ("hypot", (5e-324, 5e-324), 5e-324),
+    ("hypot", (1e300, 1e-300), 1e300),
+    ("acos", (1.0,), 0.0),
+    ("acos", (-1.0,), math.pi),
+    ("acos", (0.0,), math.pi / 2),
+    ("acos", (-0.0,), math.pi / 2),
+    ("acos", (1.0000000000000002,), NAN),
+    ("acos", (-INF,), NAN),
+    ("acos", (NAN,), NAN),
+    ("maximum", (NAN, 1.0), NAN),
+    ("maximum", (-0.0, 0.0), 0.0),
+    ("minimum", (0.0, -0.0), -0.0),
+    ("minimum", (1.0, NAN), NAN),
+]
+
+
+@pytest.mark.parametrize(("name", "args", "expected"), EDGES)
+def test_the_special_values_are_exact(name, args, expected):
+    got = getattr(ieee_math, name)(*args)
+    assert _bits_equal([got], [expected]), (got, expected)
+    if name not in ("maximum", "minimum"):
+        array = getattr(ieee_math, name + "_array")(*[np.array([a]) for a in args])
+        assert _bits_equal(array, [expected]), (array, expected)
+
+
+def test_huge_arguments_reduce_exactly():
+    # Correctly rounded values (mpmath at 3000 bits; sin(1e22) is the classic of the fdlibm
+    # and CRlibm test sets); 6381956970095103·2**797 is the float nearest a multiple of π/2
+    # (Kahan and McDonald), where a reduction with too few bits of π loses everything.
+    nearest = 6381956970095103.0 * 2.0**797
+    cases = {
+        1e22: (-0.8522008497671888, 0.523214785395139),
+        2.0**1023: (0.563127779850884, -0.826369834614148),
+        1e300: (-0.8178819121159085, -0.5753861119575491),
+        nearest: (1.0, -4.687165924254628e-19),
+    }
+    for x, (sine, cosine) in cases.items():
+        assert (ieee_math.sin(x), ieee_math.cos(x)) == (sine, cosine), x
+    x = np.array(list(cases))
+    assert ieee_math.sin_array(x).tolist() == [s for s, _ in cases.values()]
+    assert ieee_math.cos_array(-x).tolist() == [c for _, c in cases.values()]
+
+
+def test_two_over_pi_is_correct_to_every_bit():
+    mpmath = pytest.importorskip("mpmath", reason="the 2/π check needs mpmath (test extra)")
+    mpmath.mp.prec = pi_reduction.TWO_OVER_PI_BITS + 64
+    exact = int(mpmath.floor(mpmath.ldexp(2 / mpmath.pi, pi_reduction.TWO_OVER_PI_BITS)))
+    assert pi_reduction.TWO_OVER_PI == exact
+    assert pi_reduction.PIO2 == int(mpmath.floor(mpmath.ldexp(mpmath.pi / 2, 128)))
+
+
+@pytest.mark.parametrize("name", ONE_ARGUMENT + TWO_ARGUMENTS)
+def test_within_one_ulp_of_mpmath(name):
+    pytest.importorskip("mpmath", reason="the accuracy check needs mpmath (pip install '.[test]')")
+    kernel = study.KERNELS[name]
+    result = study.study_kernel(kernel, samples=1500, seed=11)
+    assert result.max_ulp <= 1.0, (result.max_ulp, result.worst)
+    assert result.special_mismatches == 0
+    assert result.forms_agree
+
+
+# The IEEE operations the kernels may use; a call to anything of NumPy or math outside these
+# would let the CPU or the C library choose the rounding again.
+ALLOWED_NUMPY = {
+    "abs", "asarray", "broadcast_arrays", "clip", "concatenate", "errstate", "flatnonzero",
+    "float64", "frexp", "int64", "isfinite", "isinf", "nan", "ndarray", "select", "signbit",
+    "sqrt", "where", "array",
+}  # fmt: skip
+ALLOWED_MATH = {"copysign", "frexp", "inf", "nan", "sqrt"}
+
+
+def test_the_kernels_call_no_transcendental_of_numpy_or_math():
+    folder = Path(ieee_math.__file__).parent
+    used = set()
+    for path in folder.glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name):
+                if node.value.id in ("np", "math", "numpy"):
+                    used.add((path.name, node.value.id, node.attr))
+            if isinstance(node, ast.ImportFrom) and node.module in ("math", "numpy"):
+                used.update((path.name, node.module, a.name) for a in node.names)
+    forbidden = {
+        (file, module, name)
+        for file, module, name in used
+        if name not in (ALLOWED_MATH if module == "math" else ALLOWED_NUMPY)
+    }
+    assert not forbidden
+    assert ("sine_cosine.py", "np", "where") in used  # the walk does see the modules' calls
+
+
+def test_a_missing_mpmath_is_one_line_saying_how_to_install_it(monkeypatch, capsys):
+    real_import = builtins.__import__
+
+    def no_mpmath(name, *args, **kwargs):
+        if name == "mpmath":
+            raise ImportError("no mpmath")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_mpmath)
+    assert main(["bench", "kernels", "--samples", "10"]) == 2
+    out, err = capsys.readouterr()
+    assert out == ""
+    assert err.count("\n") == 1 and "pip install mpmath==1.4.1" in err
+
+
+def test_the_bench_prints_the_table(capsys):
+    pytest.importorskip("mpmath", reason="the bench needs mpmath (test extra)")
+    assert (
+        main(["bench", "kernels", "--samples", "200", "--functions", "log,atan2", "--workers", "1"])
+        == 0
+    )
+    out = capsys.readouterr().out
+    for name in ("log", "atan2"):
+        assert f"| {name} | {200 + len(study.KERNELS[name].edges)} |" in out
+    assert out.count("| yes | yes |") == 2

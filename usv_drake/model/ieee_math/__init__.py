@@ -1,0 +1,48 @@
+"""Elementary functions whose every bit IEEE 754 fixes, in a float form and an array form.
+
+Every value that reaches a simulated state goes through these functions (or through
+``+ - * / sqrt``, comparisons and exact conversions, which IEEE 754 already fixes). They are
+built from those operations alone: ports of fdlibm's algorithms (Sun's freely distributable
+libm, as FreeBSD and musl carry it), with exact argument reduction, so that they return the
+same bits on every CPU whatever NumPy's SIMD dispatch or the C library's variants. The float
+form (``sin``) works on Python floats, for the per-vessel laws; the array form
+(``sin_array``) on float64 arrays of any shape, for the vectorised fleets. Both perform the
+same operations in the same order (branches become masks), so they give the same bits for
+the same input, including the sign of zero and NaN-ness. Each is within one ulp of the
+correctly rounded value: ``usv-drake bench kernels`` measures it against mpmath.
+"""
+
+from usv_drake.model.ieee_math.arccosine import acos, acos_array
+from usv_drake.model.ieee_math.arctangent import atan, atan2, atan2_array, atan_array
+from usv_drake.model.ieee_math.exponential import exp, exp_array, expm1, expm1_array
+from usv_drake.model.ieee_math.hyperbolic import tanh, tanh_array
+from usv_drake.model.ieee_math.hypotenuse import hypot, hypot_array, norm_array
+from usv_drake.model.ieee_math.logarithm import log, log_array
+from usv_drake.model.ieee_math.ordering import maximum, minimum
+from usv_drake.model.ieee_math.sine_cosine import cos, cos_array, sin, sin_array
+
+__all__ = [
+    "acos",
+    "acos_array",
+    "atan",
+    "atan2",
+    "atan2_array",
+    "atan_array",
+    "cos",
+    "cos_array",
+    "exp",
+    "exp_array",
+    "expm1",
+    "expm1_array",
+    "hypot",
+    "hypot_array",
+    "log",
+    "log_array",
+    "maximum",
+    "minimum",
+    "norm_array",
+    "sin",
+    "sin_array",
+    "tanh",
+    "tanh_array",
+]

@@ -1,0 +1,164 @@
+"""``e**x`` and ``e**x - 1``: fdlibm's ``e_exp.c`` and ``s_expm1.c``.
+
+Both reduce ``x = k·ln2 + r`` with ``|r| <= ln2/2`` (``ln2`` in two parts, so ``k·LN2_HI`` is
+exact), approximate on ``r`` by a rational form of a minimax polynomial, and scale by ``2**k``
+exactly (:mod:`.powers_of_two`). ``k`` is ``x/ln2`` rounded to the nearest integer for every
+``x``, one rule for both forms (fdlibm special-cases ``|x| < ln2/2`` and ``|x| < 1.5·ln2``,
+which the same formulas already cover with ``k = 0`` and ``k = ±1``).
+"""
+
+import numpy as np
+
+from usv_drake.model.ieee_math.powers_of_two import (
+    LOWEST,
+    POWERS,
+    power_array,
+    scale,
+    scale_array,
+)
+from usv_drake.model.ieee_math.quiet import quietly
+
+LN2_HI = 6.93147180369123816490e-01  # 0x3FE62E42 FEE00000: 32 bits, so k·LN2_HI is exact
+LN2_LO = 1.90821492927058770002e-10  # 0x3DEA39EF 35793C76
+INVLN2 = 1.44269504088896338700e00  # 0x3FF71547 652B82FE
+
+P1 = 1.66666666666666019037e-01  # 0x3FC55555 5555553E
+P2 = -2.77777777770155933842e-03  # 0xBF66C16C 16BEBD93
+P3 = 6.61375632143793436117e-05  # 0x3F11566A AF25DE2C
+P4 = -1.65339022054652515390e-06  # 0xBEBBBD41 C5D26BF1
+P5 = 4.13813679705723846039e-08  # 0x3E663769 72BEA4D0
+
+Q1 = -3.33333333333331316428e-02  # 0xBFA11111 111110F4
+Q2 = 1.58730158725481460165e-03  # 0x3F5A01A0 19FE5585
+Q3 = -7.93650757867487942473e-05  # 0xBF14CE19 9EAADBB7
+Q4 = 4.00821782732936239552e-06  # 0x3ED0CFCA 86E65239
+Q5 = -2.01099218183624371326e-07  # 0xBE8AFDB7 6E09C32D
+
+#: Above, ``e**x`` overflows; below, it rounds to zero.
+OVERFLOW = 7.09782712893383973096e02  # 0x40862E42 FEFA39EF
+UNDERFLOW = -7.45133219101941108420e02  # 0xC0874910 D52D3051
+
+#: ``expm1(x)`` rounds to ``-1`` for ``x <= -EXPM1_FLOOR`` (fdlibm's 56·ln2, high word
+#: 0x4043687A) and to ``x`` for ``|x| < EXPM1_TINY``.
+EXPM1_FLOOR = float.fromhex("0x1.3687ap+5")
+EXPM1_TINY = 2.0**-54
+
+#: ``(x + ROUNDER) - ROUNDER`` rounds to an integer, ties to even, for ``|x| < 2**51``.
+ROUNDER = 6755399441055744.0
+
+INF = float("inf")
+
+
+def exp(x: float) -> float:
+    """``e`` to the ``x``: ``inf`` above ``OVERFLOW``, ``0.0`` below ``UNDERFLOW``."""
+    if UNDERFLOW <= x <= OVERFLOW:
+        kf = (x * INVLN2 + ROUNDER) - ROUNDER
+        hi = x - kf * LN2_HI
+        lo = kf * LN2_LO
+        r = hi - lo
+        t = r * r
+        c = r - t * (P1 + t * (P2 + t * (P3 + t * (P4 + t * P5))))
+        y = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi)
+        k = int(kf)
+        if -1075 < k < 1024:  # 2**k is a float: one exact-or-rounded-once product
+            return y * POWERS[k - LOWEST]
+        return scale(y, k)
+    if x > OVERFLOW:
+        return INF
+    if x < UNDERFLOW:
+        return 0.0
+    return x + x
+
+
+def expm1(x: float) -> float:
+    """``e`` to the ``x``, less one, accurate near zero; ``expm1(-0.0) == -0.0``."""
+    if -EXPM1_FLOOR < x <= OVERFLOW:
+        if -EXPM1_TINY < x < EXPM1_TINY:
+            return x
+        kf = (x * INVLN2 + ROUNDER) - ROUNDER
+        hi = x - kf * LN2_HI
+        lo = kf * LN2_LO
+        r = hi - lo
+        c = (hi - r) - lo
+        hfx = 0.5 * r
+        hxs = r * hfx
+        r1 = 1.0 + hxs * (Q1 + hxs * (Q2 + hxs * (Q3 + hxs * (Q4 + hxs * Q5))))
+        t = 3.0 - r1 * hfx
+        e = hxs * ((r1 - t) / (6.0 - r * t))
+        if kf == 0.0:
+            return r - (r * e - hxs)
+        e = (r * (e - c) - c) - hxs
+        k = int(kf)
+        if k == -1:
+            return 0.5 * (r - e) - 0.5
+        if k == 1:
+            if r < -0.25:
+                return -2.0 * (e - (r + 0.5))
+            return 1.0 + 2.0 * (r - e)
+        if k <= -2 or k > 56:
+            return scale(1.0 - (e - r), k) - 1.0
+        if k < 20:
+            return scale((1.0 - POWERS[-k - LOWEST]) - (e - r), k)
+        return scale((r - (e + POWERS[-k - LOWEST])) + 1.0, k)
+    if x > OVERFLOW:
+        return INF
+    if x <= -EXPM1_FLOOR:
+        return -1.0
+    return x + x
+
+
+@quietly
+def exp_array(x: np.ndarray) -> np.ndarray:
+    """:func:`exp` of every element."""
+    x = np.asarray(x, dtype=np.float64)
+    inside = (x >= UNDERFLOW) & (x <= OVERFLOW)
+    xs = np.where(inside, x, 0.0)
+    kf = (xs * INVLN2 + ROUNDER) - ROUNDER
+    hi = xs - kf * LN2_HI
+    lo = kf * LN2_LO
+    r = hi - lo
+    t = r * r
+    c = r - t * (P1 + t * (P2 + t * (P3 + t * (P4 + t * P5))))
+    y = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi)
+    result = scale_array(y, kf.astype(np.int64))
+    outside = np.where(x > OVERFLOW, INF, np.where(x < UNDERFLOW, 0.0, x + x))
+    return np.where(inside, result, outside)
+
+
+def expm1_array(x: np.ndarray) -> np.ndarray:
+    """:func:`expm1` of every element."""
+    x = np.asarray(x, dtype=np.float64)
+    return _expm1_array(x)
+
+
+@quietly
+def _expm1_array(x: np.ndarray) -> np.ndarray:
+    inside = (x > -EXPM1_FLOOR) & (x <= OVERFLOW)
+    xs = np.where(inside, x, 0.0)
+    kf = (xs * INVLN2 + ROUNDER) - ROUNDER
+    hi = xs - kf * LN2_HI
+    lo = kf * LN2_LO
+    r = hi - lo
+    c = (hi - r) - lo
+    hfx = 0.5 * r
+    hxs = r * hfx
+    r1 = 1.0 + hxs * (Q1 + hxs * (Q2 + hxs * (Q3 + hxs * (Q4 + hxs * Q5))))
+    t = 3.0 - r1 * hfx
+    e = hxs * ((r1 - t) / (6.0 - r * t))
+    at_zero = r - (r * e - hxs)
+    e = (r * (e - c) - c) - hxs
+    k = kf.astype(np.int64)
+    at_minus_one = 0.5 * (r - e) - 0.5
+    at_one = np.where(r < -0.25, -2.0 * (e - (r + 0.5)), 1.0 + 2.0 * (r - e))
+    far = scale_array(1.0 - (e - r), k) - 1.0
+    near_power = power_array(-np.clip(k, 2, 56))  # 2**-k where it is used
+    below_twenty = scale_array((1.0 - near_power) - (e - r), k)
+    up_to_56 = scale_array((r - (e + near_power)) + 1.0, k)
+    result = np.select(
+        [k == 0, k == -1, k == 1, (k <= -2) | (k > 56), k < 20],
+        [at_zero, at_minus_one, at_one, far, below_twenty],
+        up_to_56,
+    )
+    result = np.where(np.abs(x) < EXPM1_TINY, x, result)
+    outside = np.where(x > OVERFLOW, INF, np.where(x <= -EXPM1_FLOOR, -1.0, x + x))
+    return np.where(inside, result, outside)

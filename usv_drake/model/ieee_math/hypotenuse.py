@@ -1,0 +1,129 @@
+"""``sqrt(x² + y²)`` to within an ulp, correctly rounded but in the rarest ties.
+
+The squares are exact as two floats each (Dekker's product, Veltkamp's split: no fused
+multiply-add), their sum is kept to about 106 bits, and the rounded square root ``h`` is
+corrected once by ``(x² + y² - h²)/(2h)`` with ``h²`` exact too. Arguments beyond
+``2**510`` or below ``2**-450`` are first scaled by an exact ``2**∓700``. C99's special values:
+``hypot(±inf, anything) == inf`` even for NaN, else NaN in NaN.
+"""
+
+import math
+
+import numpy as np
+
+from usv_drake.model.ieee_math.quiet import quietly
+
+#: Veltkamp's splitter for 53-bit floats, ``2**27 + 1``.
+SPLITTER = 134217729.0
+
+#: The unscaled range: no square overflows, no product of halves underflows below use.
+BIG = 2.0**510
+SMALL = 2.0**-450
+SCALE_DOWN = 2.0**-700
+SCALE_UP = 2.0**700
+
+#: ``hypot(a, b)`` rounds to ``a + b`` when ``b < a·RATIO``.
+RATIO = 2.0**-60
+
+INF = float("inf")
+NAN = float("nan")
+_sqrt = math.sqrt
+
+
+def _corrected(a: float, b: float) -> float:
+    """``sqrt(a² + b²)`` for ``a >= b > 0`` whose squares neither overflow nor vanish."""
+    p = a * SPLITTER
+    ah = (a - p) + p
+    al = a - ah
+    aa = a * a
+    aal = ((ah * ah - aa) + 2.0 * ah * al) + al * al  # a² = aa + aal exactly
+    p = b * SPLITTER
+    bh = (b - p) + p
+    bl = b - bh
+    bb = b * b
+    bbl = ((bh * bh - bb) + 2.0 * bh * bl) + bl * bl
+    s = aa + bb
+    tail = (((aa - s) + bb) + aal) + bbl  # a² + b² = s + tail to about 2**-104
+    h = _sqrt(s)
+    p = h * SPLITTER
+    hh = (h - p) + p
+    hl = h - hh
+    q = h * h
+    ql = ((hh * hh - q) + 2.0 * hh * hl) + hl * hl
+    return h + (((s - q) - ql) + tail) / (h + h)
+
+
+def hypot(x: float, y: float) -> float:
+    """``sqrt(x² + y²)`` without overflow or underflow on the way; ``hypot(inf, nan) == inf``."""
+    a = x if x > 0.0 else -x
+    b = y if y > 0.0 else -y
+    if a < b:
+        a, b = b, a
+    if SMALL < b and a < BIG:  # the common case (NaN fails it)
+        return _corrected(a, b)
+    if a == INF or b == INF:
+        return INF
+    if a != a or b != b:
+        return NAN
+    if b == 0.0:
+        return a + 0.0  # +0.0 for two zeros (a is -0.0 when x is +0.0)
+    if b < a * RATIO:
+        return a + b
+    if a >= BIG:
+        return _corrected(a * SCALE_DOWN, b * SCALE_DOWN) * SCALE_UP
+    return _corrected(a * SCALE_UP, b * SCALE_UP) * SCALE_DOWN
+
+
+def _corrected_array(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """:func:`_corrected` of every pair."""
+    p = a * SPLITTER
+    ah = (a - p) + p
+    al = a - ah
+    aa = a * a
+    aal = ((ah * ah - aa) + 2.0 * ah * al) + al * al
+    p = b * SPLITTER
+    bh = (b - p) + p
+    bl = b - bh
+    bb = b * b
+    bbl = ((bh * bh - bb) + 2.0 * bh * bl) + bl * bl
+    s = aa + bb
+    tail = (((aa - s) + bb) + aal) + bbl
+    h = np.sqrt(s)
+    p = h * SPLITTER
+    hh = (h - p) + p
+    hl = h - hh
+    q = h * h
+    ql = ((hh * hh - q) + 2.0 * hh * hl) + hl * hl
+    return h + (((s - q) - ql) + tail) / (h + h)
+
+
+def hypot_array(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """:func:`hypot` of every pair (broadcast)."""
+    x, y = np.broadcast_arrays(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
+    return _hypot_array(x, y)
+
+
+@quietly
+def _hypot_array(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    ax = np.abs(x)
+    ay = np.abs(y)
+    swap = ax < ay
+    a = np.where(swap, ay, ax)
+    b = np.where(swap, ax, ay)
+    common = (b > SMALL) & (a < BIG)
+    down = ~common & (a >= BIG)
+    factor = np.where(common, 1.0, np.where(down, SCALE_DOWN, SCALE_UP))
+    usable = (b > 0.0) & (a < INF)  # keeps zeros, infinities and NaN out of the arithmetic
+    scaled = _corrected_array(np.where(usable, a, 1.0) * factor, np.where(usable, b, 1.0) * factor)
+    result = scaled * np.where(common, 1.0, np.where(down, SCALE_UP, SCALE_DOWN))
+    rare = np.where(b < a * RATIO, a + b, result)
+    rare = np.where(b == 0.0, a, rare)
+    rare = np.where((a != a) | (b != b), NAN, rare)
+    rare = np.where((ax == INF) | (ay == INF), INF, rare)
+    return np.where(common, result, rare)
+
+
+def norm_array(v: np.ndarray) -> np.ndarray:
+    """The length of every 2-vector along the last axis: ``hypot_array(v[..., 0], v[..., 1])``."""
+    v = np.asarray(v, dtype=np.float64)
+    return hypot_array(v[..., 0], v[..., 1])

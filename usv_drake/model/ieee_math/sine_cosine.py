@@ -1,0 +1,171 @@
+"""Sine and cosine: fdlibm's reduction to ``[-π/4, π/4]`` and FreeBSD's kernels on ``y0 + y1``.
+
+The kernels are those of FreeBSD's ``k_sin.c`` and ``k_cos.c`` (fdlibm's, with Bruce Evans's
+rearrangement of the cosine that needs no bit tricks): odd and even minimax polynomials whose
+error stays below one ulp on ``|y| <= π/4``, with ``y1`` (the reduction's tail) entering to
+first order. Every argument, reduced or not, goes through the same two-part kernels, so the
+float and array forms perform the same operations; the float form merely skips the
+multiplications by a zero ``y1`` where ``|x| <= π/4``, which changes no bit (the terms it
+drops are exact zeros added to non-zero values).
+"""
+
+import numpy as np
+
+from usv_drake.model.ieee_math.pi_reduction import (
+    INVPIO2,
+    MEDIUM,
+    PIO2_1,
+    PIO2_1T,
+    PIO2_2,
+    PIO2_2T,
+    PIO2_3,
+    PIO2_3T,
+    PIO4,
+    ROUNDER,
+    SECOND_ROUND,
+    THIRD_ROUND,
+    reduce_array,
+    reduce_huge,
+)
+from usv_drake.model.ieee_math.quiet import quietly
+
+S1 = -1.66666666666666324348e-01  # 0xBFC55555 55555549
+S2 = 8.33333333332248946124e-03  # 0x3F811111 1110F8A6
+S3 = -1.98412698298579493134e-04  # 0xBF2A01A0 19C161D5
+S4 = 2.75573137070700676789e-06  # 0x3EC71DE3 57B1FE7D
+S5 = -2.50507602534068634195e-08  # 0xBE5AE5E6 8A2B9CEB
+S6 = 1.58969099521155010221e-10  # 0x3DE5D93A 5ACFD57C
+
+C1 = 4.16666666666666019037e-02  # 0x3FA55555 5555554C
+C2 = -1.38888888888741095749e-03  # 0xBF56C16C 16C15177
+C3 = 2.48015872894767294178e-05  # 0x3EFA01A0 19CB1590
+C4 = -2.75573143513906633035e-07  # 0xBE927E4F 809C52AD
+C5 = 2.08757232129817482790e-09  # 0x3E21EE9E BDB4B1C4
+C6 = -1.13596475577881948265e-11  # 0xBDA8FAE9 BE8838D4
+
+#: Below this ``sin(x)`` rounds to ``x`` (and ``-0.0`` keeps its sign).
+SIN_TINY = 2.0**-26
+
+
+def _reduced(x: float) -> tuple[int, float, float]:
+    """``(n mod 4, y0, y1)`` for a finite ``|x| > π/4`` (pi_reduction.reduce, inlined)."""
+    if -MEDIUM < x < MEDIUM:
+        fn = (x * INVPIO2 + ROUNDER) - ROUNDER
+        r = x - fn * PIO2_1
+        w = fn * PIO2_1T
+        y0 = r - w
+        xx = x * x
+        if y0 * y0 < xx * SECOND_ROUND:
+            t = r
+            w = fn * PIO2_2
+            r = t - w
+            w = fn * PIO2_2T - ((t - r) - w)
+            y0 = r - w
+            if y0 * y0 < xx * THIRD_ROUND:
+                t = r
+                w = fn * PIO2_3
+                r = t - w
+                w = fn * PIO2_3T - ((t - r) - w)
+                y0 = r - w
+        return int(fn) & 3, y0, (r - y0) - w
+    return reduce_huge(x)
+
+
+def _kernel_sin(x: float, y: float) -> float:
+    z = x * x
+    w = z * z
+    r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6)
+    v = z * x
+    return x - ((z * (0.5 * y - v * r) - y) - v * S1)
+
+
+def _kernel_cos(x: float, y: float) -> float:
+    z = x * x
+    w = z * z
+    r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6))
+    hz = 0.5 * z
+    w = 1.0 - hz
+    return w + (((1.0 - w) - hz) + (z * r - x * y))
+
+
+def sin(x: float) -> float:
+    """The sine of ``x`` (radians); ``sin(-0.0) == -0.0``, NaN for NaN and ±inf."""
+    if -PIO4 <= x <= PIO4:
+        if -SIN_TINY < x < SIN_TINY:
+            return x
+        z = x * x
+        w = z * z
+        r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6)
+        v = z * x
+        return x + (z * (v * r) + v * S1)
+    if x - x != 0.0:  # NaN or ±inf
+        return x - x
+    n, y0, y1 = _reduced(x)
+    if n == 0:
+        return _kernel_sin(y0, y1)
+    if n == 1:
+        return _kernel_cos(y0, y1)
+    if n == 2:
+        return -_kernel_sin(y0, y1)
+    return -_kernel_cos(y0, y1)
+
+
+def cos(x: float) -> float:
+    """The cosine of ``x`` (radians); NaN for NaN and ±inf."""
+    if -PIO4 <= x <= PIO4:
+        z = x * x
+        w = z * z
+        r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6))
+        hz = 0.5 * z
+        w = 1.0 - hz
+        return w + (((1.0 - w) - hz) + z * r)
+    if x - x != 0.0:
+        return x - x
+    n, y0, y1 = _reduced(x)
+    if n == 0:
+        return _kernel_cos(y0, y1)
+    if n == 1:
+        return -_kernel_sin(y0, y1)
+    if n == 2:
+        return -_kernel_cos(y0, y1)
+    return _kernel_sin(y0, y1)
+
+
+def _kernels_array(y0: np.ndarray, y1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Both kernels on every element: ``(sin, cos)`` of ``y0 + y1``."""
+    z = y0 * y0
+    w = z * z
+    r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6)
+    v = z * y0
+    s = y0 - ((z * (0.5 * y1 - v * r) - y1) - v * S1)
+    r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6))
+    hz = 0.5 * z
+    w = 1.0 - hz
+    c = w + (((1.0 - w) - hz) + (z * r - y0 * y1))
+    return s, c
+
+
+def _quadrants(x: np.ndarray, shift: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(sin or cos of x, the finite mask)``: ``shift`` 0 for the sine, 1 for the cosine."""
+    x = np.asarray(x, dtype=np.float64)
+    finite = np.isfinite(x)
+    n, y0, y1 = reduce_array(np.where(finite, x, 0.0))
+    s, c = _kernels_array(y0, y1)
+    n = n + shift
+    result = np.where(n & 1, c, s)
+    result = np.where(n & 2, -result, result)
+    return np.where(finite, result, np.nan), x
+
+
+@quietly
+def sin_array(x: np.ndarray) -> np.ndarray:
+    """:func:`sin` of every element."""
+    result, x = _quadrants(x, 0)
+    return np.where(np.abs(x) < SIN_TINY, x, result)
+
+
+@quietly
+def cos_array(x: np.ndarray) -> np.ndarray:
+    """:func:`cos` of every element."""
+    result, _ = _quadrants(x, 1)
+    return result
