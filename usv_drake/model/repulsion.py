@@ -186,7 +186,7 @@ def _goal_geometry(position: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, 
 def _goal_factor(goal_distance: np.ndarray, exponent: float, reference_length: float):
     """``(ρ_g/ρ_ref)^n`` and its derivative with respect to ``ρ_g``, shapes ``(...)``."""
     scaled = np.asarray(goal_distance / reference_length)
-    factor = ieee_math.pow_array(scaled, exponent)
+    factor = ieee_math.power_array(scaled, exponent)
     if exponent == 0.0:
         return factor, np.zeros_like(scaled)
     # For n < 1 the derivative is unbounded at the goal; hold it at its value a
@@ -194,7 +194,7 @@ def _goal_factor(goal_distance: np.ndarray, exponent: float, reference_length: f
     # is zero exactly at the goal).
     if exponent < 1.0:
         scaled = np.asarray(np.maximum(scaled, MIN_DISTANCE / reference_length))
-    return factor, exponent * ieee_math.pow_array(scaled, exponent - 1.0) / reference_length
+    return factor, exponent * ieee_math.power_array(scaled, exponent - 1.0) / reference_length
 
 
 def improved_repulsion(
