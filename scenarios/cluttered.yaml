@@ -46,9 +46,12 @@ limits: {max_speed: 0.5, max_acceleration: 0.5}
 # The paper (Eq. 22-23): every vessel's sensor reports other vessels too, the leader's included.
 sensing: {detection_range: 1.0, leader_sees_vessels: true, followers_see_vessels: true}
 # The paper's improved field (Eq. 20-21), n = 2, with the goal distance measured in units
-# of rho_ref = 5 m, and the deterministic tangent escape for the leader and the followers.
+# of rho_ref = 5 m, and the boundary escape (it follows a wall until it is closer to its
+# target than where it met it) for the leader and the followers. With the tangent escape
+# whether the leader gets through is decided by the last bits of the arithmetic: nudged
+# by a few nanometres at the start it arrives in some runs and stays trapped in others.
 avoidance: {law: improved, gain: 1.0, exponent: 2.0, reference_length: 5.0}
-escape: {strategy: tangent, stall_speed: 0.1, min_goal_distance: 1.0}
+escape: {strategy: boundary, stall_speed: 0.1, min_goal_distance: 1.0}
 communication: {delay_steps: 1}
 hull_radius: 0.25
 time_step: 0.1

@@ -1,5 +1,6 @@
 """What the avoidance laws and escapes do on the shipped scenarios (measured, not assumed)."""
 
+import copy
 import csv
 import io
 import re
@@ -169,15 +170,22 @@ def test_narrow_passage_and_cluttered_field_are_crossed_without_collision():
     assert run("narrow_passage").metrics["fleet_arrived"]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="usv_5 stays trapped 9 m from its slot in the 1.8 m gap between the obstacles at "
-    "(6.63, 4.38) and (6.01, 6.97), 0.97 and 0.98 m from both (inside the 1 m range), and the "
-    "tangent escape does not free it. The fleet crossed before the consensus sum and sat() "
-    "were evaluated in ALGORITHM.md's order: which follower gets trapped is decided by ulps.",
-)
-def test_the_whole_fleet_crosses_the_cluttered_field():
-    assert run("cluttered").metrics["fleet_arrived"]
+def test_the_cluttered_field_is_crossed_whatever_the_last_bits_of_the_start():
+    """Its outcome has a margin: nudged by nanometres, the leader still gets through.
+
+    A nanometre changes the rounding of every later step, so a crossing that depends on the
+    last bits of the arithmetic would fail in some of these runs (the tangent escape does:
+    it arrives in some and stays trapped in others, which is why the scenario uses the
+    boundary escape). Some followers stay behind in every run (``fleet_arrived`` is false).
+    """
+    scenario = load_scenario(SCENARIOS / "cluttered.yaml")
+    for nudge in (1e-9, 2e-9, 3e-9):
+        moved = copy.deepcopy(scenario)
+        pose = list(moved.vessels[5].pose)
+        pose[0] += nudge
+        moved.vessels[5].pose = pose
+        m = simulate(moved, progress=False).metrics
+        assert m["arrived"] and m["arrival_step"] < 1400 and m["collisions"] == 0, nudge
 
 
 def test_compare_prints_the_table_and_writes_the_figure(tmp_path):

@@ -112,14 +112,32 @@ def cup_0():
     )
 
 
+def _arc_centre_and_radius(buoys: np.ndarray) -> tuple[np.ndarray, float]:
+    """The circle through the first, middle and last buoy of one arc."""
+    a, b, c = buoys[0, :2], buoys[len(buoys) // 2, :2], buoys[-1, :2]
+    # The centre is equidistant from the three: two linear equations.
+    rows = np.array([b - a, c - a])
+    rhs = 0.5 * np.array([b @ b - a @ a, c @ c - a @ a])
+    centre = np.linalg.solve(rows, rhs)
+    return centre, float(np.hypot(*(a - centre)))
+
+
 def test_the_boundary_escape_frees_the_fleet_from_a_cup_that_holds_the_tangent_rule(cup_0):
     tangent = cup_0("tangent")
+    # The premise, with margins far beyond any rounding: the tangent rule never frees the
+    # leader. It sails the whole run, never within 5 m of the goal (the tolerance is 0.5 m),
+    # and from 40 s on it stays at least 0.5 m inside the arc (it is 1 m inside).
     assert not tangent.metrics["arrived"] and tangent.metrics["steps"] == 1500
-    assert tangent.escapes["usv_6"] == 5  # the leader fell back into the arc again and again
+    assert len(tangent.obstacles) == 9  # one arc of nine buoys
+    centre, radius = _arc_centre_and_radius(tangent.obstacles)
+    leader = tangent.positions[:, tangent.leader]
+    assert np.hypot(*(leader - tangent.goal).T).min() >= 5.0
+    assert np.hypot(*(leader[400:] - centre).T).max() <= radius - 0.5
+    assert tangent.escapes["usv_6"] >= 3  # the leader fell back into the arc again and again
     boundary = cup_0("boundary")
     m = boundary.metrics
-    assert m["arrival_step"] == 923 and m["fleet_arrival_step"] == 1160
-    assert m["collisions"] == 0 and m["min_clearance"] == pytest.approx(0.76499137, abs=1e-8)
+    assert m["arrival_step"] == 923 and m["fleet_arrival_step"] == 1172
+    assert m["collisions"] == 0 and m["min_clearance"] == pytest.approx(0.76499139916, abs=1e-10)
     assert boundary.escapes == {
         "usv_1": 1,
         "usv_2": 1,

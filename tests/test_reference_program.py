@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from usv_drake import simulate
-from usv_drake.model import consensus_term, saturate, traditional_repulsion
+from usv_drake.model import consensus_term, ieee_math, saturate, traditional_repulsion
 from usv_drake.scenario.loading import scenario_from_yaml
 
 from . import reference_program
@@ -57,10 +57,11 @@ def test_final_formation_errors_below_5_cm(reference_result):
 def test_every_step_agrees_with_an_independent_transcription(reference_result):
     positions, velocities, escapes = reference_program.run()
     assert escapes == [171, 196]
-    np.testing.assert_allclose(reference_result.positions, positions, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(reference_result.states[:, :, 3:5], velocities, rtol=0, atol=1e-12)
-    headings = np.arctan2(velocities[1:, :, 1], velocities[1:, :, 0])
-    np.testing.assert_allclose(reference_result.states[1:, :, 2], headings, atol=1e-12)
+    # Every bit, headings included: both take their elementary functions from ieee_math.
+    np.testing.assert_array_equal(reference_result.positions, positions)
+    np.testing.assert_array_equal(reference_result.states[:, :, 3:5], velocities)
+    headings = [[ieee_math.atan2(vy, vx) for vx, vy in row] for row in velocities[1:].tolist()]
+    np.testing.assert_array_equal(reference_result.states[1:, :, 2], headings)
 
 
 def test_without_the_stop_rule_it_runs_1000_steps(reference_scenario):
@@ -68,7 +69,7 @@ def test_without_the_stop_rule_it_runs_1000_steps(reference_scenario):
     assert result.states.shape == (1001, 6, 5)
     np.testing.assert_allclose(result.t, np.arange(1001) * 0.1, atol=1e-9)
     positions, _, _ = reference_program.run(stop_at_goal=False)
-    np.testing.assert_allclose(result.positions, positions, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(result.positions, positions)
     assert result.metrics["arrival_step"] == 593  # the metric still finds the arrival
 
 
@@ -92,7 +93,7 @@ def test_the_seed_changes_the_escape(reference_scenario, reference_result):
     positions, _, escapes = reference_program.run(steps=300, stop_at_goal=False, seed=7)
     assert result.escape_steps == escapes
     assert result.escape_steps[0] == 171  # the same trap, reached the same way
-    np.testing.assert_allclose(result.positions, positions, atol=1e-12)
+    np.testing.assert_array_equal(result.positions, positions)
     # Identical up to the first kick, different after it.
     np.testing.assert_array_equal(result.states[:171], reference_result.states[:171])
     assert np.abs(result.positions[172] - reference_result.positions[172]).max() > 1e-3
@@ -269,7 +270,7 @@ def test_the_laws_round_as_the_specification_writes_them():
             neighbours[i].tolist(), offsets[i].tolist(), weights[i].tolist(), strict=True
         ):
             ex, ey = (nx - x) - ox, (ny - y) - oy
-            c = a * (2 - float(np.exp(-(ex * ex + ey * ey))))
+            c = a * (2 - ieee_math.exp(-(ex * ex + ey * ey)))
             sx, sy = sx + c * ex, sy + c * ey
         assert (sx, sy) == tuple(consensus[i])
         sx, sy = long_or_short[i].tolist()
@@ -287,15 +288,13 @@ def test_a_variant_agrees_with_the_transcription_at_every_step(index):
     assert fleet.states.shape[0] == len(positions)
     if not variant["stop_at_goal"]:
         assert len(positions) == 1001
-    np.testing.assert_allclose(fleet.positions, positions, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(fleet.states[:, :, 3:5], velocities, rtol=0, atol=1e-12)
+    # To the bit: positions, velocities and the headings derived from them.
+    np.testing.assert_array_equal(fleet.positions, positions)
+    np.testing.assert_array_equal(fleet.states[:, :, 3:5], velocities)
+    headings = [[ieee_math.atan2(vy, vx) for vx, vy in row] for row in velocities[1:].tolist()]
+    np.testing.assert_array_equal(fleet.states[1:, :, 2], headings)
     assert fleet.escape_steps == escapes
-    if index % 5 == 0:  # the per-vessel diagram, on every fifth variant
+    if index % 5 == 0:  # the per-vessel diagram, on every fifth variant: every bit of it
         single = simulate(variant_scenario(variant, "per_vessel"))
-        # Positions and velocities bit for bit; the derived heading to an ulp (the
-        # per-vessel plant takes math.atan2, the fleet numpy's, which round differently).
-        np.testing.assert_array_equal(
-            single.states[..., [0, 1, 3, 4]], fleet.states[..., [0, 1, 3, 4]]
-        )
-        np.testing.assert_array_max_ulp(single.states[..., 2], fleet.states[..., 2], maxulp=1)
+        np.testing.assert_array_equal(single.states, fleet.states)
         assert single.escape_steps == fleet.escape_steps
