@@ -27,6 +27,7 @@ from usv_drake.analysis.result import SimulationResult
 from usv_drake.errors import InputError, Problem
 from usv_drake.model import ESCAPES, LAWS, EscapeStrategy, RepulsionLaw, RepulsionParams
 from usv_drake.model.topology import Topology, TopologyError, make_topology
+from usv_drake.outputs.reload import load_result
 from usv_drake.registry import Registry, UnknownNameError
 from usv_drake.scenario.controller import (
     CONTROLLERS,
@@ -83,6 +84,7 @@ __all__ = [
     "VesselPlants",
     "add_fleet",
     "build_fleet",
+    "load_result",
     "load_scenario",
     "make_topology",
     "register_column",

@@ -10,9 +10,12 @@ from usv_drake.scenario.schema import MAX_STEPS, Scenario
 EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT = 0, 1, 2
 
 
-def add_scenario_arguments(parser: argparse.ArgumentParser) -> None:
-    """Adds ``SCENARIO`` and the repeatable ``--set KEY.PATH=VALUE``."""
-    parser.add_argument("scenario", type=Path, help="scenario YAML file")
+def add_scenario_arguments(parser: argparse.ArgumentParser, optional: bool = False) -> None:
+    """Adds ``SCENARIO`` (``optional``: it may be left out) and the repeatable ``--set``."""
+    if optional:
+        parser.add_argument("scenario", type=Path, nargs="?", help="scenario YAML file")
+    else:
+        parser.add_argument("scenario", type=Path, help="scenario YAML file")
     parser.add_argument(
         "--set",
         dest="overrides",

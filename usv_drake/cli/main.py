@@ -13,7 +13,7 @@ import sys
 import threading
 import traceback
 
-from usv_drake.cli import bench, compare, diagram, fidelity, run, sweep, validate
+from usv_drake.cli import bench, compare, diagram, fidelity, plot, run, sweep, validate
 from usv_drake.cli.arguments import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_OK
 from usv_drake.errors import InputError
 from usv_drake.simulation import SimulationDivergedError
@@ -49,6 +49,7 @@ def main(argv: list[str] | None = None) -> int:
     argv = [a for a in argv if a != "--debug"]
     args = make_parser().parse_args(argv)
     args.debug = debug
+    args.command_line = ["usv-drake", *argv]  # what run.json records
     on_main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _on_sigterm) if on_main_thread else None
     try:
@@ -56,8 +57,10 @@ def main(argv: list[str] | None = None) -> int:
         sys.stdout.flush()  # a full stdout (/dev/full) fails here, not at exit
         return code
     except InputError as error:
+        # A problem found while building (a user's port) has no source: it is the scenario's.
+        source = error.source or str(getattr(args, "scenario", None) or "")
         for problem in error.problems:
-            print(f"error: {problem.describe(error.source)}", file=sys.stderr)
+            print(f"error: {problem.describe(source)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("interrupted; no half-written files were left", file=sys.stderr)
@@ -101,6 +104,7 @@ def make_parser() -> argparse.ArgumentParser:
     )
     commands = parser.add_subparsers(dest="command", required=True)
     run.add_command(commands)
+    plot.add_command(commands)
     diagram.add_commands(commands)
     validate.add_command(commands)
     compare.add_commands(commands)

@@ -10,6 +10,7 @@ from pydrake.geometry import Meshcat, MeshcatParams
 
 from usv_drake.analysis.result import SimulationResult
 from usv_drake.cli.arguments import (
+    EXIT_INTERNAL,
     EXIT_OK,
     add_scenario_arguments,
     check_path,
@@ -17,12 +18,16 @@ from usv_drake.cli.arguments import (
     load,
     path_option,
 )
+from usv_drake.cli.plot import add_figure_arguments, figure_options
 from usv_drake.errors import InputError, Problem
 from usv_drake.outputs.destination import output_folder, plain_name
 from usv_drake.outputs.figures import write_figures
 from usv_drake.outputs.files import write_atomically
 from usv_drake.outputs.graphs import write_diagram
+from usv_drake.outputs.provenance import RUN_RECORD, write_run_record
+from usv_drake.outputs.reload import read_run_record
 from usv_drake.outputs.results import write_metrics, write_trajectory
+from usv_drake.scenario.resolved import scenario_from_document
 from usv_drake.scenario.schema import Scenario
 from usv_drake.simulation import simulate
 from usv_drake.systems.visualizer import VisualizerOptions
@@ -36,8 +41,20 @@ MAX_REPLAY_VESSELS = 100
 def add_command(commands) -> None:
     """Adds ``run`` to the command line's subcommands."""
     run = commands.add_parser("run", help="simulate a scenario and write its results")
-    add_scenario_arguments(run)
-    run.add_argument("--out", type=path_option, help="output folder (default out/<scenario name>)")
+    add_scenario_arguments(run, optional=True)
+    run.add_argument(
+        "--from",
+        dest="rerun",
+        type=path_option,
+        metavar="FOLDER",
+        help="rerun exactly what an earlier run wrote into FOLDER (its run.json) and say "
+        "whether its trajectory.csv and metrics.json come out byte-identical (exit 1 if not)",
+    )
+    run.add_argument(
+        "--out",
+        type=path_option,
+        help="output folder (default out/<scenario name>; with --from, FOLDER.rerun)",
+    )
     run.add_argument("--steps", type=int, help="control steps at most (default: the scenario's)")
     run.add_argument(
         "--force", action="store_true", help="replace an earlier run's results in --out"
@@ -62,6 +79,7 @@ def add_command(commands) -> None:
     run.add_argument(
         "--view-3d", action="store_true", help="perspective 3D view instead of top-down"
     )
+    add_figure_arguments(run)
     replay = run.add_mutually_exclusive_group()
     replay.add_argument(
         "--no-replay",
@@ -79,12 +97,19 @@ def add_command(commands) -> None:
 def run_command(args: argparse.Namespace) -> int:
     """Simulates, then writes every result into the output folder at once."""
     check_path("--out", args.out)
+    check_path("--from", args.rerun)
     check_steps("--steps", args.steps)
     _check_realtime(args.realtime)
-    scenario = load(args)
-    out = args.out or Path("out") / plain_name(
-        scenario.name or args.scenario.stem, str(args.scenario)
-    )
+    if args.rerun is not None:
+        scenario, earlier = _earlier_run(args)
+        out = args.out or args.rerun.with_name(args.rerun.name + ".rerun")
+    else:
+        if args.scenario is None:
+            raise InputError("run", [Problem("SCENARIO", "is missing (or give --from FOLDER)")])
+        scenario, earlier = load(args), None
+        out = args.out or Path("out") / plain_name(
+            scenario.name or args.scenario.stem, str(args.scenario)
+        )
     if _replay_too_large(scenario, args):
         print(
             f"note: no replay.html: {len(scenario.vessels)} vessels are more than the "
@@ -103,21 +128,85 @@ def run_command(args: argparse.Namespace) -> int:
         result = simulate(
             scenario, steps=args.steps, fleet=fleet, meshcat=meshcat, realtime_rate=args.realtime
         )
-        written = [staging / "trajectory.csv", staging / "metrics.json", staging / "diagram.dot"]
+        written = [
+            staging / "trajectory.csv",
+            staging / "metrics.json",
+            staging / RUN_RECORD,
+            staging / "diagram.dot",
+        ]
         write_trajectory(result, written[0])
         write_metrics(result, written[1])
-        why_not_svg = write_diagram(fleet.diagram, written[2])
+        write_run_record(
+            result,
+            written[2],
+            command=getattr(args, "command_line", None),
+            scenario_file=str(args.scenario),
+            options={"steps": args.steps},
+        )
+        why_not_svg = write_diagram(fleet.diagram, written[3])
         if why_not_svg is None:
             written.append(staging / "diagram.svg")
         else:
             print(f"note: no diagram.svg: {why_not_svg}", file=sys.stderr)
-        written += _write_views(result, meshcat, staging)
+        written += _write_views(result, meshcat, staging, figure_options(args))
         names = [path.relative_to(staging) for path in written]
     print(run_summary(result))
     for name in names:
         print(f"wrote {out / name}")
     _keep_serving(meshcat, args)
+    if earlier is not None:
+        return _report_rerun(args.rerun, out)
     return EXIT_OK
+
+
+#: The files of a run that the same scenario and seed reproduce byte for byte.
+REPRODUCED = ("trajectory.csv", "metrics.json")
+
+
+def _earlier_run(args: argparse.Namespace) -> tuple[Scenario, dict]:
+    """The scenario and options of the run ``--from`` names; they replace the arguments'."""
+    if args.scenario is not None or args.overrides or args.steps is not None:
+        raise InputError(
+            "--from",
+            [Problem("", "reruns what ran; give no SCENARIO, --set or --steps with it")],
+        )
+    record = read_run_record(args.rerun)
+    source = str(args.rerun / RUN_RECORD)
+    scenario = scenario_from_document(
+        record["scenario"], f"{source}: scenario", record.get("scenario_folder")
+    )
+    steps = (record.get("run") or {}).get("steps")
+    if steps is not None:
+        if not isinstance(steps, int) or isinstance(steps, bool):
+            raise InputError(
+                source, [Problem("run.steps", f"must be a whole number, got {steps!r}")]
+            )
+        check_steps(f"{source}: run.steps", steps)
+    args.steps = steps
+    args.scenario = Path(record.get("scenario_file") or source)
+    return scenario, record
+
+
+def _report_rerun(earlier: Path, out: Path) -> int:
+    """Says whether the rerun's results are byte-identical to the earlier run's; 0 if so."""
+    differing = []
+    for name in REPRODUCED:
+        try:
+            same = (earlier / name).read_bytes() == (out / name).read_bytes()
+        except FileNotFoundError:
+            same = False
+        if not same:
+            differing.append(name)
+    if not differing:
+        print(f"rerun of {earlier}: {' and '.join(REPRODUCED)} are byte-identical")
+        return EXIT_OK
+    print(
+        f"error: rerun of {earlier}: {', '.join(differing)} differ from the earlier run's "
+        "(another version, machine or changed controller code? compare the versions in "
+        f"both {RUN_RECORD})",
+        file=sys.stderr,
+    )
+    return EXIT_INTERNAL
 
 
 def run_summary(result: SimulationResult) -> str:
@@ -199,9 +288,11 @@ def _keep_serving(meshcat: Meshcat | None, args: argparse.Namespace) -> None:
         pass
 
 
-def _write_views(result: SimulationResult, meshcat: Meshcat | None, out: Path) -> list[Path]:
+def _write_views(
+    result: SimulationResult, meshcat: Meshcat | None, out: Path, figures_as: dict
+) -> list[Path]:
     """Writes ``replay.html`` (self-contained, plays offline) and the figures."""
-    figures = write_figures(result, out)
+    figures = write_figures(result, out, **figures_as)
     if meshcat is None:  # --no-replay
         return figures
     replay = out / "replay.html"
