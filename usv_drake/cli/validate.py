@@ -4,6 +4,7 @@ import argparse
 
 from usv_drake.cli.arguments import EXIT_OK, add_scenario_arguments, load
 from usv_drake.scenario.schema import Scenario
+from usv_drake.wiring.fleet import build_fleet
 
 
 def add_command(commands) -> None:
@@ -14,8 +15,13 @@ def add_command(commands) -> None:
 
 
 def validate_command(args: argparse.Namespace) -> int:
-    """Loads (so validates) the scenario and prints :func:`describe`."""
+    """Loads (so validates) the scenario, builds its fleet and prints :func:`describe`.
+
+    Building makes every controller and vessel model the scenario names, so a port that
+    breaks the conventions (a misnamed ``velocity_command``) is reported here, with exit 2.
+    """
     scenario = load(args)
+    build_fleet(scenario)
     print(describe(scenario, str(args.scenario)))
     return EXIT_OK
 

@@ -78,16 +78,23 @@ class OrcaStage(LeafSystem):
         else:
             preferred[self._only] = nominal
         moving, moving_velocities = self._moving_at(context.get_time())
+        finite = np.isfinite(preferred).all(axis=1)
         velocities, held = orca_velocities(
             states[:, :2],
             states[:, 3:5],
-            preferred,
+            preferred if finite.all() else np.where(finite[:, None], preferred, 0.0),
             self._params,
             self._polygons,
             moving,
             moving_velocities,
             only=self._only,
         )
+        asked = preferred if self._only is None else preferred[self._only]
+        broken = ~np.isfinite(asked).all(axis=1)
+        if broken.any():
+            # A non-finite command is passed on to the plant, for the run's monitor to
+            # report as the divergence it is.
+            velocities = np.where(broken[:, None], asked, velocities.reshape(-1, 2))
         value.set_value((velocities.reshape(-1), np.asarray(held, bool).reshape(-1)))
 
     def _calc_command(self, context, output) -> None:

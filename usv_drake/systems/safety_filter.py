@@ -127,6 +127,10 @@ class CbfFilter(LeafSystem):
             ``(command, feasible)``.
         """
         p = self._params
+        if not np.isfinite(nominal).all():
+            # Passed on to the plant, not to the solver: the run's monitor then reports the
+            # divergence in its one line, where a QP would hide it behind a brake.
+            return nominal.copy(), True
         position, velocity = states[self._index, :2], states[self._index, 3:5]
         others = states[self._others, :2]
         near = np.hypot(*(others - position).T) < p.vessel_reach
@@ -216,7 +220,12 @@ class FleetCbfFilter(LeafSystem):
             p.max_acceleration,
             p.time_step,
         )
-        value.set_value((result.command.reshape(-1), result.feasible))
+        command, feasible = result.command.reshape(-1, 2), result.feasible
+        broken = ~np.isfinite(nominal).all(axis=1)
+        if broken.any():  # passed on, as the per-vessel filter does, for the monitor
+            command = np.where(broken[:, None], nominal, command)
+            feasible = np.where(broken, True, feasible)
+        value.set_value((command.reshape(-1), feasible))
 
     def _calc_command(self, context, output) -> None:
         output.set_value(self._result.Eval(context)[0])

@@ -262,6 +262,10 @@ class FleetVisualizer(LeafSystem):
 
     def _publish(self, context) -> EventStatus:
         states = self.fleet_state_port.Eval(context).reshape(self._count, STATE_SIZE)
+        if not np.isfinite(states).all():
+            # A diverged state reaches no Drake call (a rotation refuses a NaN angle): the
+            # simulation's monitor reports it, naming the vessel, after this publish.
+            return EventStatus.Succeeded()
         step = round(context.get_time() / self.spec.time_step)
         time = self._recording_time(step)
         meshcat = self.meshcat

@@ -10,6 +10,7 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.framework import DiagramBuilder, OutputPort, System
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Multiplexer
 
+from usv_drake.errors import InputError, Problem
 from usv_drake.model import ESCAPES
 from usv_drake.scenario.controller import (
     COMMAND,
@@ -27,6 +28,7 @@ from usv_drake.systems.comm_link import make_comm_link
 from usv_drake.systems.visualizer import FleetVisualizer, SceneSpec, VisualizerOptions
 from usv_drake.wiring.command_stages import add_command_stages
 from usv_drake.wiring.handles import Fleet
+from usv_drake.wiring.port_check import Expected, port_owner, require_ports
 
 
 def add_per_vessel_fleet(
@@ -67,6 +69,7 @@ def add_per_vessel_fleet(
     escape = ESCAPES[scenario.escape.strategy]
 
     vessels = vessel_model.add_plants(builder, scenario)
+    _check_plants(scenario, vessels)
     systems: dict[str, System] = dict(vessels.systems)
     plants, state_ports = vessels.plants, vessels.state_ports
 
@@ -99,9 +102,14 @@ def add_per_vessel_fleet(
     for i in range(size):
         sensor_size = sensors[i].obstacles_port.size()
         if i == leader:
-            controller = add(f"leader_{tags[i]}", controllers.leader(scenario, i, sensor_size))
+            controller = controllers.leader(scenario, i, sensor_size)
+            _check_controller(scenario, controller, f"leader_{tags[i]}", sensor_size, None)
+            controller = add(f"leader_{tags[i]}", controller)
         else:
-            controller = add(f"follower_{tags[i]}", controllers.follower(scenario, i, sensor_size))
+            controller = controllers.follower(scenario, i, sensor_size)
+            heard = [names[j] for j in topology.neighbours(i)]
+            _check_controller(scenario, controller, f"follower_{tags[i]}", sensor_size, heard)
+            controller = add(f"follower_{tags[i]}", controller)
             if controller.HasInputPort(LEADER_STATE):
                 builder.Connect(state_ports[leader], controller.GetInputPort(LEADER_STATE))
             for j in topology.neighbours(i):
@@ -177,6 +185,54 @@ def add_per_vessel_fleet(
         visualizer=visualizer,
         event_logs=event_logs,
     )
+
+
+def _check_controller(
+    scenario: Scenario,
+    controller: System,
+    name: str,
+    sensor_size: int,
+    heard: list[str] | None,
+) -> None:
+    """The controller ``name`` has the ports the fleet connects, of their sizes.
+
+    ``heard``: the vessels a follower hears (``None`` for the leader).
+    """
+    escape_size = ESCAPES[scenario.escape.strategy].state_size
+    expected = [
+        Expected(STATE, STATE_SIZE, "the vessel's [x, y, theta, vx, vy]", required=True),
+        Expected(OBSTACLES, sensor_size, "its sensor's report"),
+        Expected(COMMAND, 2, "the velocity command [vx, vy]", required=True, output=True),
+        Expected(DRAWS, 1, "random draws used so far", output=True),
+    ]
+    if escape_size:
+        expected.append(Expected(ESCAPE_STATE, escape_size, "the escape's state", output=True))
+    if heard is not None:
+        expected.append(Expected(LEADER_STATE, STATE_SIZE, "the leader's state"))
+        message = "a link's message [x, y, theta, vx, vy, delivered]"
+        expected += [Expected(n, STATE_SIZE + 1, message) for n in heard]
+    owner = port_owner("controller", scenario.controller, name)
+    require_ports(controller, expected, owner, "controller")
+
+
+def _check_plants(scenario: Scenario, vessels) -> None:
+    """The vessel model's state outputs have size 5 and its command inputs size 2."""
+    problems = []
+    for i, (state, command) in enumerate(
+        zip(vessels.state_ports, vessels.command_ports, strict=True)
+    ):
+        owner = port_owner("plant", scenario.plant, scenario.names[i])
+        for port, size, meaning in (
+            (state, STATE_SIZE, "the state [x, y, theta, vx, vy]"),
+            (command, 2, "the velocity command [vx, vy]"),
+        ):
+            if port.size() != size:
+                message = f"{owner}: port {port.get_name()!r} has size {port.size()}"
+                problems.append(
+                    Problem("plant", f"{message}; the fleet expects {size} ({meaning})")
+                )
+    if problems:
+        raise InputError("", problems)
 
 
 def output_or_zeros(

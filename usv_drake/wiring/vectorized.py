@@ -38,6 +38,7 @@ from usv_drake.systems.visualizer import FleetVisualizer, VisualizerOptions
 from usv_drake.wiring.command_stages import add_command_stages
 from usv_drake.wiring.handles import Fleet
 from usv_drake.wiring.per_vessel import output_or_zeros, scene_spec
+from usv_drake.wiring.port_check import Expected, port_owner, require_ports
 
 
 def add_vectorized_fleet(
@@ -116,15 +117,33 @@ def add_vectorized_fleet(
     builder.Connect(vessels.leader_state_port, leader_sensor.state_port)
     if sensing.leader_sees_vessels:
         builder.Connect(vessels.state_port, leader_sensor.fleet_state_port)
-    leader_controller = add(
-        f"leader_{tag}",
-        controllers.leader(scenario, leader, leader_sensor.obstacles_port.size()),
+    leader_controller = controllers.leader(scenario, leader, leader_sensor.obstacles_port.size())
+    require_ports(
+        leader_controller,
+        [
+            Expected(STATE, STATE_SIZE, "the vessel's [x, y, theta, vx, vy]", required=True),
+            Expected(COMMAND, 2, "the velocity command [vx, vy]", required=True, output=True),
+        ],
+        port_owner("controller", scenario.controller, f"leader_{tag}"),
+        "controller",
     )
+    leader_controller = add(f"leader_{tag}", leader_controller)
     builder.Connect(vessels.leader_state_port, leader_controller.GetInputPort(STATE))
     if leader_controller.HasInputPort(OBSTACLES):
         builder.Connect(leader_sensor.obstacles_port, leader_controller.GetInputPort(OBSTACLES))
 
-    followers = add("followers", controllers.fleet_followers(scenario))
+    followers = controllers.fleet_followers(scenario)
+    require_ports(
+        followers,
+        [
+            Expected(name, None, "see FleetFollowerController", required=True)
+            for name in ("fleet_state", "positions", "delivered", "detections", "leader_command")
+        ]
+        + [Expected("velocity_commands", None, "every follower's [vx, vy]", True, True)],
+        port_owner("controller", scenario.controller, "followers"),
+        "controller",
+    )
+    followers = add("followers", followers)
     builder.Connect(vessels.state_port, followers.GetInputPort("fleet_state"))
     builder.Connect(links.positions_port, followers.GetInputPort("positions"))
     builder.Connect(links.delivered_port, followers.GetInputPort("delivered"))
