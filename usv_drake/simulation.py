@@ -94,6 +94,7 @@ def simulate(
     progress: bool | ProgressBar | None = None,
     realtime_rate: float = 0.0,
     until_fleet_arrives: bool = False,
+    return_context: bool = False,
 ) -> SimulationResult:
     """Simulates a scenario.
 
@@ -116,6 +117,9 @@ def simulate(
         until_fleet_arrives: End when every vessel is within the goal tolerance of its slot
             at the goal (``g + δ_i``) instead of when the leader arrives; it overrides
             ``stop_at_goal``.
+        return_context: Keep the simulator, its final root context and the diagram in the
+            result (``result.simulator``, ``result.context``, ``result.diagram``), so that
+            systems of yours can be read after the run: ``my_logger.FindLog(result.context)``.
 
     Returns:
         The result: every vessel's state at every step, and the escapes; its ``metrics``
@@ -204,6 +208,13 @@ def simulate(
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
             simulator.Initialize()
             simulator.AdvanceTo(steps * dt)
+    except Exception:
+        # A system that read the diverged state before the monitor could (a logger's
+        # publish, a neighbour search refusing NaN) fails on it: that is the divergence.
+        flat = fleet_state.EvalBasicVector(fleet_state_context).value()
+        if not np.abs(flat).max() < SANE_BOUND:
+            _raise_diverged(flat.reshape(-1, STATE_SIZE), names, root.get_time(), dt)
+        raise
     finally:
         bar.close()
         if meshcat is not None:
@@ -219,7 +230,10 @@ def simulate(
     if fleet.escape_state_log is not None:
         active = fleet.escape_state_log.FindLog(root).data()[0::3] > 0.5
     filter_events = _filter_events(fleet, root, names, len(t))
-    return _result(scenario, t, states, draws, active, simulating, filter_events, leader)
+    result = _result(scenario, t, states, draws, active, simulating, filter_events, leader)
+    if return_context:
+        result.simulator, result.context, result.diagram = simulator, root, diagram
+    return result
 
 
 def simulate_batch(
@@ -264,9 +278,15 @@ def simulate_batch(
 
     simulator.set_monitor(monitor)
     start = time.perf_counter()
-    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # as simulate()
-        simulator.Initialize()
-        simulator.AdvanceTo(steps * dt)
+    try:
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # as simulate()
+            simulator.Initialize()
+            simulator.AdvanceTo(steps * dt)
+    except Exception:
+        flat = batch.plant.state_port.Eval(plant_context)  # as simulate(): the divergence
+        if not np.abs(flat).max() < SANE_BOUND:
+            _raise_diverged(flat.reshape(-1, STATE_SIZE), names, root.get_time(), dt)
+        raise
     simulating = (time.perf_counter() - start) / len(scenarios)
     lengths = batch.plant.stopped_port.Eval(plant_context).astype(int)
     log = batch.fleet_log.FindLog(root)

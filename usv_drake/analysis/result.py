@@ -35,6 +35,10 @@ class SimulationResult:
         scenario: The scenario that was run.
         wall_time: Seconds spent ``simulating`` (``Initialize`` + ``AdvanceTo``), for
             benchmarks; not part of the results.
+        diagram: With ``simulate(..., return_context=True)``: the diagram that ran.
+        context: With ``return_context=True``: the simulator's root context after the run,
+            so that a logger of yours reads back with ``logger.FindLog(result.context)``.
+        simulator: With ``return_context=True``: the ``Simulator`` (it owns ``context``).
     """
 
     t: np.ndarray
@@ -49,6 +53,10 @@ class SimulationResult:
     scenario: Scenario
     filter_events: dict[str, list[tuple[int, str]]] | None = None
     wall_time: dict[str, float] = field(default_factory=dict)
+    # Drake objects, kept only when asked for: not results, never compared or printed.
+    diagram: object | None = field(default=None, compare=False, repr=False)
+    context: object | None = field(default=None, compare=False, repr=False)
+    simulator: object | None = field(default=None, compare=False, repr=False)
 
     @cached_property
     def metrics(self) -> RunMetrics:

@@ -43,7 +43,8 @@ def diagram_command(args: argparse.Namespace) -> int:
     out = args.out or Path(f"{name}.dot")
     svg = out.with_suffix(".svg")
     with output_files([out, svg], "--out", args.force) as staging:
-        why_not_svg = write_diagram(build_fleet(scenario).diagram, staging / out.name, args.depth)
+        fleet = build_fleet(scenario)
+        why_not_svg = write_diagram(fleet.diagram, staging / out.name, args.depth, fleet.systems)
     print(f"wrote {out}")
     if why_not_svg is None:
         print(f"wrote {svg}")
@@ -67,8 +68,9 @@ def diagrams_command(args: argparse.Namespace) -> int:
     scenarios = [load_scenario(path) for path in paths]
     with output_folder(args.out, args.force) as staging:
         for path, scenario in zip(paths, scenarios, strict=True):
+            fleet = build_fleet(scenario)
             write_atomically(
-                staging / f"{path.stem}.dot", diagram_dot(build_fleet(scenario).diagram)
+                staging / f"{path.stem}.dot", diagram_dot(fleet.diagram, own=fleet.systems)
             )
     for path in paths:
         print(f"wrote {args.out / f'{path.stem}.dot'}")

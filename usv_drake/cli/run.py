@@ -143,7 +143,7 @@ def run_command(args: argparse.Namespace) -> int:
             scenario_file=str(args.scenario),
             options={"steps": args.steps},
         )
-        why_not_svg = write_diagram(fleet.diagram, written[3])
+        why_not_svg = write_diagram(fleet.diagram, written[3], own=fleet.systems)
         if why_not_svg is None:
             written.append(staging / "diagram.svg")
         else:

@@ -3,6 +3,8 @@
 import re
 import shutil
 import subprocess
+from collections import Counter
+from collections.abc import Iterable
 from pathlib import Path
 
 from pydrake.systems.framework import Diagram
@@ -13,7 +15,7 @@ from usv_drake.outputs.files import write_atomically
 MAX_RENDERED_SYSTEMS = 400
 
 
-def diagram_dot(diagram: Diagram, max_depth: int = 1) -> str:
+def diagram_dot(diagram: Diagram, max_depth: int = 1, own: Iterable[str] | None = None) -> str:
     """The diagram's Graphviz source, identical for identical diagrams.
 
     Drake names graph nodes after system ids, which count every system the process has
@@ -23,11 +25,14 @@ def diagram_dot(diagram: Diagram, max_depth: int = 1) -> str:
     Args:
         diagram: The diagram.
         max_depth: How many levels of nested diagrams to expand.
+        own: The names of the fleet's own systems (``fleet.systems``): only they are
+            grouped into vessels and links (see :func:`group_by_vessel`).
 
     Returns:
         The ``dot`` text.
     """
-    return group_by_vessel(canonical_ids(diagram.GetGraphvizString(max_depth=max_depth)))
+    text = canonical_ids(diagram.GetGraphvizString(max_depth=max_depth))
+    return group_by_vessel(text, own)
 
 
 def canonical_ids(dot_text: str) -> str:
@@ -60,7 +65,7 @@ LINK_EDGE_STYLE = '[color="#3b5b92", fontcolor="#3b5b92", penwidth=2.0]'
 BROADCAST_EDGE_STYLE = '[color="#d62728", style=dashed, penwidth=1.5]'
 
 
-def group_by_vessel(dot_text: str) -> str:
+def group_by_vessel(dot_text: str, own: Iterable[str] | None = None) -> str:
     """Makes a fleet's graph readable: one box per vessel, communication drawn in colour.
 
     In every diagram of the graph (the top level, and nested ones when ``--depth`` expands
@@ -70,8 +75,15 @@ def group_by_vessel(dot_text: str) -> str:
     ``leader_state`` ports is dashed red. ``usv_drake.systems.<module>.`` is dropped from
     class names. The result depends only on the input text, so it is as deterministic as it.
 
+    Only the fleet's own systems are grouped: a system of yours named like one of them
+    (``usv_1_command_log``) stays outside the vessels' boxes. With ``own``, the fleet's
+    systems are those it names; without it, those whose vessel part is shared by at least
+    two systems (a vessel is a plant and a controller at least), the links, and the
+    vectorised fleet's ``usv_fleet``.
+
     Args:
         dot_text: Graphviz source from :func:`canonical_ids`.
+        own: The names of the fleet's own systems (``fleet.systems``), when known.
 
     Returns:
         The regrouped source.
@@ -80,11 +92,27 @@ def group_by_vessel(dot_text: str) -> str:
     items, _ = _parse_graph(lines, 0)
     nodes = list(_node_items(items))
     names = {node_id: name for node_id, name, _ in nodes}
+    groupable = _fleet_systems([name for name in names.values() if name], own)
     ports = {node_id: dict(_NODE_PORT.findall("\n".join(block))) for node_id, _, block in nodes}
     leaders = {n[len("leader_") :] for n in names.values() if n and n.startswith("leader_")}
     out: list[str] = []
-    _emit(items, out, names, ports, leaders, [0])
+    _emit(items, out, names, ports, leaders, [0], groupable)
     return "\n".join(out)
+
+
+def _fleet_systems(names: list[str], own: Iterable[str] | None) -> set[str]:
+    """The systems of ``names`` that belong to the fleet (see :func:`group_by_vessel`)."""
+    if own is not None:
+        return set(own) & set(names)
+    tags = Counter(m.group(2) for m in map(_VESSEL_SYSTEM.match, names) if m)
+    found = set()
+    for name in names:
+        vessel = _VESSEL_SYSTEM.match(name)
+        if (vessel and tags[vessel.group(2)] >= 2) or name == "usv_fleet":
+            found.add(name)
+        elif _LINK_SYSTEM.match(name):
+            found.add(name)
+    return found
 
 
 def _parse_graph(lines: list[str], index: int) -> tuple[list, int]:
@@ -125,17 +153,26 @@ def _node_items(items: list):
             yield from _node_items(item[2])
 
 
-def _emit(items: list, out: list[str], names: dict, ports: dict, leaders: set, count: list) -> None:
-    """Writes ``items`` back, this level's systems grouped where the first one stood."""
+def _emit(
+    items: list,
+    out: list[str],
+    names: dict,
+    ports: dict,
+    leaders: set,
+    count: list,
+    groupable: set[str],
+) -> None:
+    """Writes ``items`` back, this level's fleet systems grouped where the first one stood."""
     groups: dict[str, list[list[str]]] = {}
     loose: list[list[str]] = []
     for item in items:
         if isinstance(item, tuple) and item[0] == "node":
             block = [_CLASS_LINE.sub(r"<B>\1</B>", text) for text in item[3]]
-            vessel = _VESSEL_SYSTEM.match(item[2] or "")
+            name = item[2] or ""
+            vessel = _VESSEL_SYSTEM.match(name) if name in groupable else None
             if vessel:
                 groups.setdefault(vessel.group(2), []).append(block)
-            elif _LINK_SYSTEM.match(item[2] or ""):
+            elif name in groupable and _LINK_SYSTEM.match(name):
                 groups.setdefault("", []).append(block)  # "" is the links' group
             else:
                 loose.append(block)
@@ -145,7 +182,7 @@ def _emit(items: list, out: list[str], names: dict, ports: dict, leaders: set, c
             out.append(_style_edge(item, names, ports))
         elif item[0] == "sub":
             out.append(item[1])
-            _emit(item[2], out, names, ports, leaders, count)
+            _emit(item[2], out, names, ports, leaders, count, groupable)
             out.append(item[3])
         elif not placed:
             placed = True
@@ -229,17 +266,25 @@ def render_svg(dot_text: str, path: Path, system_count: int) -> str | None:
     return None
 
 
-def write_diagram(diagram: Diagram, dot_path: Path, max_depth: int = 1) -> str | None:
+def write_diagram(
+    diagram: Diagram, dot_path: Path, max_depth: int = 1, own: Iterable[str] | None = None
+) -> str | None:
     """Writes ``diagram.dot`` always and the ``.svg`` beside it when Graphviz can.
 
+    The graph groups the fleet's systems into one box per vessel and one for the links
+    (:func:`group_by_vessel`); your own systems in the diagram stay outside them.
+
     Args:
-        diagram: The diagram.
+        diagram: The diagram (the fleet's, or yours with the fleet in it).
         dot_path: Where the ``.dot`` goes; the SVG takes the same name with ``.svg``.
-        max_depth: Nesting depth to expand.
+        max_depth: Nesting depth to expand (nested diagrams are drawn inside their box).
+        own: The names of the fleet's own systems, ``fleet.systems``; without it they are
+            recognised by their names.
 
     Returns:
-        ``None`` when the SVG was written too, otherwise why it was not.
+        ``None`` when the SVG was written too, otherwise why it was not (Graphviz missing,
+        or a diagram larger than it lays out).
     """
-    text = diagram_dot(diagram, max_depth)
+    text = diagram_dot(diagram, max_depth, own)
     write_atomically(dot_path, text)
     return render_svg(text, dot_path.with_suffix(".svg"), len(diagram.GetSystems()))
