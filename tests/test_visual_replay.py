@@ -128,6 +128,8 @@ def test_live_meshcat_waits_for_a_browser_then_runs(tmp_path):
         assert not (tmp_path / "live" / "trajectory.csv").exists()
         with Browser() as browser:
             browser.call("Target.createTarget", {"url": url}, session=False)
+            # It stops waiting as soon as the page connects, and says so.
+            assert cli.stdout.readline() == "a browser is connected: running\n"
             assert cli.wait(timeout=120) == 0
         assert "did not arrive within 20 steps" in cli.stdout.read()
         assert (tmp_path / "live" / "trajectory.csv").exists()
@@ -135,3 +137,142 @@ def test_live_meshcat_waits_for_a_browser_then_runs(tmp_path):
         if cli.poll() is None:
             cli.kill()
             cli.wait()
+
+
+def test_grid_spacing_is_round_and_about_ten_cells():
+    from usv_drake.systems.view_guides import grid_over, grid_spacing
+
+    assert [grid_spacing(e) for e in (9.0, 20.0, 26.0, 45.0, 120.0, 0.7)] == [
+        1.0,
+        2.0,
+        5.0,
+        5.0,
+        20.0,
+        0.1,
+    ]
+    grid = grid_over(np.array([-3.2, -1.0]), np.array([21.0, 14.0]))
+    assert grid.spacing == 5.0 and grid.low == (-5.0, -5.0) and grid.high == (25.0, 15.0)
+    starts, ends = grid.segments(0.0)
+    assert starts.shape == (3, 7 + 5)  # x = -5 … 25 and y = -5 … 15
+
+
+def test_replay_html_carries_a_legend_of_every_glyph_a_clock_and_controls(reference_scenario):
+    meshcat = local_meshcat()
+    fleet = build_fleet(reference_scenario, meshcat=meshcat)
+    simulate(reference_scenario, steps=20, fleet=fleet, meshcat=meshcat, progress=False)
+    page = fleet.visualizer.replay_html()
+    assert page.index('id="usv-overlay"') > page.index("new MeshCat.Viewer")
+    glyphs = re.findall(r'data-glyph="(\w+)"', page)
+    assert set(glyphs) == {
+        "hull",
+        "detection",
+        "link",
+        "trail",
+        "obstacle",
+        "influence",
+        "goal",
+        "grid",
+    }
+    assert glyphs.count("hull") == 6 and "usv_6 (leader)" in page
+    for element in ("usv-clock", "usv-scale-bar", "usv-play", "usv-scrub", "usv-speed"):
+        assert f'id="{element}"' in page
+    assert 'max="2"' in page  # the scrubber spans the 20 steps recorded (2 s)
+    assert meshcat.HasPath(f"{ROOT}/grid")
+
+
+def _evaluate(browser, expression):
+    reply = browser.call("Runtime.evaluate", {"expression": expression, "returnByValue": True})
+    return reply["result"].get("value")
+
+
+@pytest.mark.skipif(
+    chromium_path() is None, reason="chromium is not installed (.ci/run installs it)"
+)
+def test_replay_shows_grid_clock_legend_and_controls_in_headless_chromium(
+    tmp_path, reference_scenario
+):
+    from usv_drake.systems.view_guides import GRID_COLOR
+
+    meshcat = local_meshcat()
+    fleet = build_fleet(reference_scenario, meshcat=meshcat)
+    simulate(
+        reference_scenario,
+        steps=200,
+        stop_at_goal=False,
+        fleet=fleet,
+        meshcat=meshcat,
+        progress=False,
+    )
+    replay = tmp_path / "replay.html"
+    replay.write_text(fleet.visualizer.replay_html())
+    with Browser(width=1000, height=800) as browser:
+        browser.open(replay)
+        time.sleep(1.5)
+        first = float(_evaluate(browser, "document.getElementById('usv-clock').dataset.time"))
+        time.sleep(1.0)
+        shown = _evaluate(
+            browser,
+            "JSON.stringify({clock: document.getElementById('usv-clock').textContent,"
+            " time: document.getElementById('usv-clock').dataset.time,"
+            " grid: document.getElementById('usv-grid-label').textContent,"
+            " metres: document.getElementById('usv-scale-bar').dataset.metres,"
+            " pixels: document.getElementById('usv-scale-bar').dataset.pixels,"
+            " legend: [...document.querySelectorAll('#usv-legend li')].map("
+            "   e => [e.dataset.glyph, e.textContent]),"
+            " boxes: ['usv-clock', 'usv-legend', 'usv-play', 'usv-scrub', 'usv-speed'].map("
+            "   id => { const r = document.getElementById(id).getBoundingClientRect();"
+            "           return [r.left, r.top, r.right, r.bottom]; })})",
+        )
+        image = pixels(browser.screenshot())
+        # The controls work: pause stops the clock, the scrubber moves it, speed scales it.
+        _evaluate(browser, "document.getElementById('usv-play').click()")
+        assert _evaluate(browser, "viewer.animator.playing") is False
+        _evaluate(
+            browser,
+            "const s = document.getElementById('usv-scrub'); s.value = '12.5';"
+            " s.dispatchEvent(new Event('input'));",
+        )
+        time.sleep(0.3)
+        assert _evaluate(browser, "document.getElementById('usv-clock').textContent") == (
+            "t = 12.5 s"
+        )
+        _evaluate(
+            browser,
+            "const p = document.getElementById('usv-speed'); p.value = '4';"
+            " p.dispatchEvent(new Event('change'));",
+        )
+        assert _evaluate(browser, "viewer.animator.mixer.timeScale") == 4
+    import json
+
+    shown = json.loads(shown)
+    # The clock runs with the animation.
+    assert re.fullmatch(r"t = \d+\.\d s", shown["clock"])
+    assert float(shown["time"]) > first + 0.5
+    # The legend names every glyph.
+    glyphs = dict(shown["legend"])
+    assert glyphs["hull"].startswith("usv_") and "usv_6 (leader)" in [t for _, t in shown["legend"]]
+    for glyph in ("detection", "link", "trail", "obstacle", "influence", "goal"):
+        assert glyph in glyphs
+    assert shown["grid"] == "grid: 5 m squares"
+    # Everything is on screen, without opening a panel.
+    for left, top, right, bottom in shown["boxes"]:
+        assert 0 <= left < right <= 1000 and 0 <= top < bottom <= 800
+    # The screenshot shows them: the clock's and the legend's boxes hold dark text.
+    for left, top, right, bottom in shown["boxes"][:2]:
+        region = image[int(top) : int(bottom), int(left) : int(right)]
+        assert np.count_nonzero(np.all(region < 80, axis=-1)) > 30
+    # The grid is drawn, and its lines are one spacing apart as the scale bar measures it.
+    spacing_px = float(shown["pixels"]) / (float(shown["metres"]) / 5.0)
+    # A grid line is the grid's blue-grey, however faint its antialiasing leaves it: a
+    # light pixel bluer than it is red (the background is white, the discs neutral grey).
+    red, _, blue = rgb(GRID_COLOR)
+    assert blue - red > 0.05
+    legend_left = shown["boxes"][1][0]
+    row = image[400, : int(legend_left) - 5]
+    columns = np.flatnonzero((row[:, 0] > 170) & (row[:, 2] - row[:, 0] >= 5))
+    assert len(columns) >= 3, columns
+    centres = [c for k, c in enumerate(columns) if k == 0 or c - columns[k - 1] > 2]
+    gaps = np.diff(centres)
+    gaps = gaps[gaps > spacing_px / 2]  # a hull or a disc over a line may hide one
+    assert len(gaps) >= 2
+    np.testing.assert_allclose(gaps, spacing_px, atol=2.0)

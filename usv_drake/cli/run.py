@@ -30,7 +30,7 @@ from usv_drake.outputs.results import write_metrics, write_trajectory
 from usv_drake.scenario.resolved import scenario_from_document
 from usv_drake.scenario.schema import Scenario
 from usv_drake.simulation import simulate
-from usv_drake.systems.visualizer import VisualizerOptions
+from usv_drake.systems.visualizer import FleetVisualizer, VisualizerOptions
 from usv_drake.wiring.fleet import build_fleet
 
 #: Fleets larger than this get no replay.html unless ``--replay`` asks for it: the file grows
@@ -148,7 +148,7 @@ def run_command(args: argparse.Namespace) -> int:
             written.append(staging / "diagram.svg")
         else:
             print(f"note: no diagram.svg: {why_not_svg}", file=sys.stderr)
-        written += _write_views(result, meshcat, staging, figure_options(args))
+        written += _write_views(result, fleet.visualizer, staging, figure_options(args))
         names = [path.relative_to(staging) for path in written]
     print(run_summary(result))
     for name in names:
@@ -272,10 +272,12 @@ def _wait_for_viewer(meshcat: Meshcat | None, args: argparse.Namespace) -> None:
     print(f"Meshcat: open {meshcat.web_url()} in a browser", flush=True)
     if args.no_wait:
         return
-    print("waiting for a browser to connect (Ctrl+C to stop; --no-wait to skip)", flush=True)
-    while meshcat.GetNumActiveConnections() == 0:
-        time.sleep(0.1)
-    time.sleep(1.0)  # let the page draw the scene before the fleet starts moving
+    if meshcat.GetNumActiveConnections() == 0:  # a page left open may have reconnected
+        print("waiting for a browser to connect (Ctrl+C to stop; --no-wait to skip)", flush=True)
+        while meshcat.GetNumActiveConnections() == 0:
+            time.sleep(0.05)
+    print("a browser is connected: running", flush=True)
+    time.sleep(0.5)  # let the page draw the scene before the fleet starts moving
 
 
 def _keep_serving(meshcat: Meshcat | None, args: argparse.Namespace) -> None:
@@ -289,12 +291,12 @@ def _keep_serving(meshcat: Meshcat | None, args: argparse.Namespace) -> None:
 
 
 def _write_views(
-    result: SimulationResult, meshcat: Meshcat | None, out: Path, figures_as: dict
+    result: SimulationResult, visualizer: FleetVisualizer | None, out: Path, figures_as: dict
 ) -> list[Path]:
-    """Writes ``replay.html`` (self-contained, plays offline) and the figures."""
+    """Writes ``replay.html`` (self-contained, plays offline, explains itself) and the figures."""
     figures = write_figures(result, out, **figures_as)
-    if meshcat is None:  # --no-replay
+    if visualizer is None:  # --no-replay
         return figures
     replay = out / "replay.html"
-    write_atomically(replay, meshcat.StaticHtml())
+    write_atomically(replay, visualizer.replay_html())
     return [replay, *figures]

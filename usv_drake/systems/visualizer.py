@@ -18,6 +18,14 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 from usv_drake.model.moving_obstacles import ObstacleTracks, obstacle_positions
 from usv_drake.palette import EDGE_COLOR, GOAL_COLOR, OBSTACLE_COLOR, rgb, vessel_colors
 from usv_drake.systems.plant import STATE_SIZE
+from usv_drake.systems.view_guides import (
+    GRID_COLOR,
+    LegendEntry,
+    grid_over,
+    legend_entries,
+    overlay_html,
+    with_overlay,
+)
 
 #: Root of everything the visualiser draws in the Meshcat scene tree.
 ROOT = "/usv_drake"
@@ -26,7 +34,7 @@ ROOT = "/usv_drake"
 POINT_OBSTACLE_RADIUS = 0.08
 
 # Heights (m) that keep flat things stacked in a fixed order when seen from above.
-_DISC_Z, _TRAIL_Z, _EDGE_Z, _HULL_Z = 0.0, 0.01, 0.12, 0.05
+_GRID_Z, _DISC_Z, _TRAIL_Z, _EDGE_Z, _HULL_Z = -0.02, 0.0, 0.01, 0.12, 0.05
 
 
 @dataclass
@@ -41,12 +49,15 @@ class VisualizerOptions:
         trail_chunk_steps: Trails are drawn in pieces of this many steps; in a replay a
             piece appears once the vessel has sailed it, so a trail lags the hull by at
             most this many steps.
+        grid: Draw a metre grid at a round spacing under the scene
+            (``usv_drake.systems.view_guides``).
     """
 
     top_down: bool = True
     detection_discs: bool = True
     trails: bool = True
     trail_chunk_steps: int = 5
+    grid: bool = True
 
 
 @dataclass
@@ -167,6 +178,8 @@ class FleetVisualizer(LeafSystem):
         self._trail: dict[int, np.ndarray] = {}
         self._shown_chunks: set[tuple[int, int]] = set()
         self._edge_visible: dict[tuple[int, int], bool] = {}
+        self._last_step = 0
+        self.grid = grid_over(*self._area()) if self.options.grid else None
         self.fleet_state_port = self.DeclareVectorInputPort("fleet_state", STATE_SIZE * self._count)
         self.DeclarePeriodicPublishEvent(spec.time_step, 0.0, self._publish)
         self.DeclareForcedPublishEvent(self._publish)
@@ -216,6 +229,9 @@ class FleetVisualizer(LeafSystem):
                 MeshcatCone(head_length, 0.4 * head_length, 0.4 * head_length),
                 _rgba(EDGE_COLOR, 0.9),
             )
+        if self.grid is not None:
+            starts, ends = self.grid.segments(_GRID_Z)
+            meshcat.SetLineSegments(f"{ROOT}/grid", starts, ends, 1.0, _rgba(GRID_COLOR))
         if self.options.top_down:
             self._frame_top_down()
         else:
@@ -254,6 +270,30 @@ class FleetVisualizer(LeafSystem):
         # Seen from above, the default side lights leave the hulls' tops dark: light evenly.
         self.meshcat.SetProperty("/Lights/AmbientLight/<object>", "intensity", 2.5)
 
+    def legend(self) -> list[LegendEntry]:
+        """Every glyph this view draws, and what it means."""
+        spec = self.spec
+        return legend_entries(
+            spec.names,
+            self._colors,
+            spec.leader,
+            spec.detection_range if self.options.detection_discs else None,
+            spec.influence_range,
+            spec.goal_tolerance,
+            links=bool(spec.edges),
+            trails=self.options.trails,
+        )
+
+    def replay_html(self) -> str:
+        """The recorded run as one self-contained page, with its legend, clock and controls.
+
+        Meshcat's ``StaticHtml()`` with the overlay of ``usv_drake.systems.view_guides``:
+        call it after the run (``PublishRecording`` done).
+        """
+        duration = self._last_step * self.spec.time_step
+        overlay = overlay_html(self.legend(), self.grid, duration)
+        return with_overlay(self.meshcat.StaticHtml(), overlay)
+
     def _edge_path(self, sender: int, receiver: int) -> str:
         names = self.spec.names
         return f"{ROOT}/edges/{names[sender]}_to_{names[receiver]}"
@@ -267,6 +307,7 @@ class FleetVisualizer(LeafSystem):
             # simulation's monitor reports it, naming the vessel, after this publish.
             return EventStatus.Succeeded()
         step = round(context.get_time() / self.spec.time_step)
+        self._last_step = step
         time = self._recording_time(step)
         meshcat = self.meshcat
         for i, name in enumerate(self.spec.names):
