@@ -36,10 +36,11 @@ format: $(STAMP)
 diagrams: $(STAMP)
 	$(BIN)/usv-drake diagrams --out diagrams --force
 
-# Regenerates docs/scenario_reference.md from the schema's docstrings (a test fails when it
-# is stale).
+# Regenerates docs/scenario_reference.md from the schema's docstrings and docs/metrics.md
+# from the metrics and their registry (a test fails when either is stale).
 docs: $(STAMP)
 	$(BIN)/python tools/scenario_reference.py
+	$(BIN)/python tools/metrics_reference.py
 
 bench: $(STAMP)
 	$(BIN)/usv-drake bench speed

@@ -6,12 +6,16 @@ A column is one number (or flag) per run, read from its :class:`RunMetrics`. Swe
 registered below exactly as a user's would be::
 
     register_column(Column("peak_speed", "peak v m/s", lambda m: m["peak_speed"], digits=2))
+
+A metric registered with :func:`usv_drake.register_metric` is a column too, by its name,
+without registering one (its heading is its name, its floats get three decimals in text
+tables): :func:`columns` and :func:`available_columns` include every registered metric.
 """
 
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 
-from usv_drake.analysis.metrics import RunMetrics
+from usv_drake.analysis.metrics import METRICS, RunMetrics
 
 #: What a column holds for one run.
 Cell = bool | int | float | str | None
@@ -64,16 +68,33 @@ def register_column(column: Column) -> Column:
     return column
 
 
+def column_named(name: str) -> Column | None:
+    """The column of this name: a registered column, or a registered metric's; else ``None``."""
+    if name in COLUMNS:
+        return COLUMNS[name]
+    if name in METRICS:
+        return Column(name, name, lambda m: m[name])
+    return None
+
+
+def available_columns() -> list[str]:
+    """Every column name: the registered columns, then the registered metrics without one."""
+    return [*COLUMNS, *(name for name in METRICS if name not in COLUMNS)]
+
+
 def columns(names: Iterable[str]) -> tuple[Column, ...]:
-    """The registered columns of these names, in the order given.
+    """The columns of these names (:func:`column_named`), in the order given.
 
     Raises:
         KeyError: Naming an unknown column and the known ones.
     """
-    try:
-        return tuple(COLUMNS[name] for name in names)
-    except KeyError as error:
-        raise KeyError(f"no column {error.args[0]!r}; known: {', '.join(COLUMNS)}") from None
+    found = []
+    for name in names:
+        column = column_named(name)
+        if column is None:
+            raise KeyError(f"no column {name!r}; known: {', '.join(available_columns())}")
+        found.append(column)
+    return tuple(found)
 
 
 def csv_cell(value: Cell) -> str:

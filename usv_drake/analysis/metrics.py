@@ -78,7 +78,9 @@ class RunMetrics(Mapping):
     Attributes:
         steps: Control steps run.
         duration: Time of the last state.
-        arrived: Whether the leader came within the goal tolerance.
+        arrived: Whether the leader came within the goal tolerance of the goal (the stop
+            rule of ``stop_at_goal``); the followers may still be on their way, see
+            ``fleet_arrived``.
         arrival_step: The first step it was (``None`` when never).
         arrival_time: The time of that step.
         leader: The leader's name.
@@ -91,7 +93,9 @@ class RunMetrics(Mapping):
             no obstacles).
         path_length: Distance sailed by each vessel.
         escape_steps: Steps whose computation used the leader's escape.
-        fleet_arrived: Whether every vessel came within the tolerance of its goal slot.
+        fleet_arrived: Whether every vessel, at one step, came within the goal tolerance
+            of its own slot at the goal ``g + δ_i`` (the leader's slot is the goal). A run
+            that stops when the leader arrives usually ends before this.
         fleet_arrival_step: The first step they all were.
         fleet_arrival_time: The time of that step.
         hull_radius: The hull radius the collisions were counted with.
@@ -201,10 +205,12 @@ class Metric:
         name: Its key in ``metrics.json`` and in ``result.metrics``.
         compute: Its value from a finished run (a :class:`RunRecord`, such as a
             ``SimulationResult``): plain JSON data; NumPy scalars and arrays are converted.
+        description: What it means, with its unit (docs/metrics.md lists it).
     """
 
     name: str
     compute: Callable[[RunRecord], Json]
+    description: str = ""
 
 
 #: The registered metrics, by name, in registration order (computed in that order).
@@ -313,10 +319,27 @@ def _path_ratio(result: RunRecord) -> float | None:
     )
 
 
-#: When every follower first sits within the goal tolerance of its slot (s; ``None``: never).
-register_metric(Metric("assembly_time", _assembly_time))
-#: The worst follower's RMS formation error from then on: the formation's keeping, without
-#: the initial assembly (m; ``None`` when it never assembles).
-register_metric(Metric("assembled_rms_formation_error", _assembled_rms))
-#: The fleet's mean path length over the straight line from start to goal slot.
-register_metric(Metric("path_ratio", _path_ratio))
+register_metric(
+    Metric(
+        "assembly_time",
+        _assembly_time,
+        "When every follower first sits within the goal tolerance of its formation slot "
+        "p_L + δ_i (s; null: never).",
+    )
+)
+register_metric(
+    Metric(
+        "assembled_rms_formation_error",
+        _assembled_rms,
+        "The worst follower's RMS formation error from the assembly on: how well the "
+        "formation is kept, without its initial assembly (m; null when it never assembles).",
+    )
+)
+register_metric(
+    Metric(
+        "path_ratio",
+        _path_ratio,
+        "The vessels' mean path length over the straight line from their start to their "
+        "slot at the goal (1 is a straight path; null when a line has no length).",
+    )
+)

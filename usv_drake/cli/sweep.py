@@ -43,6 +43,12 @@ def add_command(commands) -> None:
         help="run every run alone (by default runs that can share a batch run side by side; "
         "the rows are the same)",
     )
+    sweep.add_argument(
+        "--columns",
+        metavar="NAME,NAME",
+        help="the metric columns of the CSV, comma-separated (default: the sweep file's "
+        "columns, or the standard ones); any registered column or metric: see docs/scale.md",
+    )
     sweep.add_argument("--no-progress", action="store_true", help="no progress bar")
     sweep.set_defaults(handler=sweep_command)
 
@@ -52,13 +58,14 @@ def sweep_command(args: argparse.Namespace) -> int:
     check_path("--out", args.out)
     check_at_least("--workers", args.workers)
     check_at_least("--runs-per-worker", args.runs_per_worker)
-    sweep = load_sweep(args.sweep)
+    chosen = None if args.columns is None else [n.strip() for n in args.columns.split(",")]
+    sweep = load_sweep(args.sweep, chosen)
     out = args.out or Path("out") / f"{args.sweep.stem}.csv"
     with appended_file(out) as (path, existed):
         if existed and path.samefile(args.sweep):
             raise InputError("--out", [Problem(str(out), "is the sweep file itself")])
         if existed and args.force:
-            if not is_sweep_csv(path):
+            if not is_sweep_csv(path, sweep.metric_columns):
                 raise InputError(
                     "--out",
                     [Problem(str(out), "is not a sweep CSV; --force replaces only those")],

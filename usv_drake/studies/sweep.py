@@ -47,7 +47,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from usv_drake.analysis.columns import columns
+from usv_drake.analysis.columns import available_columns, column_named, columns
 from usv_drake.analysis.metrics import RunMetrics
 from usv_drake.errors import InputError, Problem
 from usv_drake.outputs.files import write_atomically
@@ -65,14 +65,17 @@ from usv_drake.wiring.batched import batch_key
 #: The columns every sweep CSV starts with; the varied parameters follow, then METRIC_COLUMNS.
 LEAD_COLUMNS = ("run", "status", "error")
 
-#: One number (or flag) per run, summarising its metrics (names of
-#: :data:`usv_drake.analysis.columns.COLUMNS`).
+#: The metric columns of a sweep CSV unless its file's ``columns`` (or ``--columns``) says
+#: otherwise: one number (or flag) per run, summarising its metrics (names of
+#: :func:`usv_drake.analysis.columns.available_columns`).
 METRIC_COLUMNS = (
     "vessels",
     "steps",
     "arrived",
     "arrival_step",
     "arrival_time",
+    "fleet_arrived",
+    "fleet_arrival_time",
     "final_leader_x",
     "final_leader_y",
     "worst_final_formation_error",
@@ -80,7 +83,9 @@ METRIC_COLUMNS = (
     "mean_rms_formation_error",
     "min_separation",
     "min_clearance",
+    "collisions",
     "escapes",
+    "path_ratio",
 )
 
 DISTRIBUTIONS = ("uniform", "integers", "choice")
@@ -102,6 +107,8 @@ class RunSpec:
         scenario_text: The base scenario's YAML.
         source: Where the base scenario came from, for messages.
         overrides: Every ``key.path=value`` applied, the sweep's ``set`` first.
+        columns: The metric columns of its row (names of
+            :func:`usv_drake.analysis.columns.available_columns`).
     """
 
     run: int
@@ -109,6 +116,7 @@ class RunSpec:
     scenario_text: str
     source: str
     overrides: tuple[str, ...]
+    columns: tuple[str, ...] = METRIC_COLUMNS
 
 
 @dataclass(frozen=True)
@@ -120,24 +128,29 @@ class Sweep:
         base: The base scenario file.
         parameters: The varied keys, in column order.
         runs: Every run.
+        metric_columns: The metric columns, after the parameters (the file's ``columns``,
+            or :data:`METRIC_COLUMNS`).
     """
 
     path: Path
     base: Path
     parameters: tuple[str, ...]
     runs: tuple[RunSpec, ...]
+    metric_columns: tuple[str, ...] = METRIC_COLUMNS
 
     @property
     def columns(self) -> tuple[str, ...]:
         """The CSV header."""
-        return (*LEAD_COLUMNS, *self.parameters, *METRIC_COLUMNS)
+        return (*LEAD_COLUMNS, *self.parameters, *self.metric_columns)
 
 
-def load_sweep(path: str | Path) -> Sweep:
+def load_sweep(path: str | Path, metric_columns: list[str] | None = None) -> Sweep:
     """Reads and checks a sweep file and lists its runs.
 
     Args:
         path: The sweep YAML.
+        metric_columns: The metric columns of the CSV, instead of the file's ``columns``
+            (``--columns``); ``None`` keeps the file's, or :data:`METRIC_COLUMNS`.
 
     Returns:
         The sweep.
@@ -152,9 +165,10 @@ def load_sweep(path: str | Path) -> Sweep:
     if not isinstance(document, dict):
         raise InputError(source, [Problem("", "must be a mapping with base, grid, random")])
     problems: list[Problem] = []
-    unknown = sorted(set(document) - {"base", "set", "grid", "random"})
+    unknown = sorted(set(document) - {"base", "set", "grid", "random", "columns"})
     for key in unknown:
-        problems.append(Problem(key, "is not a sweep key (base, set, grid, random)"))
+        problems.append(Problem(key, "is not a sweep key (base, set, grid, random, columns)"))
+    chosen = _metric_columns(document.get("columns"), metric_columns, problems)
     base_name = document.get("base")
     base = None
     if not isinstance(base_name, str) or not base_name:
@@ -199,8 +213,36 @@ def load_sweep(path: str | Path) -> Sweep:
     for run, (point, sample) in enumerate(itertools.product(grid, samples)):
         values = {**point, **sample}
         overrides = (*fixed, *(f"{key}={value}" for key, value in values.items()))
-        runs.append(RunSpec(run, values, text, str(base), overrides))
-    return Sweep(path=path, base=base, parameters=parameters, runs=tuple(runs))
+        runs.append(RunSpec(run, values, text, str(base), overrides, chosen))
+    return Sweep(
+        path=path, base=base, parameters=parameters, runs=tuple(runs), metric_columns=chosen
+    )
+
+
+def _metric_columns(
+    listed: object, given: list[str] | None, problems: list[Problem]
+) -> tuple[str, ...]:
+    """The metric columns a sweep writes: ``--columns``, else the file's, else the default.
+
+    Every name must be a registered column or metric; a problem is added for each that is
+    not (``--columns`` or ``columns[k]``).
+    """
+    key = "--columns" if given is not None else "columns"
+    names = given if given is not None else listed
+    if names is None:
+        return METRIC_COLUMNS
+    if not isinstance(names, list) or not names or not all(isinstance(n, str) for n in names):
+        problems.append(Problem(key, "must be a list of column names"))
+        return METRIC_COLUMNS
+    known = available_columns()
+    for k, name in enumerate(names):
+        if column_named(name) is None:
+            where = key if given is not None else f"columns[{k}]"
+            problems.append(Problem(where, f"{name!r} is no column; known: {', '.join(known)}"))
+        elif names.index(name) != k:
+            where = key if given is not None else f"columns[{k}]"
+            problems.append(Problem(where, f"{name!r} is listed twice"))
+    return tuple(names)
 
 
 def _axis_values(document: dict) -> Iterator[tuple[str, str, str]]:
@@ -372,7 +414,7 @@ def run_batch(specs: list[RunSpec]) -> list[dict[str, str]]:
 
 def _row(spec: RunSpec, metrics: RunMetrics) -> dict[str, str]:
     row = {"run": str(spec.run), "status": "ok", "error": "", **spec.values}
-    row.update({column.name: column.csv(metrics) for column in columns(METRIC_COLUMNS)})
+    row.update({column.name: column.csv(metrics) for column in columns(spec.columns)})
     return row
 
 
@@ -479,8 +521,11 @@ def finished_rows(csv_path: Path, sweep: Sweep) -> dict[int, dict[str, str]]:
     return finished
 
 
-def is_sweep_csv(path: Path) -> bool:
-    """Whether ``path`` is a CSV a sweep wrote (its header: run, status, error, ..., metrics)."""
+def is_sweep_csv(path: Path, metric_columns: tuple[str, ...] = METRIC_COLUMNS) -> bool:
+    """Whether ``path`` is a CSV a sweep wrote (its header: run, status, error, ..., metrics).
+
+    ``metric_columns``: the metric columns its header ends in.
+    """
     try:
         with open(path, "rb") as stream:
             first = stream.readline(1 << 16)
@@ -490,11 +535,11 @@ def is_sweep_csv(path: Path) -> bool:
         header = tuple(first.decode("utf-8").rstrip("\n").split(","))
     except UnicodeDecodeError:
         return False
-    lead, metrics = len(LEAD_COLUMNS), len(METRIC_COLUMNS)
+    lead, metrics = len(LEAD_COLUMNS), len(metric_columns)
     return (
         first.endswith(b"\n")
         and header[:lead] == LEAD_COLUMNS
-        and header[len(header) - metrics :] == METRIC_COLUMNS
+        and header[len(header) - metrics :] == tuple(metric_columns)
     )
 
 
