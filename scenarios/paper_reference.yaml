@@ -1,4 +1,4 @@
-# The reference program of the paper (ALGORITHM.md §2), reproduced to floating-point
+# The reference program of the paper (docs/method.md §9), reproduced to floating-point
 # precision: six vessels, vessel 6 leads, point obstacles, traditional repulsion with
 # k = 1 and rho0 = R, and the random-kick escape seeded as the original (MT19937, 5489).
 name: paper_reference

@@ -1,7 +1,7 @@
-"""An independent, straight-line transcription of ALGORITHM.md §2 (the test oracle).
+"""A straight-line transcription of the reference program, docs/method.md §9 (the oracle).
 
 It shares no code with usv_drake on purpose: the project's Drake diagram must agree with it
-at every step, and both must match the checkpoints printed in ALGORITHM.md.
+at every step, and both must match the checkpoints the reference program prints.
 """
 
 import math
@@ -73,7 +73,7 @@ def run(
         return math.sqrt(x * x + y * y)
 
     def repulse(p, points):
-        # ALGORITHM.md: Σ (1/d - 1/R) / d³ · (p - q), term by term, with d³ = d·d·d (numpy's
+        # docs/method.md §9: Σ (1/d - 1/R) / d³ · (p - q), term by term, with d³ = d·d·d (numpy's
         # ** 3 is pow, which rounds differently in scalar and array code).
         fx = fy = 0.0
         for qx, qy in points:

@@ -56,7 +56,7 @@ def test_every_law_broadcasts_over_a_fleet_with_padding_masks(law):
 
 
 def test_improved_law_with_exponent_zero_is_the_traditional_law():
-    # Equal to rounding only: the traditional law is evaluated in ALGORITHM.md's order.
+    # Equal to rounding only: the traditional law is evaluated in the reference program's order.
     for point in map(np.array, POINTS):
         np.testing.assert_allclose(
             improved_repulsion(point, OBSTACLES, GOAL, 1.0, 1.0, 0.0, 3.0),

@@ -174,7 +174,7 @@ def test_narrow_passage_and_cluttered_field_are_crossed_without_collision():
     reason="usv_5 stays trapped 9 m from its slot in the 1.8 m gap between the obstacles at "
     "(6.63, 4.38) and (6.01, 6.97), 0.97 and 0.98 m from both (inside the 1 m range), and the "
     "tangent escape does not free it. The fleet crossed before the consensus sum and sat() "
-    "were evaluated in ALGORITHM.md's order: which follower gets trapped is decided by ulps.",
+    "were evaluated in the reference program's order: ulps decide which follower is trapped.",
 )
 def test_the_whole_fleet_crosses_the_cluttered_field():
     assert run("cluttered").metrics["fleet_arrived"]

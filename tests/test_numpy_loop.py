@@ -1,4 +1,4 @@
-"""The speed baseline computes what the diagram computes: ALGORITHM.md §2, to rounding."""
+"""The speed baseline computes what the diagram does: docs/method.md §9, to rounding."""
 
 import dataclasses
 
@@ -51,5 +51,5 @@ def test_a_scenario_outside_section_2_is_refused_naming_the_key(reference_scenar
         reference_scenario,
         **{section: dataclasses.replace(getattr(reference_scenario, section), **values)},
     )
-    with pytest.raises(InputError, match=rf"paper_reference: {key}: .*ALGORITHM\.md §2"):
+    with pytest.raises(InputError, match=rf"paper_reference: {key}: .*docs/method\.md §9"):
         run_numpy_loop(changed, steps=1)

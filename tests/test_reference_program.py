@@ -1,4 +1,7 @@
-"""Simulator-based regression: the Drake diagram reproduces ALGORITHM.md §2 exactly."""
+"""Simulator-based regression: the diagram reproduces the reference program exactly.
+
+The program is docs/method.md §9.
+"""
 
 import json
 import math
@@ -12,7 +15,7 @@ from usv_drake.scenario.loading import scenario_from_yaml
 
 from . import reference_program
 
-# Positions after k steps, rounded to 1e-6 as printed in ALGORITHM.md: leader (usv_6),
+# Positions after k steps, rounded to 1e-6 as the reference program prints them: leader (usv_6),
 # follower 1 (usv_1), follower 3 (usv_3).
 CHECKPOINTS = {
     1: [(-2.495, -2.995), (-4.0, -1.5), (-5.995, -2.405)],
@@ -239,7 +242,7 @@ def test_variants_cover_what_they_claim():
 
 
 def test_the_laws_round_as_the_specification_writes_them():
-    # Term by term in plain floats, ALGORITHM.md's order: the fleet-shaped (vectorised)
+    # Term by term in plain floats, the reference program's order: the fleet-shaped (vectorised)
     # and the one-vessel calls must give these exact bits.
     rng = np.random.default_rng(3)
     positions = rng.uniform(-1, 1, (40, 2))

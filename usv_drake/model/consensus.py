@@ -32,7 +32,7 @@ def saturate(vector: np.ndarray, max_length: float) -> np.ndarray:
     Returns:
         ``min(|s|, max_length) * s / |s|``, same shape.
     """
-    # Evaluated as ALGORITHM.md writes it, (min(|s|, d) · s) / |s| with |s| = √(x·x + y·y),
+    # Evaluated as docs/method.md §5 writes it, (min(|s|, d) · s) / |s| with |s| = √(x·x + y·y),
     # so that it rounds as the reference program does (a short vector comes back within an
     # ulp of itself, not necessarily equal); the zero vector stays zero.
     x, y = vector[..., 0:1], vector[..., 1:2]
@@ -65,7 +65,7 @@ def consensus_term(
     """
     errors = (neighbour_positions - position[..., None, :]) - relative_offsets
     terms = (weights * edge_weight(errors))[..., None] * errors
-    # Summed one neighbour at a time, in order, as ALGORITHM.md's Σ and the reference
+    # Summed one neighbour at a time, in order, as docs/method.md §4's Σ and the reference
     # program do: a matrix product may fuse or reorder the additions and round otherwise.
     total = np.zeros(np.broadcast_shapes(position.shape, terms.shape[:-2] + (2,)))
     for j in range(terms.shape[-2]):

@@ -60,7 +60,7 @@ def traditional_repulsion(
     ``ρ`` is the distance to the obstacle's surface (its centre for a point obstacle). With
     ``k = 1`` and ``ρ₀ = R`` this is the reference program's ``repulse``.
 
-    It is evaluated in the order ALGORITHM.md writes it, ``(1/d - 1/R) / d³ · (p - q)``,
+    It is evaluated in the order docs/method.md §9 writes it, ``(1/d - 1/R) / d³ · (p - q)``,
     generalised to a radius as ``k ((1/ρ - 1/ρ₀) / (ρ·ρ·d)) · (p - q)`` with ``d = |p - q|``
     (for a point ``ρ = d``). Only IEEE operations that round the same everywhere are used
     (``d = √(Δx·Δx + Δy·Δy)``, ``d³ = d·d·d``; no hypot, pow or dot, whose results

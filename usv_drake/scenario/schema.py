@@ -2,7 +2,7 @@
 
 A scenario says everything a run needs: the fleet, the communication graph, the goal, the
 obstacles, the gains and limits, sensing, avoidance, escape, communication and timing.
-Every field has the reference program's value as its default (ALGORITHM.md §2), and
+Every field has the reference program's value as its default (docs/method.md §9), and
 declares the values it accepts in its metadata (``usv_drake.model.constraints``): the
 document check and validation both read them there.
 """
@@ -119,7 +119,7 @@ class ObstacleConfig:
 
 @dataclass
 class Gains:
-    """Controller gains (ALGORITHM.md §2).
+    """Controller gains (docs/method.md §1).
 
     Attributes:
         goal: ``K_N``, leader attraction toward the goal (1/s).

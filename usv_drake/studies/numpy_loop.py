@@ -1,12 +1,15 @@
-"""The plain NumPy loop of ALGORITHM.md §2: the baseline the per-vessel diagram is timed against.
+"""The reference program as a plain NumPy loop: the baseline the diagram is timed against.
+
+The program is docs/method.md §9.
 
 It is the program a user would write without Drake: one loop over the steps, and inside it a
 loop over the vessels on 2-vectors, in the style of the test suite's independent
 transcription. It calls nothing in ``usv_drake.model`` on purpose: a baseline that shared the
 package's functions would speed up with them. It reads its numbers from a scenario, and only
-from scenarios that §2 describes (kinematic vessels, point obstacles, the traditional law with
-``k = 1`` and ``ρ₀ = R``, followers that see every vessel, a one-step delay, unlimited range);
-on those it computes the trajectory the diagram computes, to rounding.
+from scenarios that the reference program describes (kinematic vessels, point obstacles,
+the traditional law with ``k = 1`` and ``ρ₀ = R``, followers that see every vessel, a
+one-step delay, unlimited range); on those it computes the trajectory the diagram
+computes, to rounding.
 """
 
 from typing import NamedTuple
@@ -30,19 +33,19 @@ class NumpyLoopResult(NamedTuple):
 
 
 def reference_problems(scenario: Scenario) -> list[Problem]:
-    """What in a scenario the loop of ALGORITHM.md §2 cannot compute (empty: it can).
+    """What in a scenario the reference program's loop cannot compute (empty: it can).
 
     Args:
         scenario: A validated scenario.
 
     Returns:
-        One problem per key whose value §2 does not describe.
+        One problem per key whose value the reference program does not describe.
     """
     problems = []
 
     def require(ok: bool, key: str, message: str) -> None:
         if not ok:
-            problems.append(Problem(key, f"{message} (the NumPy loop of ALGORITHM.md §2)"))
+            problems.append(Problem(key, f"{message} (the NumPy loop of docs/method.md §9)"))
 
     require(scenario.plant == "kinematic", "plant", "must be kinematic")
     require(scenario.avoidance.law == "traditional", "avoidance.law", "must be traditional")
@@ -68,10 +71,11 @@ def reference_problems(scenario: Scenario) -> list[Problem]:
 def run_numpy_loop(
     scenario: Scenario, steps: int | None = None, stop_at_goal: bool | None = None
 ) -> NumpyLoopResult:
-    """Runs ALGORITHM.md §2 on a scenario as one plain loop over the vessels' 2-vectors.
+    """Runs the reference program on a scenario as one plain loop over the vessels' 2-vectors.
 
     Args:
-        scenario: A validated scenario that §2 describes (see :func:`reference_problems`).
+        scenario: A validated scenario the reference program describes
+            (see :func:`reference_problems`).
         steps: Number of steps at most; ``None`` takes the scenario's.
         stop_at_goal: End when the leader is within the goal tolerance; ``None`` takes the
             scenario's.
@@ -80,7 +84,7 @@ def run_numpy_loop(
         The states at every step and the escape steps.
 
     Raises:
-        InputError: When the scenario is not one that §2 describes.
+        InputError: When the scenario is not one that the reference program describes.
     """
     problems = reference_problems(scenario)
     if problems:

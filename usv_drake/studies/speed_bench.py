@@ -161,7 +161,7 @@ def versus_numpy_report(scenario: Scenario, steps: int = 1000, pairs: int = 7) -
     pairs of loop time / diagram time. One short untimed pair warms both up first.
 
     Args:
-        scenario: A scenario that ALGORITHM.md §2 describes (the loop refuses others),
+        scenario: A scenario the reference program describes (the loop refuses others),
             built in per-vessel mode whatever its ``fleet_mode``.
         steps: Control steps per run.
         pairs: Number of timed pairs; medians are reported.

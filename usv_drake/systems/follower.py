@@ -25,7 +25,7 @@ from usv_drake.systems.sensor import DETECTION_SIZE, unpack_detections
 
 @dataclass(frozen=True)
 class FollowerParams:
-    """What a follower's law needs (ALGORITHM.md §2, step 2).
+    """What a follower's law needs (docs/method.md §4).
 
     Attributes:
         offset: This follower's formation offset ``δ_i`` (m).

@@ -17,7 +17,7 @@ from usv_drake.systems.sensor import DETECTION_SIZE, unpack_detections
 
 @dataclass(frozen=True)
 class LeaderParams:
-    """What the leader's law needs (ALGORITHM.md §2, step 1).
+    """What the leader's law needs (docs/method.md §3).
 
     Attributes:
         goal: Goal position (m).

@@ -222,7 +222,7 @@ class FleetCommLink(LeafSystem):
 
 @dataclass(frozen=True)
 class FleetFollowerParams:
-    """What the followers' law needs, for all of them (ALGORITHM.md §2, step 2).
+    """What the followers' law needs, for all of them (docs/method.md §4).
 
     Attributes:
         leader: Index of the leader (its row of the command comes from its own controller);
