@@ -2,6 +2,7 @@
 
 import csv
 import io
+import json
 import re
 
 import numpy as np
@@ -214,7 +215,11 @@ def test_compare_prints_the_table_and_writes_the_figure(tmp_path):
     assert rows["traditional + none"][0] == "no" and rows["improved + tangent"][0] == "yes"
     assert rows["improved + tangent"][2] == "0"  # collisions
     assert (out / "compare.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert (out / "compare.txt").read_text().splitlines()[2:] == lines[-6:-2]
+    assert (out / "compare.txt").read_text().splitlines()[2:] == [
+        row for row in lines if " + " in row
+    ]
+    record = json.loads((out / "run.json").read_text())
+    assert record["run"]["variants"] == list(rows) and record["command"][1] == "compare"
 
 
 def test_compare_batches_the_variants_that_can_share_one_and_prints_the_same_table(
@@ -281,6 +286,9 @@ def test_bench_avoidance_writes_csv_markdown_and_figures(tmp_path):
     assert markdown.count("\n| ") == 2 * (1 + 4)
     assert "| sensor_weighted + tangent | " in markdown
     assert (out / "success.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    record = json.loads((out / "run.json").read_text())
+    assert record["run"]["families"] == ["corridor", "crossing"]
+    assert record["scenario"]["name"] == "paper"
     failures = sorted(p.name for p in out.glob("failure_*.png"))
     failed = [r for r in rows if r["success"] == "false"]
     assert len(failures) == len({r["family"] for r in failed})

@@ -102,3 +102,25 @@ def test_the_checker_catches_a_reference_to_a_missing_file(tmp_path):
     assert [m.group("target") for m in LINK.finditer(prose(page))] == ["../nowhere.md"]
     assert slug("9. The reference program") == "9-the-reference-program"
     assert slug("`arrived` and `fleet_arrived`") == "arrived-and-fleet_arrived"
+
+
+def documented_imports():
+    """Every ``from usv_drake… import …`` of a Python code block in the README and docs/."""
+    for page in PAGES:
+        text = page.read_text(encoding="utf-8")
+        for block in re.findall(r"```python\n(.*?)```", text, re.S):
+            for match in re.finditer(r"^from (usv_drake[\w.]*) import ([^\n(]+)$", block, re.M):
+                names = [n.strip().split(" as ")[0] for n in match.group(2).split(",")]
+                yield page, match.group(1), [n for n in names if n]
+
+
+def test_every_documented_import_exists():
+    import importlib
+
+    imports = list(documented_imports())
+    assert len(imports) >= 5
+    missing = []
+    for page, module_name, names in imports:
+        module = importlib.import_module(module_name)
+        missing += [f"{page.name}: {module_name}.{n}" for n in names if not hasattr(module, n)]
+    assert missing == []

@@ -194,11 +194,32 @@ def test_compare_plants_command(tmp_path):
     assert runs["kinematic"]["path_length"] != runs["otter"]["path_length"]
 
 
-def test_compare_plants_refuses_a_current_for_the_kinematic_plant(capsys):
+def test_compare_plants_under_a_current_gives_each_plant_what_it_supports(tmp_path, capsys):
+    import json
+
     from usv_drake.cli import main
 
+    summary = tmp_path / "plants.json"
     status = main(
-        ["compare-plants", str(OTTER), "--set", "environment.current.speed=0.2", "--set", "steps=5"]
+        [
+            "compare-plants",
+            str(OTTER),
+            "--set",
+            "environment.current.speed=0.2",
+            "--set",
+            "environment.wind.speed=3",
+            "--set",
+            "steps=5",
+            "--json",
+            str(summary),
+        ]
     )
-    assert status == 2
-    assert "environment: current and wind act on the otter plant only" in capsys.readouterr().err
+    assert status == 0
+    table = capsys.readouterr().out
+    header, _, kinematic, otter = table.splitlines()[:4]
+    assert header.split()[-1] == "sea"
+    wind = "current 0.2 m/s → 0°, wind 3 m/s → 0°"
+    assert kinematic.endswith(f"calm ({wind} not modelled by kinematic)")
+    assert otter.endswith(wind)
+    runs = json.loads(summary.read_text())
+    assert runs["otter"]["sea"] == wind and runs["kinematic"]["sea"].startswith("calm (")

@@ -52,6 +52,17 @@ def followers_legend_entry(axes, result: SimulationResult) -> None:
         axes.plot([], [], "--", color="0.5", label=f"followers ({count})")
 
 
+def legend_beside(axes, **options) -> None:
+    """The axes' legend outside them, to their right, where it covers no data."""
+    axes.legend(
+        loc="upper left",
+        bbox_to_anchor=(1.02, 1.0),
+        borderaxespad=0.0,
+        fontsize="small",
+        **options,
+    )
+
+
 def draw_obstacles(
     axes, result: SimulationResult, label: bool = True, step: int | None = None
 ) -> None:
@@ -148,7 +159,7 @@ def figure_trajectories(result: SimulationResult) -> Figure:
     Returns:
         The figure.
     """
-    figure = Figure(figsize=(7.5, 6.5), layout="constrained")
+    figure = Figure(figsize=(9.0, 6.5), layout="constrained")
     axes = figure.add_subplot()
     colors = _colors(result)
     positions = result.positions
@@ -169,7 +180,7 @@ def figure_trajectories(result: SimulationResult) -> Figure:
     axes.plot([], [], "o", color="black", fillstyle="none", label="start")
     axes.plot([], [], "s", color="black", fillstyle="none", label="end")
     _plane_axes(axes, f"{result.scenario.name or 'run'}: trajectories ({result.t[-1]:.1f} s)")
-    axes.legend(loc="upper left", fontsize="small")
+    legend_beside(axes)
     return figure
 
 
@@ -187,7 +198,7 @@ def figure_arrival(result: SimulationResult) -> Figure:
         The figure.
     """
     step = _arrival_step(result)
-    figure = Figure(figsize=(7.5, 6.5), layout="constrained")
+    figure = Figure(figsize=(9.0, 6.5), layout="constrained")
     axes = figure.add_subplot()
     colors = _colors(result)
     states = result.states[step]
@@ -241,7 +252,7 @@ def figure_arrival(result: SimulationResult) -> Figure:
     draw_obstacles(axes, result, step=step)
     when = "arrival" if result.metrics.arrival_step is not None else "end of run"
     _plane_axes(axes, f"Fleet at {when}: step {step}, t = {result.t[step]:.1f} s")
-    axes.legend(loc="upper left", fontsize="small")
+    legend_beside(axes)
     return figure
 
 
@@ -256,7 +267,7 @@ def figure_formation_error(result: SimulationResult) -> Figure:
     """
     errors = result.formation_errors()
     norms = np.linalg.norm(errors, axis=-1)
-    figure = Figure(figsize=(8.0, 7.5), layout="constrained")
+    figure = Figure(figsize=(9.5, 7.5), layout="constrained")
     panels = figure.subplots(3, 1, sharex=True)
     colors = _colors(result)
     followers = [i for i in range(len(result.names)) if i != result.leader]
@@ -283,8 +294,9 @@ def figure_formation_error(result: SimulationResult) -> Figure:
     panels[-1].set_xlabel("time (s)")
     if followers:
         followers_legend_entry(panels[0], result)
-        named = len(followers) if _names_in_legend(result) else 1
-        panels[0].legend(loc="upper right", fontsize="small", ncols=min(named, 5))
+        # Beside the panels, not over them: a large error (an Otter follower's 27 m
+        # peak) would run under a legend drawn inside.
+        legend_beside(panels[0])
     else:
         panels[0].text(0.5, 0.5, "no followers", transform=panels[0].transAxes, ha="center")
     return figure
@@ -369,7 +381,10 @@ def figure_potential(result: SimulationResult, resolution: int = 241) -> Figure:
     axes.set_ylim(low[1], high[1])
     law = result.scenario.avoidance.law
     _plane_axes(axes, f"Leader's potential field ({law} repulsion) and path", "box")
-    axes.legend(loc="upper left", fontsize="small")
+    # Below the map (the colour bar takes its right side), where it covers no data.
+    figure.legend(
+        *axes.get_legend_handles_labels(), loc="outside lower center", fontsize="small", ncols=3
+    )
     return figure
 
 
@@ -388,7 +403,7 @@ def figure_separation(result: SimulationResult) -> Figure:
     radius = result.scenario.hull_radius
     separation = min_separation(result.positions)
     clearance = min_clearance(result.positions, result.obstacles_over_time)
-    figure = Figure(figsize=(8.0, 5.5), layout="constrained")
+    figure = Figure(figsize=(9.5, 5.5), layout="constrained")
     top, bottom = figure.subplots(2, 1, sharex=True)
     if len(result.names) > 1:
         top.plot(result.t, separation, color="black", label="min separation", gid="min_separation")
@@ -409,7 +424,8 @@ def figure_separation(result: SimulationResult) -> Figure:
     for axes in (top, bottom):
         axes.set_ylim(bottom=0.0)
         axes.grid(True, alpha=0.3)
-        axes.legend(loc="best", fontsize="small")
+        if axes.get_legend_handles_labels()[0]:
+            legend_beside(axes)
     return figure
 
 

@@ -12,6 +12,7 @@ from usv_drake.model.benchmark_fields import FAMILIES
 from usv_drake.outputs.destination import output_folder
 from usv_drake.outputs.figures import save_figure
 from usv_drake.outputs.files import write_atomically
+from usv_drake.outputs.provenance import RUN_RECORD, command_line, study_record, write_record
 from usv_drake.progress import ProgressBar
 from usv_drake.scenario.loading import load_scenario
 from usv_drake.scenario.schema import MAX_VESSELS
@@ -286,7 +287,8 @@ def avoidance_command(args: argparse.Namespace) -> int:
         _names("--escapes", args.escapes, list(ESCAPES)),
         _names("--filters", args.filters, list(FILTERS_BENCHED)),
     )
-    base = load_scenario(args.base or shipped_scenario("paper.yaml"))
+    base_file = args.base or shipped_scenario("paper.yaml")
+    base = load_scenario(base_file)
     families = families or list(FAMILIES)
     try:
         for family in families:  # a family the fleet cannot be given says so before any run
@@ -304,10 +306,21 @@ def avoidance_command(args: argparse.Namespace) -> int:
         summary = summarize_rows(rows, base.hull_radius)
         markdown = summary_markdown(summary, args.runs, args.seed)
         print(markdown, end="")
-        names = ["runs.csv", "summary.md", "success.png"]
+        names = ["runs.csv", "summary.md", "success.png", RUN_RECORD]
         write_atomically(staging / names[0], rows_csv(rows))
         write_atomically(staging / names[1], markdown)
         save_figure(figure_success_table(summary), staging / names[2])
+        options = {
+            "runs": args.runs,
+            "seed": args.seed,
+            "families": families,
+            "combinations": [c.label for c in chosen],
+            "batch": args.batch,
+        }
+        record = study_record(
+            base, command_line(getattr(args, "command_line", None)), str(base_file), options
+        )
+        write_record(staging / RUN_RECORD, record)
         for row in failing_runs(rows, args.failures):
             label = Combination(row["law"], row["escape"], row["filter"]).label
             slug = label.replace(" + ", "_")

@@ -6,8 +6,10 @@ from contextlib import ExitStack
 from pathlib import Path
 
 from usv_drake.cli.arguments import EXIT_OK, add_scenario_arguments, load
+from usv_drake.cli.plot import add_figure_arguments, figure_options
 from usv_drake.outputs.destination import output_files, output_folder, plain_name
 from usv_drake.outputs.files import write_atomically
+from usv_drake.outputs.provenance import RUN_RECORD, command_line, study_record, write_record
 from usv_drake.scenario.schema import AVOIDANCE_LAWS, ESCAPE_STRATEGIES
 from usv_drake.scenario.vessel_model import VESSEL_MODELS
 from usv_drake.studies.compare import (
@@ -49,6 +51,7 @@ def add_commands(commands) -> None:
     compare.add_argument(
         "--force", action="store_true", help="replace an earlier comparison's files in --out"
     )
+    add_figure_arguments(compare)
     compare.set_defaults(handler=compare_command)
 
     plants = commands.add_parser(
@@ -62,7 +65,10 @@ def add_commands(commands) -> None:
         choices=VESSEL_MODELS.names(),
         help="a vessel model to run (repeatable; default: every registered one)",
     )
-    plants.add_argument("--figure", type=Path, help="write paths and formation errors (PNG)")
+    plants.add_argument(
+        "--figure", type=Path, help="write paths and formation errors (.png, .svg or .pdf)"
+    )
+    plants.add_argument("--no-titles", action="store_true", help="a figure without titles")
     plants.add_argument("--json", type=Path, help="write every run's metrics as JSON")
     plants.add_argument(
         "--force", action="store_true", help="replace existing files at --json and --figure"
@@ -86,9 +92,21 @@ def compare_command(args: argparse.Namespace) -> int:
         )
         print(table)
         write_atomically(staging / "compare.txt", table + "\n")
-        write_trajectories_figure(chosen, results, staging / "compare.png")
+        record = study_record(
+            scenario,
+            command_line(getattr(args, "command_line", None)),
+            str(args.scenario),
+            {"variants": [v.label for v in chosen], "batch": args.batch},
+        )
+        write_record(staging / RUN_RECORD, record)
+        options = figure_options(args, default=("png",))
+        figures = [f"compare.{extension}" for extension in options["formats"]]
+        for name in figures:
+            write_trajectories_figure(chosen, results, staging / name, options["titles"])
     print(f"wrote {out / 'compare.txt'}")
-    print(f"wrote {out / 'compare.png'}")
+    print(f"wrote {out / RUN_RECORD}")
+    for name in figures:
+        print(f"wrote {out / name}")
     return EXIT_OK
 
 
@@ -110,7 +128,7 @@ def compare_plants_command(args: argparse.Namespace) -> int:
             summary = json.dumps(comparison_summary(runs), indent=2) + "\n"
             write_atomically(json_staging / args.json.name, summary)
         if figure_staging is not None:
-            write_comparison_figure(runs, figure_staging / args.figure.name)
+            write_comparison_figure(runs, figure_staging / args.figure.name, not args.no_titles)
     if args.json:
         print(f"wrote {args.json}")
     if args.figure:

@@ -33,16 +33,19 @@ def add_figure_arguments(parser: argparse.ArgumentParser) -> None:
         dest="formats",
         action="append",
         choices=ALL_FORMATS,
-        help=f"image format of the figures (repeatable; default {' and '.join(FORMATS)})",
+        help="image format of the figures (repeatable; default png and svg, compare: png)",
     )
     parser.add_argument(
         "--no-titles", action="store_true", help="figures without titles (for your own captions)"
     )
 
 
-def figure_options(args: argparse.Namespace) -> dict:
-    """The keyword arguments of :func:`write_figures` that the figure arguments give."""
-    formats = tuple(dict.fromkeys(args.formats)) if args.formats else FORMATS
+def figure_options(args: argparse.Namespace, default: tuple[str, ...] = FORMATS) -> dict:
+    """The keyword arguments of :func:`write_figures` that the figure arguments give.
+
+    ``default``: the formats when ``--format`` is not given.
+    """
+    formats = tuple(dict.fromkeys(args.formats)) if args.formats else default
     return {"formats": formats, "titles": not args.no_titles}
 
 

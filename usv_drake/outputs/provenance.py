@@ -27,6 +27,7 @@ import numpy as np
 from usv_drake.analysis.result import SimulationResult
 from usv_drake.outputs.files import write_atomically
 from usv_drake.scenario.resolved import scenario_document
+from usv_drake.scenario.schema import Scenario
 
 #: The file's name in an output folder.
 RUN_RECORD = "run.json"
@@ -101,18 +102,10 @@ def run_record(
     Returns:
         The mapping written as JSON.
     """
-    folder = str(Path(scenario_file).resolve().parent) if scenario_file else None
+    record = study_record(result.scenario, command, scenario_file, options)
     events = result.filter_events
     return {
-        "format": FORMAT_VERSION,
-        "command": list(command),
-        "scenario_file": scenario_file,
-        "scenario_folder": folder,
-        "run": dict(options or {}),
-        "versions": versions(),
-        "platform": platform.platform(),
-        **git_state(),
-        "scenario": scenario_document(result.scenario),
+        **record,
         "result": {
             "leader": int(result.leader),
             "escape_steps": [int(k) for k in result.escape_steps],
@@ -122,6 +115,49 @@ def run_record(
             else {stage: [[int(k), name] for k, name in pairs] for stage, pairs in events.items()},
         },
     }
+
+
+def study_record(
+    scenario: Scenario,
+    command: list[str],
+    scenario_file: str | None = None,
+    options: dict | None = None,
+) -> dict:
+    """``run.json`` of a folder that holds a study of a scenario rather than one run.
+
+    The keys of :func:`run_record` but ``result`` (``compare`` writes it).
+
+    Args:
+        scenario: The scenario as loaded (after ``--set``).
+        command: The command line.
+        scenario_file: The scenario file it was loaded from.
+        options: The options that shaped the study.
+
+    Returns:
+        The mapping written as JSON.
+    """
+    folder = str(Path(scenario_file).resolve().parent) if scenario_file else None
+    return {
+        "format": FORMAT_VERSION,
+        "command": list(command),
+        "scenario_file": scenario_file,
+        "scenario_folder": folder,
+        "run": dict(options or {}),
+        "versions": versions(),
+        "platform": platform.platform(),
+        **git_state(),
+        "scenario": scenario_document(scenario),
+    }
+
+
+def write_record(path: Path, record: dict) -> None:
+    """Writes a ``run.json`` mapping to ``path`` atomically."""
+    write_atomically(path, json.dumps(record, indent=2, allow_nan=False) + "\n")
+
+
+def command_line(given: list[str] | None) -> list[str]:
+    """The command line as given, or this process's (``sys.argv``)."""
+    return list(given) if given is not None else [Path(sys.argv[0]).name, *sys.argv[1:]]
 
 
 def write_run_record(
@@ -140,7 +176,4 @@ def write_run_record(
         scenario_file: The scenario file it was loaded from.
         options: The options that shaped the run.
     """
-    if command is None:
-        command = [Path(sys.argv[0]).name, *sys.argv[1:]]
-    record = run_record(result, command, scenario_file, options)
-    write_atomically(path, json.dumps(record, indent=2, allow_nan=False) + "\n")
+    write_record(path, run_record(result, command_line(command), scenario_file, options))

@@ -18,7 +18,7 @@ from usv_drake.analysis.plots import (
     legend_label,
 )
 from usv_drake.analysis.result import SimulationResult
-from usv_drake.outputs.figures import save_figure
+from usv_drake.outputs.figures import remove_titles, save_figure
 from usv_drake.palette import vessel_colors
 from usv_drake.scenario.schema import Scenario
 from usv_drake.simulation import SimulationDivergedError, simulate, simulate_batch
@@ -160,14 +160,32 @@ def _extent(results: list[SimulationResult]) -> tuple[np.ndarray, np.ndarray]:
 
 
 def write_trajectories_figure(
-    chosen: list[Variant], results: list[SimulationResult], path: Path
+    chosen: list[Variant], results: list[SimulationResult], path: Path, titles: bool = True
 ) -> None:
     """Writes the variants' trajectories side by side (one panel each) to ``path``.
 
     Args:
         chosen: The variants.
         results: Their results, in the same order.
-        path: The image file (``.png`` or ``.svg``).
+        path: The image file (``.png``, ``.svg`` or ``.pdf``).
+        titles: Keep the panels' titles (``False``: none).
+    """
+    figure = trajectories_figure(chosen, results)
+    if not titles:
+        remove_titles(figure)
+    save_figure(figure, path, dpi=110)
+    plt.close(figure)
+
+
+def trajectories_figure(chosen: list[Variant], results: list[SimulationResult]):
+    """The variants' trajectories side by side (one panel each), as a matplotlib figure.
+
+    Args:
+        chosen: The variants.
+        results: Their results, in the same order.
+
+    Returns:
+        The figure (close it with ``matplotlib.pyplot.close`` when done).
     """
     matplotlib.use("Agg")
 
@@ -208,6 +226,8 @@ def write_trajectories_figure(
         axis.set_xlim(low[0], high[0])
         axis.set_ylim(low[1], high[1])
         axis.set_aspect("equal")
+        axis.set_xlabel("x (m)")
+        axis.set_ylabel("y (m)")
         axis.grid(alpha=0.3)
     # One legend for every panel, below them, where it hides no path.
     followers_legend_entry(axes[0][0], results[0])  # a large fleet's followers: one entry
@@ -216,5 +236,4 @@ def write_trajectories_figure(
         handles, labels, loc="lower center", fontsize=8, ncols=-(-len(labels) // legend_rows)
     )
     figure.tight_layout(rect=(0, 0.3 * legend_rows / figure.get_figheight(), 1, 1))
-    save_figure(figure, path, dpi=110)
-    plt.close(figure)
+    return figure
