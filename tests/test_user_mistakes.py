@@ -52,6 +52,16 @@ def test_run_reports_the_misnamed_port_as_bad_input_not_an_internal_error(
     assert not out.exists()
 
 
+def test_validate_reports_a_port_of_the_wrong_size(written, capsys):
+    path = written("WRONG_SIZE")
+    assert main(["validate", path]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[0] == (
+        f"error: {path}: controller: controller pair 'mistaken_pairs:WRONG_SIZE', follower_1: "
+        "input port 'state' has size 4; the fleet expects 5 (the vessel's [x, y, theta, vx, vy])"
+    )
+
+
 def test_build_fleet_raises_input_error_for_a_misnamed_port(written):
     scenario = load_scenario(written("MISNAMED"))
     with pytest.raises(InputError, match="no output port named 'velocity_command'"):

@@ -1,6 +1,7 @@
 """Controller pairs with a user's mistakes in them, for tests of how they are reported.
 
 - ``MISNAMED``: a follower whose command output is called ``velocity_cmd``;
+- ``WRONG_SIZE``: a follower whose ``state`` input has 4 entries, not 5;
 - ``NAN_FOLLOWER``: a follower whose command becomes NaN after half a second;
 - ``NAN_LEADER``: a leader whose command becomes NaN after half a second, with the paper's
   fleet followers (so it runs vectorised too).
@@ -15,10 +16,15 @@ from usv_drake import CONTROLLERS, ControllerPair
 class Drifter(LeafSystem):
     """Sails east at 0.1 m/s, then (from ``nan_after`` seconds) commands NaN."""
 
-    def __init__(self, command_port: str = "velocity_command", nan_after: float | None = None):
+    def __init__(
+        self,
+        command_port: str = "velocity_command",
+        nan_after: float | None = None,
+        state_size: int = 5,
+    ):
         super().__init__()
         self._nan_after = nan_after
-        self.DeclareVectorInputPort("state", 5)
+        self.DeclareVectorInputPort("state", state_size)
         self.DeclareVectorOutputPort(command_port, 2, self._command)
 
     def _command(self, context, output) -> None:
@@ -32,6 +38,12 @@ MISNAMED = ControllerPair(
     name="misnamed",
     leader=PAPER.leader,
     follower=lambda scenario, index, size: Drifter("velocity_cmd"),
+)
+
+WRONG_SIZE = ControllerPair(
+    name="wrong_size",
+    leader=PAPER.leader,
+    follower=lambda scenario, index, size: Drifter(state_size=4),
 )
 
 NAN_FOLLOWER = ControllerPair(
