@@ -130,6 +130,19 @@ class Browser:
             time.sleep(0.1)
         raise TimeoutError(f"{path} did not load")
 
+    def open_page(self, url: str) -> None:
+        """Opens a URL in a new page and returns at once (the page may still be loading)."""
+        target = self.call("Target.createTarget", {"url": "about:blank"}, session=False)
+        attached = self.call(
+            "Target.attachToTarget", {"targetId": target["targetId"], "flatten": True}, False
+        )
+        self._session = attached["sessionId"]
+        self.call(
+            "Emulation.setDeviceMetricsOverride",
+            {"width": self._width, "height": self._height, "deviceScaleFactor": 1, "mobile": False},
+        )
+        self.call("Page.navigate", {"url": url})
+
     def screenshot(self) -> bytes:
         """The page as PNG bytes."""
         return base64.b64decode(self.call("Page.captureScreenshot", {"format": "png"})["data"])

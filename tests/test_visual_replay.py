@@ -111,7 +111,8 @@ def test_live_meshcat_waits_for_a_browser_then_runs(tmp_path):
         "run",
         str(SCENARIOS / "paper_reference.yaml"),
     ]
-    command += ["--out", str(tmp_path / "live"), "--meshcat", "--steps", "20", "--no-replay"]
+    command += ["--out", str(tmp_path / "live"), "--meshcat", "--steps", "30", "--no-replay"]
+    command += ["--realtime", "1"]  # 3 s of simulated time, for the clock to be read live
     cli = subprocess.Popen(
         command,
         cwd=ROOT,
@@ -126,12 +127,26 @@ def test_live_meshcat_waits_for_a_browser_then_runs(tmp_path):
         time.sleep(1.0)
         assert cli.poll() is None  # still waiting: nobody has opened the page
         assert not (tmp_path / "live" / "trajectory.csv").exists()
-        with Browser() as browser:
-            browser.call("Target.createTarget", {"url": url}, session=False)
+        with Browser(width=1000, height=760) as browser:
+            browser.open_page(url)  # the live page: Meshcat's view framed, legend, clock
             # It stops waiting as soon as the page connects, and says so.
             assert cli.stdout.readline() == "a browser is connected: running\n"
+            glyphs = _evaluate(
+                browser,
+                "[...document.querySelectorAll('#usv-legend li')].map(e => e.dataset.glyph)",
+            )
+            assert {"hull", "detection", "link", "trail", "obstacle", "influence", "goal"} <= set(
+                glyphs
+            )
+            times = []
+            while cli.poll() is None and len(times) < 200:
+                shown = _evaluate(browser, "document.getElementById('usv-clock').textContent")
+                times.append(float(re.match(r"t = (\d+\.\d) s", shown).group(1)))
+                time.sleep(0.1)
+            # The clock ran with the simulation, live.
+            assert max(times) > 0.5 and times == sorted(times), times
             assert cli.wait(timeout=120) == 0
-        assert "did not arrive within 20 steps" in cli.stdout.read()
+        assert "did not arrive within 30 steps" in cli.stdout.read()
         assert (tmp_path / "live" / "trajectory.csv").exists()
     finally:
         if cli.poll() is None:

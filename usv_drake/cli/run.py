@@ -18,6 +18,7 @@ from usv_drake.cli.arguments import (
     load,
     path_option,
 )
+from usv_drake.cli.live_view import LiveView
 from usv_drake.cli.plot import add_figure_arguments, figure_options
 from usv_drake.errors import InputError, Problem
 from usv_drake.outputs.destination import output_folder, plain_name
@@ -124,7 +125,8 @@ def run_command(args: argparse.Namespace) -> int:
     with output_folder(out, args.force) as staging:
         options = VisualizerOptions(top_down=not args.view_3d)
         fleet = build_fleet(scenario, meshcat=meshcat, visualizer_options=options)
-        _wait_for_viewer(meshcat, args)
+        live = LiveView(meshcat.web_url(), fleet.visualizer) if args.meshcat else None
+        _wait_for_viewer(meshcat, args, live)
         result = simulate(
             scenario, steps=args.steps, fleet=fleet, meshcat=meshcat, realtime_rate=args.realtime
         )
@@ -154,6 +156,8 @@ def run_command(args: argparse.Namespace) -> int:
     for name in names:
         print(f"wrote {out / name}")
     _keep_serving(meshcat, args)
+    if live is not None:
+        live.close()
     if earlier is not None:
         return _report_rerun(args.rerun, out)
     return EXIT_OK
@@ -265,11 +269,17 @@ def _open_meshcat(args: argparse.Namespace) -> Meshcat | None:
         drake_log.setLevel(level)
 
 
-def _wait_for_viewer(meshcat: Meshcat | None, args: argparse.Namespace) -> None:
-    """With --meshcat: prints the URL and waits until a browser has it open."""
+def _wait_for_viewer(
+    meshcat: Meshcat | None, args: argparse.Namespace, live: LiveView | None
+) -> None:
+    """With --meshcat: prints the live page's URL and waits until a browser has it open.
+
+    The page frames Meshcat's view with the legend and the clock
+    (:class:`usv_drake.cli.live_view.LiveView`); it links to Meshcat's page alone.
+    """
     if not args.meshcat:
         return
-    print(f"Meshcat: open {meshcat.web_url()} in a browser", flush=True)
+    print(f"Meshcat: open {live.url} in a browser", flush=True)
     if args.no_wait:
         return
     if meshcat.GetNumActiveConnections() == 0:  # a page left open may have reconnected

@@ -278,17 +278,6 @@ def overlay_html(entries: list[LegendEntry], grid: Grid | None, duration: float)
         HTML to put at the end of the page's ``<body>``.
     """
     spacing = grid.spacing if grid is not None else 1.0
-    items = "".join(
-        f'<li data-glyph="{e.glyph}">{_swatch(e)}<span>{html.escape(e.label)}</span></li>'
-        for e in entries
-    )
-    grid_item = ""
-    if grid is not None:
-        grid_item = (
-            f'<li data-glyph="grid"><svg width="28" height="16" aria-hidden="true">'
-            f'<path d="M0 4H28M0 12H28M6 0V16M20 0V16" stroke="{GRID_COLOR}"/></svg>'
-            f'<span id="usv-grid-label">grid: {format_length(spacing)} squares</span></li>'
-        )
     options = "".join(
         f'<option value="{s:g}"{" selected" if s == 1.0 else ""}>{s:g}×</option>' for s in SPEEDS
     )
@@ -297,8 +286,7 @@ def overlay_html(entries: list[LegendEntry], grid: Grid | None, duration: float)
         f"<style>{_STYLE}</style>"
         '<div id="usv-overlay">'
         '<div id="usv-clock" class="usv-box" data-time="0">t = 0.0 s</div>'
-        '<div id="usv-legend" class="usv-box"><h2>Legend</h2>'
-        f"<ul>{items}{grid_item}</ul></div>"
+        f"{_legend_html(entries, grid)}"
         '<div id="usv-scale" class="usv-box"><span id="usv-scale-label">'
         f"{format_length(spacing)}</span>"
         '<div id="usv-scale-bar" style="width: 0px"></div></div>'
@@ -311,6 +299,75 @@ def overlay_html(entries: list[LegendEntry], grid: Grid | None, duration: float)
         "</div>"
         f'<script type="application/json" id="usv-config">{config}</script>'
         f"<script>{_SCRIPT}</script>"
+    )
+
+
+def _legend_html(entries: list[LegendEntry], grid: Grid | None) -> str:
+    """The legend's box: every glyph, then the grid's spacing."""
+    items = "".join(
+        f'<li data-glyph="{e.glyph}">{_swatch(e)}<span>{html.escape(e.label)}</span></li>'
+        for e in entries
+    )
+    if grid is not None:
+        items += (
+            f'<li data-glyph="grid"><svg width="28" height="16" aria-hidden="true">'
+            f'<path d="M0 4H28M0 12H28M6 0V16M20 0V16" stroke="{GRID_COLOR}"/></svg>'
+            f'<span id="usv-grid-label">grid: {format_length(grid.spacing)} squares</span></li>'
+        )
+    return f'<div id="usv-legend" class="usv-box"><h2>Legend</h2><ul>{items}</ul></div>'
+
+
+_LIVE_SCRIPT = """
+(function () {
+  const clock = document.getElementById("usv-clock");
+  async function tick() {
+    try {
+      const reply = await fetch("time", {cache: "no-store"});
+      const t = (await reply.json()).t;
+      clock.textContent = "t = " + t.toFixed(1) + " s";
+      clock.dataset.time = String(t);
+    } catch (error) {
+      clock.textContent += " (run ended)";
+      return;
+    }
+    window.setTimeout(tick, 200);
+  }
+  tick();
+})();
+"""
+
+
+def live_page_html(meshcat_url: str, entries: list[LegendEntry], grid: Grid | None) -> str:
+    """A page that shows the live Meshcat view with the legend and the simulated time.
+
+    The view is Meshcat's own page in a frame; the clock asks the page's server for the
+    simulated time (``time``, JSON ``{"t": seconds}``) five times a second. There is no
+    scale bar: the view's camera, in another page, cannot be read from this one.
+
+    Args:
+        meshcat_url: The live view's address.
+        entries: The legend (:func:`legend_entries`).
+        grid: The grid drawn in the scene (``None``: none).
+
+    Returns:
+        The page.
+    """
+    url = html.escape(meshcat_url, quote=True)
+    return (
+        '<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">'
+        "<title>usv-drake live view</title>"
+        "<style>html, body { margin: 0; height: 100%; overflow: hidden; }"
+        " #usv-live { border: 0; width: 100vw; height: 100vh; }"
+        " #usv-plain { bottom: 8px; left: 8px; }"
+        f"{_STYLE} #usv-clock {{ left: 92px; }}"  # beside Meshcat's own rate chart
+        "</style></head><body>"
+        f'<iframe id="usv-live" src="{url}" title="Meshcat live view"></iframe>'
+        '<div id="usv-overlay">'
+        '<div id="usv-clock" class="usv-box" data-time="0">t = 0.0 s</div>'
+        f"{_legend_html(entries, grid)}"
+        f'<div id="usv-plain" class="usv-box"><a href="{url}">Meshcat alone</a></div>'
+        "</div>"
+        f"<script>{_LIVE_SCRIPT}</script></body></html>"
     )
 
 

@@ -179,6 +179,8 @@ class FleetVisualizer(LeafSystem):
         self._shown_chunks: set[tuple[int, int]] = set()
         self._edge_visible: dict[tuple[int, int], bool] = {}
         self._last_step = 0
+        #: The simulated time of the last frame drawn (s), for a live clock.
+        self.latest_time = 0.0
         self.grid = grid_over(*self._area()) if self.options.grid else None
         self.fleet_state_port = self.DeclareVectorInputPort("fleet_state", STATE_SIZE * self._count)
         self.DeclarePeriodicPublishEvent(spec.time_step, 0.0, self._publish)
@@ -308,6 +310,7 @@ class FleetVisualizer(LeafSystem):
             return EventStatus.Succeeded()
         step = round(context.get_time() / self.spec.time_step)
         self._last_step = step
+        self.latest_time = float(context.get_time())
         time = self._recording_time(step)
         meshcat = self.meshcat
         for i, name in enumerate(self.spec.names):
