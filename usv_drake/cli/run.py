@@ -103,7 +103,7 @@ def run_command(args: argparse.Namespace) -> int:
     _check_realtime(args.realtime)
     if args.rerun is not None:
         scenario, earlier = _earlier_run(args)
-        out = args.out or args.rerun.with_name(args.rerun.name + ".rerun")
+        out = args.out or _rerun_folder(args.rerun)
     else:
         if args.scenario is None:
             raise InputError("run", [Problem("SCENARIO", "is missing (or give --from FOLDER)")])
@@ -189,6 +189,14 @@ def _earlier_run(args: argparse.Namespace) -> tuple[Scenario, dict]:
     args.steps = steps
     args.scenario = Path(record.get("scenario_file") or source)
     return scenario, record
+
+
+def _rerun_folder(earlier: Path) -> Path:
+    """Where ``--from FOLDER`` writes without ``--out``: ``FOLDER.rerun`` beside it."""
+    folder = earlier.resolve()
+    if not folder.name:
+        raise InputError("--from", [Problem(str(earlier), "is the root folder; give --out")])
+    return folder.with_name(folder.name + ".rerun")
 
 
 def _report_rerun(earlier: Path, out: Path) -> int:
