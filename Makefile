@@ -42,10 +42,11 @@ format: $(STAMP)
 diagrams: $(STAMP)
 	$(BIN)/usv-drake diagrams --out diagrams --force
 
-# Regenerates docs/scenario_reference.md from the schema's docstrings (a test fails when it
-# is stale).
+# Regenerates docs/scenario_reference.md from the schema's docstrings and docs/metrics.md
+# from the metrics and their registry (a test fails when either is stale).
 docs: $(STAMP)
 	$(BIN)/python tools/scenario_reference.py
+	$(BIN)/python tools/metrics_reference.py
 
 # Regenerates requirements.lock from pyproject.toml (its dependencies and the test extra)
 # and tools/lock-build.in; a test fails when the two disagree.
