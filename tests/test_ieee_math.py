@@ -7,6 +7,9 @@ are its cheap part.
 import ast
 import builtins
 import math
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -214,6 +217,8 @@ def test_the_kernels_call_no_transcendental_of_numpy_or_math():
             if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name):
                 if node.value.id in ("np", "math", "numpy"):
                     used.add((path.name, node.value.id, node.attr))
+            if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Pow):
+                used.add((path.name, "**", "pow"))  # C's pow() rounds as its library likes
             if isinstance(node, ast.ImportFrom) and node.module in ("math", "numpy"):
                 used.update((path.name, node.module, a.name) for a in node.names)
     forbidden = {
@@ -250,3 +255,47 @@ def test_the_bench_prints_the_table(capsys):
     for name in ("log", "atan2"):
         assert f"| {name} | {200 + len(study.KERNELS[name].edges)} |" in out
     assert out.count("| yes | yes |") == 2
+
+
+# The digest of every array form on inputs every NumPy draws alike (integer bit patterns and
+# dyadic fractions); a fresh interpreter loads the kernels' files alone, without the package's
+# __init__ (which loads Drake).
+_STUB = """
+import sys, types
+for name, folder in (("usv_drake", "usv_drake"), ("usv_drake.model", "usv_drake/model")):
+    module = types.ModuleType(name)
+    module.__path__ = [sys.argv[1] + "/" + folder]
+    sys.modules[name] = module
+"""
+_DIGEST = """
+import hashlib
+import numpy as np
+from usv_drake.model import ieee_math
+bits = np.arange(1, 8001, dtype=np.int64) * 0x1F3D5B79A2C4E6F % 0x7FF0000000000000
+spread = np.where(bits % 3 == 0, -1.0, 1.0) * bits.view(np.float64)
+typical = np.arange(-8000, 8000) / 512.0
+x = np.concatenate([spread, typical, [0.0, -0.0, np.inf, -np.inf, np.nan]])
+y = np.roll(x, 7)
+digest = hashlib.sha256()
+for name in ("sin", "cos", "atan", "exp", "expm1", "log", "tanh", "acos"):
+    digest.update(getattr(ieee_math, name + "_array")(x).tobytes())
+for name in ("atan2", "hypot"):
+    digest.update(getattr(ieee_math, name + "_array")(y, x).tobytes())
+result = digest.hexdigest()
+"""
+
+
+def test_the_array_forms_give_the_same_bits_under_every_cpu_dispatch():
+    here = {}
+    exec(_DIGEST, here)
+    root = str(Path(ieee_math.__file__).parents[3])
+    # NumPy's groups for AVX-512, then AVX2 as well (numpy.show_config() lists them).
+    for disabled in ("X86_V4 AVX512_ICL AVX512_SPR", "X86_V4 AVX512_ICL AVX512_SPR X86_V3"):
+        run = subprocess.run(
+            [sys.executable, "-c", _STUB + _DIGEST + "print(result)", root],
+            env={**os.environ, "NPY_DISABLE_CPU_FEATURES": disabled},
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        assert run.stdout.strip() == here["result"], disabled

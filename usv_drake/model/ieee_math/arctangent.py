@@ -44,12 +44,12 @@ PIO4 = ATAN_HI[1]
 THREE_PIO4 = 3.0 * PIO4  # fdlibm's 3.0*pi_o_4, rounded once
 
 #: Below this ``atan(x)`` rounds to ``x``; above ``ATAN_HUGE`` to ``±π/2``.
-ATAN_TINY = 2.0**-29
-ATAN_HUGE = 2.0**66
+ATAN_TINY = float.fromhex("0x1p-29")
+ATAN_HUGE = float.fromhex("0x1p66")
 
 #: ``|y/x|`` beyond which ``atan(|y/x|)`` is ``π/2 - |x/y|`` to far below an ulp (fdlibm's
 #: exponent difference of 60).
-RATIO_HUGE = 2.0**60
+RATIO_HUGE = float.fromhex("0x1p60")
 
 _copysign = math.copysign
 _INF = math.inf
@@ -57,10 +57,10 @@ _INF = math.inf
 #: ``atan2`` computes ``|y/x|`` with its rounding error (Dekker's exact product) where both
 #: ``|x|`` and ``|y|`` lie in ``(IN_RANGE_LOW, IN_RANGE_HIGH)``; others are first scaled by an
 #: exact ``2**∓600``. The error's contribution enters ``atan`` to first order.
-IN_RANGE_LOW = 2.0**-900
-IN_RANGE_HIGH = 2.0**900
-SCALE_DOWN = 2.0**-600
-SCALE_UP = 2.0**600
+IN_RANGE_LOW = float.fromhex("0x1p-900")
+IN_RANGE_HIGH = float.fromhex("0x1p900")
+SCALE_DOWN = float.fromhex("0x1p-600")
+SCALE_UP = float.fromhex("0x1p600")
 SPLITTER = 134217729.0  # 2**27 + 1, Veltkamp's splitter
 
 

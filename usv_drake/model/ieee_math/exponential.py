@@ -41,7 +41,7 @@ UNDERFLOW = -7.45133219101941108420e02  # 0xC0874910 D52D3051
 #: ``expm1(x)`` rounds to ``-1`` for ``x <= -EXPM1_FLOOR`` (fdlibm's 56·ln2, high word
 #: 0x4043687A) and to ``x`` for ``|x| < EXPM1_TINY``.
 EXPM1_FLOOR = float.fromhex("0x1.3687ap+5")
-EXPM1_TINY = 2.0**-54
+EXPM1_TINY = float.fromhex("0x1p-54")
 
 #: ``(x + ROUNDER) - ROUNDER`` rounds to an integer, ties to even, for ``|x| < 2**51``.
 ROUNDER = 6755399441055744.0

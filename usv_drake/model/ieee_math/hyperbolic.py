@@ -26,7 +26,7 @@ from usv_drake.model.ieee_math.quiet import quietly
 
 #: Beyond, ``tanh`` rounds to ``±1``; below ``TANH_TINY`` to ``x``.
 TANH_SATURATED = 22.0
-TANH_TINY = 2.0**-28
+TANH_TINY = float.fromhex("0x1p-28")
 SPLITTER = 134217729.0  # 2**27 + 1
 
 

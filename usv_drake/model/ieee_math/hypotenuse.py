@@ -17,13 +17,13 @@ from usv_drake.model.ieee_math.quiet import quietly
 SPLITTER = 134217729.0
 
 #: The unscaled range: no square overflows, no product of halves underflows below use.
-BIG = 2.0**510
-SMALL = 2.0**-450
-SCALE_DOWN = 2.0**-700
-SCALE_UP = 2.0**700
+BIG = float.fromhex("0x1p510")
+SMALL = float.fromhex("0x1p-450")
+SCALE_DOWN = float.fromhex("0x1p-700")
+SCALE_UP = float.fromhex("0x1p700")
 
 #: ``hypot(a, b)`` rounds to ``a + b`` when ``b < a·RATIO``.
-RATIO = 2.0**-60
+RATIO = float.fromhex("0x1p-60")
 
 INF = float("inf")
 NAN = float("nan")

@@ -8,8 +8,9 @@ times a power of two, ``x = m·2**e``, and Python's integers multiply ``m`` by a
 ``2/π`` exactly, which fixes the quadrant and 192 bits of the fraction for any float up to
 ``2**1024`` (Payne and Hanek's idea, without tables).
 
-The float form returns ``(n mod 4, y0, y1)``; the array form the same per element, by the same
-operations (the few huge elements go through the float form one by one).
+The float forms of sine and cosine inline the first round and call :func:`reduce_again` and
+:func:`reduce_huge` for the rest; :func:`reduce_array` performs the same operations on every
+element below ``MEDIUM`` (the callers send the few huge ones through the float forms).
 """
 
 import math
@@ -52,10 +53,10 @@ ROUNDER = 6755399441055744.0  # 1.5 · 2**52
 
 #: The second part is subtracted when ``|y0| < 2**-16·|x|`` (compared squared), the third when
 #: ``|y0| < 2**-49·|x|``: fdlibm's 16 and 49 bits of cancellation.
-SECOND_ROUND = 2.0**-32
-THIRD_ROUND = 2.0**-98
+SECOND_ROUND = float.fromhex("0x1p-32")
+THIRD_ROUND = float.fromhex("0x1p-98")
 
-_SCALE_OUT = 2.0 ** -(FRACTION_BITS + PIO2_BITS)
+_SCALE_OUT = float.fromhex(f"0x1p-{FRACTION_BITS + PIO2_BITS}")
 
 
 def reduce_huge(x: float) -> tuple[int, float, float]:
@@ -87,78 +88,66 @@ def reduce_huge(x: float) -> tuple[int, float, float]:
     return quadrant & 3, y0, y1
 
 
-def reduce(x: float) -> tuple[int, float, float]:
-    """``(n mod 4, y0, y1)`` of a finite ``x`` with ``|x| > PIO4``.
+def reduce_again(x: float, fn: float, r: float) -> tuple[int, float, float]:
+    """``(n mod 4, y0, y1)`` by the second (and third) Cody–Waite rounds.
 
-    The float kernels inline the medium branch; this is their one definition.
+    For an ``x`` near a multiple of ``π/2``, where the first round ``r = x - fn·PIO2_1`` and
+    ``y0 = r - fn·PIO2_1T`` cancelled more than 16 bits (the float forms do the first round
+    inline and test ``y0² < x²·SECOND_ROUND``).
     """
-    if -MEDIUM < x < MEDIUM:
-        fn = (x * INVPIO2 + ROUNDER) - ROUNDER
-        r = x - fn * PIO2_1
-        w = fn * PIO2_1T
+    xx = x * x
+    t = r
+    w = fn * PIO2_2
+    r = t - w
+    w = fn * PIO2_2T - ((t - r) - w)
+    y0 = r - w
+    if y0 * y0 < xx * THIRD_ROUND:
+        t = r
+        w = fn * PIO2_3
+        r = t - w
+        w = fn * PIO2_3T - ((t - r) - w)
         y0 = r - w
-        xx = x * x
-        if y0 * y0 < xx * SECOND_ROUND:
-            t = r
-            w = fn * PIO2_2
-            r = t - w
-            w = fn * PIO2_2T - ((t - r) - w)
-            y0 = r - w
-            if y0 * y0 < xx * THIRD_ROUND:
-                t = r
-                w = fn * PIO2_3
-                r = t - w
-                w = fn * PIO2_3T - ((t - r) - w)
-                y0 = r - w
-        return int(fn) & 3, y0, (r - y0) - w
-    return reduce_huge(x)
+    return int(fn) & 3, y0, (r - y0) - w
 
 
 def reduce_array(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`reduce` of every finite element; ``|x| <= PIO4`` gives ``(0, x, 0)``.
+    """:func:`reduce` of every element with ``|x| < MEDIUM``; ``|x| <= PIO4`` gives ``(0, x, 0)``.
 
     Args:
-        x: A float64 array; NaN and infinite elements give garbage the caller replaces.
+        x: A float64 array; huge, infinite and NaN elements give garbage the caller replaces.
 
     Returns:
         ``n mod 4`` (int64), ``y0`` and ``y1``, each of ``x``'s shape.
     """
-    ax = np.abs(x)
-    small = ax <= PIO4
-    medium = ax < MEDIUM
-    xm = np.where(medium & ~small, x, 0.0)  # the medium branch's inputs (0 elsewhere: harmless)
-    fn = (xm * INVPIO2 + ROUNDER) - ROUNDER
-    r = xm - fn * PIO2_1
+    # Cody–Waite on every element: where |x| <= π/4, fn = 0 (π/4·2/π rounds to 1/2, and
+    # 1/2 rounds to the even 0), so y0 = x and y1 = 0 exactly, as the float forms take them.
+    fn = x * INVPIO2
+    fn += ROUNDER
+    fn -= ROUNDER
+    r = x - fn * PIO2_1
     w = fn * PIO2_1T
     y0 = r - w
-    xx = xm * xm
-    second = y0 * y0 < xx * SECOND_ROUND
-    if second.any():
-        t = r
-        w2 = fn * PIO2_2
-        r2 = t - w2
-        w2 = fn * PIO2_2T - ((t - r2) - w2)
-        y02 = r2 - w2
-        third = second & (y02 * y02 < xx * THIRD_ROUND)
-        if third.any():
-            t = r2
-            w3 = fn * PIO2_3
-            r3 = t - w3
-            w3 = fn * PIO2_3T - ((t - r3) - w3)
-            y03 = r3 - w3
-            r2 = np.where(third, r3, r2)
-            w2 = np.where(third, w3, w2)
-            y02 = np.where(third, y03, y02)
-        r = np.where(second, r2, r)
-        w = np.where(second, w2, w)
-        y0 = np.where(second, y02, y0)
+    xx = x * x
+    again = np.flatnonzero(y0 * y0 < xx * SECOND_ROUND)
+    if again.size:  # near a multiple of π/2: the second and third rounds, on those only
+        r, w, y0 = r.reshape(-1), w.reshape(-1), y0.reshape(-1)
+        fn_a, xx_a = fn.reshape(-1)[again], xx.reshape(-1)[again]
+        t = r[again]
+        w_a = fn_a * PIO2_2
+        r_a = t - w_a
+        w_a = fn_a * PIO2_2T - ((t - r_a) - w_a)
+        y0_a = r_a - w_a
+        third = y0_a * y0_a < xx_a * THIRD_ROUND
+        t = r_a
+        w_3 = fn_a * PIO2_3
+        r_3 = t - w_3
+        w_3 = fn_a * PIO2_3T - ((t - r_3) - w_3)
+        y0_3 = r_3 - w_3
+        r[again] = np.where(third, r_3, r_a)
+        w[again] = np.where(third, w_3, w_a)
+        y0[again] = np.where(third, y0_3, y0_a)
+        r, w, y0 = r.reshape(x.shape), w.reshape(x.shape), y0.reshape(x.shape)
     y1 = (r - y0) - w
-    n = fn.astype(np.int64) & 3
-    y0 = np.where(small, x, y0)
-    y1 = np.where(small, 0.0, y1)
-    huge = np.flatnonzero(~medium & np.isfinite(x))
-    if huge.size:
-        flat_x, flat_n, flat_y0, flat_y1 = x.ravel(), n.ravel(), y0.ravel(), y1.ravel()
-        for i in huge:
-            flat_n[i], flat_y0[i], flat_y1[i] = reduce_huge(float(flat_x[i]))
+    n = fn.astype(np.int64)
+    n &= 3
     return n, y0, y1

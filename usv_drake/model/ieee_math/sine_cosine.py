@@ -16,14 +16,10 @@ from usv_drake.model.ieee_math.pi_reduction import (
     MEDIUM,
     PIO2_1,
     PIO2_1T,
-    PIO2_2,
-    PIO2_2T,
-    PIO2_3,
-    PIO2_3T,
     PIO4,
     ROUNDER,
     SECOND_ROUND,
-    THIRD_ROUND,
+    reduce_again,
     reduce_array,
     reduce_huge,
 )
@@ -44,31 +40,7 @@ C5 = 2.08757232129817482790e-09  # 0x3E21EE9E BDB4B1C4
 C6 = -1.13596475577881948265e-11  # 0xBDA8FAE9 BE8838D4
 
 #: Below this ``sin(x)`` rounds to ``x`` (and ``-0.0`` keeps its sign).
-SIN_TINY = 2.0**-26
-
-
-def _reduced(x: float) -> tuple[int, float, float]:
-    """``(n mod 4, y0, y1)`` for a finite ``|x| > π/4`` (pi_reduction.reduce, inlined)."""
-    if -MEDIUM < x < MEDIUM:
-        fn = (x * INVPIO2 + ROUNDER) - ROUNDER
-        r = x - fn * PIO2_1
-        w = fn * PIO2_1T
-        y0 = r - w
-        xx = x * x
-        if y0 * y0 < xx * SECOND_ROUND:
-            t = r
-            w = fn * PIO2_2
-            r = t - w
-            w = fn * PIO2_2T - ((t - r) - w)
-            y0 = r - w
-            if y0 * y0 < xx * THIRD_ROUND:
-                t = r
-                w = fn * PIO2_3
-                r = t - w
-                w = fn * PIO2_3T - ((t - r) - w)
-                y0 = r - w
-        return int(fn) & 3, y0, (r - y0) - w
-    return reduce_huge(x)
+SIN_TINY = float.fromhex("0x1p-26")
 
 
 def _kernel_sin(x: float, y: float) -> float:
@@ -88,6 +60,15 @@ def _kernel_cos(x: float, y: float) -> float:
     return w + (((1.0 - w) - hz) + (z * r - x * y))
 
 
+def _quadrant_value(n: int, y0: float, y1: float) -> float:
+    """``sin(n·π/2 + y0 + y1)`` from the kernels."""
+    if n & 1:
+        value = _kernel_cos(y0, y1)
+    else:
+        value = _kernel_sin(y0, y1)
+    return -value if n & 2 else value
+
+
 def sin(x: float) -> float:
     """The sine of ``x`` (radians); ``sin(-0.0) == -0.0``, NaN for NaN and ±inf."""
     if -PIO4 <= x <= PIO4:
@@ -98,16 +79,30 @@ def sin(x: float) -> float:
         r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6)
         v = z * x
         return x + (z * (v * r) + v * S1)
+    if -MEDIUM < x < MEDIUM:  # _reduced and the kernels, inlined: the common case
+        fn = (x * INVPIO2 + ROUNDER) - ROUNDER
+        r = x - fn * PIO2_1
+        w = fn * PIO2_1T
+        y0 = r - w
+        if y0 * y0 < x * x * SECOND_ROUND:
+            return _quadrant_value(*reduce_again(x, fn, r))
+        y1 = (r - y0) - w
+        n = int(fn)
+        z = y0 * y0
+        w = z * z
+        if n & 1:
+            r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6))
+            hz = 0.5 * z
+            w = 1.0 - hz
+            value = w + (((1.0 - w) - hz) + (z * r - y0 * y1))
+        else:
+            r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6)
+            v = z * y0
+            value = y0 - ((z * (0.5 * y1 - v * r) - y1) - v * S1)
+        return -value if n & 2 else value
     if x - x != 0.0:  # NaN or ±inf
         return x - x
-    n, y0, y1 = _reduced(x)
-    if n == 0:
-        return _kernel_sin(y0, y1)
-    if n == 1:
-        return _kernel_cos(y0, y1)
-    if n == 2:
-        return -_kernel_sin(y0, y1)
-    return -_kernel_cos(y0, y1)
+    return _quadrant_value(*reduce_huge(x))
 
 
 def cos(x: float) -> float:
@@ -119,16 +114,32 @@ def cos(x: float) -> float:
         hz = 0.5 * z
         w = 1.0 - hz
         return w + (((1.0 - w) - hz) + z * r)
+    if -MEDIUM < x < MEDIUM:
+        fn = (x * INVPIO2 + ROUNDER) - ROUNDER
+        r = x - fn * PIO2_1
+        w = fn * PIO2_1T
+        y0 = r - w
+        if y0 * y0 < x * x * SECOND_ROUND:
+            n, y0, y1 = reduce_again(x, fn, r)
+            return _quadrant_value(n + 1, y0, y1)
+        y1 = (r - y0) - w
+        n = int(fn) + 1  # cos(x) = sin(x + π/2)
+        z = y0 * y0
+        w = z * z
+        if n & 1:
+            r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6))
+            hz = 0.5 * z
+            w = 1.0 - hz
+            value = w + (((1.0 - w) - hz) + (z * r - y0 * y1))
+        else:
+            r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6)
+            v = z * y0
+            value = y0 - ((z * (0.5 * y1 - v * r) - y1) - v * S1)
+        return -value if n & 2 else value
     if x - x != 0.0:
         return x - x
-    n, y0, y1 = _reduced(x)
-    if n == 0:
-        return _kernel_cos(y0, y1)
-    if n == 1:
-        return -_kernel_sin(y0, y1)
-    if n == 2:
-        return -_kernel_cos(y0, y1)
-    return _kernel_sin(y0, y1)
+    n, y0, y1 = reduce_huge(x)
+    return _quadrant_value(n + 1, y0, y1)
 
 
 def _kernels_array(y0: np.ndarray, y1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -145,27 +156,29 @@ def _kernels_array(y0: np.ndarray, y1: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return s, c
 
 
-def _quadrants(x: np.ndarray, shift: int) -> tuple[np.ndarray, np.ndarray]:
-    """``(sin or cos of x, the finite mask)``: ``shift`` 0 for the sine, 1 for the cosine."""
-    x = np.asarray(x, dtype=np.float64)
-    finite = np.isfinite(x)
-    n, y0, y1 = reduce_array(np.where(finite, x, 0.0))
+def _quadrants(x: np.ndarray, shift: int) -> np.ndarray:
+    """``sin(x + shift·π/2)`` of every element: the sine (``shift`` 0) or the cosine (1)."""
+    n, y0, y1 = reduce_array(x)
     s, c = _kernels_array(y0, y1)
-    n = n + shift
+    n += shift
     result = np.where(n & 1, c, s)
     result = np.where(n & 2, -result, result)
-    return np.where(finite, result, np.nan), x
+    rare = np.flatnonzero(~(np.abs(x) < MEDIUM))  # huge, ±inf, NaN
+    if rare.size:
+        flat, values = result.reshape(-1), x.reshape(-1)
+        function = sin if shift == 0 else cos
+        flat[rare] = [function(v) for v in values[rare].tolist()]
+    return result
 
 
 @quietly
 def sin_array(x: np.ndarray) -> np.ndarray:
     """:func:`sin` of every element."""
-    result, x = _quadrants(x, 0)
-    return np.where(np.abs(x) < SIN_TINY, x, result)
+    x = np.asarray(x, dtype=np.float64)
+    return np.where(np.abs(x) < SIN_TINY, x, _quadrants(x, 0))
 
 
 @quietly
 def cos_array(x: np.ndarray) -> np.ndarray:
     """:func:`cos` of every element."""
-    result, _ = _quadrants(x, 1)
-    return result
+    return _quadrants(np.asarray(x, dtype=np.float64), 1)
