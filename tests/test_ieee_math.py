@@ -204,7 +204,7 @@ def test_within_one_ulp_of_mpmath(name):
 ALLOWED_NUMPY = {
     "abs", "asarray", "broadcast_arrays", "clip", "concatenate", "errstate", "flatnonzero",
     "float64", "frexp", "int64", "isfinite", "isinf", "nan", "ndarray", "select", "signbit",
-    "sqrt", "where", "array",
+    "sqrt", "where", "array", "ascontiguousarray", "subtract", "maximum", "minimum",
 }  # fmt: skip
 ALLOWED_MATH = {"copysign", "frexp", "inf", "nan", "sqrt"}
 

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from usv_drake.model.ieee_math.quiet import quietly
+from usv_drake.model.ieee_math.elementwise import elementwise
 
 PI = 3.14159265358979311600e00  # 0x400921FB 54442D18
 PIO2_HI = 1.57079632679489655800e00  # 0x3FF921FB 54442D18
@@ -62,10 +62,9 @@ def acos(x: float) -> float:
     return NAN  # |x| > 1 or NaN
 
 
-@quietly
+@elementwise
 def acos_array(x: np.ndarray) -> np.ndarray:
     """:func:`acos` of every element."""
-    x = np.asarray(x, dtype=np.float64)
     central = (x > -0.5) & (x < 0.5)
     upper = (x >= 0.5) & (x < 1.0)
     lower = (x > -1.0) & (x <= -0.5)

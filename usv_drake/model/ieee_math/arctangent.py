@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from usv_drake.model.ieee_math.quiet import quietly
+from usv_drake.model.ieee_math.elementwise import elementwise
 
 ATAN_HI = (
     4.63647609000806093515e-01,  # atan(0.5): 0x3FDDAC67 0561BB4F
@@ -75,9 +75,7 @@ def _atan_parts(a: float, dz: float) -> tuple[float, float]:
         w = z * z
         s1 = z * (AT0 + w * (AT2 + w * (AT4 + w * (AT6 + w * (AT8 + w * AT10)))))
         s2 = w * (AT1 + w * (AT3 + w * (AT5 + w * (AT7 + w * AT9))))
-        inner = a * (s1 + s2) - dz
-        z = a - inner
-        return z, (a - z) - inner
+        return a - (a * (s1 + s2) - dz), 0.0  # zl: z < 0.42 is far from π's ulp
     if a < 1.1875:
         if a < 0.6875:
             i = 0
@@ -141,7 +139,47 @@ def atan2(y: float, x: float) -> float:
     ax = x if x > 0.0 else -x
     ay = y if y > 0.0 else -y
     if IN_RANGE_LOW < ax < IN_RANGE_HIGH and IN_RANGE_LOW < ay < IN_RANGE_HIGH:
-        z, zl = _angle(ay, ax)
+        q = ay / ax
+        if ATAN_TINY <= q <= RATIO_HUGE:  # _angle and _atan_parts, inlined: the common case
+            p = q * SPLITTER
+            qh = (q - p) + p
+            ql = q - qh
+            p = ax * SPLITTER
+            xh = (ax - p) + p
+            xl = ax - xh
+            m = q * ax
+            ml = ((qh * xh - m) + qh * xl + ql * xh) + ql * xl
+            dz = (((ay - m) - ml) / ax) / (1.0 + q * q)
+            if q < 0.4375:
+                z = q * q
+                w = z * z
+                s1 = z * (AT0 + w * (AT2 + w * (AT4 + w * (AT6 + w * (AT8 + w * AT10)))))
+                s2 = w * (AT1 + w * (AT3 + w * (AT5 + w * (AT7 + w * AT9))))
+                z = q - (q * (s1 + s2) - dz)
+                zl = 0.0
+            else:
+                if q < 1.1875:
+                    if q < 0.6875:
+                        i = 0
+                        t = (2.0 * q - 1.0) / (2.0 + q)
+                    else:
+                        i = 1
+                        t = (q - 1.0) / (q + 1.0)
+                elif q < 2.4375:
+                    i = 2
+                    t = (q - 1.5) / (1.0 + 1.5 * q)
+                else:
+                    i = 3
+                    t = -1.0 / q
+                z = t * t
+                w = z * z
+                s1 = z * (AT0 + w * (AT2 + w * (AT4 + w * (AT6 + w * (AT8 + w * AT10)))))
+                s2 = w * (AT1 + w * (AT3 + w * (AT5 + w * (AT7 + w * AT9))))
+                inner = (t * (s1 + s2) - (ATAN_LO[i] + dz)) - t
+                z = ATAN_HI[i] - inner
+                zl = (ATAN_HI[i] - z) - inner
+        else:
+            z, zl = _angle(ay, ax)
     elif x == 0.0 or y == 0.0 or not (ax < _INF and ay < _INF):
         return _atan2_special(y, x)
     else:
@@ -205,13 +243,12 @@ def _atan_parts_array(a: np.ndarray, dz: np.ndarray | float) -> tuple[np.ndarray
     hi = np.where(lowest, t, _ATAN_HI_ARRAY[index])
     inner = np.where(lowest, ts - dz, (ts - (_ATAN_LO_ARRAY[index] + dz)) - t)
     z = hi - inner
-    return z, (hi - z) - inner
+    return z, np.where(lowest, 0.0, (hi - z) - inner)
 
 
-@quietly
+@elementwise
 def atan_array(x: np.ndarray) -> np.ndarray:
     """:func:`atan` of every element."""
-    x = np.asarray(x, dtype=np.float64)
     a = np.abs(x)
     middle = (a >= ATAN_TINY) & (a < ATAN_HUGE)
     core, _ = _atan_parts_array(np.where(middle, a, 1.0), 0.0)
@@ -248,34 +285,43 @@ def _extreme_ratios(q: np.ndarray, z: np.ndarray, zl: np.ndarray) -> tuple[np.nd
     return z, zl
 
 
+@elementwise
 def atan2_array(y: np.ndarray, x: np.ndarray) -> np.ndarray:
     """:func:`atan2` of every pair (broadcast)."""
-    y, x = np.broadcast_arrays(np.asarray(y, dtype=np.float64), np.asarray(x, dtype=np.float64))
-    return _atan2_array(y, x)
-
-
-@quietly
-def _atan2_array(y: np.ndarray, x: np.ndarray) -> np.ndarray:
     ax = np.abs(x)
     ay = np.abs(y)
-    in_range = (
-        (ax > IN_RANGE_LOW) & (ax < IN_RANGE_HIGH) & (ay > IN_RANGE_LOW) & (ay < IN_RANGE_HIGH)
+    z, zl = _angle_array(ay, ax)
+    rare = np.flatnonzero(
+        ~((ax > IN_RANGE_LOW) & (ax < IN_RANGE_HIGH) & (ay > IN_RANGE_LOW) & (ay < IN_RANGE_HIGH))
     )
-    general = (x != 0.0) & (y != 0.0) & (ax < _INF) & (ay < _INF)
+    if rare.size:
+        z[rare], zl[rare] = _angle_rescaled_array(ay[rare], ax[rare])
+    r = PI - z  # (π + π_lo) - (z + zl), rounded once
+    t = PI - r
+    t -= z
+    t += PI_LO - zl
+    r += t
+    result = np.where(x > 0.0, z, r)
+    result = np.where(y > 0.0, result, -result)
+    if rare.size:
+        xr, yr = x[rare], y[rare]
+        special = (xr == 0.0) | (yr == 0.0) | ~(ax[rare] < _INF) | ~(ay[rare] < _INF)
+        result[rare] = np.where(special, _atan2_special_array(yr, xr), result[rare])
+    return result
+
+
+def _angle_rescaled_array(ay: np.ndarray, ax: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`atan2`'s angle where ``|x|`` or ``|y|`` is beyond ``IN_RANGE_*`` (or special)."""
     q = ay / ax
-    rescaled = general & ~in_range & (q >= ATAN_TINY) & (q <= RATIO_HUGE)
-    s = np.where(rescaled, np.where(ax > 1.0, SCALE_DOWN, SCALE_UP), 1.0)
-    safe = general & (in_range | rescaled)
-    z, zl = _angle_array(np.where(general, ay * s, 1.0), np.where(general, ax * s, 1.0))
-    # Outside the range and not rescaled, q is extreme: _angle's products were not needed.
-    extreme_z, extreme_zl = _extreme_ratios(q, z, zl)
-    z = np.where(safe, z, extreme_z)
-    zl = np.where(safe, zl, extreme_zl)
-    r = PI - z
-    r = r + (((PI - r) - z) + (PI_LO - zl))
-    positive_y = y > 0.0
-    result = np.where(x > 0.0, np.where(positive_y, z, -z), np.where(positive_y, r, -r))
-    # The special values, in _atan2_special's order of precedence (the first one applies).
+    kernel = (q >= ATAN_TINY) & (q <= RATIO_HUGE)
+    s = np.where(kernel, np.where(ax > 1.0, SCALE_DOWN, SCALE_UP), 1.0)
+    z, zl = _angle_array(ay * s, ax * s)
+    extreme_z, extreme_zl = _extreme_ratios(q, z, zl)  # q unscaled, as the float form takes it
+    return np.where(kernel, z, extreme_z), np.where(kernel, zl, extreme_zl)
+
+
+def _atan2_special_array(y: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """:func:`_atan2_special` of every pair, its order of precedence kept (the first applies)."""
     negative_y = np.signbit(y)
     x_inf = np.isinf(x)
     y_inf = np.isinf(y)
@@ -290,5 +336,4 @@ def _atan2_array(y: np.ndarray, x: np.ndarray) -> np.ndarray:
     )
     special = np.where(x == 0.0, np.where(negative_y, -PIO2, PIO2), special)
     special = np.where(y == 0.0, np.where(np.signbit(x), np.where(negative_y, -PI, PI), y), special)
-    special = np.where((x != x) | (y != y), x + y, special)
-    return np.where(general, result, special)
+    return np.where((x != x) | (y != y), x + y, special)

@@ -9,6 +9,7 @@ which the same formulas already cover with ``k = 0`` and ``k = ±1``).
 
 import numpy as np
 
+from usv_drake.model.ieee_math.elementwise import elementwise
 from usv_drake.model.ieee_math.powers_of_two import (
     LOWEST,
     POWERS,
@@ -16,7 +17,6 @@ from usv_drake.model.ieee_math.powers_of_two import (
     scale,
     scale_array,
 )
-from usv_drake.model.ieee_math.quiet import quietly
 
 LN2_HI = 6.93147180369123816490e-01  # 0x3FE62E42 FEE00000: 32 bits, so k·LN2_HI is exact
 LN2_LO = 1.90821492927058770002e-10  # 0x3DEA39EF 35793C76
@@ -107,32 +107,59 @@ def expm1(x: float) -> float:
     return x + x
 
 
-@quietly
-def exp_array(x: np.ndarray) -> np.ndarray:
-    """:func:`exp` of every element."""
-    x = np.asarray(x, dtype=np.float64)
-    inside = (x >= UNDERFLOW) & (x <= OVERFLOW)
-    xs = np.where(inside, x, 0.0)
-    kf = (xs * INVLN2 + ROUNDER) - ROUNDER
-    hi = xs - kf * LN2_HI
+#: ``exp_array`` scales by one power of two where ``k`` is a normal exponent; beyond (results
+#: that overflow or underflow, ±inf, NaN) it takes the float form's rare branches, vectorised.
+EXP_COMMON_LOW = -707.0
+EXP_COMMON_HIGH = 709.0
+
+
+def _exp_core(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(y, k)`` with ``e**x = y·2**k`` for every element, in :func:`exp`'s operations."""
+    kf = x * INVLN2
+    kf += ROUNDER
+    kf -= ROUNDER
+    hi = kf * LN2_HI
+    np.subtract(x, hi, out=hi)
     lo = kf * LN2_LO
     r = hi - lo
     t = r * r
-    c = r - t * (P1 + t * (P2 + t * (P3 + t * (P4 + t * P5))))
-    y = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi)
-    result = scale_array(y, kf.astype(np.int64))
-    outside = np.where(x > OVERFLOW, INF, np.where(x < UNDERFLOW, 0.0, x + x))
-    return np.where(inside, result, outside)
+    c = t * P5  # c = r - t·(P1 + t·(P2 + t·(P3 + t·(P4 + t·P5))))
+    c += P4
+    c *= t
+    c += P3
+    c *= t
+    c += P2
+    c *= t
+    c += P1
+    c *= t
+    np.subtract(r, c, out=c)
+    r *= c  # y = 1 - ((lo - (r·c)/(2 - c)) - hi)
+    np.subtract(2.0, c, out=c)
+    r /= c
+    lo -= r
+    lo -= hi
+    np.subtract(1.0, lo, out=lo)
+    return lo, kf.astype(np.int64)
 
 
+@elementwise
+def exp_array(x: np.ndarray) -> np.ndarray:
+    """:func:`exp` of every element."""
+    y, k = _exp_core(x)
+    y *= power_array(k)
+    rare = np.flatnonzero(~((x >= EXP_COMMON_LOW) & (x <= EXP_COMMON_HIGH)))
+    if rare.size:
+        xr = x.reshape(-1)[rare]
+        yr, kr = _exp_core(xr)
+        value = scale_array(yr, kr)
+        value = np.where(xr > OVERFLOW, INF, np.where(xr < UNDERFLOW, 0.0, value))
+        y.reshape(-1)[rare] = np.where(xr != xr, xr, value)
+    return y
+
+
+@elementwise
 def expm1_array(x: np.ndarray) -> np.ndarray:
     """:func:`expm1` of every element."""
-    x = np.asarray(x, dtype=np.float64)
-    return _expm1_array(x)
-
-
-@quietly
-def _expm1_array(x: np.ndarray) -> np.ndarray:
     inside = (x > -EXPM1_FLOOR) & (x <= OVERFLOW)
     xs = np.where(inside, x, 0.0)
     kf = (xs * INVLN2 + ROUNDER) - ROUNDER

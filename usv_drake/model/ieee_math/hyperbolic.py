@@ -10,6 +10,7 @@ both parts carry about 106 bits.
 
 import numpy as np
 
+from usv_drake.model.ieee_math.elementwise import elementwise
 from usv_drake.model.ieee_math.exponential import (
     INVLN2,
     LN2_HI,
@@ -22,7 +23,6 @@ from usv_drake.model.ieee_math.exponential import (
     ROUNDER,
 )
 from usv_drake.model.ieee_math.powers_of_two import LOWEST, POWERS, power_array
-from usv_drake.model.ieee_math.quiet import quietly
 
 #: Beyond, ``tanh`` rounds to ``±1``; below ``TANH_TINY`` to ``x``.
 TANH_SATURATED = 22.0
@@ -75,10 +75,9 @@ def tanh(x: float) -> float:
     return 1.0 if x > 0.0 else -1.0
 
 
-@quietly
+@elementwise
 def tanh_array(x: np.ndarray) -> np.ndarray:
     """:func:`tanh` of every element."""
-    x = np.asarray(x, dtype=np.float64)
     a = np.abs(x)
     inside = (a >= TANH_TINY) & (a < TANH_SATURATED)
     u = np.where(inside, a + a, 1.0)

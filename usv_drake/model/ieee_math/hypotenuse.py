@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from usv_drake.model.ieee_math.quiet import quietly
+from usv_drake.model.ieee_math.elementwise import elementwise
 
 #: Veltkamp's splitter for 53-bit floats, ``2**27 + 1``.
 SPLITTER = 134217729.0
@@ -75,52 +75,83 @@ def hypot(x: float, y: float) -> float:
 
 
 def _corrected_array(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """:func:`_corrected` of every pair."""
+    """:func:`_corrected` of every pair, in the same operations."""
     p = a * SPLITTER
-    ah = (a - p) + p
+    ah = a - p
+    ah += p
     al = a - ah
     aa = a * a
-    aal = ((ah * ah - aa) + 2.0 * ah * al) + al * al
+    aal = ah * ah
+    aal -= aa
+    ah *= 2.0
+    ah *= al
+    aal += ah
+    al *= al
+    aal += al  # a² = aa + aal exactly
     p = b * SPLITTER
-    bh = (b - p) + p
+    bh = b - p
+    bh += p
     bl = b - bh
     bb = b * b
-    bbl = ((bh * bh - bb) + 2.0 * bh * bl) + bl * bl
+    bbl = bh * bh
+    bbl -= bb
+    bh *= 2.0
+    bh *= bl
+    bbl += bh
+    bl *= bl
+    bbl += bl
     s = aa + bb
-    tail = (((aa - s) + bb) + aal) + bbl
+    aa -= s  # tail = (((aa - s) + bb) + aal) + bbl
+    aa += bb
+    aa += aal
+    aa += bbl
     h = np.sqrt(s)
     p = h * SPLITTER
-    hh = (h - p) + p
+    hh = h - p
+    hh += p
     hl = h - hh
     q = h * h
-    ql = ((hh * hh - q) + 2.0 * hh * hl) + hl * hl
-    return h + (((s - q) - ql) + tail) / (h + h)
+    ql = hh * hh
+    ql -= q
+    hh *= 2.0
+    hh *= hl
+    ql += hh
+    hl *= hl
+    ql += hl
+    s -= q  # h + (((s - q) - ql) + tail)/(h + h)
+    s -= ql
+    s += aa
+    s /= h + h
+    s += h
+    return s
 
 
+@elementwise
 def hypot_array(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """:func:`hypot` of every pair (broadcast)."""
-    x, y = np.broadcast_arrays(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
-    return _hypot_array(x, y)
-
-
-@quietly
-def _hypot_array(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     ax = np.abs(x)
     ay = np.abs(y)
-    swap = ax < ay
-    a = np.where(swap, ay, ax)
-    b = np.where(swap, ax, ay)
-    common = (b > SMALL) & (a < BIG)
-    down = ~common & (a >= BIG)
-    factor = np.where(common, 1.0, np.where(down, SCALE_DOWN, SCALE_UP))
+    a = np.maximum(ax, ay)  # the float form's swap, where no NaN is involved
+    b = np.minimum(ax, ay)
+    result = _corrected_array(a, b)
+    rare = np.flatnonzero(~((b > SMALL) & (a < BIG)))  # zeros, extremes, ±inf, NaN
+    if rare.size:
+        result[rare] = _rare_array(a[rare], b[rare], ax[rare], ay[rare])
+    return result
+
+
+def _rare_array(a: np.ndarray, b: np.ndarray, ax: np.ndarray, ay: np.ndarray) -> np.ndarray:
+    """:func:`hypot`'s branches after its common case, on every pair."""
+    down = a >= BIG
+    factor = np.where(down, SCALE_DOWN, SCALE_UP)
     usable = (b > 0.0) & (a < INF)  # keeps zeros, infinities and NaN out of the arithmetic
-    scaled = _corrected_array(np.where(usable, a, 1.0) * factor, np.where(usable, b, 1.0) * factor)
-    result = scaled * np.where(common, 1.0, np.where(down, SCALE_UP, SCALE_DOWN))
-    rare = np.where(b < a * RATIO, a + b, result)
-    rare = np.where(b == 0.0, a, rare)
-    rare = np.where((a != a) | (b != b), NAN, rare)
-    rare = np.where((ax == INF) | (ay == INF), INF, rare)
-    return np.where(common, result, rare)
+    a_scaled = np.where(usable, a, 1.0) * factor
+    b_scaled = np.where(usable, b, 1.0) * factor
+    value = _corrected_array(a_scaled, b_scaled) * np.where(down, SCALE_UP, SCALE_DOWN)
+    value = np.where(b < a * RATIO, a + b, value)
+    value = np.where(b == 0.0, a, value)
+    value = np.where((a != a) | (b != b), NAN, value)
+    return np.where((ax == INF) | (ay == INF), INF, value)
 
 
 def norm_array(v: np.ndarray) -> np.ndarray:

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from usv_drake.model.ieee_math.quiet import quietly
+from usv_drake.model.ieee_math.elementwise import elementwise
 
 LN2_HI = 6.93147180369123816490e-01  # 0x3FE62E42 FEE00000
 LN2_LO = 1.90821492927058770002e-10  # 0x3DEA39EF 35793C76
@@ -54,10 +54,9 @@ def log(x: float) -> float:
     return x + x  # inf or NaN
 
 
-@quietly
+@elementwise
 def log_array(x: np.ndarray) -> np.ndarray:
     """:func:`log` of every element."""
-    x = np.asarray(x, dtype=np.float64)
     inside = (x > 0.0) & (x < INF)
     m, k = np.frexp(np.where(inside, x, 1.0))
     low = m < SQRT1_2

@@ -11,6 +11,7 @@ drops are exact zeros added to non-zero values).
 
 import numpy as np
 
+from usv_drake.model.ieee_math.elementwise import elementwise
 from usv_drake.model.ieee_math.pi_reduction import (
     INVPIO2,
     MEDIUM,
@@ -23,7 +24,6 @@ from usv_drake.model.ieee_math.pi_reduction import (
     reduce_array,
     reduce_huge,
 )
-from usv_drake.model.ieee_math.quiet import quietly
 
 S1 = -1.66666666666666324348e-01  # 0xBFC55555 55555549
 S2 = 8.33333333332248946124e-03  # 0x3F811111 1110F8A6
@@ -171,14 +171,13 @@ def _quadrants(x: np.ndarray, shift: int) -> np.ndarray:
     return result
 
 
-@quietly
+@elementwise
 def sin_array(x: np.ndarray) -> np.ndarray:
     """:func:`sin` of every element."""
-    x = np.asarray(x, dtype=np.float64)
     return np.where(np.abs(x) < SIN_TINY, x, _quadrants(x, 0))
 
 
-@quietly
+@elementwise
 def cos_array(x: np.ndarray) -> np.ndarray:
     """:func:`cos` of every element."""
-    return _quadrants(np.asarray(x, dtype=np.float64), 1)
+    return _quadrants(x, 1)
