@@ -204,7 +204,7 @@ def test_within_one_ulp_of_mpmath(name):
 ALLOWED_NUMPY = {
     "abs", "asarray", "broadcast_arrays", "clip", "concatenate", "errstate", "flatnonzero",
     "float64", "frexp", "int64", "isfinite", "isinf", "nan", "ndarray", "select", "signbit",
-    "sqrt", "where", "array", "ascontiguousarray", "subtract", "maximum", "minimum",
+    "sqrt", "where", "array", "ascontiguousarray", "subtract", "maximum", "minimum", "empty",
 }  # fmt: skip
 ALLOWED_MATH = {"copysign", "frexp", "inf", "nan", "sqrt"}
 
@@ -299,3 +299,21 @@ def test_the_array_forms_give_the_same_bits_under_every_cpu_dispatch():
             check=True,
         )
         assert run.stdout.strip() == here["result"], disabled
+
+
+def test_long_arrays_go_through_in_blocks_with_the_same_bits():
+    from usv_drake.model.ieee_math.elementwise import BLOCK
+
+    rng = np.random.default_rng(5)
+    x = np.concatenate([rng.uniform(-800.0, 800.0, 3 * BLOCK), [np.nan, -0.0, 1e300, 5e-324]])
+    y = rng.uniform(-3.0, 3.0, x.size)
+    for name in ("sin", "exp", "tanh", "log"):
+        whole = getattr(ieee_math, name + "_array")(x)
+        parts = np.concatenate(
+            [getattr(ieee_math, name + "_array")(x[i : i + 1000]) for i in range(0, x.size, 1000)]
+        )
+        assert _bits_equal(whole, parts), name
+    whole = ieee_math.atan2_array(y.reshape(4, -1), x.reshape(4, -1))
+    assert whole.shape == (4, x.size // 4)
+    pairs = zip(y.tolist(), x.tolist(), strict=True)
+    assert _bits_equal(whole.ravel(), [ieee_math.atan2(b, a) for b, a in pairs])

@@ -4,11 +4,16 @@ An array form computes its branches on every element and keeps one; the others m
 overflow or divide zero by zero, harmlessly, so NumPy's warnings about them are silenced.
 The body sees contiguous one-dimensional float64 arrays (in-place operations then work,
 even for a scalar argument), and the result takes the broadcast shape of the arguments.
+Long arrays go through in blocks of ``BLOCK`` elements, so that the many temporaries of a
+kernel stay in the CPU's cache; every element's operations are the same either way.
 """
 
 import functools
 
 import numpy as np
+
+#: Elements per block of a long array (a few temporaries of 64 KiB fit in a core's L2 cache).
+BLOCK = 8192
 
 
 def elementwise(function):
@@ -18,8 +23,13 @@ def elementwise(function):
     def apply(*args: np.ndarray) -> np.ndarray:
         arrays = np.broadcast_arrays(*(np.asarray(a, dtype=np.float64) for a in args))
         shape = arrays[0].shape
+        flat = [np.ascontiguousarray(a).reshape(-1) for a in arrays]
         with np.errstate(all="ignore"):
-            result = function(*(np.ascontiguousarray(a).reshape(-1) for a in arrays))
+            if flat[0].size <= 2 * BLOCK:
+                return function(*flat).reshape(shape)
+            result = np.empty(flat[0].size)
+            for start in range(0, result.size, BLOCK):
+                result[start : start + BLOCK] = function(*(a[start : start + BLOCK] for a in flat))
         return result.reshape(shape)
 
     return apply
