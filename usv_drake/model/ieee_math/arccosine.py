@@ -3,7 +3,8 @@
 ``|x| < 1/2``: ``π/2 - (x + x·R(x²))`` with ``R`` a rational minimax form of ``asin(x)/x - 1``.
 Beyond, ``acos(x) = 2·asin(sqrt((1 - |x|)/2))`` (or ``π`` less it for ``x < 0``), with the square
 root's rounding error carried along: fdlibm zeroes the low word of ``s``; this port splits
-``s`` with Veltkamp's constant instead (the same purpose: ``df²`` is exact).
+``s`` with Veltkamp's constant instead (the same purpose: ``df²`` is exact). For ``x <= -1/2``
+the subtraction from ``π`` is rounded once (a two-sum), where fdlibm rounds twice.
 """
 
 import math
@@ -54,12 +55,25 @@ def acos(x: float) -> float:
         p = z * (PS0 + z * (PS1 + z * (PS2 + z * (PS3 + z * (PS4 + z * PS5)))))
         q = 1.0 + z * (QS1 + z * (QS2 + z * (QS3 + z * QS4)))
         s = _sqrt(z)
-        return PI - 2.0 * (s + ((p / q) * s - PIO2_LO))
+        w = (p / q) * s - PIO2_LO
+        v = s + w  # s + w = v + vl exactly (|w| < s)
+        vl = (s - v) + w
+        r = PI - 2.0 * v  # π - 2·(v + vl), rounded once
+        return r + (((PI - r) - 2.0 * v) - 2.0 * vl)
     if x == 1.0:
         return 0.0
     if x == -1.0:
         return ACOS_MINUS_ONE
     return NAN  # |x| > 1 or NaN
+
+
+def _below_minus_half(s: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """:func:`acos`'s branch ``x <= -1/2`` on every element."""
+    w = r * s - PIO2_LO
+    v = s + w
+    vl = (s - v) + w
+    result = PI - 2.0 * v
+    return result + (((PI - result) - 2.0 * v) - 2.0 * vl)
 
 
 @elementwise
@@ -80,7 +94,7 @@ def acos_array(x: np.ndarray) -> np.ndarray:
     result = np.where(
         central,
         PIO2_HI - (x - (PIO2_LO - x * r)),
-        np.where(upper, 2.0 * (df + (r * s + c)), PI - 2.0 * (s + (r * s - PIO2_LO))),
+        np.where(upper, 2.0 * (df + (r * s + c)), _below_minus_half(s, r)),
     )
     edge = np.where(x == 1.0, 0.0, np.where(x == -1.0, ACOS_MINUS_ONE, NAN))
     return np.where(central | upper | lower, result, edge)
