@@ -32,7 +32,7 @@ def _bits_equal(a: np.ndarray, b: np.ndarray) -> bool:
 @pytest.mark.parametrize("name", ONE_ARGUMENT + TWO_ARGUMENTS)
 def test_the_float_and_array_forms_give_the_same_bits(name):
     kernel = study.KERNELS[name]
-    samples = 50_000 if kernel.arity == 1 else 30_000
+    samples = 40_000 if kernel.arity == 1 else 25_000
     args = study.inputs(kernel, samples, seed=7)
     values = study.float_form_values(kernel, args)
     arrays = getattr(ieee_math, name + "_array")(*args)

@@ -3,7 +3,8 @@
 An array form computes its branches on every element and keeps one; the others may
 overflow or divide zero by zero, harmlessly, so NumPy's warnings about them are silenced.
 The body sees contiguous one-dimensional float64 arrays (in-place operations then work,
-even for a scalar argument), and the result takes the broadcast shape of the arguments.
+even for a scalar argument), and the result takes the broadcast shape of the arguments (a
+NumPy scalar for scalar arguments, as a ufunc returns).
 Long arrays go through in blocks of ``BLOCK`` elements, so that the many temporaries of a
 kernel stay in the CPU's cache; every element's operations are the same either way.
 """
@@ -26,10 +27,13 @@ def elementwise(function):
         flat = [np.ascontiguousarray(a).reshape(-1) for a in arrays]
         with np.errstate(all="ignore"):
             if flat[0].size <= 2 * BLOCK:
-                return function(*flat).reshape(shape)
-            result = np.empty(flat[0].size)
-            for start in range(0, result.size, BLOCK):
-                result[start : start + BLOCK] = function(*(a[start : start + BLOCK] for a in flat))
-        return result.reshape(shape)
+                result = function(*flat)
+            else:
+                result = np.empty(flat[0].size)
+                for start in range(0, result.size, BLOCK):
+                    part = (a[start : start + BLOCK] for a in flat)
+                    result[start : start + BLOCK] = function(*part)
+        result = result.reshape(shape)
+        return result if shape else result[()]  # a NumPy scalar for scalars, as ufuncs do
 
     return apply
