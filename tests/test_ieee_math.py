@@ -317,3 +317,16 @@ def test_long_arrays_go_through_in_blocks_with_the_same_bits():
     assert whole.shape == (4, x.size // 4)
     pairs = zip(y.tolist(), x.tolist(), strict=True)
     assert _bits_equal(whole.ravel(), [ieee_math.atan2(b, a) for b, a in pairs])
+
+
+def test_the_speed_bench_prints_both_tables(capsys, monkeypatch):
+    from usv_drake.studies import kernel_speed
+
+    monkeypatch.setattr(kernel_speed, "FLOAT_CALLS", 3)
+    monkeypatch.setattr(kernel_speed, "FLOAT_ROUNDS", 1)
+    monkeypatch.setattr(kernel_speed, "ARRAY_SIZES", ((10, 1e6, "µs", 1),))
+    assert main(["bench", "kernels", "--speed"]) == 0
+    out = capsys.readouterr().out
+    assert "| hypot |" in out and "| ieee_math, 10 (µs) | NumPy, 10 (µs) |" in out
+    for name in kernel_speed.FLOAT_CASES:
+        assert out.count(f"| {name} |") == (1 if name == "maximum" else 2), name

@@ -16,7 +16,7 @@ from usv_drake.progress import ProgressBar
 from usv_drake.scenario.loading import load_scenario
 from usv_drake.scenario.schema import MAX_VESSELS
 from usv_drake.scenario.variants import scenario_with_field
-from usv_drake.studies import kernel_accuracy
+from usv_drake.studies import kernel_accuracy, kernel_speed
 from usv_drake.studies.avoidance_bench import (
     FILTERS_BENCHED,
     Combination,
@@ -174,6 +174,11 @@ def add_command(commands) -> None:
         f"{', '.join(kernel_accuracy.KERNELS)})",
     )
     kernels.add_argument("--workers", type=int, default=None, help="worker processes for mpmath")
+    kernels.add_argument(
+        "--speed",
+        action="store_true",
+        help="instead: µs per call of every float form and array form, beside math and NumPy",
+    )
     kernels.set_defaults(handler=kernels_command)
 
 
@@ -339,6 +344,9 @@ def avoidance_command(args: argparse.Namespace) -> int:
 
 def kernels_command(args: argparse.Namespace) -> int:
     """Prints each kernel's largest error in ulps against mpmath over ``--samples`` inputs."""
+    if args.speed:
+        print(kernel_speed.float_form_table(), kernel_speed.array_form_table(), sep="\n", end="")
+        return EXIT_OK
     raise_it = "a bound on work; raise MAX_SAMPLES in usv_drake/studies/kernel_accuracy.py"
     check_at_least("--samples", args.samples, 1, kernel_accuracy.MAX_SAMPLES, raise_it)
     check_at_least("--seed", args.seed, 0)
