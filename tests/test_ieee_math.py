@@ -330,3 +330,18 @@ def test_the_speed_bench_prints_both_tables(capsys, monkeypatch):
     assert "| hypot |" in out and "| ieee_math, 10 (µs) | NumPy, 10 (µs) |" in out
     for name in kernel_speed.FLOAT_CASES:
         assert out.count(f"| {name} |") == (1 if name == "maximum" else 2), name
+
+
+def test_sincos_gives_the_bits_of_sin_and_cos_in_both_forms():
+    (x,) = study.inputs(study.KERNELS["sin"], 30_000, seed=8)
+    pairs = [ieee_math.sincos(v) for v in x.tolist()]
+    sine, cosine = ieee_math.sincos_array(x)
+    assert _bits_equal(sine, ieee_math.sin_array(x))
+    assert _bits_equal(cosine, ieee_math.cos_array(x))
+    assert _bits_equal([p[0] for p in pairs], [ieee_math.sin(v) for v in x.tolist()])
+    assert _bits_equal([p[1] for p in pairs], [ieee_math.cos(v) for v in x.tolist()])
+    assert _bits_equal(sine, [p[0] for p in pairs])
+    long = np.tile(x[:9000], 3).reshape(3, -1)  # in blocks, and shaped
+    sine, cosine = ieee_math.sincos_array(long)
+    assert sine.shape == cosine.shape == (3, 9000)
+    assert _bits_equal(cosine.ravel(), ieee_math.cos_array(long.ravel()))

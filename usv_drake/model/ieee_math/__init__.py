@@ -19,7 +19,14 @@ from usv_drake.model.ieee_math.hyperbolic import tanh, tanh_array
 from usv_drake.model.ieee_math.hypotenuse import hypot, hypot_array, norm_array
 from usv_drake.model.ieee_math.logarithm import log, log_array
 from usv_drake.model.ieee_math.ordering import maximum, minimum
-from usv_drake.model.ieee_math.sine_cosine import cos, cos_array, sin, sin_array
+from usv_drake.model.ieee_math.sine_cosine import (
+    cos,
+    cos_array,
+    sin,
+    sin_array,
+    sincos,
+    sincos_array,
+)
 
 __all__ = [
     "acos",
@@ -43,6 +50,8 @@ __all__ = [
     "norm_array",
     "sin",
     "sin_array",
+    "sincos",
+    "sincos_array",
     "tanh",
     "tanh_array",
 ]

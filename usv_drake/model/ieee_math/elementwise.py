@@ -18,22 +18,36 @@ BLOCK = 8192
 
 
 def elementwise(function):
-    """``function`` of flat float64 arrays, applied to arguments of any (broadcast) shape."""
+    """``function`` of flat float64 arrays, applied to arguments of any (broadcast) shape.
+
+    ``function`` returns one array, or a tuple of arrays (``sincos_array``).
+    """
 
     @functools.wraps(function)
-    def apply(*args: np.ndarray) -> np.ndarray:
+    def apply(*args: np.ndarray) -> np.ndarray | tuple[np.ndarray, ...]:
         arrays = np.broadcast_arrays(*(np.asarray(a, dtype=np.float64) for a in args))
         shape = arrays[0].shape
         flat = [np.ascontiguousarray(a).reshape(-1) for a in arrays]
         with np.errstate(all="ignore"):
             if flat[0].size <= 2 * BLOCK:
-                result = function(*flat)
+                results = function(*flat)
             else:
-                result = np.empty(flat[0].size)
-                for start in range(0, result.size, BLOCK):
-                    part = (a[start : start + BLOCK] for a in flat)
-                    result[start : start + BLOCK] = function(*part)
-        result = result.reshape(shape)
-        return result if shape else result[()]  # a NumPy scalar for scalars, as ufuncs do
+                parts = [
+                    function(*(a[start : start + BLOCK] for a in flat))
+                    for start in range(0, flat[0].size, BLOCK)
+                ]
+                if isinstance(parts[0], tuple):
+                    results = tuple(np.concatenate(column) for column in zip(*parts, strict=True))
+                else:
+                    results = np.concatenate(parts)
+        if isinstance(results, tuple):
+            return tuple(_shaped(r, shape) for r in results)
+        return _shaped(results, shape)
 
     return apply
+
+
+def _shaped(result: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """``result`` in ``shape``: a NumPy scalar for a scalar argument, as a ufunc returns."""
+    result = result.reshape(shape)
+    return result if shape else result[()]

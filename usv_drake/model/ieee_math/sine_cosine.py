@@ -142,6 +142,41 @@ def cos(x: float) -> float:
     return _quadrant_value(n + 1, y0, y1)
 
 
+def sincos(x: float) -> tuple[float, float]:
+    """``(sin(x), cos(x))``, the same bits as the two calls, for one reduction of ``x``."""
+    if -PIO4 <= x <= PIO4:
+        z = x * x
+        w = z * z
+        r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6))
+        hz = 0.5 * z
+        w = 1.0 - hz
+        c = w + (((1.0 - w) - hz) + z * r)
+        if -SIN_TINY < x < SIN_TINY:
+            return x, c
+        w = z * z
+        r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6)
+        v = z * x
+        return x + (z * (v * r) + v * S1), c
+    if -MEDIUM < x < MEDIUM:
+        fn = (x * INVPIO2 + ROUNDER) - ROUNDER
+        r = x - fn * PIO2_1
+        w = fn * PIO2_1T
+        y0 = r - w
+        if y0 * y0 < x * x * SECOND_ROUND:
+            n, y0, y1 = reduce_again(x, fn, r)
+        else:
+            n, y1 = int(fn), (r - y0) - w
+    elif x - x != 0.0:
+        return x - x, x - x
+    else:
+        n, y0, y1 = reduce_huge(x)
+    s = _kernel_sin(y0, y1)
+    c = _kernel_cos(y0, y1)
+    if n & 1:
+        s, c = c, -s
+    return (-s, -c) if n & 2 else (s, c)
+
+
 def _kernels_array(y0: np.ndarray, y1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Both kernels on every element: ``(sin, cos)`` of ``y0 + y1``."""
     z = y0 * y0
@@ -181,3 +216,23 @@ def sin_array(x: np.ndarray) -> np.ndarray:
 def cos_array(x: np.ndarray) -> np.ndarray:
     """:func:`cos` of every element."""
     return _quadrants(x, 1)
+
+
+@elementwise
+def sincos_array(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`sincos` of every element: ``(sin_array(x), cos_array(x))`` for one reduction."""
+    n, y0, y1 = reduce_array(x)
+    s, c = _kernels_array(y0, y1)
+    odd = (n & 1).astype(bool)
+    sine = np.where(odd, c, s)
+    cosine = np.where(odd, -s, c)
+    negative = (n & 2).astype(bool)
+    sine = np.where(negative, -sine, sine)
+    cosine = np.where(negative, -cosine, cosine)
+    sine = np.where(np.abs(x) < SIN_TINY, x, sine)
+    rare = np.flatnonzero(~(np.abs(x) < MEDIUM))  # huge, ±inf, NaN
+    if rare.size:
+        pairs = [sincos(v) for v in x[rare].tolist()]
+        sine[rare] = [p[0] for p in pairs]
+        cosine[rare] = [p[1] for p in pairs]
+    return sine, cosine
