@@ -438,7 +438,8 @@ class KernelAccuracy:
         max_ulp: The largest error in ulps over the inputs mpmath could judge.
         worst: The input of the largest error.
         special_mismatches: Special inputs whose bits are not C99's.
-        forms_agree: Whether the array form gave the float form's bits on every input.
+        forms_agree: Whether the array form gave the float form's bits on every input (for
+            ``sin`` and ``cos``, ``sincos`` and ``sincos_array`` too).
     """
 
     name: str
@@ -491,6 +492,13 @@ def study_kernel(
         array_values = getattr(ieee_math, kernel.name + "_array")(*args)
         expected_special = getattr(np, kernel.numpy_name)(*args)
     forms_agree = bool(same_bits(values, array_values).all())
+    if kernel.name in ("sin", "cos"):  # sincos's two forms give the same bits too
+        part = 0 if kernel.name == "sin" else 1
+        pairs = [ieee_math.sincos(v) for v in args[0].tolist()]
+        both = np.array([p[part] for p in pairs], dtype=np.float64)
+        with np.errstate(all="ignore"):
+            both_array = ieee_math.sincos_array(args[0])[part]
+        forms_agree &= bool(same_bits(values, both).all() & same_bits(values, both_array).all())
     judged = _needs_mpmath(kernel, args)
     special_mismatches = int((~same_bits(values, expected_special) & ~judged).sum())
     errors = np.zeros(values.shape)
