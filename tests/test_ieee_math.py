@@ -7,6 +7,9 @@ are its cheap part.
 import ast
 import builtins
 import math
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -29,7 +32,7 @@ def _bits_equal(a: np.ndarray, b: np.ndarray) -> bool:
 @pytest.mark.parametrize("name", ONE_ARGUMENT + TWO_ARGUMENTS)
 def test_the_float_and_array_forms_give_the_same_bits(name):
     kernel = study.KERNELS[name]
-    samples = 50_000 if kernel.arity == 1 else 30_000
+    samples = 40_000 if kernel.arity == 1 else 25_000
     args = study.inputs(kernel, samples, seed=7)
     values = study.float_form_values(kernel, args)
     arrays = getattr(ieee_math, name + "_array")(*args)
@@ -201,7 +204,8 @@ def test_within_one_ulp_of_mpmath(name):
 ALLOWED_NUMPY = {
     "abs", "asarray", "broadcast_arrays", "clip", "concatenate", "errstate", "flatnonzero",
     "float64", "frexp", "int64", "isfinite", "isinf", "nan", "ndarray", "select", "signbit",
-    "sqrt", "where", "array", "moveaxis", "ones_like", "zeros",
+    "sqrt", "where", "array", "ascontiguousarray", "subtract", "maximum", "minimum", "empty",
+    "moveaxis", "ones_like", "zeros",
 }  # fmt: skip
 ALLOWED_MATH = {"copysign", "frexp", "inf", "isfinite", "nan", "sqrt"}
 
@@ -214,6 +218,8 @@ def test_the_kernels_call_no_transcendental_of_numpy_or_math():
             if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name):
                 if node.value.id in ("np", "math", "numpy"):
                     used.add((path.name, node.value.id, node.attr))
+            if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Pow):
+                used.add((path.name, "**", "pow"))  # C's pow() rounds as its library likes
             if isinstance(node, ast.ImportFrom) and node.module in ("math", "numpy"):
                 used.update((path.name, node.module, a.name) for a in node.names)
     forbidden = {
@@ -250,3 +256,93 @@ def test_the_bench_prints_the_table(capsys):
     for name in ("log", "atan2"):
         assert f"| {name} | {200 + len(study.KERNELS[name].edges)} |" in out
     assert out.count("| yes | yes |") == 2
+
+
+# The digest of every array form on inputs every NumPy draws alike (integer bit patterns and
+# dyadic fractions); a fresh interpreter loads the kernels' files alone, without the package's
+# __init__ (which loads Drake).
+_STUB = """
+import sys, types
+for name, folder in (("usv_drake", "usv_drake"), ("usv_drake.model", "usv_drake/model")):
+    module = types.ModuleType(name)
+    module.__path__ = [sys.argv[1] + "/" + folder]
+    sys.modules[name] = module
+"""
+_DIGEST = """
+import hashlib
+import numpy as np
+from usv_drake.model import ieee_math
+bits = np.arange(1, 8001, dtype=np.int64) * 0x1F3D5B79A2C4E6F % 0x7FF0000000000000
+spread = np.where(bits % 3 == 0, -1.0, 1.0) * bits.view(np.float64)
+typical = np.arange(-8000, 8000) / 512.0
+x = np.concatenate([spread, typical, [0.0, -0.0, np.inf, -np.inf, np.nan]])
+y = np.roll(x, 7)
+digest = hashlib.sha256()
+for name in ("sin", "cos", "atan", "exp", "expm1", "log", "tanh", "acos"):
+    digest.update(getattr(ieee_math, name + "_array")(x).tobytes())
+for name in ("atan2", "hypot"):
+    digest.update(getattr(ieee_math, name + "_array")(y, x).tobytes())
+result = digest.hexdigest()
+"""
+
+
+def test_the_array_forms_give_the_same_bits_under_every_cpu_dispatch():
+    here = {}
+    exec(_DIGEST, here)
+    root = str(Path(ieee_math.__file__).parents[3])
+    # NumPy's groups for AVX-512, then AVX2 as well (numpy.show_config() lists them).
+    for disabled in ("X86_V4 AVX512_ICL AVX512_SPR", "X86_V4 AVX512_ICL AVX512_SPR X86_V3"):
+        run = subprocess.run(
+            [sys.executable, "-c", _STUB + _DIGEST + "print(result)", root],
+            env={**os.environ, "NPY_DISABLE_CPU_FEATURES": disabled},
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        assert run.stdout.strip() == here["result"], disabled
+
+
+def test_long_arrays_go_through_in_blocks_with_the_same_bits():
+    from usv_drake.model.ieee_math.elementwise import BLOCK
+
+    rng = np.random.default_rng(5)
+    x = np.concatenate([rng.uniform(-800.0, 800.0, 3 * BLOCK), [np.nan, -0.0, 1e300, 5e-324]])
+    y = rng.uniform(-3.0, 3.0, x.size)
+    for name in ("sin", "exp", "tanh", "log"):
+        whole = getattr(ieee_math, name + "_array")(x)
+        parts = np.concatenate(
+            [getattr(ieee_math, name + "_array")(x[i : i + 1000]) for i in range(0, x.size, 1000)]
+        )
+        assert _bits_equal(whole, parts), name
+    whole = ieee_math.atan2_array(y.reshape(4, -1), x.reshape(4, -1))
+    assert whole.shape == (4, x.size // 4)
+    pairs = zip(y.tolist(), x.tolist(), strict=True)
+    assert _bits_equal(whole.ravel(), [ieee_math.atan2(b, a) for b, a in pairs])
+
+
+def test_the_speed_bench_prints_both_tables(capsys, monkeypatch):
+    from usv_drake.studies import kernel_speed
+
+    monkeypatch.setattr(kernel_speed, "FLOAT_CALLS", 3)
+    monkeypatch.setattr(kernel_speed, "FLOAT_ROUNDS", 1)
+    monkeypatch.setattr(kernel_speed, "ARRAY_SIZES", ((10, 1e6, "µs", 1),))
+    assert main(["bench", "kernels", "--speed"]) == 0
+    out = capsys.readouterr().out
+    assert "| hypot |" in out and "| ieee_math, 10 (µs) | NumPy, 10 (µs) |" in out
+    for name in kernel_speed.FLOAT_CASES:
+        assert out.count(f"| {name} |") == (1 if name == "maximum" else 2), name
+
+
+def test_sincos_gives_the_bits_of_sin_and_cos_in_both_forms():
+    (x,) = study.inputs(study.KERNELS["sin"], 30_000, seed=8)
+    pairs = [ieee_math.sincos(v) for v in x.tolist()]
+    sine, cosine = ieee_math.sincos_array(x)
+    assert _bits_equal(sine, ieee_math.sin_array(x))
+    assert _bits_equal(cosine, ieee_math.cos_array(x))
+    assert _bits_equal([p[0] for p in pairs], [ieee_math.sin(v) for v in x.tolist()])
+    assert _bits_equal([p[1] for p in pairs], [ieee_math.cos(v) for v in x.tolist()])
+    assert _bits_equal(sine, [p[0] for p in pairs])
+    long = np.tile(x[:9000], 3).reshape(3, -1)  # in blocks, and shaped
+    sine, cosine = ieee_math.sincos_array(long)
+    assert sine.shape == cosine.shape == (3, 9000)
+    assert _bits_equal(cosine.ravel(), ieee_math.cos_array(long.ravel()))

@@ -32,10 +32,8 @@ def goal_attraction(
     magnitude = gain * np.minimum(distance, max_length)
     # The reference program goes through the angle (cos, sin of atan2); so do we, to stay
     # bit-compatible with it.
-    return np.concatenate(
-        [magnitude * ieee_math.cos_array(heading), magnitude * ieee_math.sin_array(heading)],
-        axis=-1,
-    )
+    sine, cosine = ieee_math.sincos_array(heading)
+    return np.concatenate([magnitude * cosine, magnitude * sine], axis=-1)
 
 
 def goal_attraction_potential(
@@ -80,4 +78,5 @@ def goal_attraction_xy(
     heading = ieee_math.atan2(dy, dx)
     distance = math.sqrt(dx * dx + dy * dy)  # as the array form: no hypot
     magnitude = gain * ieee_math.minimum(distance, max_length)
-    return magnitude * ieee_math.cos(heading), magnitude * ieee_math.sin(heading)
+    sine, cosine = ieee_math.sincos(heading)
+    return magnitude * cosine, magnitude * sine

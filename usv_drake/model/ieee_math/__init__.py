@@ -20,7 +20,14 @@ from usv_drake.model.ieee_math.hypotenuse import hypot, hypot_array, norm_array
 from usv_drake.model.ieee_math.logarithm import log, log_array
 from usv_drake.model.ieee_math.ordering import maximum, minimum
 from usv_drake.model.ieee_math.powers import power, power_array
-from usv_drake.model.ieee_math.sine_cosine import cos, cos_array, sin, sin_array
+from usv_drake.model.ieee_math.sine_cosine import (
+    cos,
+    cos_array,
+    sin,
+    sin_array,
+    sincos,
+    sincos_array,
+)
 from usv_drake.model.ieee_math.summation import ordered_sum
 
 __all__ = [
@@ -48,6 +55,8 @@ __all__ = [
     "power_array",
     "sin",
     "sin_array",
+    "sincos",
+    "sincos_array",
     "tanh",
     "tanh_array",
 ]
