@@ -27,6 +27,7 @@ from usv_drake.analysis.result import SimulationResult
 from usv_drake.errors import InputError, Problem
 from usv_drake.model import ESCAPES, LAWS, EscapeStrategy, RepulsionLaw, RepulsionParams
 from usv_drake.model.topology import Topology, TopologyError, make_topology
+from usv_drake.model.wave_spectra import wave_spectrum
 from usv_drake.registry import Registry, UnknownNameError
 from usv_drake.scenario.controller import (
     CONTROLLERS,
@@ -95,4 +96,5 @@ __all__ = [
     "scenario_from_yaml",
     "simulate",
     "summarize",
+    "wave_spectrum",
 ]
