@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from usv_drake.model.constraints import finite, not_negative, positive
+from usv_drake.model.sea_state import WaveParams
 
 
 @dataclass
@@ -51,18 +52,23 @@ class WindParams:
 
 @dataclass
 class EnvironmentParams:
-    """What the water and the air do (acts on the Otter plant only).
+    """What the water and the air do.
+
+    Current and wind act on the Otter plant only; the waves act on the Otter (loads and
+    drift) and on the kinematic plant (their Stokes drift).
 
     Attributes:
         current: The ocean current.
         wind: The wind.
+        waves: The sea state (calm by default).
     """
 
     current: CurrentParams = field(default_factory=CurrentParams)
     wind: WindParams = field(default_factory=WindParams)
+    waves: WaveParams = field(default_factory=WaveParams)
 
     def is_calm(self) -> bool:
-        """No current and no wind."""
+        """No current and no wind (the waves are asked separately: ``waves.is_calm()``)."""
         c = self.current
         return c.speed == 0 and c.speed_amplitude == 0 and self.wind.speed == 0
 

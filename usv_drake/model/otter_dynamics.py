@@ -680,6 +680,7 @@ def otter_derivative(
     current: np.ndarray,
     wind: np.ndarray,
     model: OtterModel,
+    external_load: np.ndarray | None = None,
 ) -> np.ndarray:
     """The time derivative of Otter states (the equations in the module docstring).
 
@@ -690,6 +691,8 @@ def otter_derivative(
         current: Current velocity in the world frame (m/s), shape ``(..., 2)``.
         wind: Wind velocity in the world frame (m/s), shape ``(..., 2)``.
         model: The Otter model.
+        external_load: A load ``[X, Y, N]`` in the body frame (N, N, N m) added to the
+            right-hand side (the waves'), shape ``(..., 3)``; ``None`` adds nothing.
 
     Returns:
         The derivative, shape ``(..., 8)``.
@@ -731,6 +734,10 @@ def otter_derivative(
         force_x = force_x + np.where(calm, 0.0, load[..., 0])
         force_y = force_y + np.where(calm, 0.0, load[..., 1])
         force_n = force_n + np.where(calm, 0.0, load[..., 2])
+    if external_load is not None:
+        force_x = force_x + external_load[..., 0]
+        force_y = force_y + external_load[..., 1]
+        force_n = force_n + external_load[..., 2]
     inverse = model.inverse_mass_matrix  # [[a, 0, 0], [0, b, c], [0, c, d]]
 
     derivative = np.empty(shape + (OTTER_STATE_SIZE,))
@@ -757,12 +764,13 @@ def otter_step(
     model: OtterModel,
     time_step: float,
     substeps: int,
+    external_load: np.ndarray | None = None,
 ) -> np.ndarray:
     """Advances Otter states by ``time_step`` with ``substeps`` fixed classical RK4 steps.
 
-    The command, the current and the wind are held constant over the step (zero-order
-    hold), as a discrete controller and a slowly varying environment deliver them. The
-    heading is wrapped to ``(−π, π]`` at the end.
+    The command, the current, the wind and an external load are held constant over the
+    step (zero-order hold), as a discrete controller and a slowly varying environment
+    deliver them. The heading is wrapped to ``(−π, π]`` at the end.
 
     Args:
         state: ``[x, y, ψ, u, v, r, n₁, n₂]``, shape ``(..., 8)``.
@@ -772,17 +780,20 @@ def otter_step(
         model: The Otter model.
         time_step: ``Δt`` (s).
         substeps: Number of RK4 steps inside ``Δt`` (≥ 1).
+        external_load: A body-frame load ``[X, Y, N]`` held over the step (see
+            :func:`otter_derivative`), shape ``(..., 3)``, or ``None``.
 
     Returns:
         The state after ``time_step``, shape ``(..., 8)``.
     """
     h = time_step / substeps
     x = np.asarray(state, dtype=float)
+    inputs = (propeller_command, current, wind, model, external_load)
     for _ in range(substeps):
-        k1 = otter_derivative(x, propeller_command, current, wind, model)
-        k2 = otter_derivative(x + 0.5 * h * k1, propeller_command, current, wind, model)
-        k3 = otter_derivative(x + 0.5 * h * k2, propeller_command, current, wind, model)
-        k4 = otter_derivative(x + h * k3, propeller_command, current, wind, model)
+        k1 = otter_derivative(x, *inputs)
+        k2 = otter_derivative(x + 0.5 * h * k1, *inputs)
+        k3 = otter_derivative(x + 0.5 * h * k2, *inputs)
+        k4 = otter_derivative(x + h * k3, *inputs)
         x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
     x[..., PSI] = wrap_angle(x[..., PSI])
     return x

@@ -23,6 +23,7 @@ from usv_drake.scenario.safety import check_safety, check_safety_names
 from usv_drake.scenario.schema import Scenario, vessel_tag
 from usv_drake.scenario.snapshot import ValidatedView, current_view, fingerprint, remember
 from usv_drake.scenario.vessel_model import check_vessel_model
+from usv_drake.scenario.waves import check_waves
 
 
 def validate(scenario: Scenario) -> list[Problem]:
@@ -171,4 +172,5 @@ STRUCTURE_CHECKS = (
     check_vessel_model,
     check_controller,
     check_safety_names,
+    check_waves,
 )

@@ -14,9 +14,11 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from usv_drake.model.otter_autopilot import AutopilotParams, autopilot_command
 from usv_drake.model.otter_dynamics import OTTER_STATE_SIZE, OtterModel, body_to_world, otter_step
+from usv_drake.model.rao_table import RaoTable
 from usv_drake.systems.environment import ENVIRONMENT_SIZE
 from usv_drake.systems.otter_plant import BODY_VELOCITY_SIZE
 from usv_drake.systems.plant import STATE_SIZE
+from usv_drake.systems.wave_load_cache import WaveLoadCache
 
 
 class FleetOtterPlant(LeafSystem):
@@ -29,6 +31,8 @@ class FleetOtterPlant(LeafSystem):
         body_velocities (output, 3N): ``[u, v, r]`` per vessel (plain state).
         propeller_speeds (output, 2N): actual shaft speeds (plain state).
         leader_state (output, 5): the leader's row of ``state``.
+        wave_components (input, 6K; only with ``wave_raos``): the sea's component table;
+            every hull's wave load is held over each step, as in the per-vessel plant.
 
     Args:
         initial_poses: ``[x, y, ψ]`` per vessel, shape ``(N, 3)``; all start at rest with
@@ -37,6 +41,8 @@ class FleetOtterPlant(LeafSystem):
         model: The Otter's coefficients.
         time_step: Update period (s).
         substeps: RK4 steps per update (≥ 1).
+        wave_raos: The hull's wave RAO table; ``None`` (calm water) declares no wave input.
+        wave_components: K, the number of the sea's components (with ``wave_raos``).
     """
 
     def __init__(
@@ -46,6 +52,8 @@ class FleetOtterPlant(LeafSystem):
         model: OtterModel,
         time_step: float,
         substeps: int,
+        wave_raos: RaoTable | None = None,
+        wave_components: int = 0,
     ):
         super().__init__()
         if substeps < 1:
@@ -75,6 +83,13 @@ class FleetOtterPlant(LeafSystem):
             ),
             prerequisites_of_calc={self.discrete_state_ticket(state_index)},
         )
+        self.wave_components_port = None
+        self._waves = None
+        if wave_raos is not None:
+            self.wave_components_port = self.DeclareVectorInputPort(
+                "wave_components", 6 * wave_components
+            )
+            self._waves = WaveLoadCache(wave_raos)
         self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
 
     def full_states(self, context) -> np.ndarray:
@@ -88,14 +103,20 @@ class FleetOtterPlant(LeafSystem):
     def _update(self, context, discrete_state) -> None:
         environment = self.environment_port.Eval(context)
         size = self._size
+        full = self.full_states(context)
+        load = None
+        if self._waves is not None:
+            table = self.wave_components_port.Eval(context)
+            load = self._waves.load(table, full, context.get_time())
         new = otter_step(
-            self.full_states(context),
+            full,
             self.command_port.Eval(context).reshape(-1, 2),
             np.tile(environment[0:2], (size, 1)),
             np.tile(environment[2:4], (size, 1)),
             self._model,
             self._time_step,
             self._substeps,
+            load,
         )
         fleet_state = np.empty((size, STATE_SIZE))
         fleet_state[:, :3] = new[:, :3]

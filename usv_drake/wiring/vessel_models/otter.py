@@ -3,8 +3,9 @@
 Each vessel is an :class:`~usv_drake.systems.otter_plant.OtterPlant` (``usv_3``) driven by
 an :class:`~usv_drake.systems.autopilot.OtterAutopilot` (``autopilot_3``) that turns the
 formation controller's velocity command into propeller commands; one ``environment``
-(current and wind) acts on every plant and autopilot. Its sections of a scenario are
-``otter``, ``autopilot`` and ``environment``.
+(current and wind) acts on every plant and autopilot, and a ``sea`` (when the scenario's
+``environment.waves`` has a height) gives every plant its wave loads. Its sections of a
+scenario are ``otter``, ``autopilot`` and ``environment``.
 """
 
 import copy
@@ -17,12 +18,14 @@ from usv_drake.model.environment import EnvironmentParams
 from usv_drake.model.otter_autopilot import AutopilotParams
 from usv_drake.model.otter_dynamics import KNOT, OtterModel, OtterParams
 from usv_drake.model.otter_dynamics import otter_model as derive_otter_model
+from usv_drake.model.rao_table import otter_rao_table
 from usv_drake.scenario.schema import Scenario, vessel_tag
 from usv_drake.scenario.vessel_model import VectorizedPlant, VesselPlants, register_vessel_model
 from usv_drake.systems.autopilot import OtterAutopilot
 from usv_drake.systems.environment import Environment
 from usv_drake.systems.otter_plant import OtterPlant
 from usv_drake.systems.vectorized_otter import FleetOtterAutopilot, FleetOtterPlant
+from usv_drake.wiring.sea import add_sea, sea_components
 
 #: The Otter's top speed (6 knots), the most its autopilot may ask for.
 OTTER_MAX_SPEED = OtterParams().max_speed_knots * KNOT
@@ -95,11 +98,17 @@ class OtterVesselModel:
             "environment", Environment(environment_params(scenario))
         )
         systems = {"environment": environment}
+        components = sea_components(scenario)
+        waves = _wave_arguments(components)
         plants, autopilots = [], []
         for i, name in enumerate(scenario.names):
             tag = vessel_tag(name)
             plant = OtterPlant(
-                scenario.initial_poses[i], model, scenario.time_step, scenario.otter.substeps
+                scenario.initial_poses[i],
+                model,
+                scenario.time_step,
+                scenario.otter.substeps,
+                **waves,
             )
             plant = builder.AddNamedSystem(f"usv_{tag}", plant)
             autopilot = builder.AddNamedSystem(f"autopilot_{tag}", OtterAutopilot(model, pilot))
@@ -112,6 +121,10 @@ class OtterVesselModel:
             systems[autopilot.get_name()] = autopilot
             plants.append(plant)
             autopilots.append(autopilot)
+        if components is not None:
+            sea = add_sea(builder, components, [p.state_port for p in plants], systems)
+            for plant in plants:
+                builder.Connect(sea.wave_components_port, plant.wave_components_port)
         return VesselPlants(
             plants=plants,
             state_ports=[plant.state_port for plant in plants],
@@ -137,6 +150,7 @@ class OtterVesselModel:
         environment = builder.AddNamedSystem(
             "environment", Environment(environment_params(scenario))
         )
+        components = sea_components(scenario)
         plant = builder.AddNamedSystem(
             "usv_fleet",
             FleetOtterPlant(
@@ -145,6 +159,7 @@ class OtterVesselModel:
                 model,
                 scenario.time_step,
                 scenario.otter.substeps,
+                **_wave_arguments(components),
             ),
         )
         autopilots = builder.AddNamedSystem(
@@ -155,13 +170,24 @@ class OtterVesselModel:
         builder.Connect(plant.state_port, autopilots.state_port)
         builder.Connect(plant.body_velocity_port, autopilots.body_velocity_port)
         builder.Connect(autopilots.propeller_command_port, plant.command_port)
+        systems = {"environment": environment, "usv_fleet": plant, "autopilots": autopilots}
+        if components is not None:
+            sea = add_sea(builder, components, plant.state_port, systems)
+            builder.Connect(sea.wave_components_port, plant.wave_components_port)
         return VectorizedPlant(
             plant=plant,
             state_port=plant.state_port,
             leader_state_port=plant.leader_state_port,
             command_port=autopilots.velocity_command_port,
-            systems={"environment": environment, "usv_fleet": plant, "autopilots": autopilots},
+            systems=systems,
         )
+
+
+def _wave_arguments(components) -> dict:
+    """The Otter plant's wave arguments: none in calm water, else its RAOs and K."""
+    if components is None:
+        return {}
+    return {"wave_raos": otter_rao_table(), "wave_components": components.count}
 
 
 def otter_model(scenario: Scenario) -> OtterModel:

@@ -1,0 +1,56 @@
+"""Wiring of the sea: one ``sea`` system for the scenario's ``environment.waves``.
+
+The ``sea`` (:class:`~usv_drake.systems.sea.Sea`) reads every vessel's state, to give the
+elevation at each; in the per-vessel diagram a ``sea_fleet_state`` multiplexer gathers the
+plants' states for it. A calm sea (``hs: 0``, the default) adds nothing, so a scenario
+without waves builds the same diagram as before.
+"""
+
+from pydrake.systems.framework import DiagramBuilder, OutputPort
+from pydrake.systems.primitives import Multiplexer
+
+from usv_drake.model.wave_components import WaveComponents, wave_components
+from usv_drake.scenario.schema import Scenario
+from usv_drake.systems.plant import STATE_SIZE
+from usv_drake.systems.sea import Sea
+
+
+def sea_components(scenario: Scenario) -> WaveComponents | None:
+    """The components of the scenario's sea, or ``None`` in calm water."""
+    waves = scenario.environment.waves
+    if waves.is_calm():
+        return None
+    return wave_components(waves)
+
+
+def add_sea(
+    builder: DiagramBuilder,
+    components: WaveComponents,
+    state_ports: list[OutputPort] | OutputPort,
+    systems: dict,
+) -> Sea:
+    """Adds the ``sea`` and connects the vessels' states to it.
+
+    Args:
+        builder: The diagram builder.
+        components: The sea's components.
+        state_ports: Each vessel's state port (per-vessel), or the fleet's (vectorised).
+        systems: The fleet's systems by name; the ones added here are put in.
+
+    Returns:
+        The sea.
+    """
+    if isinstance(state_ports, list):
+        size = len(state_ports)
+        mux = builder.AddNamedSystem("sea_fleet_state", Multiplexer([STATE_SIZE] * size))
+        for i, port in enumerate(state_ports):
+            builder.Connect(port, mux.get_input_port(i))
+        systems["sea_fleet_state"] = mux
+        fleet_state = mux.get_output_port()
+    else:
+        size = state_ports.size() // STATE_SIZE
+        fleet_state = state_ports
+    sea = builder.AddNamedSystem("sea", Sea(components, size))
+    builder.Connect(fleet_state, sea.fleet_state_port)
+    systems["sea"] = sea
+    return sea
