@@ -212,3 +212,21 @@ def test_bad_sea_states_are_refused_with_their_key(waves, key, words):
 def test_a_good_sea_state_loads_and_the_default_is_calm():
     assert _problems("{hs: 0.5, peak_period: 4, spreading: cos2s, directions: 8}") == []
     assert load_scenario("scenarios/paper_otter.yaml").environment.waves.is_calm()
+
+
+def test_the_sea_system_outputs_its_table_and_the_elevation_at_each_vessel():
+    from usv_drake.systems.sea import Sea
+
+    components = wave_components(WaveParams(hs=0.5, peak_period=3.0, frequencies=30, seed=1))
+    sea = Sea(components, 2)
+    context = sea.CreateDefaultContext()
+    context.SetTime(7.5)
+    states = np.array([[1.0, 2.0, 0.0, 0.0, 0.0], [-3.0, 4.0, 1.0, 0.0, 0.0]])
+    sea.fleet_state_port.FixValue(context, states.ravel())
+    table = sea.wave_components_port.Eval(context)
+    assert table.tobytes() == components.as_vector().tobytes()
+    rebuilt = WaveComponents.from_vector(table)
+    assert rebuilt.amplitude.tobytes() == components.amplitude.tobytes()
+    elevation = sea.wave_elevation_port.Eval(context)
+    expected = wave_elevation(components, states[:, 0], states[:, 1], 7.5)
+    assert elevation.tobytes() == expected.tobytes()

@@ -57,13 +57,17 @@ def read_rao_table(lines) -> RaoTable:
     source = " ".join(line[1:].strip() for line in lines if line.startswith("#"))
     rows = list(csv.DictReader(line for line in lines if not line.startswith("#")))
     frequency = np.unique([float(row["omega"]) for row in rows])
-    direction = np.unique([float(row["direction"]) for row in rows])
+    written = np.unique([float(row["direction"]) for row in rows])
+    # The grid is uniform over [0, 2π]; the file rounds it to 10 digits, so rebuild it.
+    direction = np.arange(written.size) * (2.0 * np.pi / (written.size - 1))
+    if not np.allclose(written, direction, rtol=0.0, atol=1e-8):
+        raise ValueError("an RAO table's directions must be uniform from 0 to 2π inclusive")
     shape = (frequency.size, direction.size)
     force = np.zeros(shape + (len(TABLE_DOFS),), dtype=complex)
     drift = np.zeros(shape + (len(PLANE_DOFS),))
     for row in rows:
         i = int(np.searchsorted(frequency, float(row["omega"])))
-        j = int(np.searchsorted(direction, float(row["direction"])))
+        j = int(np.searchsorted(written, float(row["direction"])))
         for k, dof in enumerate(TABLE_DOFS):
             force[i, j, k] = complex(float(row[f"{dof}_re"]), float(row[f"{dof}_im"]))
         for k, dof in enumerate(PLANE_DOFS):

@@ -57,6 +57,8 @@ class BatchedPlant(LeafSystem):
         max_speed: Per-axis speed limit (m/s).
         max_acceleration: Per-axis acceleration limit (m/s²).
         time_step: Update period (s).
+        drift: A world-frame drift (m/s) on every position (the members' common sea's
+            Stokes drift), or ``None``.
     """
 
     def __init__(
@@ -67,8 +69,10 @@ class BatchedPlant(LeafSystem):
         max_speed: float,
         max_acceleration: float,
         time_step: float,
+        drift: np.ndarray | None = None,
     ):
         super().__init__()
+        self._drift = None if drift is None else np.asarray(drift, dtype=float)
         poses = np.asarray(initial_poses, dtype=float).reshape(-1, 3)
         self._size = size
         self._members = len(stops)
@@ -117,7 +121,7 @@ class BatchedPlant(LeafSystem):
         stopped = context.get_discrete_state(1).value().copy()
         command = self.command_port.Eval(context).reshape(-1, 2)
         new_state = fleet_plant_step(
-            state, command, self._max_speed, self._max_acceleration, self._time_step
+            state, command, self._max_speed, self._max_acceleration, self._time_step, self._drift
         )
         running = stopped == 0
         frozen = np.repeat(~running, self._size)

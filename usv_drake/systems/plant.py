@@ -30,6 +30,8 @@ class UsvPlant(LeafSystem):
         max_speed: Per-axis speed limit (m/s).
         max_acceleration: Per-axis acceleration limit (m/s²).
         time_step: Update period (s).
+        drift: A world-frame drift ``(dx, dy)`` (m/s) that carries the position on top of
+            the velocity (the sea's Stokes drift), or ``None``.
     """
 
     def __init__(
@@ -38,6 +40,7 @@ class UsvPlant(LeafSystem):
         max_speed: float,
         max_acceleration: float,
         time_step: float,
+        drift: np.ndarray | None = None,
     ):
         super().__init__()
         self._max_speed = max_speed
@@ -51,7 +54,11 @@ class UsvPlant(LeafSystem):
         # What the update reads, in one tuple: an attribute of a Drake system costs twice a
         # plain object's, and the update runs per vessel per step.
         self._update_inputs = self.command_port, max_speed, self._step, time_step
-        self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
+        if drift is None:
+            self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
+        else:
+            self._drift = float(drift[0]), float(drift[1])
+            self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update_drifting)
 
     def _update(self, context, discrete_state) -> None:
         # One vessel, every step: Python floats through the law's float form (the same
@@ -64,6 +71,21 @@ class UsvPlant(LeafSystem):
         out = discrete_state.get_mutable_vector()
         out.SetAtIndex(0, state[0] + dt * vx)
         out.SetAtIndex(1, state[1] + dt * vy)
+        out.SetAtIndex(2, _atan2(vy, vx))
+        out.SetAtIndex(3, vx)
+        out.SetAtIndex(4, vy)
+
+    def _update_drifting(self, context, discrete_state) -> None:
+        # As _update, with the drift added to the velocity that moves the position (the
+        # same sum, in the same order, as fleet_plant_step's).
+        command_port, max_speed, step, dt = self._update_inputs
+        drift_x, drift_y = self._drift
+        state = context.get_discrete_state_vector()
+        command = command_port.EvalBasicVector(context)
+        vx, vy = confine_xy(state[3], state[4], command[0], command[1], max_speed, step)
+        out = discrete_state.get_mutable_vector()
+        out.SetAtIndex(0, state[0] + dt * (vx + drift_x))
+        out.SetAtIndex(1, state[1] + dt * (vy + drift_y))
         out.SetAtIndex(2, _atan2(vy, vx))
         out.SetAtIndex(3, vx)
         out.SetAtIndex(4, vy)

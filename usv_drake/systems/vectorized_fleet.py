@@ -38,6 +38,8 @@ class FleetPlant(LeafSystem):
         max_speed: Per-axis speed limit (m/s).
         max_acceleration: Per-axis acceleration limit (m/s²).
         time_step: Update period (s).
+        drift: A world-frame drift (m/s) on every position (the sea's Stokes drift), or
+            ``None``.
     """
 
     def __init__(
@@ -47,9 +49,11 @@ class FleetPlant(LeafSystem):
         max_speed: float,
         max_acceleration: float,
         time_step: float,
+        drift: np.ndarray | None = None,
     ):
         super().__init__()
         poses = np.asarray(initial_poses, dtype=float).reshape(-1, 3)
+        self._drift = None if drift is None else np.asarray(drift, dtype=float)
         self._size = len(poses)
         self._leader = leader
         self._max_speed = max_speed
@@ -76,7 +80,7 @@ class FleetPlant(LeafSystem):
         state = context.get_discrete_state_vector().value().reshape(-1, STATE_SIZE)
         command = self.command_port.Eval(context).reshape(-1, 2)
         new_state = fleet_plant_step(
-            state, command, self._max_speed, self._max_acceleration, self._time_step
+            state, command, self._max_speed, self._max_acceleration, self._time_step, self._drift
         )
         discrete_state.get_mutable_vector().set_value(new_state.ravel())
 
@@ -87,6 +91,7 @@ def fleet_plant_step(
     max_speed: float,
     max_acceleration: float,
     time_step: float,
+    drift: np.ndarray | None = None,
 ) -> np.ndarray:
     """Every kinematic vessel's next state, shape ``(N, 5)``, from states and commands.
 
@@ -96,10 +101,15 @@ def fleet_plant_step(
         max_speed: Per-axis speed limit (m/s).
         max_acceleration: Per-axis acceleration limit (m/s²).
         time_step: Update period (s).
+        drift: A world-frame drift ``(dx, dy)`` (m/s) that carries every position on top
+            of its velocity (the sea's Stokes drift), or ``None``.
     """
     velocity = confine(state[:, 3:5], command, max_speed, max_acceleration, time_step)
     new_state = np.empty_like(state)
-    new_state[:, :2] = state[:, :2] + time_step * velocity
+    if drift is None:
+        new_state[:, :2] = state[:, :2] + time_step * velocity
+    else:
+        new_state[:, :2] = state[:, :2] + time_step * (velocity + drift)
     new_state[:, 2] = np.arctan2(velocity[:, 1], velocity[:, 0])
     new_state[:, 3:5] = velocity
     return new_state

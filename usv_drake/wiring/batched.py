@@ -37,6 +37,7 @@ from usv_drake.systems.vectorized_fleet import (
 )
 from usv_drake.wiring import controllers as _built_in_controllers  # noqa: F401 (registers)
 from usv_drake.wiring.controllers.paper import PAPER, fleet_follower_params, leader_params
+from usv_drake.wiring.sea import stokes_drift_of
 
 
 def batch_key(scenario: Scenario) -> str | None:
@@ -164,6 +165,7 @@ def build_batch(scenarios: list[Scenario], until_fleet_arrives: bool = False) ->
             first.limits.max_speed,
             first.limits.max_acceleration,
             dt,
+            stokes_drift_of(first),
         ),
     )
     obstacles = [s.obstacle_array for s in scenarios]

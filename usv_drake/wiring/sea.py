@@ -6,10 +6,11 @@ plants' states for it. A calm sea (``hs: 0``, the default) adds nothing, so a sc
 without waves builds the same diagram as before.
 """
 
+import numpy as np
 from pydrake.systems.framework import DiagramBuilder, OutputPort
 from pydrake.systems.primitives import Multiplexer
 
-from usv_drake.model.wave_components import WaveComponents, wave_components
+from usv_drake.model.wave_components import WaveComponents, stokes_drift, wave_components
 from usv_drake.scenario.schema import Scenario
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.sea import Sea
@@ -21,6 +22,12 @@ def sea_components(scenario: Scenario) -> WaveComponents | None:
     if waves.is_calm():
         return None
     return wave_components(waves)
+
+
+def stokes_drift_of(scenario: Scenario) -> np.ndarray | None:
+    """The surface Stokes drift of the scenario's sea (m/s, world), or ``None`` when calm."""
+    components = sea_components(scenario)
+    return None if components is None else stokes_drift(components)
 
 
 def add_sea(

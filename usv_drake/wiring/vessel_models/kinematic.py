@@ -2,6 +2,8 @@
 
 It sails its velocity command within per-axis speed and acceleration limits
 (:class:`~usv_drake.systems.UsvPlant`, :class:`~usv_drake.systems.vectorized_fleet.FleetPlant`).
+In a sea (``environment.waves``) the sea's surface Stokes drift carries every vessel as a
+current it does not compensate; the waves' forces and the vessel's oscillations are left out.
 """
 
 from pydrake.systems.framework import DiagramBuilder
@@ -11,6 +13,7 @@ from usv_drake.scenario.schema import Scenario, vessel_tag
 from usv_drake.scenario.vessel_model import VectorizedPlant, VesselPlants, register_vessel_model
 from usv_drake.systems.plant import UsvPlant
 from usv_drake.systems.vectorized_fleet import FleetPlant
+from usv_drake.wiring.sea import stokes_drift_of
 
 
 class KinematicVesselModel:
@@ -20,7 +23,7 @@ class KinematicVesselModel:
     supports_vectorized = True
 
     def validate(self, scenario: Scenario) -> list[Problem]:
-        """The water and the air are calm: nothing here would act on them.
+        """No current and no wind: nothing here would act on them (waves drift the vessels).
 
         Args:
             scenario: A type-checked scenario.
@@ -45,10 +48,11 @@ class KinematicVesselModel:
         """
         limits = scenario.limits
         poses = scenario.initial_poses
+        drift = stokes_drift_of(scenario)
         plants = []
         for i, name in enumerate(scenario.names):
             plant = UsvPlant(
-                poses[i], limits.max_speed, limits.max_acceleration, scenario.time_step
+                poses[i], limits.max_speed, limits.max_acceleration, scenario.time_step, drift
             )
             plants.append(builder.AddNamedSystem(f"usv_{vessel_tag(name)}", plant))
         return VesselPlants(
@@ -75,6 +79,7 @@ class KinematicVesselModel:
             limits.max_speed,
             limits.max_acceleration,
             scenario.time_step,
+            stokes_drift_of(scenario),
         )
         plant = builder.AddNamedSystem("usv_fleet", plant)
         return VectorizedPlant(
