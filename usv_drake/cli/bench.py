@@ -9,6 +9,7 @@ from usv_drake.cli.arguments import EXIT_OK, check_at_least, check_steps, shippe
 from usv_drake.errors import InputError, Problem
 from usv_drake.model import ESCAPES, LAWS
 from usv_drake.model.benchmark_fields import FAMILIES
+from usv_drake.model.sea_state import MAX_WAVE_FREQUENCIES
 from usv_drake.outputs.destination import output_folder
 from usv_drake.outputs.figures import save_figure
 from usv_drake.outputs.files import write_atomically
@@ -75,6 +76,14 @@ def add_command(commands) -> None:
         choices=("kinematic", "otter"),
         default="kinematic",
         help="otter: time Otter fleets (vectorised, and per vessel up to --per-vessel-max)",
+    )
+    speed.add_argument(
+        "--waves",
+        type=int,
+        default=0,
+        metavar="K",
+        help="with --plant otter: each vectorised Otter row again in a 0.3 m sea of K "
+        "components, its last column the cost over calm water (0: none)",
     )
     speed.add_argument(
         "--batch",
@@ -233,6 +242,11 @@ def _speed_table(args: argparse.Namespace) -> int:
         raise InputError("--batch", [Problem(str(args.batch), "must be ≥ 0")])
     if args.max_vessel_steps < 0:
         raise InputError("--max-vessel-steps", [Problem(str(args.max_vessel_steps), "must be ≥ 0")])
+    if not 0 <= args.waves <= MAX_WAVE_FREQUENCIES:
+        message = f"must be from 0 to {MAX_WAVE_FREQUENCIES} components"
+        raise InputError("--waves", [Problem(str(args.waves), message)])
+    if args.waves and not otter:
+        raise InputError("--waves", [Problem(str(args.waves), "needs --plant otter")])
     if otter:
         print(
             speed_table(
@@ -242,6 +256,7 @@ def _speed_table(args: argparse.Namespace) -> int:
                 otter_sizes=sizes,
                 max_vessel_steps=args.max_vessel_steps,
                 otter_per_vessel_max=min(args.per_vessel_max, 6),  # ~1 ms per vessel-step
+                wave_components=args.waves,
             )
         )
         return EXIT_OK

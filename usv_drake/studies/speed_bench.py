@@ -234,7 +234,7 @@ stop_at_goal: false
     return scenario_from_yaml(text, source=f"scaling_{size}")
 
 
-def otter_scaling_scenario(size: int, fleet_mode: str) -> Scenario:
+def otter_scaling_scenario(size: int, fleet_mode: str, wave_components: int = 0) -> Scenario:
     """The Otter rows' fleet: ``size`` Otters in a wedge, in a current, through obstacles.
 
     As ``scenarios/otter_fleet_100.yaml`` (12 m between slots, 0.3 m/s cross current),
@@ -243,8 +243,13 @@ def otter_scaling_scenario(size: int, fleet_mode: str) -> Scenario:
     Args:
         size: Number of vessels.
         fleet_mode: ``per_vessel`` or ``vectorized``.
+        wave_components: With more than 0, the fleet sails in a 0.3 m JONSWAP sea (peak
+            period 3 s) of this many components, one direction each.
     """
     half_width = max(20.0, 1.1 * (2.0 * size) ** 0.5 * 12.0)
+    waves = ""
+    if wave_components:
+        waves = f"  waves: {{hs: 0.3, peak_period: 3.0, frequencies: {wave_components}, seed: 1}}\n"
     text = f"""
 name: otter_scaling_{size}
 plant: otter
@@ -256,7 +261,7 @@ generate:
               radius: [1.0, 2.0], seed: 7, clearance: 6.0}}
 environment:
   current: {{speed: 0.3, direction: 1.5707963267948966}}
-gains: {{goal: 0.05, consensus: 0.1875, leader_feedforward: 1.0, repulsion: 10.0,
+{waves}gains: {{goal: 0.05, consensus: 0.1875, leader_feedforward: 1.0, repulsion: 10.0,
         saturation_length: 16.0}}
 limits: {{max_speed: 1.5, max_acceleration: 10.0}}
 sensing: {{detection_range: 8.0, leader_sees_vessels: false, followers_see_vessels: true}}
@@ -300,6 +305,11 @@ def _time_otter(size: int, fleet_mode: str, steps: int, repeats: int) -> dict:
     return _time_built(otter_scaling_scenario(size, fleet_mode), steps, repeats)
 
 
+def _time_otter_waves(size: int, components: int, steps: int, repeats: int) -> dict:
+    """Times the vectorised Otter wedge in a sea of ``components``; run in a fresh process."""
+    return _time_built(otter_scaling_scenario(size, "vectorized", components), steps, repeats)
+
+
 def _time_batch(members: int, size: int, steps: int, repeats: int) -> dict:
     """Times a batch of ``members`` scaling fleets of ``size`` (fields seeded 1, 2, …)."""
     scenarios = [
@@ -340,6 +350,8 @@ MAX_VESSEL_STEPS = 1_000_000
 #: The mode column of each kind of row, and the column that is the kind's reference.
 KINEMATIC, KINEMATIC_PER_VESSEL = "vectorized", "per_vessel"
 OTTER, OTTER_PER_VESSEL = "otter vectorized", "otter per-vessel"
+#: The mode column of the vectorised Otter in waves; its last column is its cost over calm.
+OTTER_WAVES = "otter waves"
 
 
 @dataclass(frozen=True)
@@ -443,6 +455,10 @@ def _speed_up(row: TableRow, rows: list[TableRow]) -> str:
     of ``S`` vessels against ``B`` single runs of the faster ``S``-vessel kinematic row.
     """
     timed = [r for r in rows if not r.skipped]
+    if row.mode == OTTER_WAVES:  # how many times the calm-water time the sea costs
+        for other in timed:
+            if other.mode == OTTER and other.vessels == row.vessels:
+                return f"{row.seconds / other.seconds:.2f}x calm"
     if row.mode in (KINEMATIC, OTTER):
         wanted = KINEMATIC_PER_VESSEL if row.mode == KINEMATIC else OTTER_PER_VESSEL
         for other in timed:
@@ -516,6 +532,7 @@ def table_rows(
     per_vessel_max: int = 200,
     otter_per_vessel_max: int = 6,
     max_vessel_steps: int = MAX_VESSEL_STEPS,
+    wave_components: int = 0,
 ) -> list[TableRow]:
     """Times every entry of the scaling table, each in a fresh worker process.
 
@@ -533,6 +550,8 @@ def table_rows(
         per_vessel_max: Largest kinematic fleet also timed per vessel.
         otter_per_vessel_max: Largest Otter fleet also timed per vessel.
         max_vessel_steps: Most vessel-steps per timed run (0: no bound).
+        wave_components: With more than 0, each vectorised Otter row is followed by the same
+            fleet in a sea of this many components (``otter waves``).
 
     Returns:
         The rows, in table order, skipped entries included.
@@ -544,6 +563,9 @@ def table_rows(
     for size in otter_sizes:
         for mode, fleet_mode in ((OTTER_PER_VESSEL, "per_vessel"), (OTTER, "vectorized")):
             jobs.append((mode, size, _time_otter, (size, fleet_mode), otter_per_vessel_max))
+        if wave_components:
+            arguments = (size, wave_components)
+            jobs.append((OTTER_WAVES, size, _time_otter_waves, arguments, otter_per_vessel_max))
     if batch_members:
         jobs.append(
             (f"batch {batch_members}x6", 6 * batch_members, _time_batch, (batch_members, 6), 0)
@@ -581,6 +603,7 @@ def speed_table(
     batch_members: int = 0,
     max_vessel_steps: int = MAX_VESSEL_STEPS,
     otter_per_vessel_max: int = 6,
+    wave_components: int = 0,
 ) -> str:
     """The ``bench speed`` scaling table, with a heading and notes that say how it was run.
 
@@ -601,6 +624,7 @@ def speed_table(
         per_vessel_max,
         otter_per_vessel_max,
         max_vessel_steps,
+        wave_components,
     )
     lines = [
         f"bench speed: wedge fleets through an obstacle field, {repeats} runs per entry "
