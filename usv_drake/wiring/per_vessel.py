@@ -27,6 +27,7 @@ from usv_drake.systems.comm_link import make_comm_link
 from usv_drake.systems.visualizer import FleetVisualizer, SceneSpec, VisualizerOptions
 from usv_drake.wiring.command_stages import add_command_stages
 from usv_drake.wiring.handles import Fleet
+from usv_drake.wiring.sea import add_sea_surface
 
 
 def add_per_vessel_fleet(
@@ -150,6 +151,7 @@ def add_per_vessel_fleet(
             FleetVisualizer(meshcat, scene_spec(scenario, links), visualizer_options),
         )
         builder.Connect(fleet_state.get_output_port(), visualizer.fleet_state_port)
+        add_sea_surface(builder, meshcat, scenario, fleet_state.get_output_port(), systems)
     escape_state_log = None
     if escape.state_size:
         # Every controller's escape state side by side, logged once per step.

@@ -2,8 +2,9 @@
 
 The ``sea`` (:class:`~usv_drake.systems.sea.Sea`) reads every vessel's state, to give the
 elevation at each; in the per-vessel diagram a ``sea_fleet_state`` multiplexer gathers the
-plants' states for it. A calm sea (``hs: 0``, the default) adds nothing, so a scenario
-without waves builds the same diagram as before.
+plants' states for it. With a Meshcat view, a ``sea_surface`` draws it. A calm sea
+(``hs: 0``, the default) adds nothing, so a scenario without waves builds the same diagram
+as before.
 """
 
 import numpy as np
@@ -14,6 +15,7 @@ from usv_drake.model.wave_components import WaveComponents, stokes_drift, wave_c
 from usv_drake.scenario.schema import Scenario
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.sea import Sea
+from usv_drake.systems.sea_surface import SeaSurface
 
 
 def sea_components(scenario: Scenario) -> WaveComponents | None:
@@ -61,3 +63,33 @@ def add_sea(
     builder.Connect(fleet_state, sea.fleet_state_port)
     systems["sea"] = sea
     return sea
+
+
+def add_sea_surface(
+    builder: DiagramBuilder,
+    meshcat,
+    scenario: Scenario,
+    fleet_state: OutputPort,
+    systems: dict,
+) -> None:
+    """Adds a ``sea_surface`` drawing the scenario's sea in ``meshcat`` (nothing when calm).
+
+    Args:
+        builder: The diagram builder.
+        meshcat: The visualiser's Meshcat.
+        scenario: The scenario.
+        fleet_state: The fleet's stacked state (the surface follows the fleet).
+        systems: The fleet's systems by name; the surface is put in.
+    """
+    components = sea_components(scenario)
+    if components is None:
+        return
+    surface = SeaSurface(
+        meshcat,
+        components,
+        len(scenario.vessels),
+        scenario.time_step,
+        float(scenario.environment.waves.hs),
+    )
+    systems["sea_surface"] = builder.AddNamedSystem("sea_surface", surface)
+    builder.Connect(fleet_state, surface.fleet_state_port)

@@ -38,6 +38,7 @@ from usv_drake.systems.visualizer import FleetVisualizer, VisualizerOptions
 from usv_drake.wiring.command_stages import add_command_stages
 from usv_drake.wiring.handles import Fleet
 from usv_drake.wiring.per_vessel import output_or_zeros, scene_spec
+from usv_drake.wiring.sea import add_sea_surface
 
 
 def add_vectorized_fleet(
@@ -166,6 +167,7 @@ def add_vectorized_fleet(
         spec = scene_spec(scenario, dict.fromkeys(edges))
         visualizer = add("visualizer", FleetVisualizer(meshcat, spec, visualizer_options))
         builder.Connect(vessels.state_port, visualizer.fleet_state_port)
+        add_sea_surface(builder, meshcat, scenario, vessels.state_port, systems)
     return Fleet(
         scenario=scenario,
         mode="vectorized",
