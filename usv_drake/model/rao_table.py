@@ -90,10 +90,13 @@ class ComponentRaos:
         direction_step: The table's direction spacing (rad).
         values: Per component and table direction, shape ``(K, D, 9)``: Re H and Im H of
             surge, sway and yaw, then the three drift coefficients.
+        channels: The same numbers channel first, ``(9, K·D)``, entry ``k·D + j`` (for
+            fast look-ups).
     """
 
     direction_step: float
     values: np.ndarray
+    channels: np.ndarray
 
 
 def interpolate_in_frequency(table: RaoTable, frequency: np.ndarray) -> ComponentRaos:
@@ -122,4 +125,5 @@ def interpolate_in_frequency(table: RaoTable, frequency: np.ndarray) -> Componen
     w = weight[:, None, None]
     values = (1.0 - w) * grid[index] + w * grid[index + 1]
     step = float(table.direction[1] - table.direction[0])
-    return ComponentRaos(direction_step=step, values=values)
+    channels = np.ascontiguousarray(values.reshape(-1, values.shape[2]).T)
+    return ComponentRaos(direction_step=step, values=values, channels=channels)

@@ -45,10 +45,16 @@ class WaveLoadModel:
     Attributes:
         components: The sea's components (K).
         raos: The hull's table at the components' frequencies.
+        directions: The sea's distinct directions (rad), shape ``(S,)``.
+        direction_of: Each component's index into ``directions``, shape ``(K,)``.
+        first_row: Each component's first entry in ``raos.channels`` (``k·D``), ``(K, 1)``.
     """
 
     components: WaveComponents
     raos: ComponentRaos
+    directions: np.ndarray
+    direction_of: np.ndarray
+    first_row: np.ndarray
 
 
 def wave_load_model(components: WaveComponents, table: RaoTable) -> WaveLoadModel:
@@ -61,19 +67,29 @@ def wave_load_model(components: WaveComponents, table: RaoTable) -> WaveLoadMode
     Returns:
         The prepared model.
     """
-    return WaveLoadModel(components, interpolate_in_frequency(table, components.frequency))
+    raos = interpolate_in_frequency(table, components.frequency)
+    directions, direction_of = np.unique(components.direction, return_inverse=True)
+    rows = (np.arange(components.count) * raos.values.shape[1])[:, None]
+    return WaveLoadModel(components, raos, directions, direction_of, rows)
 
 
 def _relative_direction_values(model: WaveLoadModel, heading: np.ndarray) -> np.ndarray:
-    """The RAO values at each component's direction relative to each hull, ``(K, N, 9)``."""
-    relative = np.mod(model.components.direction[:, None] - heading[None, :], _TWO_PI)
-    step = model.raos.direction_step
-    values = model.raos.values  # (K, D, 9)
-    position = relative / step
-    index = np.minimum(np.floor(position).astype(np.intp), values.shape[1] - 2)
-    weight = (position - index)[..., None]
-    rows = np.arange(values.shape[0])[:, None]
-    return (1.0 - weight) * values[rows, index] + weight * values[rows, index + 1]
+    """The RAO values at each component's direction relative to each hull, ``(9, K, N)``."""
+    # The relative direction, its grid cell and weight depend on the component only through
+    # its direction: computed once per distinct direction and hull, then spread.
+    relative = np.mod(model.directions[:, None] - heading[None, :], _TWO_PI)
+    position = relative / model.raos.direction_step
+    cell = np.minimum(np.floor(position), model.raos.values.shape[1] - 2)
+    weight = (position - cell)[model.direction_of]  # (K, N)
+    below = cell.astype(np.intp)[model.direction_of] + model.first_row  # flat (k, j)
+    above = below + 1
+    keep = 1.0 - weight
+    channels = model.raos.channels  # (9, K·D)
+    result = np.empty((channels.shape[0],) + weight.shape)
+    for channel in range(channels.shape[0]):
+        table = channels[channel]
+        result[channel] = keep * table.take(below) + weight * table.take(above)
+    return result
 
 
 def wave_loads(
@@ -96,13 +112,17 @@ def wave_loads(
     heading = np.asarray(heading, dtype=float)
     components = model.components
     phases = component_phases(components, x, y, time)  # (K, N)
-    values = _relative_direction_values(model, heading)  # (K, N, 9)
-    amplitude = components.amplitude[:, None, None]
-    cosine = ieee_math.cos_array(phases)[..., None]
-    sine = ieee_math.sin_array(phases)[..., None]
-    first = amplitude * (values[..., 0:3] * cosine - values[..., 3:6] * sine)
-    drift = (amplitude * amplitude) * values[..., 6:9]
-    return sum_over_components(first), sum_over_components(drift)
+    values = _relative_direction_values(model, heading)  # (9, K, N)
+    amplitude = components.amplitude[:, None]
+    cosine = amplitude * ieee_math.cos_array(phases)
+    sine = amplitude * ieee_math.sin_array(phases)
+    square = amplitude * amplitude
+    terms = np.empty(phases.shape + (6,))  # (K, N, 6): first order, then drift
+    for dof in range(3):
+        terms[..., dof] = values[dof] * cosine - values[3 + dof] * sine
+        terms[..., 3 + dof] = square * values[6 + dof]
+    total = sum_over_components(terms)
+    return total[:, 0:3], total[:, 3:6]
 
 
 def total_wave_load(
