@@ -62,3 +62,29 @@ def test_a_sea_without_a_peak_is_refused_before_any_run(tmp_path, capsys):
     assert code == 2
     assert "peak_frequency and peak_period" in capsys.readouterr().err
     assert not (tmp_path / "s").exists()
+
+
+def test_bench_waves_needs_the_otter_and_a_bounded_count(capsys):
+    assert main(["bench", "speed", "--waves", "100"]) == 2
+    assert "needs --plant otter" in capsys.readouterr().err
+    assert main(["bench", "speed", "--plant", "otter", "--waves", "5000"]) == 2
+    assert "from 0 to 2048" in capsys.readouterr().err
+
+
+def test_the_waves_row_reports_its_cost_over_the_calm_runs_timed_with_it():
+    from usv_drake.studies.speed_bench import OTTER, OTTER_WAVES, TableRow, format_table
+
+    calm = TableRow(OTTER, 100, 1000, (2.0, 2.2, 2.1), (1.9,) * 3, (0.1,) * 3, 200.0, 0.1)
+    waves = TableRow(
+        OTTER_WAVES,
+        100,
+        1000,
+        (3.0, 3.3, 3.1),
+        (2.9,) * 3,
+        (0.1,) * 3,
+        201.0,
+        0.2,
+        reference=(2.0, 2.0, 2.0),
+    )
+    lines = format_table([calm, waves])
+    assert lines[-1].rstrip().endswith("1.55x calm")  # 3.1 / 2.0, not 3.1 / 2.1

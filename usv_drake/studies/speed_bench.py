@@ -306,8 +306,31 @@ def _time_otter(size: int, fleet_mode: str, steps: int, repeats: int) -> dict:
 
 
 def _time_otter_waves(size: int, components: int, steps: int, repeats: int) -> dict:
-    """Times the vectorised Otter wedge in a sea of ``components``; run in a fresh process."""
-    return _time_built(otter_scaling_scenario(size, "vectorized", components), steps, repeats)
+    """Times the vectorised Otter wedge in a sea of ``components`` and in calm water, in turns.
+
+    One run in waves, then one in calm water, ``repeats`` times, in one (fresh) process:
+    both see the same machine load, so their ratio holds on a busy machine too.
+    """
+    waves = otter_scaling_scenario(size, "vectorized", components)
+    calm = otter_scaling_scenario(size, "vectorized")
+    start = time.perf_counter()
+    waves_fleet = build_fleet(waves)
+    build = time.perf_counter() - start
+    calm_fleet = build_fleet(calm)
+    whole, simulating, metrics, calm_whole = [], [], [], []
+    for _ in range(repeats):
+        timed = timed_runs(waves, waves_fleet, steps, 1)
+        for times, more in zip((whole, simulating, metrics), timed, strict=True):
+            times.extend(more)
+        calm_whole.extend(timed_runs(calm, calm_fleet, steps, 1)[0])
+    return {
+        "build": build,
+        "whole": whole,
+        "simulating": simulating,
+        "metrics": metrics,
+        "peak_mib": _peak_mib(),
+        "reference": calm_whole,
+    }
 
 
 def _time_batch(members: int, size: int, steps: int, repeats: int) -> dict:
@@ -369,6 +392,8 @@ class TableRow:
         peak_mib: The worker process's peak resident memory (MiB).
         build: Building the diagram (s).
         skipped: Why the entry was not timed (then no figures), else empty.
+        reference: For ``otter waves``: the same fleet's calm-water runs, timed in turn
+            with these (s).
     """
 
     mode: str
@@ -380,6 +405,7 @@ class TableRow:
     peak_mib: float = 0.0
     build: float = 0.0
     skipped: str = ""
+    reference: tuple[float, ...] = ()
 
     def per_1000_steps(self, times: tuple[float, ...]) -> float:
         """The median of ``times``, scaled to 1000 steps."""
@@ -456,6 +482,8 @@ def _speed_up(row: TableRow, rows: list[TableRow]) -> str:
     """
     timed = [r for r in rows if not r.skipped]
     if row.mode == OTTER_WAVES:  # how many times the calm-water time the sea costs
+        if row.reference:  # the calm runs timed in turn with these
+            return f"{row.seconds / row.per_1000_steps(row.reference):.2f}x calm"
         for other in timed:
             if other.mode == OTTER and other.vessels == row.vessels:
                 return f"{row.seconds / other.seconds:.2f}x calm"
@@ -589,6 +617,7 @@ def table_rows(
                 tuple(data["metrics"]),
                 data["peak_mib"],
                 data["build"],
+                reference=tuple(data.get("reference", ())),
             )
         )
     return rows
