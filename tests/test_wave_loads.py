@@ -187,7 +187,8 @@ SEA = {"hs": 0.3, "peak_period": 3.0, "direction": 2.4, "frequencies": 40, "seed
 
 
 def test_the_otter_fleet_in_waves_gives_the_same_bytes_per_vessel_and_vectorised():
-    scenario = _waves_scenario("scenarios/paper_otter.yaml", 40, **SEA)
+    spread = {**SEA, "spreading": "cos2s", "directions": 3}  # several relative directions
+    scenario = _waves_scenario("scenarios/paper_otter.yaml", 40, **spread)
     runs = {}
     for mode in ("per_vessel", "vectorized"):
         scenario.fleet_mode = mode
