@@ -27,6 +27,7 @@ from usv_drake.analysis.result import SimulationResult
 from usv_drake.errors import InputError, Problem
 from usv_drake.model import ESCAPES, LAWS, EscapeStrategy, RepulsionLaw, RepulsionParams
 from usv_drake.model.topology import Topology, TopologyError, make_topology
+from usv_drake.model.wave_spectra import wave_spectrum
 from usv_drake.outputs.reload import load_result
 from usv_drake.registry import Registry, UnknownNameError
 from usv_drake.scenario.controller import (
@@ -97,4 +98,5 @@ __all__ = [
     "scenario_from_yaml",
     "simulate",
     "summarize",
+    "wave_spectrum",
 ]

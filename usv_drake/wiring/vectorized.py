@@ -39,6 +39,7 @@ from usv_drake.wiring.command_stages import add_command_stages
 from usv_drake.wiring.handles import Fleet
 from usv_drake.wiring.per_vessel import output_or_zeros, scene_spec
 from usv_drake.wiring.port_check import Expected, port_owner, require_ports
+from usv_drake.wiring.sea import add_sea_surface
 
 
 def add_vectorized_fleet(
@@ -185,6 +186,7 @@ def add_vectorized_fleet(
         spec = scene_spec(scenario, dict.fromkeys(edges))
         visualizer = add("visualizer", FleetVisualizer(meshcat, spec, visualizer_options))
         builder.Connect(vessels.state_port, visualizer.fleet_state_port)
+        add_sea_surface(builder, meshcat, scenario, vessels.state_port, systems)
     return Fleet(
         scenario=scenario,
         mode="vectorized",
