@@ -1,4 +1,4 @@
-"""The speed baseline computes what the diagram does: docs/method.md §9, to rounding."""
+"""The speed baseline computes what the diagram does: docs/method.md §9, to the bit."""
 
 import dataclasses
 
@@ -15,25 +15,13 @@ def test_the_loop_reproduces_the_paper_reference_run_without_the_stop_rule(refer
     result = simulate(reference_scenario, steps=1000, stop_at_goal=False)
     assert loop.states.shape == result.states.shape == (1001, 6, 5)
     assert loop.escape_steps == result.escape_steps == [171, 196]
-    positions_and_velocities = [0, 1, 3, 4]
-    np.testing.assert_allclose(
-        loop.states[..., positions_and_velocities],
-        result.states[..., positions_and_velocities],
-        rtol=0,
-        atol=1e-12,
-    )
-    # After the arrival the vessels creep at 1e-5 m/s, where the heading atan2(vy, vx)
-    # turns a 1e-15 m/s difference in velocity into 1e-10 rad: compare the headings as
-    # velocities, the heading difference times the speed (the cross-track velocity).
-    turn = np.angle(np.exp(1j * (loop.states[..., 2] - result.states[..., 2])))
-    speed = np.hypot(result.states[..., 3], result.states[..., 4])
-    assert np.max(np.abs(turn[1:]) * speed[1:]) <= 1e-12
+    np.testing.assert_array_equal(loop.states, result.states)
 
 
 def test_the_loop_stops_where_the_diagram_stops(reference_scenario, reference_result):
     loop = run_numpy_loop(reference_scenario)
     assert loop.states.shape == reference_result.states.shape == (594, 6, 5)
-    np.testing.assert_allclose(loop.states, reference_result.states, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(loop.states, reference_result.states)
 
 
 @pytest.mark.parametrize(

@@ -4,19 +4,24 @@ The program is docs/method.md §9.
 
 It is the program a user would write without Drake: one loop over the steps, and inside it a
 loop over the vessels on 2-vectors, in the style of the test suite's independent
-transcription. It calls nothing in ``usv_drake.model`` on purpose: a baseline that shared the
-package's functions would speed up with them. It reads its numbers from a scenario, and only
-from scenarios that the reference program describes (kinematic vessels, point obstacles,
-the traditional law with ``k = 1`` and ``ρ₀ = R``, followers that see every vessel, a
-one-step delay, unlimited range); on those it computes the trajectory the diagram
-computes, to rounding.
+transcription. It calls nothing in ``usv_drake.model`` on purpose (a baseline that shared the
+package's laws would speed up with them) but for the elementary functions of
+``usv_drake.model.ieee_math``: without them no program gives the same bits on every CPU,
+and a scalar call of theirs costs about what NumPy's does. Lengths are ``√(x·x + y·y)`` and
+``d³`` is ``d·d·d``, the specification's order, as in the diagram. It reads its numbers
+from a scenario, and only from scenarios that the reference program describes (kinematic
+vessels, point obstacles, the traditional law with ``k = 1`` and ``ρ₀ = R``, followers that
+see every vessel, a one-step delay, unlimited range); on those it computes the trajectory
+the diagram computes, bit for bit.
 """
 
+import math
 from typing import NamedTuple
 
 import numpy as np
 
 from usv_drake.errors import InputError, Problem
+from usv_drake.model import ieee_math
 from usv_drake.scenario.schema import Scenario
 
 
@@ -114,13 +119,14 @@ def run_numpy_loop(
     def repulse(p, points):
         force = np.zeros(2)
         for q in points:
-            d = np.linalg.norm(p - q)
+            gap = p - q
+            d = math.sqrt(gap[0] * gap[0] + gap[1] * gap[1])
             if d <= r:
-                force += (1 / d - 1 / r) / d**3 * (p - q)
+                force += (1 / d - 1 / r) / (d * d * d) * gap
         return force
 
     def sat(s):
-        length = np.linalg.norm(s)
+        length = math.sqrt(s[0] * s[0] + s[1] * s[1])
         return s if length == 0 else min(length, dmax) * s / length
 
     rng = np.random.RandomState(scenario.seed)
@@ -133,11 +139,9 @@ def run_numpy_loop(
     for k in range(steps):
         u = np.zeros((n, 2))
         to_goal = goal - p[leader]
-        dist = min(np.linalg.norm(to_goal), dmax)
-        th = np.arctan2(to_goal[1], to_goal[0])
-        u_leader = kn * dist * np.array([np.cos(th), np.sin(th)]) + beta * repulse(
-            p[leader], obstacles
-        )
+        dist = min(math.sqrt(to_goal[0] * to_goal[0] + to_goal[1] * to_goal[1]), dmax)
+        sine, cosine = ieee_math.sincos(ieee_math.atan2(to_goal[1], to_goal[0]))
+        u_leader = kn * dist * np.array([cosine, sine]) + beta * repulse(p[leader], obstacles)
         if dist > min_length and abs(u_leader[0]) <= stall and abs(u_leader[1]) <= stall:
             u_leader = np.array([-1 + 2 * rng.random_sample(), -1 + 2 * rng.random_sample()])
             escapes.append(k + 1)
@@ -149,14 +153,15 @@ def run_numpy_loop(
             for j in range(n):
                 if adjacency[i, j]:
                     e = (previous[j] - p[i]) - (offsets[j] - offsets[i])
-                    s += adjacency[i, j] * (2 - np.exp(-(e @ e))) * e
+                    s += adjacency[i, j] * (2 - ieee_math.exp(-(e[0] * e[0] + e[1] * e[1]))) * e
             ideal = k0 * v[leader] + gamma * sat(s)
             others = [p[j] for j in range(n) if j != i] + list(obstacles)
             u[i] = confine(v[i], ideal) + beta * repulse(p[i], others)
         v = np.array([confine(v[i], u[i]) for i in range(n)])
         previous, p = p, p + dt * v
-        theta = np.arctan2(v[:, 1], v[:, 0])
+        theta = ieee_math.atan2_array(v[:, 1], v[:, 0])
         states.append(np.column_stack([p, theta, v]))
-        if stop_at_goal and np.linalg.norm(p[leader] - goal) < scenario.goal_tolerance:
+        gap = p[leader] - goal
+        if stop_at_goal and math.sqrt(gap[0] * gap[0] + gap[1] * gap[1]) < scenario.goal_tolerance:
             break
     return NumpyLoopResult(np.array(states), escapes)
