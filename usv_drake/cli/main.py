@@ -13,7 +13,7 @@ import sys
 import threading
 import traceback
 
-from usv_drake.cli import bench, compare, diagram, fidelity, run, sweep, validate
+from usv_drake.cli import bench, compare, diagram, evaluate, fidelity, run, sweep, validate
 from usv_drake.cli.arguments import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_OK
 from usv_drake.errors import InputError
 from usv_drake.simulation import SimulationDivergedError
@@ -107,6 +107,7 @@ def make_parser() -> argparse.ArgumentParser:
     bench.add_command(commands)
     sweep.add_command(commands)
     fidelity.add_command(commands)
+    evaluate.add_command(commands)
     return parser
 
 

@@ -23,6 +23,7 @@ from usv_drake.outputs.figures import write_figures
 from usv_drake.outputs.files import write_atomically
 from usv_drake.outputs.graphs import write_diagram
 from usv_drake.outputs.results import write_metrics, write_trajectory
+from usv_drake.outputs.targets import write_targets
 from usv_drake.scenario.schema import Scenario
 from usv_drake.simulation import simulate
 from usv_drake.systems.visualizer import VisualizerOptions
@@ -106,6 +107,7 @@ def run_command(args: argparse.Namespace) -> int:
         written = [staging / "trajectory.csv", staging / "metrics.json", staging / "diagram.dot"]
         write_trajectory(result, written[0])
         write_metrics(result, written[1])
+        written += write_targets(result, staging)
         why_not_svg = write_diagram(fleet.diagram, written[2])
         if why_not_svg is None:
             written.append(staging / "diagram.svg")

@@ -10,7 +10,7 @@ from scipy.spatial import cKDTree
 
 from usv_drake.errors import Problem
 from usv_drake.model.topology import Topology
-from usv_drake.scenario.schema import Scenario
+from usv_drake.scenario.schema import Scenario, obstacle_moves
 
 
 def formation_problems(scenario: Scenario, topology: Topology) -> list[Problem]:
@@ -86,7 +86,7 @@ def start_and_goal_problems(scenario: Scenario) -> list[Problem]:
             ),
         )
     )
-    moving = [o.velocity is not None or bool(o.waypoints) for o in scenario.obstacles]
+    moving = [obstacle_moves(o) for o in scenario.obstacles]
     for i, k, depth in _inside_obstacles(positions, obstacles, hull):
         if moving[k]:
             problems.append(

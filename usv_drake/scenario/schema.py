@@ -12,12 +12,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from usv_drake.model import LAWS, RepulsionParams
+from usv_drake.model import LAWS, RepulsionParams, ieee_math
 from usv_drake.model.constraints import SANE_BOUND as SANE_BOUND  # the monitor's bound too
 from usv_drake.model.constraints import (
+    Constraint,
     at_least,
     at_most_entries,
     between,
+    constrained,
     finite,
     not_negative,
     one_of,
@@ -67,6 +69,10 @@ def _raise(name: str) -> str:
     return f"a bound on work; raise {name} in usv_drake/scenario/schema.py if you mean it"
 
 
+#: Most course offsets, and most speed factors, the COLREGs leader weighs every step.
+MAX_COLREGS_CANDIDATES = 64
+
+
 #: Largest seed of the escape's MT19937 generator (``numpy.random.RandomState`` takes 32 bits).
 MAX_SEED = 2**32 - 1
 
@@ -96,25 +102,45 @@ class VesselConfig:
 class ObstacleConfig:
     """A circular obstacle, fixed or moving; radius 0 is a point.
 
-    A moving obstacle either keeps a constant ``velocity`` or sails from ``position``
-    through its ``waypoints`` at ``speed`` (stopping at the last one, or, when ``cyclic``,
-    going round again); not both.
+    A moving obstacle (a target ship) either keeps a constant ``velocity``, or holds a
+    ``heading`` at ``speed``, or sails from ``position`` through its ``waypoints`` at
+    ``speed`` (stopping at the last one, or, when ``cyclic``, going round again); only one
+    of the three. Its ``radius`` is its hull's size.
 
     Attributes:
+        name: Its name in tables (the COLREGs evaluator's); unset: ``obstacle_<k>``, ``k``
+            its 1-based place in ``obstacles``.
         position: Centre ``[x, y]`` at ``t = 0`` (m).
         radius: Radius (m); distances are measured to the surface.
         velocity: Constant velocity ``[vx, vy]`` (m/s); unset: it does not drift.
+        heading: Course held at ``speed`` (rad, counter-clockwise from ``x``, as a
+            vessel's pose); another way to give a constant velocity.
         waypoints: Points ``[x, y]`` it sails through after ``position``, in order.
-        speed: Speed along the waypoints (m/s); required with ``waypoints``.
+        speed: Speed along the waypoints or the heading (m/s); required with either.
         cyclic: After the last waypoint, sail back to ``position`` and round again.
     """
 
+    name: str = ""
     position: list[float] = vector([0.0, 0.0], "[x, y]")
     radius: float = not_negative(0.0, bounded=True, unit="m")
     velocity: list[float] | None = vector(None, "[vx, vy]", length=2)
+    heading: float | None = finite(None)
     waypoints: list[list[float]] = points("[x, y]", 2)
     speed: float | None = positive(None, unit="m/s")
     cyclic: bool = False
+
+
+def obstacle_moves(obstacle: ObstacleConfig) -> bool:
+    """Whether an obstacle moves: a velocity, a heading or waypoints."""
+    return obstacle.velocity is not None or obstacle.heading is not None or bool(obstacle.waypoints)
+
+
+def obstacle_velocity(obstacle: ObstacleConfig) -> list[float]:
+    """The constant velocity of an obstacle: its ``velocity``, or its heading at its speed."""
+    if obstacle.heading is not None:
+        speed = obstacle.speed or 0.0
+        return [speed * ieee_math.cos(obstacle.heading), speed * ieee_math.sin(obstacle.heading)]
+    return list(obstacle.velocity or [0.0, 0.0])
 
 
 @dataclass
@@ -290,6 +316,50 @@ class OtterConfig:
     quasi_static_attitude: bool = True
 
 
+@dataclass
+class ColregsConfig:
+    """The rules of the road: the scale the encounter is judged at, and the leader's law.
+
+    Distances are the scenario's; ``length_scale`` says how they compare with the
+    full-size ships whose thresholds the evaluator uses (``usv_drake.analysis.
+    colregs_params``): an Imazu case scaled to a twentieth has ``length_scale: 0.05``.
+    The leader's law (``controller: colregs``) is scenario-based MPC over course and speed
+    offsets (``usv_drake.model.colregs_avoidance``).
+
+    Attributes:
+        length_scale: Scenario metres per metre of the full-size encounter.
+        cruise_speed: The leader's speed along its route (m/s).
+        detection_range: Targets within this range are classified and avoided (m); unset:
+            the evaluator's 2500 m times ``length_scale``.
+        passing_distance: CPA the leader keeps from every target, beyond the formation's
+            own radius (m); unset: the preferred CPA, 190 m times ``length_scale``, and a
+            quarter more.
+        horizon: How far ahead the law predicts (s).
+        course_offsets: Course changes it considers, to starboard positive (degrees).
+        speed_factors: Speeds it considers, as fractions of ``cruise_speed``.
+        lookahead: Line-of-sight lookahead distance back to the route (m).
+        stand_on_range: A stand-on leader keeps course and speed until the give-way ship
+            is this close and has not acted (m); unset: the evaluator's close-quarters
+            range, 1100 m times ``length_scale``.
+    """
+
+    length_scale: float = positive(1.0)
+    cruise_speed: float = positive(0.5, unit="m/s")
+    detection_range: float | None = positive(None, unit="m")
+    passing_distance: float | None = positive(None, unit="m")
+    horizon: float = positive(300.0, unit="s")
+    course_offsets: list[float] = constrained(
+        [0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0, -15.0, -30.0],
+        Constraint(most_entries=MAX_COLREGS_CANDIDATES, why=_raise("MAX_COLREGS_CANDIDATES")),
+    )
+    speed_factors: list[float] = constrained(
+        [1.0, 0.5],
+        Constraint(most_entries=MAX_COLREGS_CANDIDATES, why=_raise("MAX_COLREGS_CANDIDATES")),
+    )
+    lookahead: float = positive(5.0, unit="m")
+    stand_on_range: float | None = positive(None, unit="m")
+
+
 # --- Generators: a compact description of a fleet, expanded at load time. ---
 
 
@@ -400,6 +470,8 @@ class Scenario:
         autopilot: The Otter's autopilot (``plant: otter``).
         environment: Current and wind (``plant: otter``).
         generate: Generators expanded at load time into vessels, adjacency and obstacles.
+        colregs: The rules of the road: the encounter's scale for the evaluator and the
+            rule-following leader's parameters (``controller: colregs``).
         fleet_mode: ``per_vessel``, ``vectorized`` or ``auto`` (per-vessel for small fleets).
         controller: The leader and follower controllers: a registered pair (``paper``, the
             paper's laws) or an import path ``module:attribute`` of a
@@ -432,6 +504,7 @@ class Scenario:
     autopilot: AutopilotParams = field(default_factory=AutopilotParams)
     environment: EnvironmentParams = field(default_factory=EnvironmentParams)
     generate: Generate | None = None
+    colregs: ColregsConfig | None = None
     fleet_mode: str = one_of("auto", FLEET_MODES)
     controller: str = "paper"
 
@@ -494,17 +567,25 @@ class Scenario:
             rows[:, :2],
             rows[:, 2],
             velocities=np.array(
-                [o.velocity or [0.0, 0.0] for o in self.obstacles], dtype=float
+                [obstacle_velocity(o) for o in self.obstacles], dtype=float
             ).reshape(-1, 2),
             waypoints=[np.array(o.waypoints, float).reshape(-1, 2) for o in self.obstacles],
-            speeds=np.array([o.speed or 0.0 for o in self.obstacles], dtype=float),
+            speeds=np.array(
+                [0.0 if o.heading is not None else o.speed or 0.0 for o in self.obstacles],
+                dtype=float,
+            ),
             cyclic=np.array([o.cyclic for o in self.obstacles], dtype=bool),
         )
 
     @property
     def has_moving_obstacles(self) -> bool:
         """Whether any obstacle moves."""
-        return any(o.velocity is not None or o.waypoints for o in self.obstacles)
+        return any(obstacle_moves(o) for o in self.obstacles)
+
+    @property
+    def obstacle_names(self) -> list[str]:
+        """Every obstacle's name: its ``name``, or ``obstacle_<k>`` (1-based)."""
+        return [o.name or f"obstacle_{k + 1}" for k, o in enumerate(self.obstacles)]
 
     @property
     def influence_range(self) -> float:

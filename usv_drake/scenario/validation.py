@@ -145,16 +145,24 @@ def _check_names(scenario: Scenario) -> list[Problem]:
 
 
 def _check_moving_obstacles(scenario: Scenario) -> list[Problem]:
-    """A moving obstacle has a velocity or waypoints with a speed, never both."""
+    """A moving obstacle has a velocity, a heading or waypoints (with a speed), only one."""
     problems = []
     for k, obstacle in enumerate(scenario.obstacles):
         key = f"obstacles[{k}]"
         if obstacle.velocity is not None and obstacle.waypoints:
             problems.append(Problem(f"{key}.waypoints", "give velocity or waypoints, not both"))
+        if obstacle.heading is not None and (obstacle.velocity is not None or obstacle.waypoints):
+            problems.append(
+                Problem(f"{key}.heading", "give one of velocity, heading and waypoints")
+            )
+        if obstacle.heading is not None and obstacle.speed is None:
+            problems.append(Problem(f"{key}.speed", "is required with a heading (m/s)"))
         if obstacle.waypoints and obstacle.speed is None:
             problems.append(Problem(f"{key}.speed", "is required with waypoints (m/s)"))
-        if obstacle.speed is not None and not obstacle.waypoints:
-            problems.append(Problem(f"{key}.speed", "is only used with waypoints; add them"))
+        if obstacle.speed is not None and not obstacle.waypoints and obstacle.heading is None:
+            problems.append(
+                Problem(f"{key}.speed", "is only used with waypoints or a heading; add them")
+            )
         if obstacle.cyclic and not obstacle.waypoints:
             problems.append(Problem(f"{key}.cyclic", "is only used with waypoints; add them"))
     return problems
