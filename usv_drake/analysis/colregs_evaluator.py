@@ -226,7 +226,12 @@ def _ramp(value: float, low: float, high: float) -> float:
 
 
 def evaluate_pair(
-    t: np.ndarray, own: ShipTrack, target: ShipTrack, params: EvaluatorParams
+    t: np.ndarray,
+    own: ShipTrack,
+    target: ShipTrack,
+    params: EvaluatorParams,
+    detection: int | None = None,
+    close_quarters: int | None = None,
 ) -> EncounterScore:
     """Scores one vessel's encounter with one target (before give-way compensation).
 
@@ -235,6 +240,10 @@ def evaluate_pair(
         own: The vessel's track.
         target: The target's track.
         params: Thresholds and weights.
+        detection: The sample at which the encounter is classified; unset: the first at
+            which this vessel is under way within the detection range of the target.
+        close_quarters: The first sample of stage 3 (a stand-on vessel may act from it);
+            unset: the first at which this vessel is within the close-quarters range.
 
     Returns:
         The encounter's score.
@@ -268,11 +277,12 @@ def evaluate_pair(
 
     relative = target.position - own.position
     ranges = np.sqrt(relative[:, 0] * relative[:, 0] + relative[:, 1] * relative[:, 1])
-    inside = np.flatnonzero(ranges <= p.detection_range)
-    if len(inside) == 0:
+    if detection is None:
+        detection = _first_detection(own, target, p)
+    if detection is None:
         score.passed = not score.failures
         return score
-    d = int(inside[0])
+    d = detection
     score.detection_time, score.detection_range = float(t[d]), float(ranges[d])
     own_speed0 = float(_speed(own.velocity[d]))
     target_speed0 = float(_speed(target.velocity[d]))
@@ -334,7 +344,10 @@ def evaluate_pair(
         score.rule_score = min(1.0, max(0.0, rule))
     elif score.encounter in STAND_ON_TYPES:
         score.duty = STAND_ON
-        stage_two = ranges[window] >= p.close_quarters_range
+        if close_quarters is None:
+            stage_two = ranges[window] >= p.close_quarters_range
+        else:
+            stage_two = np.arange(d, last + 1) < close_quarters
         course = np.abs(change[stage_two]) if np.any(stage_two) else np.zeros(1)
         speed_two = speed[stage_two] if np.any(stage_two) else np.array([own_speed0])
         worst_course = float(np.max(course))
@@ -474,6 +487,34 @@ class ColregsEvaluation:
         }
 
 
+def _under_way(vessel: ShipTrack) -> np.ndarray:
+    """Samples at which a vessel is under way: at least half its median speed.
+
+    A fleet starts at rest; an encounter detected while it gathers way is classified once
+    it sails (its course and speed are then the ones the rules speak of).
+    """
+    speed = _speed(vessel.velocity)
+    return speed >= 0.5 * float(np.median(speed))
+
+
+def _first_within(
+    vessel: ShipTrack, target: ShipTrack, distance: float, under_way: bool
+) -> int | None:
+    """The first sample at which ``vessel`` is within ``distance`` of ``target``."""
+    relative = target.position - vessel.position
+    ranges = np.sqrt(relative[:, 0] * relative[:, 0] + relative[:, 1] * relative[:, 1])
+    inside = ranges <= distance
+    if under_way:
+        inside &= _under_way(vessel)
+    found = np.flatnonzero(inside)
+    return int(found[0]) if len(found) else None
+
+
+def _first_detection(vessel: ShipTrack, target: ShipTrack, p: EvaluatorParams) -> int | None:
+    """The first sample at which ``vessel`` is under way within the detection range."""
+    return _first_within(vessel, target, p.detection_range, under_way=True)
+
+
 def evaluate_tracks(
     t: np.ndarray,
     vessels: list[ShipTrack],
@@ -481,6 +522,11 @@ def evaluate_tracks(
     params: EvaluatorParams | None = None,
 ) -> ColregsEvaluation:
     """Scores every vessel of a formation against every target ship.
+
+    With ``formation_detection`` (the default), the formation is one own ship: every
+    vessel's encounter with a target is classified at the first sample at which any
+    vessel of the formation detects it, from that vessel's own position and course, and
+    stage 3 (when a stand-on vessel may act) begins for all when the first is that close.
 
     A stand-on vessel that owes a give-way manoeuvre to another ship whose judged window
     overlaps this one's is excused from standing on (Rule 17 yields to its duty to keep
@@ -506,9 +552,25 @@ def evaluate_tracks(
                 f"{track.name}: positions and velocities must be ({len(t)}, 2), got "
                 f"{track.position.shape} and {track.velocity.shape}"
             )
+    detections = [None] * len(targets)
+    close = [None] * len(targets)
+    if params.formation_detection:
+        for k, target in enumerate(targets):
+            first = [_first_detection(vessel, target, params) for vessel in vessels]
+            found = [f for f in first if f is not None]
+            detections[k] = min(found) if found else None
+            first = [
+                _first_within(vessel, target, params.close_quarters_range, under_way=False)
+                for vessel in vessels
+            ]
+            found = [f for f in first if f is not None]
+            close[k] = min(found) if found else len(t)
     encounters = []
     for vessel in vessels:
-        own = [evaluate_pair(t, vessel, target, params) for target in targets]
+        own = [
+            evaluate_pair(t, vessel, target, params, detections[k], close[k])
+            for k, target in enumerate(targets)
+        ]
         for e in own:
             if e.duty != STAND_ON or e.stood_on:
                 continue

@@ -78,6 +78,9 @@ class EvaluatorParams:
             at the same time keeps this share of its stand-on penalties (``gamma_c``, 0.2).
         overtaking_needs_starboard: *Choice*: whether an overtaking vessel must turn to
             starboard (Rule 13 lets it pass on either side: False).
+        formation_detection: *Choice*: the formation is one own ship: every vessel's
+            encounter with a target is classified when the first vessel detects it (True);
+            False: when the vessel itself does.
         thresholds: The classification's sector limits (trafficgen's).
     """
 
@@ -113,6 +116,7 @@ class EvaluatorParams:
     gamma_stand_on_speed_down: float = 0.25
     gamma_give_way_compensation: float = 0.2
     overtaking_needs_starboard: bool = False
+    formation_detection: bool = True
     thresholds: EncounterThresholds = field(default_factory=EncounterThresholds)
 
     def scaled(self, length_scale: float) -> "EvaluatorParams":
