@@ -6,8 +6,10 @@ the kinematic fleet by one factor, :data:`SCALE`, for distances and speeds alike
 time (to CPA, to the end) and every bearing and course is kept: the own ship's 10 m/s
 becomes the fleet's cruise of 0.5 m/s, 7 km become 350 m. The own ship is a six-vessel
 wedge (spacing 1.5 m) led by ``usv_1`` from its start toward its first waypoint; each target
-is a moving obstacle (a hull of radius 0.5 m, a full-size ship of about 20 m) that sails
-its waypoints at its speed. North is ``+y``, east ``+x``, the own ship's start the origin.
+is a moving obstacle (a hull of radius 0.5 m, a full-size ship of about 20 m) that holds
+the direction of its first leg (waypoint 0 to 1) at its speed: the straight-line model of
+the reference data, in which every CPA falls on the first legs (the file's initial course
+differs from the leg by up to 23° in 32 targets; the leg is what its LOS guidance sails). North is ``+y``, east ``+x``, the own ship's start the origin.
 
 Usage: ``python tools/imazu_scenarios.py [--check]`` (``--check`` fails when a written file
 differs from what it would write).
@@ -67,11 +69,13 @@ def scenario_text(case: int, rows: list[dict]) -> str:
     for k, target in enumerate(targets, start=1):
         points = [tuple(map(float, p.split())) for p in target["waypoints"].split(";")]
         start = _point(*points[0], origin)
-        rest = ", ".join(_point(*p, origin) for p in points[1:])
+        # The first leg's direction (north/east to x/y): the ship holds it at its speed.
+        north, east = points[1][0] - points[0][0], points[1][1] - points[0][1]
+        heading = _number(math.atan2(north, east))
         speed = _number(float(target["speed_mps"]) * SCALE)
         lines.append(
             f"  - {{name: T{k}, position: {start}, radius: {_number(TARGET_RADIUS)}, "
-            f"waypoints: [{rest}], speed: {speed}}}"
+            f"heading: {heading}, speed: {speed}}}"
         )
     lines += [
         "gains: {goal: 0.25, consensus: 0.5, leader_feedforward: 1.0, repulsion: 10.0,",

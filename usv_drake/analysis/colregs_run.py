@@ -15,6 +15,7 @@ import numpy as np
 from usv_drake.analysis.colregs_evaluator import ColregsEvaluation, ShipTrack, evaluate_tracks
 from usv_drake.analysis.colregs_params import EvaluatorParams
 from usv_drake.errors import InputError, Problem
+from usv_drake.model.moving_obstacles import obstacle_positions, obstacle_velocities
 
 #: The files of a run folder the evaluation reads.
 TRAJECTORY, TARGETS, TARGETS_INFO = "trajectory.csv", "targets.csv", "targets.json"
@@ -175,3 +176,32 @@ def evaluation_text(evaluation: ColregsEvaluation, title: str = "") -> str:
         f"misses, smallest CPA {_number(evaluation.min_cpa)} m"
     )
     return "\n".join(lines) + "\n"
+
+
+def result_tracks(result) -> tuple[list[ShipTrack], list[ShipTrack]]:
+    """The formation's and the target ships' tracks of a :class:`SimulationResult`."""
+    scenario = result.scenario
+    states = result.states
+    vessels = [
+        ShipTrack(name, states[:, i, :2], states[:, i, 3:5], scenario.hull_radius)
+        for i, name in enumerate(result.names)
+    ]
+    tracks = scenario.obstacle_tracks
+    moving = np.flatnonzero(tracks.moving)
+    positions = obstacle_positions(tracks, result.t)
+    velocities = obstacle_velocities(tracks, result.t)
+    names = scenario.obstacle_names
+    targets = [
+        ShipTrack(names[k], positions[:, k], velocities[:, k], float(tracks.radius[k]))
+        for k in moving
+    ]
+    return vessels, targets
+
+
+def evaluate_result(result, params: EvaluatorParams | None = None) -> ColregsEvaluation:
+    """Evaluates a finished run in memory (as :func:`evaluate_run` a folder of it)."""
+    vessels, targets = result_tracks(result)
+    if params is None:
+        colregs = result.scenario.colregs
+        params = EvaluatorParams().scaled(1.0 if colregs is None else colregs.length_scale)
+    return evaluate_tracks(result.t, vessels, targets, params)

@@ -6,6 +6,7 @@ from pathlib import Path
 
 from usv_drake.analysis.plots import figure_trajectories
 from usv_drake.cli.arguments import EXIT_OK, check_at_least, check_steps, shipped_scenario
+from usv_drake.cli.bench_colregs import add_bench_command
 from usv_drake.errors import InputError, Problem
 from usv_drake.model import ESCAPES, LAWS
 from usv_drake.model.benchmark_fields import FAMILIES
@@ -156,6 +157,7 @@ def add_command(commands) -> None:
         "--force", action="store_true", help="replace an earlier benchmark's files in --out"
     )
     avoidance.set_defaults(handler=avoidance_command)
+    add_bench_command(benches)
 
 
 def speed_command(args: argparse.Namespace) -> int:

@@ -165,13 +165,16 @@ def latch_duties(
 ) -> list[str]:
     """Each target's duty, fixed when it is first within the detection range.
 
-    The encounter is classified once, at first detection (turning changes the bearings,
-    not the duty): its type when the straight-line CPA on the present course is closer
-    than the passing distance (risk of collision, Rule 7), :data:`NO_DUTY` otherwise.
+    The encounter is classified once, at first detection once under way (at half the
+    cruise speed; turning changes the bearings, not the duty): its type when the
+    straight-line CPA on the present course is closer than the passing distance (risk of
+    collision, Rule 7), :data:`NO_DUTY` otherwise.
     """
     speed = math.sqrt(velocity[0] * velocity[0] + velocity[1] * velocity[1])
-    course = ieee_math.atan2(velocity[1], velocity[0]) if speed > 0.0 else los_course(position, p)
     latched = list(duties)
+    if not speed >= 0.5 * p.cruise_speed:
+        return latched  # gathering way: the rules speak of a ship's course and speed
+    course = ieee_math.atan2(velocity[1], velocity[0])
     for k, target in enumerate(targets):
         if latched[k] != UNSEEN:
             continue

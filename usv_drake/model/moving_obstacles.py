@@ -135,6 +135,8 @@ def obstacle_positions(tracks: ObstacleTracks, t: float | np.ndarray) -> np.ndar
     """Centres at time ``t``: shape ``(M, 2)``, or ``(T, M, 2)`` for ``t`` of shape ``(T,)``."""
     t = np.asarray(t, float)
     straight = tracks.start + t[..., None, None] * tracks.velocity
+    if not np.any(tracks.speed > 0.0):  # no waypoint tracks: the same values, less work
+        return straight
     on_line, _ = _along(tracks, t)
     return np.where((tracks.speed > 0.0)[:, None], on_line, straight)
 
@@ -142,8 +144,10 @@ def obstacle_positions(tracks: ObstacleTracks, t: float | np.ndarray) -> np.ndar
 def obstacle_velocities(tracks: ObstacleTracks, t: float | np.ndarray) -> np.ndarray:
     """Velocities at time ``t`` (right-continuous at a waypoint), shaped as the positions."""
     t = np.asarray(t, float)
-    _, unit = _along(tracks, t)
     straight = np.broadcast_to(tracks.velocity, (*t.shape, *tracks.velocity.shape))
+    if not np.any(tracks.speed > 0.0):  # no waypoint tracks: the same values, less work
+        return straight
+    _, unit = _along(tracks, t)
     return np.where((tracks.speed > 0.0)[:, None], tracks.speed[:, None] * unit, straight)
 
 

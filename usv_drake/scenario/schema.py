@@ -341,6 +341,8 @@ class ColregsConfig:
         stand_on_range: A stand-on leader keeps course and speed until the give-way ship
             is this close and has not acted (m); unset: the evaluator's close-quarters
             range, 1100 m times ``length_scale``.
+        decision_period: How often the behaviour is chosen again (s); between decisions
+            it is held, its command following the leader's position every step.
     """
 
     length_scale: float = positive(1.0)
@@ -358,6 +360,7 @@ class ColregsConfig:
     )
     lookahead: float = positive(5.0, unit="m")
     stand_on_range: float | None = positive(None, unit="m")
+    decision_period: float = positive(1.0, unit="s")
 
 
 # --- Generators: a compact description of a fleet, expanded at load time. ---

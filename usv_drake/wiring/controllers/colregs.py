@@ -68,7 +68,8 @@ def colregs_leader(scenario: Scenario, index: int, sensor_size: int) -> LeafSyst
         speeds=tracks.speed[moving],
         cyclic=tracks.cyclic[moving],
     )
-    return ColregsLeaderController(colregs_params(scenario), targets, scenario.time_step)
+    period = (scenario.colregs or ColregsConfig()).decision_period
+    return ColregsLeaderController(colregs_params(scenario), targets, scenario.time_step, period)
 
 
 #: The rule-following pair.
