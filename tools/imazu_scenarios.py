@@ -9,7 +9,8 @@ wedge (spacing 1.5 m) led by ``usv_1`` from its start toward its first waypoint;
 is a moving obstacle (a hull of radius 0.5 m, a full-size ship of about 20 m) that holds
 the direction of its first leg (waypoint 0 to 1) at its speed: the straight-line model of
 the reference data, in which every CPA falls on the first legs (the file's initial course
-differs from the leg by up to 23° in 32 targets; the leg is what its LOS guidance sails). North is ``+y``, east ``+x``, the own ship's start the origin.
+differs from the leg by up to 23° in 32 targets; the leg is what its LOS guidance sails).
+North is ``+y``, east ``+x``, the own ship's start the origin.
 
 Usage: ``python tools/imazu_scenarios.py [--check]`` (``--check`` fails when a written file
 differs from what it would write).
