@@ -64,7 +64,8 @@ def test_summary_of_rows():
         "passed": True, "min_cpa": 10.0, "collisions": 0, "near_misses": 0, "give_way": 2,
         "give_way_starboard": 2, "give_way_apparent": 1, "stand_on": 0, "stand_on_kept": 0,
         "score": 0.9, "mean_score": 0.95, "formation_error_during": 0.1,
-        "formation_error_after": 0.2, "filter_overrides": 3, "failures": [],
+        "formation_error_after": 0.2, "filter_overrides": 3, "route_error_final": 0.5,
+        "failures": [],
     }  # fmt: skip
     rows = [row, {**row, "passed": False, "min_cpa": 20.0, "score": 0.5}]
     (line,) = summarize(rows)

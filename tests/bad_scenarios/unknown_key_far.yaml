@@ -1,4 +1,4 @@
-# expect: colour: is not a known key; known keys: name,
+# expect: flavour: is not a known key; known keys: name,
 name: bad_example
 vessels:
   - {name: flagship, pose: [0.0, 0.0, 0.0], offset: [0.0, 0.0]}
@@ -20,4 +20,4 @@ communication: {delay_steps: 1}
 time_step: 0.1
 steps: 300
 seed: 5489
-colour: red
+flavour: red

@@ -279,7 +279,10 @@ def evaluate_pair(
     ranges = np.sqrt(relative[:, 0] * relative[:, 0] + relative[:, 1] * relative[:, 1])
     if detection is None:
         detection = _first_detection(own, target, p)
-    if detection is None:
+    elif detection < len(t):  # the formation's detection, once this vessel is under way
+        under_way = np.flatnonzero(_under_way(own)[detection:])
+        detection = detection + int(under_way[0]) if len(under_way) else None
+    if detection is None or detection >= len(t):
         score.passed = not score.failures
         return score
     d = detection

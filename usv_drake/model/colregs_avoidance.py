@@ -13,14 +13,16 @@ cost is sailed. Here the cost is:
   by :mod:`usv_drake.model.colregs_encounters` at the leader's present course:
 
   - give way (head-on, crossing from starboard, overtaking): a turn to port, a turn to
-    starboard smaller than the readily apparent ``apparent_change`` (Rule 8), or passing
-    ahead of the target at its CPA (Rule 15) cost; a head-on target must pass port to
-    port (Rule 14);
+    starboard smaller than the readily apparent ``apparent_change`` (Rule 8), a CPA
+    closer than the passing distance however far ahead it lies (early action, Rule 16),
+    or passing ahead of the target at its CPA (Rule 15) cost; a head-on target must pass
+    port to port (Rule 14);
   - stand on (crossing from port, being overtaken): while the target is farther than the
     stand-on range, any behaviour but the route's costs (Rule 17(a)(i)); closer, the
     leader may act (17(a)(ii)), and a turn to port costs (17(c));
-- a small cost of leaving the route, of slowing, and of changing the behaviour (so the
-  choice does not chatter).
+- a small cost of leaving the route, of slowing, and of changing from one manoeuvre to
+  another (so the choice does not chatter; going back to the route costs nothing, so the
+  leader returns as soon as the route is clear).
 
 Behaviour 0 (offset 0, full speed) is the route itself: line-of-sight guidance back to the
 straight line from the route's start to the goal, ``χ = π_p - atan(e / Δ)``. A non-zero
@@ -204,8 +206,9 @@ def behaviour_cost(
     """The cost of sailing behaviour ``(offset, factor)`` from here (see the module)."""
     vx, vy = _candidate_velocity(position, offset, factor, p)
     cost = p.deviation_weight * abs(offset) / 90.0 + p.slowing_weight * (1.0 - factor)
-    if offset != previous[0] or factor != previous[1]:
-        cost += p.change_weight
+    back_to_route = offset == 0.0 and factor == 1.0
+    if (offset != previous[0] or factor != previous[1]) and not back_to_route:
+        cost += p.change_weight  # hysteresis between manoeuvres; the route is always free
     active = []
     for target, duty in zip(targets, duties, strict=True):
         rx, ry = target.x - position[0], target.y - position[1]
@@ -227,6 +230,8 @@ def behaviour_cost(
         if duty in GIVE_WAY_TYPES:
             if offset < 0.0 or 0.0 < offset < p.apparent_change:
                 cost += p.rule_weight  # not to starboard, or not readily apparent
+            if dcpa < p.passing_distance:
+                cost += p.rule_weight  # not keeping out of the way, however far (Rule 16)
             cx, cy = rx + wx * tcpa, ry + wy * tcpa  # target minus leader at the CPA
             target_speed = math.sqrt(target.vx * target.vx + target.vy * target.vy)
             if duty != HEAD_ON and target_speed > 0.0 and tcpa > 0.0:

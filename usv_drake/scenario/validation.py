@@ -168,6 +168,24 @@ def _check_moving_obstacles(scenario: Scenario) -> list[Problem]:
     return problems
 
 
+def _check_colregs(scenario: Scenario) -> list[Problem]:
+    """The rule-following leader's offsets are finite angles, its speed factors in (0, 2]."""
+    colregs = scenario.colregs
+    if colregs is None:
+        return []
+    problems = []
+    for k, offset in enumerate(colregs.course_offsets):
+        if not (isinstance(offset, int | float) and -180.0 <= offset <= 180.0):
+            problems.append(
+                Problem(f"colregs.course_offsets[{k}]", f"must be from -180 to 180, got {offset}")
+            )
+    for k, factor in enumerate(colregs.speed_factors):
+        if not (isinstance(factor, int | float) and 0.0 < factor <= 2.0):
+            message = f"must be above 0 and at most 2, got {factor}"
+            problems.append(Problem(f"colregs.speed_factors[{k}]", message))
+    return problems
+
+
 # The checkers of the structure stage after the field checks, in order (the vessel model
 # and the controller pair check what they read themselves).
 STRUCTURE_CHECKS = (
@@ -176,6 +194,7 @@ STRUCTURE_CHECKS = (
     _check_scenario_name,
     _check_names,
     _check_moving_obstacles,
+    _check_colregs,
     check_vessel_model,
     check_controller,
     check_safety_names,

@@ -109,6 +109,18 @@ def _formation_error(result: SimulationResult, evaluation) -> tuple[float, float
     return rms[0], rms[1]
 
 
+def _route_error(result: SimulationResult) -> float:
+    """The leader's distance from its route (start to goal) at the end of the run (m)."""
+    start = result.scenario.initial_poses[result.leader, :2]
+    goal = np.asarray(result.scenario.goal, dtype=float)
+    along = goal - start
+    length = float(np.sqrt(along[0] * along[0] + along[1] * along[1]))
+    where = result.states[-1, result.leader, :2] - start
+    if length == 0.0:
+        return float(np.sqrt(where[0] * where[0] + where[1] * where[1]))
+    return float(abs(along[0] * where[1] - along[1] * where[0]) / length)
+
+
 def run_one(job: tuple[str, str, Scenario]) -> tuple[dict, SimulationResult | None]:
     """Runs one encounter by one method; its row, and for an Imazu case the result.
 
@@ -144,6 +156,7 @@ def run_one(job: tuple[str, str, Scenario]) -> tuple[dict, SimulationResult | No
         "formation_error_during": during,
         "formation_error_after": after,
         "filter_overrides": overrides,
+        "route_error_final": _route_error(result),
         "failures": sorted({f for e in evaluation.encounters for f in e.failures}),
     }
     return row, (result if group == "imazu" else None)
@@ -251,6 +264,7 @@ def summarize(rows: list[dict]) -> list[dict]:
                 "formation_error_during": _mean([r["formation_error_during"] for r in part]),
                 "formation_error_after": _mean([r["formation_error_after"] for r in part]),
                 "filter_overrides": sum(r["filter_overrides"] for r in part),
+                "route_error_final": _mean([r["route_error_final"] for r in part]),
             }
         )
     return lines
@@ -270,9 +284,9 @@ def summary_markdown(summary: list[dict], length_scale: float) -> str:
     header = (
         "| method | encounters | runs | passed | CPA p5 / p50 / p95 (m) | near misses | "
         "collisions | give-way to starboard | readily apparent | stood on | score | "
-        "formation error during / after (m) | filter overrides |"
+        "formation error during / after (m) | filter overrides | off the route at the end (m) |"
     )
-    lines = [header, "|" + "---|" * 13]
+    lines = [header, "|" + "---|" * 14]
     for s in summary:
         lines.append(
             f"| {s['method']} | {s['group']} | {s['runs']} | {100 * s['pass_rate']:.0f} % | "
@@ -280,7 +294,8 @@ def summary_markdown(summary: list[dict], length_scale: float) -> str:
             f"{s['near_misses']} | {s['collisions']} | {_percent(s['starboard'])} | "
             f"{_percent(s['apparent'])} | {_percent(s['stand_on_kept'])} | "
             f"{s['score']:.3f} | {_cell(s['formation_error_during'])} / "
-            f"{_cell(s['formation_error_after'])} | {s['filter_overrides']} |"
+            f"{_cell(s['formation_error_after'])} | {s['filter_overrides']} | "
+            f"{_cell(s['route_error_final'])} |"
         )
     scale = f"Distances in scenario metres (full-size: divide by {length_scale:g})."
     return "\n".join(lines) + "\n\n" + scale + "\n"
