@@ -50,6 +50,7 @@ def test_encounter_scenarios_are_valid_and_methods_change_only_the_controller():
     validate(scenario)
     assert len(scenario.obstacles) == 1 and scenario.obstacles[0].heading is not None
     paper = method_scenario(scenario, METHODS["paper_traditional"], "cbf")
+    assert paper.fleet_mode == "vectorized"
     assert (paper.controller, paper.avoidance.law, paper.safety.filter) == (
         "paper",
         "traditional",

@@ -72,7 +72,7 @@ def scenario_text(case: int, rows: list[dict]) -> str:
         start = _point(*points[0], origin)
         # The first leg's direction (north/east to x/y): the ship holds it at its speed.
         north, east = points[1][0] - points[0][0], points[1][1] - points[0][1]
-        heading = _number(math.atan2(north, east))
+        heading = repr(math.atan2(north, east))
         speed = _number(float(target["speed_mps"]) * SCALE)
         lines.append(
             f"  - {{name: T{k}, position: {start}, radius: {_number(TARGET_RADIUS)}, "

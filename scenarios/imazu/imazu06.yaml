@@ -12,8 +12,8 @@ generate:
 goal: [0, 753]
 goal_tolerance: 1.0
 obstacles:
-  - {name: T1, position: [250, 128], radius: 0.5, heading: 2.461071, speed: 0.5}
-  - {name: T2, position: [135, 43], radius: 0.5, heading: 2.003204, speed: 0.5}
+  - {name: T1, position: [250, 128], radius: 0.5, heading: 2.461071428922579, speed: 0.5}
+  - {name: T2, position: [135, 43], radius: 0.5, heading: 2.0032041023654346, speed: 0.5}
 gains: {goal: 0.25, consensus: 0.5, leader_feedforward: 1.0, repulsion: 10.0,
         saturation_length: 2.0}
 limits: {max_speed: 1.0, max_acceleration: 0.5}

@@ -12,8 +12,8 @@ generate:
 goal: [0, 753]
 goal_tolerance: 1.0
 obstacles:
-  - {name: T1, position: [-350, 353], radius: 0.5, heading: 0, speed: 0.5}
-  - {name: T2, position: [0, 706], radius: 0.5, heading: -1.570796, speed: 0.5}
+  - {name: T1, position: [-350, 353], radius: 0.5, heading: 0.0, speed: 0.5}
+  - {name: T2, position: [0, 706], radius: 0.5, heading: -1.5707963267948966, speed: 0.5}
 gains: {goal: 0.25, consensus: 0.5, leader_feedforward: 1.0, repulsion: 10.0,
         saturation_length: 2.0}
 limits: {max_speed: 1.0, max_acceleration: 0.5}

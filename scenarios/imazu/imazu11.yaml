@@ -12,8 +12,8 @@ generate:
 goal: [0, 753]
 goal_tolerance: 1.0
 obstacles:
-  - {name: T1, position: [-350, 353], radius: 0.5, heading: 0, speed: 0.5}
-  - {name: T2, position: [147.5, 40.5], radius: 0.5, heading: 2.015546, speed: 0.5}
+  - {name: T1, position: [-350, 353], radius: 0.5, heading: 0.0, speed: 0.5}
+  - {name: T2, position: [147.5, 40.5], radius: 0.5, heading: 2.015545842216601, speed: 0.5}
 gains: {goal: 0.25, consensus: 0.5, leader_feedforward: 1.0, repulsion: 10.0,
         saturation_length: 2.0}
 limits: {max_speed: 1.0, max_acceleration: 0.5}

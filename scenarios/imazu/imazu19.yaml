@@ -12,9 +12,9 @@ generate:
 goal: [0, 735]
 goal_tolerance: 1.0
 obstacles:
-  - {name: T1, position: [-122.5, 17.5], radius: 0.5, heading: 1.182313, speed: 0.5}
-  - {name: T2, position: [135, 25], radius: 0.5, heading: 2.003204, speed: 0.5}
-  - {name: T3, position: [225, 510], radius: 0.5, heading: -2.41495, speed: 0.5}
+  - {name: T1, position: [-122.5, 17.5], radius: 0.5, heading: 1.1823133240830839, speed: 0.5}
+  - {name: T2, position: [135, 25], radius: 0.5, heading: 2.0032041023654346, speed: 0.5}
+  - {name: T3, position: [225, 510], radius: 0.5, heading: -2.4149503129080676, speed: 0.5}
 gains: {goal: 0.25, consensus: 0.5, leader_feedforward: 1.0, repulsion: 10.0,
         saturation_length: 2.0}
 limits: {max_speed: 1.0, max_acceleration: 0.5}

@@ -490,14 +490,19 @@ class ColregsEvaluation:
         }
 
 
+#: A vessel is under way from this share of its median speed on (a *choice*).
+UNDER_WAY = 0.9
+
+
 def _under_way(vessel: ShipTrack) -> np.ndarray:
-    """Samples at which a vessel is under way: at least half its median speed.
+    """Samples at which a vessel is under way: at least 0.9 of its median speed.
 
     A fleet starts at rest; an encounter detected while it gathers way is classified once
-    it sails (its course and speed are then the ones the rules speak of).
+    it sails at about its speed (its course and speed are then the ones the rules speak
+    of: a half-speed own ship would see a slower ship ahead as no risk).
     """
     speed = _speed(vessel.velocity)
-    return speed >= 0.5 * float(np.median(speed))
+    return speed >= UNDER_WAY * float(np.median(speed))
 
 
 def _first_within(

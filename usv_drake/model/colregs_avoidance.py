@@ -153,6 +153,9 @@ def _cpa(rx: float, ry: float, vx: float, vy: float) -> tuple[float, float]:
     return math.sqrt(cx * cx + cy * cy), tcpa
 
 
+#: The leader is under way, and classifies what it sees, from this share of its cruise on.
+UNDER_WAY = 0.9
+
 #: A target's duty before it is first seen; once seen, its encounter type (a duty) or
 #: :data:`NO_DUTY` when there was no risk of collision at first detection.
 UNSEEN, NO_DUTY = "unseen", "none"
@@ -167,14 +170,14 @@ def latch_duties(
 ) -> list[str]:
     """Each target's duty, fixed when it is first within the detection range.
 
-    The encounter is classified once, at first detection once under way (at half the
+    The encounter is classified once, at first detection once under way (at 0.9 of the
     cruise speed; turning changes the bearings, not the duty): its type when the
     straight-line CPA on the present course is closer than the passing distance (risk of
     collision, Rule 7), :data:`NO_DUTY` otherwise.
     """
     speed = math.sqrt(velocity[0] * velocity[0] + velocity[1] * velocity[1])
     latched = list(duties)
-    if not speed >= 0.5 * p.cruise_speed:
+    if not speed >= UNDER_WAY * p.cruise_speed:
         return latched  # gathering way: the rules speak of a ship's course and speed
     course = ieee_math.atan2(velocity[1], velocity[0])
     for k, target in enumerate(targets):

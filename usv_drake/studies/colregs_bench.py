@@ -56,11 +56,17 @@ START_RANGE = 1.12
 
 
 def method_scenario(scenario: Scenario, method: Method, safety: str) -> Scenario:
-    """A copy of ``scenario`` sailed by ``method``, with the safety filter ``safety``."""
+    """A copy of ``scenario`` sailed by ``method``, with the safety filter ``safety``.
+
+    With the CBF filter the fleet is vectorised: its one batched QP for the fleet costs
+    less than a QP per vessel (the same filter, solved exactly).
+    """
     run = copy.deepcopy(scenario)
     run.controller = method.controller
     run.avoidance.law = method.law
     run.safety.filter = safety
+    if safety == "cbf":
+        run.fleet_mode = "vectorized"
     return run
 
 
