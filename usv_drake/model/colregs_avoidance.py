@@ -12,7 +12,8 @@ cost is sailed. Here the cost is:
 - the rules (weighted by :attr:`ColregsParams.rule_weight`), for each target classified
   by :mod:`usv_drake.model.colregs_encounters` at the leader's present course:
 
-  - give way (head-on, crossing from starboard, overtaking): a turn to port, a turn to
+  - give way (head-on, crossing from starboard, overtaking): a turn to port (of the route,
+    or of the present course: no return to the route while giving way), a turn to
     starboard smaller than the readily apparent ``apparent_change`` (Rule 8), a CPA
     closer than the passing distance however far ahead it lies (early action, Rule 16),
     or passing ahead of the target at its CPA (Rule 15) cost; a head-on target must pass
@@ -220,6 +221,11 @@ def behaviour_cost(
         closing = rx * (target.vx - velocity[0]) + ry * (target.vy - velocity[1]) < 0.0
         active.append(duty not in (UNSEEN, NO_DUTY) and closing and distance <= p.detection_range)
     giving_way = any(a and d in GIVE_WAY_TYPES for a, d in zip(active, duties, strict=True))
+    # sin of the detectable course change (2°): a candidate more to port than this turns to
+    # port, cross(v_now, v) > sin(2°) |v_now| |v|.
+    port_limit = 0.03489949670250097
+    speed = math.sqrt(vx * vx + vy * vy)
+    speed_now = math.sqrt(velocity[0] * velocity[0] + velocity[1] * velocity[1])
     for target, duty, acting in zip(targets, duties, active, strict=True):
         if duty == UNSEEN:
             continue
@@ -233,6 +239,8 @@ def behaviour_cost(
         if duty in GIVE_WAY_TYPES:
             if offset < 0.0 or 0.0 < offset < p.apparent_change:
                 cost += p.rule_weight  # not to starboard, or not readily apparent
+            if vy * velocity[0] - vx * velocity[1] > port_limit * speed * speed_now:
+                cost += p.rule_weight  # a turn to port of the present course while giving way
             if dcpa < p.passing_distance:
                 cost += p.rule_weight  # not keeping out of the way, however far (Rule 16)
             cx, cy = rx + wx * tcpa, ry + wy * tcpa  # target minus leader at the CPA
