@@ -12,6 +12,7 @@ it, and how often the safety filter overrode the command.
 import copy
 import math
 import os
+import textwrap
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -348,7 +349,7 @@ def figure_case(results: dict[str, SimulationResult], title: str) -> Figure:
             else "failed: "
             + ", ".join(sorted({f for e in evaluation.encounters for f in e.failures}))
         )
-        axes.set_title(f"{method}\n{verdict}", fontsize=8)
+        axes.set_title(f"{method}\n" + textwrap.fill(verdict, 48), fontsize=8)
         axes.set_aspect("equal", adjustable="datalim")
         axes.set_xlabel("x (m)")
         axes.set_ylabel("y (m)")
