@@ -17,6 +17,7 @@ from usv_drake.cli import (
     bench,
     compare,
     diagram,
+    evaluate,
     fidelity,
     plot,
     run,
@@ -122,6 +123,7 @@ def make_parser() -> argparse.ArgumentParser:
     sweep.add_command(commands)
     fidelity.add_command(commands)
     study.add_command(commands)
+    evaluate.add_command(commands)
     return parser
 
 

@@ -28,6 +28,7 @@ from usv_drake.outputs.graphs import write_diagram
 from usv_drake.outputs.provenance import RUN_RECORD, write_run_record
 from usv_drake.outputs.reload import read_run_record
 from usv_drake.outputs.results import write_metrics, write_trajectory
+from usv_drake.outputs.targets import write_targets
 from usv_drake.scenario.resolved import scenario_from_document
 from usv_drake.scenario.schema import Scenario
 from usv_drake.simulation import simulate
@@ -146,6 +147,7 @@ def run_command(args: argparse.Namespace) -> int:
             options={"steps": args.steps},
         )
         why_not_svg = write_diagram(fleet.diagram, written[3], own=fleet.systems)
+        written += write_targets(result, staging)
         if why_not_svg is None:
             written.append(staging / "diagram.svg")
         else:

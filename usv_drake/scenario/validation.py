@@ -146,18 +146,44 @@ def _check_names(scenario: Scenario) -> list[Problem]:
 
 
 def _check_moving_obstacles(scenario: Scenario) -> list[Problem]:
-    """A moving obstacle has a velocity or waypoints with a speed, never both."""
+    """A moving obstacle has a velocity, a heading or waypoints (with a speed), only one."""
     problems = []
     for k, obstacle in enumerate(scenario.obstacles):
         key = f"obstacles[{k}]"
         if obstacle.velocity is not None and obstacle.waypoints:
             problems.append(Problem(f"{key}.waypoints", "give velocity or waypoints, not both"))
+        if obstacle.heading is not None and (obstacle.velocity is not None or obstacle.waypoints):
+            problems.append(
+                Problem(f"{key}.heading", "give one of velocity, heading and waypoints")
+            )
+        if obstacle.heading is not None and obstacle.speed is None:
+            problems.append(Problem(f"{key}.speed", "is required with a heading (m/s)"))
         if obstacle.waypoints and obstacle.speed is None:
             problems.append(Problem(f"{key}.speed", "is required with waypoints (m/s)"))
-        if obstacle.speed is not None and not obstacle.waypoints:
-            problems.append(Problem(f"{key}.speed", "is only used with waypoints; add them"))
+        if obstacle.speed is not None and not obstacle.waypoints and obstacle.heading is None:
+            problems.append(
+                Problem(f"{key}.speed", "is only used with waypoints or a heading; add them")
+            )
         if obstacle.cyclic and not obstacle.waypoints:
             problems.append(Problem(f"{key}.cyclic", "is only used with waypoints; add them"))
+    return problems
+
+
+def _check_colregs(scenario: Scenario) -> list[Problem]:
+    """The rule-following leader's offsets are finite angles, its speed factors in (0, 2]."""
+    colregs = scenario.colregs
+    if colregs is None:
+        return []
+    problems = []
+    for k, offset in enumerate(colregs.course_offsets):
+        if not (isinstance(offset, int | float) and -180.0 <= offset <= 180.0):
+            problems.append(
+                Problem(f"colregs.course_offsets[{k}]", f"must be from -180 to 180, got {offset}")
+            )
+    for k, factor in enumerate(colregs.speed_factors):
+        if not (isinstance(factor, int | float) and 0.0 < factor <= 2.0):
+            message = f"must be above 0 and at most 2, got {factor}"
+            problems.append(Problem(f"colregs.speed_factors[{k}]", message))
     return problems
 
 
@@ -169,6 +195,7 @@ STRUCTURE_CHECKS = (
     _check_scenario_name,
     _check_names,
     _check_moving_obstacles,
+    _check_colregs,
     check_vessel_model,
     check_controller,
     check_safety_names,
