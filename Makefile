@@ -10,11 +10,13 @@ SCENARIO ?= scenarios/paper.yaml
 
 .PHONY: run test lint format diagrams docs bench clean
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml examples/custom_law/pyproject.toml examples/custom_law/usv_custom_law/__init__.py
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	@$(BIN)/python -c 'import sys; assert sys.version_info[:2] == (3, 12), \
 		"usv_drake needs Python 3.12, .venv has " + sys.version.split()[0]'
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test]'
+	# The installable example law: tests run it through every command as a user's plug-in.
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps ./examples/custom_law
 	@touch $(STAMP)
 
 run: $(STAMP)

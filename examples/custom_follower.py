@@ -6,9 +6,9 @@ the leader, ``u = v_L + k (p_L + δ_i - p_i)``, reading the leader's state direc
 leader keeps the paper's law (``CONTROLLERS["paper"].leader``).
 
 The scenario ``custom_follower.yaml`` names the pair by import path
-(``controller: custom_follower:SLOT_TRACKING``, found in the scenario's folder)::
+(``controller: custom_follower:SLOT_TRACKING``) of this file, loaded as a plug-in::
 
-    usv-drake run examples/custom_follower.yaml --out out/custom_follower
+    usv-drake run examples/custom_follower.yaml --plugin examples/custom_follower.py
     python examples/custom_follower.py
 
 Ports follow the conventions of ``usv_drake.scenario.controller``: inputs ``state`` and
@@ -20,7 +20,14 @@ from pathlib import Path
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from usv_drake import CONTROLLERS, ControllerPair, load_scenario, register_controllers, simulate
+from usv_drake import (
+    CONTROLLERS,
+    ControllerPair,
+    load_plugin,
+    load_scenario,
+    register_controllers,
+    simulate,
+)
 
 #: How fast a slot error closes (1/s).
 GAIN = 0.5
@@ -59,6 +66,7 @@ SLOT_TRACKING = ControllerPair(
 
 
 if __name__ == "__main__":
+    load_plugin(__file__)  # the scenario's import path names this file's module
     register_controllers(SLOT_TRACKING)  # now `controller: slot_tracking` works as well
     result = simulate(load_scenario(Path(__file__).with_name("custom_follower.yaml")))
     for name, error in result.metrics["final_formation_error"].items():

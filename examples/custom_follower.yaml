@@ -1,7 +1,9 @@
 # The paper's reference scenario (scenarios/paper_reference.yaml) sailed by followers of
 # your own: the controller pair is named by import path, module custom_follower (the file
-# next to this one) and its attribute SLOT_TRACKING.
-#   usv-drake run examples/custom_follower.yaml --out out/custom_follower
+# next to this one, loaded as a plug-in with --plugin: a scenario never imports code) and
+# its attribute SLOT_TRACKING.
+#   usv-drake run examples/custom_follower.yaml --plugin examples/custom_follower.py \
+#     --out out/custom_follower
 name: custom_follower
 description: >
   paper_reference with the paper's leader and followers that steer straight for their

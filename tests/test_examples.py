@@ -12,6 +12,7 @@ import pytest
 
 from usv_drake import (
     CONTROLLERS,
+    load_plugin,
     load_scenario,
     register_controllers,
     scenario_from_yaml,
@@ -31,16 +32,18 @@ def examples():
     """The example modules, imported as the scenario's import path imports them."""
     sys.path.insert(0, str(EXAMPLES))
     try:
-        yield (
+        modules = (
             importlib.import_module("custom_follower"),
             importlib.import_module("add_disturbance"),
         )
+        load_plugin(str(EXAMPLES / "custom_follower.py"))  # as --plugin does
+        yield modules
     finally:
         sys.path.remove(str(EXAMPLES))
 
 
 @pytest.fixture(scope="module")
-def custom_result():
+def custom_result(examples):
     return simulate(load_scenario(CUSTOM))
 
 
@@ -101,12 +104,13 @@ def test_a_registered_pair_is_named_like_a_built_in_one(examples, custom_result)
     np.testing.assert_array_equal(by_name.states, custom_result.states)
 
 
-def test_usv_drake_run_finds_the_pair_next_to_the_scenario(tmp_path, custom_result):
-    # Run from elsewhere, with nothing on PYTHONPATH: only the scenario's folder has it.
+def test_usv_drake_run_sails_the_pair_of_a_plugin_file(tmp_path, custom_result):
+    # Run from elsewhere, with nothing on PYTHONPATH: only --plugin names the module.
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     out = tmp_path / "out"
+    plugin = str(EXAMPLES / "custom_follower.py")
     done = subprocess.run(
-        [str(USV_DRAKE), "run", str(CUSTOM), "--out", str(out)],
+        [str(USV_DRAKE), "run", str(CUSTOM), "--plugin", plugin, "--out", str(out)],
         capture_output=True,
         text=True,
         cwd=tmp_path,
@@ -138,13 +142,33 @@ def test_an_unknown_attribute_of_the_import_path_is_one_clear_line(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text(CUSTOM.read_text().replace("SLOT_TRACKING", "NO_SUCH_PAIR"))
     (tmp_path / "custom_follower.py").write_text((EXAMPLES / "custom_follower.py").read_text())
+    plugin = str(tmp_path / "custom_follower.py")
     done = subprocess.run(
-        [str(USV_DRAKE), "validate", str(bad)], capture_output=True, text=True, timeout=300
+        [str(USV_DRAKE), "validate", str(bad), "--plugin", plugin],
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
     assert done.returncode == 2
     assert done.stderr.strip() == (
         f"error: {bad}: controller: 'custom_follower' has no attribute 'NO_SUCH_PAIR'"
     )
+
+
+def test_the_module_beside_the_scenario_is_not_imported_without_plugin(tmp_path):
+    scenario = tmp_path / "custom_follower.yaml"
+    scenario.write_text(CUSTOM.read_text())
+    (tmp_path / "custom_follower.py").write_text("raise SystemExit('imported')\n")
+    done = subprocess.run(
+        [str(USV_DRAKE), "validate", str(scenario)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=tmp_path,
+    )
+    assert done.returncode == 2
+    assert "'custom_follower' is not a loaded plug-in" in done.stderr
+    assert "imported" not in done.stderr.replace("imports code", "")
 
 
 def slot_offsets(result) -> np.ndarray:

@@ -18,7 +18,8 @@ Composing, Drake style::
 
 Extension points: :func:`register_vessel_model` (``plant:``), :func:`register_controllers`
 (``controller:``), :func:`register_safety_filter` (``safety.filter:``), and the law objects
-of :data:`LAWS` and :data:`ESCAPES`.
+of :data:`LAWS` and :data:`ESCAPES`. Installed packages fill them through entry points, and
+:func:`load_plugin` loads a module of your own (:mod:`usv_drake.plugins`).
 """
 
 from usv_drake.analysis.columns import Column, register_column
@@ -27,6 +28,7 @@ from usv_drake.analysis.result import SimulationResult
 from usv_drake.errors import InputError, Problem
 from usv_drake.model import ESCAPES, LAWS, EscapeStrategy, RepulsionLaw, RepulsionParams
 from usv_drake.model.topology import Topology, TopologyError, make_topology
+from usv_drake.plugins import PluginError, load_plugin, load_plugins
 from usv_drake.registry import Registry, UnknownNameError
 from usv_drake.scenario.controller import (
     CONTROLLERS,
@@ -58,6 +60,9 @@ __all__ = [
     "CONTROLLERS",
     "ESCAPES",
     "LAWS",
+    "load_plugin",
+    "load_plugins",
+    "PluginError",
     "SAFETY_FILTERS",
     "VESSEL_MODELS",
     "ControllerPair",

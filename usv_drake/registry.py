@@ -2,11 +2,14 @@
 
 A :class:`Registry` maps each entry's ``name`` to the entry. The built-ins are registered
 exactly as a user's entry is, with :meth:`Registry.register`, and a lookup of a name that
-is not there says which names are.
+is not there says which names are. A registry with an entry-point ``group`` is also filled
+from installed plug-ins (:mod:`usv_drake.plugins`).
 """
 
 import difflib
 from collections.abc import Iterator, Mapping
+
+from usv_drake.plugins import add_entry_point_group
 
 
 class UnknownNameError(KeyError):
@@ -32,11 +35,16 @@ class Registry[T](Mapping[str, T]):
 
     Args:
         kind: What an entry is, for messages (``vessel model``).
+        group: The entry-point group installed packages fill it through
+            (``usv_drake.laws``); each entry point names an entry to register.
     """
 
-    def __init__(self, kind: str):
+    def __init__(self, kind: str, group: str | None = None):
         self.kind = kind
+        self.group = group
         self._entries: dict[str, T] = {}
+        if group is not None:
+            add_entry_point_group(group, self.register)
 
     def register(self, entry: T, *, replace: bool = False) -> T:
         """Adds an entry under its ``name``.

@@ -12,6 +12,7 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 
 from usv_drake.analysis.metrics import RunMetrics
+from usv_drake.plugins import add_entry_point_group
 
 #: What a column holds for one run.
 Cell = bool | int | float | str | None
@@ -58,10 +59,16 @@ def register_column(column: Column) -> Column:
     Raises:
         ValueError: When its name is empty or taken.
     """
+    if COLUMNS.get(column.name) is column:
+        return column  # the very same column again (a plug-in's module and entry point)
     if not column.name or column.name in COLUMNS:
         raise ValueError(f"column name {column.name!r} is empty or already registered")
     COLUMNS[column.name] = column
     return column
+
+
+# Installed packages add columns through this entry-point group (see usv_drake.plugins).
+add_entry_point_group("usv_drake.columns", register_column)
 
 
 def columns(names: Iterable[str]) -> tuple[Column, ...]:

@@ -32,6 +32,7 @@ from usv_drake.analysis.measures import (
     rms_from,
     shared_blocks,
 )
+from usv_drake.plugins import add_entry_point_group
 from usv_drake.scenario.schema import Scenario
 
 
@@ -225,10 +226,16 @@ def register_metric(metric: Metric) -> Metric:
     """
     if not metric.name or metric.name in (*_BUILT_IN, "scenario"):
         raise ValueError(f"metric name {metric.name!r} is empty or built in")
+    if METRICS.get(metric.name) is metric:
+        return metric  # the very same metric again (a plug-in's module and entry point)
     if metric.name in METRICS:
         raise ValueError(f"a metric named {metric.name!r} is already registered")
     METRICS[metric.name] = metric
     return metric
+
+
+# Installed packages add metrics through this entry-point group (see usv_drake.plugins).
+add_entry_point_group("usv_drake.metrics", register_metric)
 
 
 def summarize(result: RunRecord) -> RunMetrics:

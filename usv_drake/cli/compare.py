@@ -6,17 +6,22 @@ from contextlib import ExitStack
 from pathlib import Path
 
 from usv_drake.cli.arguments import EXIT_OK, add_scenario_arguments, load
+from usv_drake.errors import InputError, Problem
+from usv_drake.model import ESCAPES, LAWS
 from usv_drake.outputs.destination import output_files, output_folder, plain_name
 from usv_drake.outputs.files import write_atomically
-from usv_drake.scenario.schema import AVOIDANCE_LAWS, ESCAPE_STRATEGIES
+from usv_drake.registry import Registry
+from usv_drake.scenario.schema import Scenario
 from usv_drake.scenario.vessel_model import VESSEL_MODELS
 from usv_drake.studies.compare import (
+    check_variants,
     format_table,
     run_variants,
     variants,
     write_trajectories_figure,
 )
 from usv_drake.studies.plant_comparison import (
+    check_plants,
     compare_plants,
     comparison_summary,
     comparison_table,
@@ -31,12 +36,13 @@ def add_commands(commands) -> None:
     )
     add_scenario_arguments(compare)
     compare.add_argument(
-        "--law", action="append", choices=AVOIDANCE_LAWS, help="a repulsion law (repeatable)"
+        "--law",
+        action="append",
+        help="a repulsion law, any registered one, a plug-in's too (repeatable)",
     )
     compare.add_argument(
         "--escape",
         action="append",
-        choices=ESCAPE_STRATEGIES,
         help="an escape strategy (repeatable; default: the scenario's)",
     )
     compare.add_argument(
@@ -59,7 +65,6 @@ def add_commands(commands) -> None:
         "--plant",
         dest="plants",
         action="append",
-        choices=VESSEL_MODELS.names(),
         help="a vessel model to run (repeatable; default: every registered one)",
     )
     plants.add_argument("--figure", type=Path, help="write paths and formation errors (PNG)")
@@ -72,12 +77,14 @@ def add_commands(commands) -> None:
 
 def compare_command(args: argparse.Namespace) -> int:
     """Runs every law × escape asked for; prints and writes the table and the figure."""
+    registered_names("--law", args.law, LAWS)
+    registered_names("--escape", args.escape, ESCAPES)
     scenario = load(args)
     laws = args.law or [scenario.avoidance.law]
     escapes = args.escape or [scenario.escape.strategy]
     chosen = variants(laws, escapes)
-    name = plain_name(scenario.name or args.scenario.stem, str(args.scenario))
-    out = args.out or Path("out") / f"compare_{name}"
+    check_variants(scenario, chosen, str(args.scenario))  # every variant before any runs
+    out = args.out or Path("out") / f"compare_{_plain(scenario, args)}"
     with output_folder(out, args.force) as staging:
         results = run_variants(scenario, chosen, batch=args.batch)
         table = format_table(chosen, results)
@@ -94,7 +101,9 @@ def compare_command(args: argparse.Namespace) -> int:
 
 def compare_plants_command(args: argparse.Namespace) -> int:
     """Runs the scenario once per vessel model; prints the table, writes JSON and figure."""
+    registered_names("--plant", args.plants, VESSEL_MODELS)
     plants = args.plants or list(VESSEL_MODELS.names())
+    check_plants(args.scenario, plants, args.overrides)  # every plant before any runs
     with ExitStack() as stack:
         # Both destinations are claimed before the first run.
         json_staging = figure_staging = None
@@ -116,3 +125,19 @@ def compare_plants_command(args: argparse.Namespace) -> int:
     if args.figure:
         print(f"wrote {args.figure}")
     return EXIT_OK
+
+
+def registered_names(option: str, names: list[str] | None, registry: Registry) -> None:
+    """Refuses a name the registry does not hold (read now: plug-ins' entries count).
+
+    Raises:
+        InputError: Naming the option and the names it may take.
+    """
+    unknown = [name for name in names or [] if name not in registry]
+    if unknown:
+        raise InputError(option, [Problem("", registry.unknown(unknown[0]))])
+
+
+def _plain(scenario: Scenario, args: argparse.Namespace) -> str:
+    """The scenario's name as a folder name (the default --out)."""
+    return plain_name(scenario.name or args.scenario.stem, str(args.scenario))

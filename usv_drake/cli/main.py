@@ -3,6 +3,9 @@
 Exit status: 0 done, 2 bad input (one clear line per problem on stderr, no traceback),
 1 a run that diverged, a file that cannot be written or an internal error (``--debug``
 shows the traceback), 130 interrupted (Ctrl-C), 143 terminated (SIGTERM).
+
+``--plugin MODULE`` (anywhere, repeatable) loads a plug-in before the command, after the
+installed ones (:mod:`usv_drake.plugins`).
 """
 
 import argparse
@@ -16,6 +19,7 @@ import traceback
 from usv_drake.cli import bench, compare, diagram, fidelity, run, sweep, validate
 from usv_drake.cli.arguments import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_OK
 from usv_drake.errors import InputError
+from usv_drake.plugins import PluginError, load_plugins
 from usv_drake.simulation import SimulationDivergedError
 
 #: Exit statuses of a command stopped by SIGINT and SIGTERM (128 + the signal, as a shell
@@ -43,12 +47,20 @@ def main(argv: list[str] | None = None) -> int:
     exception is an internal error (1), with the traceback under ``--debug``.
     """
     argv = list(sys.argv[1:] if argv is None else argv)
-    # --debug is accepted anywhere on the line (before or after the command), so it works
-    # for every subcommand without each declaring it.
+    # --debug and --plugin are accepted anywhere on the line (before or after the command),
+    # so they work for every subcommand without each declaring them.
     debug = "--debug" in argv
     argv = [a for a in argv if a != "--debug"]
+    try:
+        argv, plugins = _plugin_options(argv)
+        # Plug-ins first: the parser's choices and every check read the registries they fill.
+        load_plugins(plugins)
+    except PluginError as error:
+        print(f"error: --plugin: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     args = make_parser().parse_args(argv)
     args.debug = debug
+    args.plugins = plugins
     on_main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _on_sigterm) if on_main_thread else None
     try:
@@ -81,6 +93,30 @@ def main(argv: list[str] | None = None) -> int:
             signal.signal(signal.SIGTERM, previous)
 
 
+def _plugin_options(argv: list[str]) -> tuple[list[str], list[str]]:
+    """The command line without its ``--plugin MODULE`` options, and their modules in order.
+
+    Raises:
+        PluginError: For a ``--plugin`` without a module.
+    """
+    rest, plugins = [], []
+    words = iter(argv)
+    for word in words:
+        if word == "--":  # what follows is positional, as argparse reads it
+            rest += [word, *words]
+            break
+        if word == "--plugin":
+            module = next(words, None)
+            if module is None or module.startswith("-"):
+                raise PluginError("needs a MODULE: a module name or a .py file")
+            plugins.append(module)
+        elif word.startswith("--plugin="):
+            plugins.append(word.removeprefix("--plugin="))
+        else:
+            rest.append(word)
+    return rest, plugins
+
+
 def _drop_stdout() -> None:
     """Points standard output at /dev/null, so the exit's flush does not fail again."""
     try:
@@ -98,6 +134,13 @@ def make_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--debug", action="store_true", help="show tracebacks of internal errors (anywhere)"
+    )
+    parser.add_argument(
+        "--plugin",
+        action="append",
+        metavar="MODULE",
+        help="load a plug-in module (a module name or a .py file) that registers laws, "
+        "controllers, vessel models, ... before the command runs (repeatable, anywhere)",
     )
     commands = parser.add_subparsers(dest="command", required=True)
     run.add_command(commands)

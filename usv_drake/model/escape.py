@@ -523,7 +523,7 @@ class BoundaryEscape:
 
 
 #: Every selectable escape strategy, by the name scenarios use (``escape.strategy``).
-ESCAPES: Registry[EscapeStrategy] = Registry("escape strategy")
+ESCAPES: Registry[EscapeStrategy] = Registry("escape strategy", group="usv_drake.escapes")
 ESCAPES.register(NoEscape())
 ESCAPES.register(RandomKick())
 ESCAPES.register(TangentEscape())

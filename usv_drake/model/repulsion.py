@@ -467,7 +467,7 @@ class SensorWeightedLaw(_ForceAndPotential):
 
 
 #: Every selectable repulsion law, by the name scenarios use (``avoidance.law``).
-LAWS: Registry[RepulsionLaw] = Registry("repulsion law")
+LAWS: Registry[RepulsionLaw] = Registry("repulsion law", group="usv_drake.laws")
 LAWS.register(TraditionalLaw())
 LAWS.register(ImprovedLaw())
 LAWS.register(SensorWeightedLaw())

@@ -3,8 +3,9 @@
 A pair makes the leader's controller and each follower's controller, as Drake systems. The
 paper's laws are the pair ``paper`` (``usv_drake.wiring.controllers``), registered with
 :func:`register_controllers` exactly as a user's pair is. A scenario names a registered
-pair (``controller: paper``, the default) or an import path ``controller: module:attribute``,
-looked up with the scenario file's folder and the working directory importable.
+pair (``controller: paper``, the default) or an import path ``controller: module:attribute``
+of a plug-in module the user loaded (``--plugin``, an installed entry point): a scenario
+file never imports a module itself (:mod:`usv_drake.plugins`).
 
 The ports the fleet connects, by name (:class:`ControllerPair` says when each is made):
 
@@ -27,17 +28,13 @@ Outputs:
   the escape counts; without it the vessel counts as never escaping.
 """
 
-import contextlib
-import contextvars
-import importlib
-import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
 
 from pydrake.systems.framework import System
 
 from usv_drake.errors import Problem
+from usv_drake.plugins import PluginError, resolve_import_path
 from usv_drake.registry import Registry
 from usv_drake.scenario.schema import Scenario
 
@@ -77,7 +74,7 @@ class ControllerPair:
 
 
 #: The controller pairs scenarios can name in ``controller``.
-CONTROLLERS: Registry[ControllerPair] = Registry("controller pair")
+CONTROLLERS: Registry[ControllerPair] = Registry("controller pair", group="usv_drake.controllers")
 
 
 def register_controllers(pair: ControllerPair, *, replace: bool = False) -> ControllerPair:
@@ -100,25 +97,12 @@ class ControllerError(LookupError):
     """A ``controller`` value that names no pair; the message says why."""
 
 
-_folder: contextvars.ContextVar[Path | None] = contextvars.ContextVar("folder", default=None)
-
-
-@contextlib.contextmanager
-def scenario_folder(folder: Path) -> Iterator[None]:
-    """Within the block, import paths are also looked up in ``folder`` (a scenario's)."""
-    token = _folder.set(Path(folder).resolve())
-    try:
-        yield
-    finally:
-        _folder.reset(token)
-
-
 def resolve_controllers(spec: str) -> ControllerPair:
     """The pair a ``controller`` value names: a registered name or ``module:attribute``.
 
-    An import path is imported with the scenario's folder (inside :func:`scenario_folder`)
-    and the working directory added to the end of ``sys.path``; they stay there, so worker
-    processes started later find the module too.
+    An import path names an attribute of a plug-in module the user loaded outside the
+    scenario (``--plugin MODULE``, :func:`usv_drake.plugins.load_plugin`, or an installed
+    entry point); nothing is imported here, so a scenario file never runs code.
 
     Args:
         spec: The value.
@@ -131,31 +115,14 @@ def resolve_controllers(spec: str) -> ControllerPair:
     """
     if ":" not in spec:
         if spec not in CONTROLLERS:
-            raise ControllerError(CONTROLLERS.unknown(spec, "an import path module:attribute"))
+            raise ControllerError(
+                CONTROLLERS.unknown(spec, "an import path module:attribute of a plug-in")
+            )
         return CONTROLLERS[spec]
-    module_name, _, attribute = spec.partition(":")
-    if not module_name or not attribute:
-        raise ControllerError(f"{spec!r} is not an import path module:attribute")
-    folders = [f for f in (_folder.get(), Path.cwd().resolve()) if f is not None]
-    for folder in folders:
-        if str(folder) not in sys.path:
-            sys.path.append(str(folder))
     try:
-        module = importlib.import_module(module_name)
-    except ModuleNotFoundError as error:
-        where = " or ".join(str(f) for f in folders)
-        raise ControllerError(
-            f"cannot import {module_name!r} ({error}; looked in {where})"
-        ) from None
-    except Exception as error:  # the user's module failed while importing: say how
-        raise ControllerError(
-            f"importing {module_name!r} failed: {type(error).__name__}: {error}"
-        ) from None
-    pair = module
-    for part in attribute.split("."):
-        if not hasattr(pair, part):
-            raise ControllerError(f"{module_name!r} has no attribute {attribute!r}")
-        pair = getattr(pair, part)
+        pair = resolve_import_path(spec)
+    except PluginError as error:
+        raise ControllerError(str(error)) from None
     if not (callable(getattr(pair, "leader", None)) and callable(getattr(pair, "follower", None))):
         raise ControllerError(
             f"{spec!r} is a {type(pair).__name__}, not a controller pair "

@@ -8,10 +8,9 @@ from pydrake.common.yaml import yaml_load_typed
 
 from usv_drake.errors import InputError, Problem
 from usv_drake.scenario import expansion
-from usv_drake.scenario.controller import scenario_folder
 from usv_drake.scenario.document import check_document, describe_value
 from usv_drake.scenario.schema import Scenario
-from usv_drake.scenario.validation import validate
+from usv_drake.scenario.validation import load_installed_plugins, validate
 
 #: Largest scenario file read. YAML is parsed into Python objects at about a megabyte a
 #: second, so this bounds the time a file costs before it is checked; a fleet or an
@@ -35,8 +34,7 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ())
     """
     source = str(path)
     text = read_text(path)
-    with scenario_folder(Path(path).parent):  # a `controller: module:attr` may live there
-        return scenario_from_yaml(text, source=source, overrides=overrides)
+    return scenario_from_yaml(text, source=source, overrides=overrides)
 
 
 def read_text(path: str | Path) -> str:
@@ -90,6 +88,7 @@ def scenario_from_yaml(
     Raises:
         InputError: For every problem found.
     """
+    load_installed_plugins()  # the laws, models, … installed packages add, before any check
     document = parse_yaml(text, source)
     if document is None:
         document = {}

@@ -63,7 +63,7 @@ class SafetyFilter:
 
 
 #: The filters scenarios can name in ``safety.filter``.
-SAFETY_FILTERS: Registry[SafetyFilter] = Registry("safety filter")
+SAFETY_FILTERS: Registry[SafetyFilter] = Registry("safety filter", group="usv_drake.safety_filters")
 
 
 def register_safety_filter(entry: SafetyFilter, *, replace: bool = False) -> SafetyFilter:

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from usv_drake.model import LAWS, RepulsionParams
+from usv_drake.model import ESCAPES, LAWS, RepulsionParams
 from usv_drake.model.constraints import SANE_BOUND as SANE_BOUND  # the monitor's bound too
 from usv_drake.model.constraints import (
     at_least,
@@ -32,8 +32,6 @@ from usv_drake.model.otter_dynamics import OtterParams
 from usv_drake.model.topology import Topology, make_topology
 from usv_drake.scenario.snapshot import VIEW_ATTRIBUTE, current_view
 
-AVOIDANCE_LAWS = tuple(LAWS)
-ESCAPE_STRATEGIES = ("none", "random_kick", "tangent", "boundary")
 FORMATION_SHAPES = ("line", "wedge", "circle", "grid", "explicit")
 TOPOLOGY_KINDS = ("star", "chain", "tree", "knn", "explicit")
 
@@ -249,7 +247,7 @@ class Escape:
             trap (m).
     """
 
-    strategy: str = one_of("random_kick", ESCAPE_STRATEGIES)
+    strategy: str = one_of("random_kick", ESCAPES)
     stall_speed: float = not_negative(0.1)
     min_goal_distance: float = not_negative(1.0)
 
@@ -403,8 +401,8 @@ class Scenario:
         fleet_mode: ``per_vessel``, ``vectorized`` or ``auto`` (per-vessel for small fleets).
         controller: The leader and follower controllers: a registered pair (``paper``, the
             paper's laws) or an import path ``module:attribute`` of a
-            ``usv_drake.ControllerPair``, looked up in the scenario file's folder and the
-            working directory.
+            ``usv_drake.ControllerPair`` in a plug-in module loaded outside the file
+            (``--plugin``, an installed entry point); a scenario never imports code.
     """
 
     name: str = ""

@@ -16,6 +16,7 @@ import re
 
 from usv_drake.errors import InputError, Problem
 from usv_drake.model.topology import Topology, check_topology
+from usv_drake.plugins import PluginError, load_installed
 from usv_drake.scenario.controller import check_controller
 from usv_drake.scenario.field_checks import field_problems
 from usv_drake.scenario.placement import formation_problems, start_and_goal_problems
@@ -35,6 +36,18 @@ def validate(scenario: Scenario) -> list[Problem]:
         The problems found (empty when the scenario can run).
     """
     return _validated(scenario)[0]
+
+
+def load_installed_plugins() -> None:
+    """Loads the installed plug-ins (once per process), so that scenarios can name them.
+
+    Raises:
+        InputError: When an installed plug-in fails to load.
+    """
+    try:
+        load_installed()
+    except PluginError as error:
+        raise InputError("plug-ins", [Problem("", str(error))]) from None
 
 
 def require_valid(scenario: Scenario, source: str | None = None) -> ValidatedView | None:
@@ -64,6 +77,7 @@ def require_valid(scenario: Scenario, source: str | None = None) -> ValidatedVie
 
 def _validated(scenario: Scenario) -> tuple[list[Problem], ValidatedView | None]:
     """The problems, and the view kept beside the scenario when there are none."""
+    load_installed_plugins()  # a scenario made in Python may name an installed plug-in's entry
     key = fingerprint(scenario)
     view = current_view(scenario, key)
     if view is not None:

@@ -96,7 +96,7 @@ class VesselModel(Protocol):
 
 
 #: The vessel models scenarios can name in ``plant``.
-VESSEL_MODELS: Registry[VesselModel] = Registry("vessel model")
+VESSEL_MODELS: Registry[VesselModel] = Registry("vessel model", group="usv_drake.vessel_models")
 
 
 def register_vessel_model(model: VesselModel, *, replace: bool = False) -> VesselModel:

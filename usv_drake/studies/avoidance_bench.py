@@ -23,6 +23,7 @@ from usv_drake.analysis.intervals import wilson_interval
 from usv_drake.analysis.result import SimulationResult
 from usv_drake.model import ESCAPES, LAWS
 from usv_drake.model.benchmark_fields import FAMILIES
+from usv_drake.plugins import load_plugins, loaded_plugins
 from usv_drake.scenario.schema import Scenario
 from usv_drake.scenario.variants import scenario_with_field
 from usv_drake.simulation import simulate, simulate_batch
@@ -202,7 +203,9 @@ def run_benchmark(
         for part in itertools.chain(map(run_batch, batches), ([run_one(j)] for j in alone)):
             record(part)
     else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        with ProcessPoolExecutor(
+            max_workers=workers, initializer=load_plugins, initargs=(loaded_plugins(),)
+        ) as pool:
             parts = pool.map(run_batch, batches)
             ones = pool.map(run_one, alone, chunksize=2)
             for part in itertools.chain(parts, ([row] for row in ones)):

@@ -21,6 +21,7 @@ from usv_drake.analysis.result import SimulationResult
 from usv_drake.outputs.figures import save_figure
 from usv_drake.palette import vessel_colors
 from usv_drake.scenario.schema import Scenario
+from usv_drake.scenario.validation import require_valid
 from usv_drake.simulation import SimulationDivergedError, simulate, simulate_batch
 from usv_drake.studies.batching import BATCH_SIZE, in_batches
 from usv_drake.wiring.batched import batch_key
@@ -58,6 +59,27 @@ def with_variant(scenario: Scenario, variant: Variant) -> Scenario:
     return changed
 
 
+def check_variants(scenario: Scenario, chosen: list[Variant], source: str) -> list[Scenario]:
+    """Every variant's scenario, each validated with its law and escape before any runs.
+
+    Args:
+        scenario: The scenario.
+        chosen: The variants.
+        source: What to call the scenario in messages (its file).
+
+    Returns:
+        The variants' scenarios, in order.
+
+    Raises:
+        InputError: Naming the variant and every problem of the first one that is invalid
+            (a law its vessel model cannot sail, say).
+    """
+    scenarios = [with_variant(scenario, v) for v in chosen]
+    for changed, variant in zip(scenarios, chosen, strict=True):
+        require_valid(changed, f"{source} (variant {variant.label})")
+    return scenarios
+
+
 def run_variants(
     scenario: Scenario, chosen: list[Variant], batch: bool = True
 ) -> list[SimulationResult]:
@@ -78,7 +100,7 @@ def run_variants(
     Returns:
         One result per variant, in order.
     """
-    scenarios = [with_variant(scenario, v) for v in chosen]
+    scenarios = check_variants(scenario, chosen, scenario.name or "scenario")
     keys = [
         batch_key(s) if batch and resolved_fleet_mode(s) == "vectorized" else None
         for s in scenarios

@@ -16,6 +16,7 @@ from usv_drake.analysis.columns import columns, metrics_table
 from usv_drake.analysis.result import SimulationResult
 from usv_drake.outputs.figures import save_figure
 from usv_drake.scenario.loading import load_scenario
+from usv_drake.scenario.schema import Scenario
 from usv_drake.simulation import simulate
 
 
@@ -40,6 +41,17 @@ class PlantRun:
         return errors[:, followers]
 
 
+def check_plants(
+    path: str | Path, plants: list[str], overrides: list[str] | tuple[str, ...] = ()
+) -> list[Scenario]:
+    """The scenario once per vessel model, every one loaded and validated before any runs.
+
+    Raises:
+        InputError: For the first plant the scenario is invalid for, naming it.
+    """
+    return [load_scenario(path, overrides=[*overrides, f"plant={plant}"]) for plant in plants]
+
+
 def compare_plants(
     path: str | Path, plants: list[str], overrides: list[str] | tuple[str, ...] = ()
 ) -> list[PlantRun]:
@@ -58,8 +70,7 @@ def compare_plants(
             current with the kinematic plant), or a plant is unknown.
     """
     runs = []
-    for plant in plants:
-        scenario = load_scenario(path, overrides=[*overrides, f"plant={plant}"])
+    for plant, scenario in zip(plants, check_plants(path, plants, overrides), strict=True):
         start = time.perf_counter()
         result = simulate(scenario)
         runs.append(PlantRun(plant, result, time.perf_counter() - start))

@@ -51,6 +51,7 @@ from usv_drake.analysis.columns import columns
 from usv_drake.analysis.metrics import RunMetrics
 from usv_drake.errors import InputError, Problem
 from usv_drake.outputs.files import write_atomically
+from usv_drake.plugins import PluginError, load_plugins, loaded_plugins
 from usv_drake.progress import ProgressBar
 from usv_drake.scenario.loading import (
     parse_yaml,
@@ -376,6 +377,15 @@ def _row(spec: RunSpec, metrics: RunMetrics) -> dict[str, str]:
     return row
 
 
+def run_batch_with_plugins(specs: list[RunSpec], plugins: tuple[str, ...]) -> list[dict[str, str]]:
+    """:func:`run_batch` in a worker that first loads the plug-ins the sweep was given."""
+    try:
+        load_plugins(plugins)
+    except PluginError as error:
+        return [_failed_row(spec, f"PluginError: {error}") for spec in specs]
+    return run_batch(specs)
+
+
 def _failed_row(spec: RunSpec, error: str) -> dict[str, str]:
     return {
         "run": str(spec.run),
@@ -562,12 +572,13 @@ def process_pool_rows(
         Each batch's rows, in the order batches finish.
     """
     context = multiprocessing.get_context("spawn")
+    plugins = loaded_plugins()  # a fresh interpreter loads what this one was given
     busy: dict = {}  # connection -> [process, batch being run, batches done]
     idle: list = []  # (connection, process) of workers started before there was work
 
     def new_worker() -> tuple:
         parent, child = context.Pipe()
-        process = context.Process(target=_worker_loop, args=(child,), daemon=True)
+        process = context.Process(target=_worker_loop, args=(child, plugins), daemon=True)
         process.start()
         child.close()
         return parent, process
@@ -617,8 +628,12 @@ def process_pool_rows(
             process.join()
 
 
-def _worker_loop(connection) -> None:
-    """A worker process: runs the batches arriving on its pipe until told to stop (``None``)."""
+def _worker_loop(connection, plugins: tuple[str, ...] = ()) -> None:
+    """A worker process: runs the batches arriving on its pipe until told to stop (``None``).
+
+    It loads the plug-ins its parent loaded first, so that the runs name the same entries.
+    """
+    load_plugins(plugins)
     while True:
         batch = connection.recv()
         if batch is None:
@@ -658,7 +673,11 @@ def dask_rows(
         address = cluster.scheduler_address
     try:
         with Client(address) as client:
-            futures = [client.submit(run_batch, batch, pure=False) for batch in batches]
+            plugins = loaded_plugins()
+            futures = [
+                client.submit(run_batch_with_plugins, batch, plugins, pure=False)
+                for batch in batches
+            ]
             for future in as_completed(futures):
                 yield future.result()
     finally:
