@@ -13,7 +13,6 @@ import errno
 import os
 import signal
 import sys
-import threading
 import traceback
 
 from usv_drake.cli import bench, compare, diagram, fidelity, run, sweep, validate
@@ -21,21 +20,11 @@ from usv_drake.cli.arguments import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_OK
 from usv_drake.errors import InputError
 from usv_drake.plugins import PluginError, load_plugins
 from usv_drake.simulation import SimulationDivergedError
+from usv_drake.stopping import Terminated, received, report_stop, stoppable
 
 #: Exit statuses of a command stopped by SIGINT and SIGTERM (128 + the signal, as a shell
 #: reports a process that died of it).
 EXIT_INTERRUPTED, EXIT_TERMINATED = 128 + signal.SIGINT, 128 + signal.SIGTERM
-
-
-class Terminated(BaseException):
-    """SIGTERM, raised where the program is, so that staging is removed as for Ctrl-C.
-
-    A ``BaseException`` like ``KeyboardInterrupt``: no ``except Exception`` swallows it.
-    """
-
-
-def _on_sigterm(signum, frame) -> None:
-    raise Terminated
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -61,36 +50,51 @@ def main(argv: list[str] | None = None) -> int:
     args = make_parser().parse_args(argv)
     args.debug = debug
     args.plugins = plugins
-    on_main_thread = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGTERM, _on_sigterm) if on_main_thread else None
+    with stoppable():
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
+    """Runs the command's handler and turns what it raises into a status and one line."""
     try:
         code = args.handler(args)
         sys.stdout.flush()  # a full stdout (/dev/full) fails here, not at exit
-        return code
     except InputError as error:
+        if received() is not None:  # a check that a signal cut short says nothing true
+            return _stopped(received())
         for problem in error.problems:
             print(f"error: {problem.describe(error.source)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        print("interrupted; no half-written files were left", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return _stopped(signal.SIGINT)
     except Terminated:
-        print("terminated; no half-written files were left", file=sys.stderr)
-        return EXIT_TERMINATED
+        return _stopped(signal.SIGTERM)
     except BrokenPipeError:  # e.g. `usv-drake validate x.yaml | head -1`
         _drop_stdout()
         return EXIT_OK
     except OSError as error:
+        if received() is not None:
+            return _stopped(received())
         if error.filename is None and error.errno in (errno.ENOSPC, errno.EIO, errno.EDQUOT):
             _drop_stdout()  # standard output itself could not be written
             print(f"error: cannot write standard output: {error.strerror}", file=sys.stderr)
             return EXIT_INTERNAL
         return _report_failure(error, args)
     except Exception as error:  # noqa: BLE001 (the last line of defence)
+        # A library that caught the signal's exception may raise another in its place
+        # (matplotlib drawing, Drake calling back into Python): the signal is what happened.
+        if received() is not None:
+            return _stopped(received())
         return _report_failure(error, args)
-    finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+    if received() is not None:  # a library swallowed the signal's exception
+        return _stopped(received())
+    return code
+
+
+def _stopped(signum: int) -> int:
+    """Reports a command stopped by a signal; returns 130 (SIGINT) or 143 (SIGTERM)."""
+    report_stop(signum)
+    return EXIT_INTERRUPTED if signum == signal.SIGINT else EXIT_TERMINATED
 
 
 def _plugin_options(argv: list[str]) -> tuple[list[str], list[str]]:

@@ -29,6 +29,7 @@ from pathlib import Path
 
 from usv_drake.errors import InputError, Problem
 from usv_drake.outputs.files import MANIFEST, fresh_name
+from usv_drake.stopping import signals_held
 
 #: Staging folders: ``.<name>.partial-<hex>`` beside the destination, or this prefix inside
 #: a mount point.
@@ -299,10 +300,11 @@ def output_folder(folder: Path, force: bool = False, option: str = "--out") -> I
             yield staging
             names = sorted(p.name for p in staging.iterdir() if p.name != MANIFEST)
             (staging / MANIFEST).write_text("".join(f"{n}\n" for n in names), encoding="utf-8")
-            if not real.exists():
-                os.rename(staging, real)  # one rename: the folder appears complete or not at all
-            else:
-                _publish_into(staging, real, old, manifest=True)
+            with signals_held():  # never half old, half new: a signal waits for the end
+                if not real.exists():
+                    os.rename(staging, real)  # one rename: the folder appears whole or not at all
+                else:
+                    _publish_into(staging, real, old, manifest=True)
         except WriteError:
             raise
         except OSError as error:
@@ -370,9 +372,10 @@ def output_files(paths: list[Path], option: str, force: bool = False) -> Iterato
         try:
             yield staging
             wanted = {Path(p).name for p in paths}
-            for entry in sorted(staging.iterdir()):
-                if entry.name in wanted:
-                    os.replace(entry, folder / entry.name)
+            with signals_held():  # every file or none: a signal waits for the end
+                for entry in sorted(staging.iterdir()):
+                    if entry.name in wanted:
+                        os.replace(entry, folder / entry.name)
         except WriteError:
             raise
         except OSError as error:

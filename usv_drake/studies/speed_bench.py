@@ -6,13 +6,13 @@ import multiprocessing
 import resource
 import statistics
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 from usv_drake.analysis.metrics import summarize
 from usv_drake.scenario.loading import load_scenario, scenario_from_yaml
 from usv_drake.scenario.schema import Scenario
 from usv_drake.simulation import simulate, simulate_batch
+from usv_drake.stopping import ignore_interrupts, quiet_start
 from usv_drake.studies.numpy_loop import run_numpy_loop
 from usv_drake.wiring.fleet import build_fleet, resolved_fleet_mode
 
@@ -555,8 +555,14 @@ def table_rows(
             rows.append(TableRow(mode, vessels, skipped=f"N > per-vessel max {per_vessel_bound}"))
             continue
         run_steps = row_steps(vessels, steps, max_vessel_steps)
-        with ProcessPoolExecutor(max_workers=1, mp_context=context) as pool:
-            data = pool.submit(function, *arguments, run_steps, repeats).result()
+        with quiet_start():
+            pool = context.Pool(1, ignore_interrupts)
+        try:
+            data = pool.apply(function, (*arguments, run_steps, repeats))
+            pool.close()
+        finally:
+            pool.terminate()  # at once, also when stopped
+            pool.join()
         rows.append(
             TableRow(
                 mode,

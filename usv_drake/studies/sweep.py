@@ -34,6 +34,7 @@ failing run fails alone with its own error and the others keep their rows.
 import csv
 import io
 import itertools
+import logging
 import math
 import multiprocessing
 import os
@@ -60,6 +61,7 @@ from usv_drake.scenario.loading import (
     schema_problems,
 )
 from usv_drake.simulation import simulate, simulate_batch
+from usv_drake.stopping import ignore_interrupts, quiet_start
 from usv_drake.studies.batching import batch_size, in_batches
 from usv_drake.wiring.batched import batch_key
 
@@ -579,7 +581,8 @@ def process_pool_rows(
     def new_worker() -> tuple:
         parent, child = context.Pipe()
         process = context.Process(target=_worker_loop, args=(child, plugins), daemon=True)
-        process.start()
+        with quiet_start():  # Ctrl-C is the parent's: no traceback from a worker
+            process.start()
         child.close()
         return parent, process
 
@@ -633,6 +636,7 @@ def _worker_loop(connection, plugins: tuple[str, ...] = ()) -> None:
 
     It loads the plug-ins its parent loaded first, so that the runs name the same entries.
     """
+    ignore_interrupts()
     load_plugins(plugins)
     while True:
         batch = connection.recv()
@@ -663,16 +667,11 @@ def dask_rows(
         ) from None
     cluster = None
     if address is None:
-        cluster = LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-        )
+        with quiet_start():  # Ctrl-C is the sweep's: the cluster's processes do not see it
+            cluster = _local_cluster(LocalCluster, workers)
         address = cluster.scheduler_address
     try:
-        with Client(address) as client:
+        with Client(address, timeout=CONNECT_SECONDS) as client:
             plugins = loaded_plugins()
             futures = [
                 client.submit(run_batch_with_plugins, batch, plugins, pure=False)
@@ -682,7 +681,30 @@ def dask_rows(
                 yield future.result()
     finally:
         if cluster is not None:
-            cluster.close()
+            cluster.close(timeout=CLOSE_SECONDS)
+
+
+#: Seconds to reach a Dask scheduler before the sweep gives up.
+CONNECT_SECONDS = 10
+
+#: Seconds the local cluster is given to close (a stopped sweep ends within seconds).
+CLOSE_SECONDS = 2
+
+
+def _local_cluster(LocalCluster, workers: int):  # noqa: N803 (the class, imported late)
+    """A local Dask cluster of ``workers`` single-threaded processes.
+
+    Its logs are silenced: a failed run is a row of the CSV, and a stopped sweep ends in
+    one line, not in the screens of tracebacks its workers log as the scheduler goes.
+    """
+    return LocalCluster(
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+        silence_logs=logging.CRITICAL,
+    )
 
 
 # --- The whole sweep. ---
