@@ -140,13 +140,19 @@ def test_clearance_is_measured_to_where_the_obstacles_are(runs):
     rows = run.obstacles_over_time
     assert rows.shape == (len(run.t), 3, 3)
     np.testing.assert_array_equal(rows, obstacle_rows_at(run.scenario.obstacle_tracks, run.t))
-    # Brute force, one step at a time.
-    expected = [
-        min(np.hypot(*(p - o[:2])) - o[2] for p in run.positions[k] for o in rows[k])
-        for k in range(len(run.t))
-    ]
-    np.testing.assert_allclose(min_clearance(run.positions, rows), expected, rtol=0, atol=1e-12)
-    assert run.metrics.min_clearance == pytest.approx(min(expected), abs=1e-12)
+    # Brute force: the start, then 101 instants along each step's straight motion of the
+    # vessels and the obstacles (the swept minimum lies at or below the finest sampling).
+    t = np.linspace(0.0, 1.0, 101)[:, None, None, None]
+    expected = [min(np.hypot(*(p - o[:2])) - o[2] for p in run.positions[0] for o in rows[0])]
+    for k in range(1, len(run.t)):
+        vessels = run.positions[k - 1] + t * (run.positions[k] - run.positions[k - 1])
+        centres = rows[k - 1, :, :2] + t * (rows[k, :, :2] - rows[k - 1, :, :2])
+        gaps = vessels[:, :, :, None, :] - centres[:, :, None, :, :]
+        expected.append((np.hypot(gaps[..., 0], gaps[..., 1]) - rows[k, :, 2]).min())
+    swept = min_clearance(run.positions, rows)
+    assert np.all(swept <= np.array(expected) + 1e-12)
+    np.testing.assert_allclose(swept, expected, rtol=0, atol=1e-7)
+    assert run.metrics.min_clearance == pytest.approx(min(expected), abs=1e-7)
 
 
 def test_moving_measures_equal_the_fixed_ones_for_rows_that_stay_put():

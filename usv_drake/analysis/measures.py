@@ -66,6 +66,64 @@ def _distances(gaps: np.ndarray) -> np.ndarray:
     return np.sqrt(_squared_lengths(gaps[..., 0], gaps[..., 1]))
 
 
+def swept_squares(
+    dx: np.ndarray, dy: np.ndarray, previous: bool = False, before: bool = False
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+    """Squared closest approach of a relative position moving straight between samples.
+
+    Between two samples a vessel sails a straight segment, and so does what it is measured
+    from (an obstacle's centre, another vessel, at the same instant): their difference
+    ``d(t) = a + t b`` (``t`` from 0 to 1) is a segment too, and its closest approach to
+    the origin is at ``t* = clamp(-a·b / b·b, 0, 1)``. A vessel that sails through an
+    obstacle between two samples is caught so, as a sample-by-sample measure never is.
+    Only ``+ - * /`` and comparisons: the same bytes on every machine.
+
+    Args:
+        dx: The relative position's ``x`` at consecutive steps, shape ``(S, ...)``.
+        dy: Its ``y``, the same shape.
+        previous: The first row is the step before the first one wanted (the result has
+            ``S - 1`` rows); otherwise the first row stands for itself (its own sample).
+
+        before: Also return the squared sample at the step before each row (infinite
+            before step 0), which tells a contact that goes on from one that begins.
+
+    Returns:
+        Per row ``k`` the smallest squared length over the segment from row ``k - 1`` to
+        row ``k`` (never more than either sample's); row 0 alone is its sample. With
+        ``before``, and the samples before each row.
+    """
+    squares = _squared_lengths(dx, dy)
+    ax, ay = dx[:-1], dy[:-1]
+    bx, by = dx[1:] - ax, dy[1:] - ay
+    bb = _squared_lengths(bx, by)
+    ab = ax * bx + ay * by
+    # bb is 0 only when b is 0: then ab is 0 too and t is 0.
+    t = np.minimum(np.maximum(-ab / np.where(bb > 0.0, bb, 1.0), 0.0), 1.0)
+    closest = _squared_lengths(ax + t * bx, ay + t * by)
+    # The segment's ends are the samples, but a + 1·b rounds apart from the later sample.
+    within = np.minimum(np.minimum(closest, squares[:-1]), squares[1:])
+    if previous:
+        return (within, squares[:-1]) if before else within
+    within = np.concatenate([squares[:1], within])
+    if not before:
+        return within
+    return within, np.concatenate([np.full_like(squares[:1], np.inf), squares[:-1]])
+
+
+def _onset_rows(touching: np.ndarray, touching_before: np.ndarray) -> np.ndarray:
+    """Where a contact begins: touching on a step's segment, not at the sample before it.
+
+    A distance along a straight relative motion is convex in time, so the contact on one
+    segment is one stretch: one that did not touch at the segment's start is a new one.
+    """
+    return touching & ~touching_before
+
+
+def _steps_with_previous(start: int) -> int:
+    """The first row to gather for steps from ``start``: one earlier, but for step 0."""
+    return start - 1 if start > 0 else 0
+
+
 def _coordinates(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``x`` and ``y`` of positions ``(T, N, 2)`` as contiguous ``(T, N)`` arrays.
 
@@ -149,13 +207,18 @@ def shared_blocks(positions: np.ndarray, obstacles: np.ndarray) -> list | None:
 
 
 def min_separation(positions: np.ndarray, blocks: list | None = None) -> np.ndarray:
-    """Smallest centre-to-centre distance between any two vessels at each step.
+    """Smallest centre-to-centre distance between any two vessels at each step, swept.
+
+    Step ``k`` holds the smallest distance reached while the vessels sail straight from
+    their positions at step ``k - 1`` to those at ``k`` (:func:`swept_squares`); step 0
+    holds the start.
 
     Large fleets use neighbour lists with a skin (Verlet lists): at a block's first step a
-    k-d tree lists the pairs closer than the nearest pair's distance plus ``2 · SKIN``; while
-    no vessel moves more than ``SKIN / 2``, no unlisted pair can come closer than the
-    listed ones, so each step's minimum is the minimum over the list. Distances come from
-    the same formula as for small fleets, so both paths give the same numbers.
+    k-d tree lists the pairs closer than the nearest pair's distance plus four times the
+    farthest any vessel is from its position there over the block's segments (``SKIN / 2``
+    within the block, plus the step that led into it); no unlisted pair can then come
+    closer than the nearest listed one. Distances come from the same formula as for small
+    fleets, so both paths give the same numbers.
 
     Args:
         positions: Shape ``(T, N, 2)``.
@@ -167,26 +230,36 @@ def min_separation(positions: np.ndarray, blocks: list | None = None) -> np.ndar
     count = positions.shape[1]
     if count < 2:
         return np.full(positions.shape[0], np.inf)
+    x, y = _coordinates(positions)
     if count <= ALL_PAIRS_MAX_VESSELS:
         rows, cols = np.triu_indices(count, k=1)
-        return _distances(positions[:, rows, :] - positions[:, cols, :]).min(axis=1)
-    x, y = _coordinates(positions)
+        dx, dy = _pair_gaps(x, y, rows, cols)
+        # The square root rounds monotonically: the root of the smallest square is the
+        # smallest distance, bit for bit.
+        return np.sqrt(swept_squares(dx, dy).min(axis=1))
     result = np.empty(positions.shape[0])
     for first, end in neighbour_blocks(positions) if blocks is None else blocks:
         tree = cKDTree(positions[first])
-        if first == 0:
-            nearest, _ = tree.query(positions[first], k=2)
-            closest = nearest[:, 1].min()
-        else:  # the closest pair a step ago has closed in by at most twice the spread
-            closest = result[first - 1] + 2.0 * _spread(positions[first] - positions[first - 1])
-        pairs = tree.query_pairs(_widened(closest + 2.0 * SKIN), output_type="ndarray")
+        nearest, _ = tree.query(positions[first], k=2)
+        reach = nearest[:, 1].min() + 4.0 * _block_reach(positions, first)
+        pairs = tree.query_pairs(_widened(reach), output_type="ndarray")
         one, other = pairs[:, 0], pairs[:, 1]
         for start, stop in _chunks(first, end, len(pairs)):
-            squared = _squared_lengths(*_pair_gaps(x[start:stop], y[start:stop], one, other))
-            # The square root rounds monotonically, so the root of the smallest square is
-            # the smallest distance, bit for bit.
+            low = _steps_with_previous(start)
+            dx, dy = _pair_gaps(x[low:stop], y[low:stop], one, other)
+            squared = swept_squares(dx, dy, previous=start > 0)
             result[start:stop] = np.sqrt(squared.min(axis=1))
     return result
+
+
+def _block_reach(positions: np.ndarray, first: int) -> float:
+    """How far any vessel is from its position at a block's first step, over its segments.
+
+    Within the block no vessel is farther than ``SKIN / 2``; the segment that leads into
+    the block starts where the vessel was a step before.
+    """
+    lead_in = _spread(positions[first] - positions[first - 1]) if first > 0 else 0.0
+    return _widened(0.5 * SKIN + lead_in)
 
 
 def _pair_gaps(x: np.ndarray, y: np.ndarray, one: np.ndarray, other: np.ndarray):
@@ -201,13 +274,17 @@ def _pair_gaps(x: np.ndarray, y: np.ndarray, one: np.ndarray, other: np.ndarray)
 def min_clearance(
     positions: np.ndarray, obstacles: np.ndarray, blocks: list | None = None
 ) -> np.ndarray:
-    """Smallest distance from any vessel's centre to any obstacle's surface at each step.
+    """Smallest distance from any vessel's centre to any obstacle's surface at each step, swept.
+
+    Step ``k`` holds the smallest distance reached while the vessels (and moving
+    obstacles) travel straight from step ``k - 1`` to step ``k`` (:func:`swept_squares`);
+    step 0 holds the start.
 
     Large problems use neighbour lists: at a block's first step the nearest obstacle of
-    every vessel bounds the minimum from above, and only (vessel, obstacle) pairs whose
-    centres are within that bound plus the largest radius plus ``2 · SKIN`` are listed;
-    while no vessel moves more than ``SKIN``, the minimum is among them. Distances come
-    from the same formula as for small problems.
+    every vessel bounds the minimum, and only (vessel, obstacle) pairs whose centres are
+    within that bound plus the largest radius plus twice the block's reach
+    (:func:`_block_reach`) are listed; the minimum at every step of the block is among
+    them. Distances come from the same formula as for small problems.
 
     Args:
         positions: Shape ``(T, N, 2)``.
@@ -223,44 +300,73 @@ def min_clearance(
         return np.full(positions.shape[0], np.inf)
     if obstacles.ndim == 3:
         return _min_clearance_moving(positions, obstacles)
+    x, y = _coordinates(positions)
     if positions.shape[1] * len(obstacles) <= LARGE_CLEARANCE_PAIRS:
-        gaps = positions[:, :, None, :] - obstacles[None, None, :, :2]
-        surface = _distances(gaps) - obstacles[None, None, :, 2]
-        return surface.min(axis=(1, 2))
+        surface = _swept_surfaces(x, y, *np.indices((x.shape[1], len(obstacles))), obstacles)
+        return surface.reshape(len(x), -1).min(axis=1)
     obstacle_tree = cKDTree(obstacles[:, :2])
     largest = obstacles[:, 2].max()
-    x, y = _coordinates(positions)
     result = np.empty(positions.shape[0])
     for first, end in neighbour_blocks(positions) if blocks is None else blocks:
         points = positions[first]
-        if first == 0:
-            _, nearest = obstacle_tree.query(points)
-            bound = (_distances(points - obstacles[nearest, :2]) - obstacles[nearest, 2]).min()
-        else:  # a step ago's clearance plus the farthest any vessel moved since bounds it
-            bound = result[first - 1] + _spread(points - positions[first - 1])
-        vessel, obstacle = _pairs_within(points, obstacle_tree, bound + largest + 2.0 * SKIN)
+        _, nearest = obstacle_tree.query(points)
+        bound = (_distances(points - obstacles[nearest, :2]) - obstacles[nearest, 2]).min()
+        reach = bound + largest + 2.0 * _block_reach(positions, first)
+        vessel, obstacle = _pairs_within(points, obstacle_tree, reach)
         for start, stop in _chunks(first, end, len(vessel)):
-            surface = _surface_distances(x[start:stop], y[start:stop], vessel, obstacle, obstacles)
+            surface = _swept_surfaces(x, y, vessel, obstacle, obstacles, start, stop)
             result[start:stop] = surface.min(axis=1)
     return result
 
 
-def _surface_distances(x, y, vessel: np.ndarray, obstacle: np.ndarray, obstacles: np.ndarray):
-    """From vessels ``vessel`` to the surfaces of obstacles ``obstacle`` (pair by pair).
+def _swept_surfaces(
+    x: np.ndarray,
+    y: np.ndarray,
+    vessel: np.ndarray,
+    obstacle: np.ndarray,
+    obstacles: np.ndarray,
+    start: int = 0,
+    stop: int | None = None,
+    before: bool = False,
+):
+    """Swept centre-to-surface distances of vessels ``vessel`` to obstacles ``obstacle``.
 
-    ``x`` and ``y`` are the vessels' coordinates ``(steps, N)``; the result is
-    ``(steps, pairs)``.
+    Pair by pair (the index arrays broadcast), for steps ``start`` to ``stop`` of the
+    coordinates ``x``, ``y`` ``(T, N)``; the result is ``(steps, *pairs)``. With
+    ``before``, also the sampled distances at the step before each row.
     """
-    dx = np.take(x, vessel, axis=1) - obstacles[obstacle, 0]
-    dy = np.take(y, vessel, axis=1) - obstacles[obstacle, 1]
-    return np.sqrt(_squared_lengths(dx, dy)) - obstacles[obstacle, 2]
+    stop = len(x) if stop is None else stop
+    low = _steps_with_previous(start)
+    dx = np.take(x[low:stop], vessel, axis=1) - obstacles[obstacle, 0]
+    dy = np.take(y[low:stop], vessel, axis=1) - obstacles[obstacle, 1]
+    radius = obstacles[obstacle, 2]
+    if not before:
+        return np.sqrt(swept_squares(dx, dy, previous=start > 0)) - radius
+    within, squares_before = swept_squares(dx, dy, previous=start > 0, before=True)
+    return np.sqrt(within) - radius, np.sqrt(squares_before) - radius
 
 
-def _surfaces_moving(positions: np.ndarray, obstacles: np.ndarray) -> np.ndarray:
-    """Centre-to-surface distances ``(T, N, M)`` to obstacles given per step ``(T, M, 3)``."""
-    return (
-        _distances(positions[:, :, None, :] - obstacles[:, None, :, :2]) - obstacles[:, None, :, 2]
-    )
+def _swept_surfaces_moving(
+    positions: np.ndarray, obstacles: np.ndarray, start: int, stop: int, before: bool = False
+):
+    """Swept centre-to-surface distances ``(steps, N, M)`` to obstacles moving per step.
+
+    Each interval's radius is the larger of its two samples'. With ``before``, also the
+    sampled distances at the step before each row (infinite before step 0).
+    """
+    low = _steps_with_previous(start)
+    moving = obstacles[low:stop]
+    dx = positions[low:stop, :, None, 0] - moving[:, None, :, 0]
+    dy = positions[low:stop, :, None, 1] - moving[:, None, :, 1]
+    radius = moving[:, None, :, 2]
+    if start > 0:
+        radius_before, radius = radius[:-1], np.maximum(radius[:-1], radius[1:])
+    else:
+        radius_before = np.concatenate([radius[:1], radius[:-1]])
+        radius = np.concatenate([radius[:1], np.maximum(radius[:-1], radius[1:])])
+    within, squares_before = swept_squares(dx, dy, previous=start > 0, before=True)
+    surface = np.sqrt(within) - radius
+    return (surface, np.sqrt(squares_before) - radius_before) if before else surface
 
 
 def _min_clearance_moving(positions: np.ndarray, obstacles: np.ndarray) -> np.ndarray:
@@ -268,7 +374,7 @@ def _min_clearance_moving(positions: np.ndarray, obstacles: np.ndarray) -> np.nd
     pairs = positions.shape[1] * obstacles.shape[1]
     return np.concatenate(
         [
-            _surfaces_moving(positions[a:b], obstacles[a:b]).min(axis=(1, 2))
+            _swept_surfaces_moving(positions, obstacles, a, b).min(axis=(1, 2))
             for a, b in _chunks(0, len(positions), pairs)
         ]
     )
@@ -278,14 +384,10 @@ def _obstacle_onsets_moving(
     positions: np.ndarray, obstacles: np.ndarray, hull_radius: float
 ) -> int:
     """Vessel–obstacle contact onsets with obstacles given per step, in chunks of steps."""
-    total, previous = 0, None
+    total = 0
     for a, b in _chunks(0, len(positions), positions.shape[1] * obstacles.shape[1]):
-        touching = (_surfaces_moving(positions[a:b], obstacles[a:b]) < hull_radius).reshape(
-            b - a, -1
-        )
-        first = touching[0] if previous is None else touching[0] & ~previous
-        total += int(first.sum() + (touching[1:] & ~touching[:-1]).sum())
-        previous = touching[-1]
+        surface, surface_before = _swept_surfaces_moving(positions, obstacles, a, b, before=True)
+        total += int(_onset_rows(surface < hull_radius, surface_before < hull_radius).sum())
     return total
 
 
@@ -365,8 +467,10 @@ def collision_count(
 ) -> int:
     """Number of collisions: times a hull starts to overlap an obstacle or another hull.
 
-    A contact that lasts several steps counts once; each vessel–obstacle and each
-    vessel–vessel pair is counted separately.
+    Judged on the straight motion between samples (:func:`swept_squares`): a hull that
+    passes through an obstacle or another hull between two steps touches it. A contact
+    that lasts several steps counts once; each vessel–obstacle and each vessel–vessel pair
+    is counted separately.
 
     Args:
         positions: Shape ``(T, N, 2)``.
@@ -387,21 +491,18 @@ def collision_count(
     if count > ALL_PAIRS_MAX_VESSELS or count * len(obstacles) > LARGE_CLEARANCE_PAIRS:
         blocks = neighbour_blocks(positions) if blocks is None else blocks
         return _collision_count_large(positions, obstacles, hull_radius, blocks)
-    contacts = []
+    total = 0
+    x, y = _coordinates(positions)
     if len(obstacles):
-        gaps = positions[:, :, None, :] - obstacles[None, None, :, :2]
-        surface = np.sqrt(np.sum(gaps * gaps, axis=-1)) - obstacles[None, None, :, 2]
-        contacts.append((surface < hull_radius).reshape(len(positions), -1))
+        pairs = np.indices((count, len(obstacles)))
+        surface, before = _swept_surfaces(x, y, *pairs, obstacles, before=True)
+        total += int(_onset_rows(surface < hull_radius, before < hull_radius).sum())
     if count > 1:
         rows, cols = np.triu_indices(count, k=1)
-        pair_gaps = positions[:, rows, :] - positions[:, cols, :]
-        distance = np.sqrt(np.sum(pair_gaps * pair_gaps, axis=-1))
-        contacts.append(distance < 2.0 * hull_radius)
-    if not contacts:
-        return 0
-    touching = np.concatenate(contacts, axis=1)
-    onsets = touching[1:] & ~touching[:-1]
-    return int(touching[0].sum() + onsets.sum())
+        within, before = swept_squares(*_pair_gaps(x, y, rows, cols), before=True)
+        contact = 2.0 * hull_radius
+        total += int(_onset_rows(np.sqrt(within) < contact, np.sqrt(before) < contact).sum())
+    return total
 
 
 def _collision_count_large(
@@ -411,11 +512,11 @@ def _collision_count_large(
 
     The dense count holds every (step, pair) at once: for 1000 vessels over 2000 steps,
     10⁹ pairs, which no machine here has memory for. Neighbour lists instead: at a block's
-    first step k-d trees list the pairs within contact distance plus ``SKIN``; while no
-    vessel moves more than ``SKIN / 2`` no other pair can touch, and the listed pairs are
-    tested over the whole block with the dense formula, so borderline pairs are decided
-    the same way. The count is a sum over pairs, so vessel–obstacle and vessel–vessel
-    contacts are counted apart.
+    first step k-d trees list the pairs within contact distance plus the block's reach
+    (:func:`_block_reach`, twice for two vessels); no other pair can touch on the block's
+    segments, and the listed pairs are tested over the whole block with the dense
+    formula, so borderline pairs are decided the same way. The count is a sum over
+    pairs, so vessel–obstacle and vessel–vessel contacts are counted apart.
     """
     count = positions.shape[1]
     blocks = neighbour_blocks(positions) if blocks is None else blocks
@@ -423,45 +524,40 @@ def _collision_count_large(
     total = 0
     if len(obstacles):
         obstacle_tree = cKDTree(obstacles[:, :2])
-        reach = obstacles[:, 2].max() + hull_radius + SKIN
+        largest = obstacles[:, 2].max()
 
-        def obstacle_contacts(first: int, end: int) -> tuple[np.ndarray, np.ndarray]:
+        def obstacle_contacts(first: int, end: int) -> np.ndarray:
+            reach = largest + hull_radius + _block_reach(positions, first)
             vessel, obstacle = _pairs_within(positions[first], obstacle_tree, reach)
-            surface = _surface_distances(x[first:end], y[first:end], vessel, obstacle, obstacles)
-            return vessel * len(obstacles) + obstacle, surface < hull_radius
+            surface, before = _swept_surfaces(
+                x, y, vessel, obstacle, obstacles, first, end, before=True
+            )
+            return _onset_rows(surface < hull_radius, before < hull_radius)
 
         total += _onsets(blocks, obstacle_contacts)
     if count > 1:
 
-        def vessel_contacts(first: int, end: int) -> tuple[np.ndarray, np.ndarray]:
-            pairs = cKDTree(positions[first]).query_pairs(
-                _widened(2.0 * hull_radius + SKIN), output_type="ndarray"
-            )
-            gaps = _pair_gaps(x[first:end], y[first:end], pairs[:, 0], pairs[:, 1])
-            distance = np.sqrt(_squared_lengths(*gaps))
-            return pairs[:, 0] * count + pairs[:, 1], distance < 2.0 * hull_radius
+        def vessel_contacts(first: int, end: int) -> np.ndarray:
+            reach = 2.0 * hull_radius + 2.0 * _block_reach(positions, first)
+            pairs = cKDTree(positions[first]).query_pairs(_widened(reach), output_type="ndarray")
+            low = _steps_with_previous(first)
+            gaps = _pair_gaps(x[low:end], y[low:end], pairs[:, 0], pairs[:, 1])
+            within, before = swept_squares(*gaps, previous=first > 0, before=True)
+            contact = 2.0 * hull_radius
+            return _onset_rows(np.sqrt(within) < contact, np.sqrt(before) < contact)
 
         total += _onsets(blocks, vessel_contacts)
     return total
 
 
 def _onsets(blocks, contacts) -> int:
-    """Contact onsets over the blocks, from ``contacts(first, end)``: pair codes, contacts.
+    """Contact onsets over the blocks, from ``contacts(first, end)``.
 
-    ``contacts`` returns each listed pair's code (the same pair, the same code, in every
-    block) and whether it touches at each step of the block, shape ``(steps, pairs)``. A
-    pair touching at a block's first step has its onset there unless it touched at the
-    previous block's last step.
+    ``contacts`` returns, for each step of the block and each listed pair, whether a
+    contact begins on that step's segment (:func:`_onset_rows`); the sample before a
+    block's first step is the previous block's last, whose contacts were all listed.
     """
-    previous = np.zeros(0, dtype=np.int64)
-    total = 0
-    for first, end in blocks:
-        code, touching = contacts(first, end)
-        code = code.astype(np.int64)
-        total += int(np.count_nonzero(~np.isin(code[touching[0]], previous)))
-        total += int((touching[1:] & ~touching[:-1]).sum())
-        previous = code[touching[-1]]
-    return total
+    return sum(int(contacts(first, end).sum()) for first, end in blocks)
 
 
 def finite_or_none(value: float) -> float | None:
