@@ -112,7 +112,9 @@ def test_a_killed_sweep_resumes_without_redoing_finished_runs(tmp_path):
     done = subprocess.run(
         sweep_command(out, "--workers", "2"), cwd=ROOT, capture_output=True, text=True, timeout=300
     )
-    assert done.returncode == 0, done.stderr
+    # Its failed runs make the exit status 1, with their count.
+    assert done.returncode == 1, done.stderr
+    assert f"6 of {len(load_sweep(SWEEP).runs)} runs failed" in done.stderr
     assert f"{len(before)} already done" in done.stdout
     after = read_rows(out)
     assert [int(r["run"]) for r in after] == list(range(total))  # every run exactly once

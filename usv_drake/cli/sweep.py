@@ -1,12 +1,20 @@
 """``usv-drake sweep``: a parameter sweep, one CSV row of metrics per run."""
 
 import argparse
+import re
 import sys
+from contextlib import ExitStack
 from pathlib import Path
 
-from usv_drake.cli.arguments import EXIT_OK, check_at_least, check_path, path_option
+from usv_drake.cli.arguments import (
+    EXIT_INTERNAL,
+    EXIT_OK,
+    check_at_least,
+    check_path,
+    path_option,
+)
 from usv_drake.errors import InputError, Problem
-from usv_drake.outputs.destination import appended_file
+from usv_drake.outputs.destination import appended_file, staged_replacement
 from usv_drake.progress import ProgressBar
 from usv_drake.studies.sweep import is_sweep_csv, load_sweep, progress_callback, run_sweep
 
@@ -52,23 +60,26 @@ def sweep_command(args: argparse.Namespace) -> int:
     check_path("--out", args.out)
     check_at_least("--workers", args.workers)
     check_at_least("--runs-per-worker", args.runs_per_worker)
+    _check_address(args.executor, args.address)
     sweep = load_sweep(args.sweep)
     out = args.out or Path("out") / f"{args.sweep.stem}.csv"
-    with appended_file(out) as (path, existed):
+    with appended_file(out) as (path, existed), ExitStack() as stack:
         if existed and path.samefile(args.sweep):
             raise InputError("--out", [Problem(str(out), "is the sweep file itself")])
+        target = path
         if existed and args.force:
             if not is_sweep_csv(path):
                 raise InputError(
                     "--out",
                     [Problem(str(out), "is not a sweep CSV; --force replaces only those")],
                 )
-            path.unlink()
+            # The previous CSV stays whole until the new one is complete.
+            target = stack.enter_context(staged_replacement(path))
         show = not args.no_progress and sys.stderr.isatty()
         bar = ProgressBar(len(sweep.runs), label="runs", delay=0.0) if show else None
         summary = run_sweep(
             sweep,
-            path,
+            target,
             executor=args.executor,
             workers=args.workers,
             runs_per_worker=args.runs_per_worker,
@@ -81,4 +92,38 @@ def sweep_command(args: argparse.Namespace) -> int:
         f"{args.sweep}: {summary.total} runs ({summary.skipped} already done, {summary.done} "
         f"run now in {summary.seconds:.1f} s), {summary.failed} failed; wrote {out}"
     )
+    if summary.failed:
+        print(
+            f"error: {args.sweep}: {summary.failed} of {summary.total} runs failed (their rows "
+            f"in {out} say why; --retry-failed runs them again)",
+            file=sys.stderr,
+        )
+        return EXIT_INTERNAL
     return EXIT_OK
+
+
+def _check_address(executor: str, address: str | None) -> None:
+    """``--address`` is a Dask scheduler's, ``[tcp://]host:port``, and only with dask.
+
+    Raises:
+        InputError: Naming ``--address``.
+    """
+    if address is None:
+        return
+    if executor != "dask":
+        raise InputError(
+            "--address", [Problem(address, "is a Dask scheduler's; it needs --executor dask")]
+        )
+    match = _ADDRESS.fullmatch(address)
+    if match is None or not 0 < int(match.group("port")) < 65536:
+        raise InputError(
+            "--address",
+            [Problem(address, "must be a scheduler address [tcp://|tls://]host:port")],
+        )
+
+
+#: A Dask scheduler's address: an optional protocol, a host name or address, a port.
+_ADDRESS = re.compile(
+    r"(?:(?:tcp|tls)://)?(?:[A-Za-z0-9](?:[A-Za-z0-9.-]{0,252})|\[[0-9A-Fa-f:.]+\])"
+    r":(?P<port>[0-9]{1,5})"
+)

@@ -28,7 +28,7 @@ from contextlib import contextmanager, suppress
 from pathlib import Path
 
 from usv_drake.errors import InputError, Problem
-from usv_drake.outputs.files import MANIFEST, fresh_name
+from usv_drake.outputs.files import MANIFEST, fresh_name, hidden_prefix
 from usv_drake.stopping import signals_held
 
 #: Staging folders: ``.<name>.partial-<hex>`` beside the destination, or this prefix inside
@@ -86,14 +86,19 @@ class _Lock:
     """An exclusive ``flock`` on ``.<name>.lock`` beside ``target``, held by this process."""
 
     def __init__(self, target: Path, option: str, shown: str):
-        self.path = target.parent / f".{target.name}.lock"
+        self.path = target.parent / hidden_prefix(target.name, "lock", room=0)
         while True:
             try:
-                fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o666)
+                # Never through a link planted at the lock's name: it could point anywhere.
+                flags = os.O_RDWR | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW
+                fd = os.open(self.path, flags, 0o666)
             except OSError as error:
-                raise InputError(
-                    option, [Problem(shown, f"cannot be written ({error.strerror})")]
-                ) from None
+                why = (
+                    f"its lock {self.path} is a link, not a lock this program made"
+                    if error.errno == errno.ELOOP
+                    else f"cannot be written ({error.strerror})"
+                )
+                raise InputError(option, [Problem(shown, why)]) from None
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
@@ -280,7 +285,7 @@ def output_folder(folder: Path, force: bool = False, option: str = "--out") -> I
         raise
     staging = None
     try:
-        _remove_stale_staging(real.parent, f".{real.name}.partial-")
+        _remove_stale_staging(real.parent, hidden_prefix(real.name, "partial-"))
         if real.is_dir():
             _remove_stale_staging(real, INSIDE_STAGING)
         old = _check_folder(real, option, shown, force)
@@ -356,7 +361,7 @@ def output_files(paths: list[Path], option: str, force: bool = False) -> Iterato
         raise
     staging = None
     try:
-        _remove_stale_staging(folder, f".{first.name}.partial-")
+        _remove_stale_staging(folder, hidden_prefix(first.name, "partial-"))
         if not force:
             for path in map(Path, paths):
                 if path.exists():
@@ -447,3 +452,29 @@ def _rowless(path: Path) -> bool:
         return path.read_bytes().count(b"\n") <= 1
     except OSError:
         return False
+
+
+@contextmanager
+def staged_replacement(path: Path) -> Iterator[Path]:
+    """A new file to write in place of ``path``, which stays as it was until the block ends.
+
+    The caller holds ``path``'s lock (:func:`appended_file`). The new file is written in a
+    staging folder beside it and replaces ``path`` only when the block succeeds; stopped
+    or failed, the staging goes and ``path`` keeps every byte.
+
+    Args:
+        path: The file to replace.
+
+    Yields:
+        Where to write the new file.
+    """
+    path = Path(path)
+    prefix = hidden_prefix(path.name, "partial-")
+    _remove_stale_staging(path.parent, prefix)
+    staging, _ = fresh_name(lambda n: os.mkdir(n, 0o777), path, "partial-")
+    try:
+        yield staging / path.name
+        with signals_held():
+            os.replace(staging / path.name, path)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)

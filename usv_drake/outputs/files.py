@@ -5,6 +5,7 @@ Files and folders are created with modes ``0o666`` and ``0o777`` and so follow t
 ``0600``/``0700`` would make shared results unreadable to anyone else.
 """
 
+import hashlib
 import os
 import secrets
 from collections.abc import Iterator
@@ -64,10 +65,44 @@ def write_atomically(path: Path, content: str | bytes) -> None:
         stream.write(content)
 
 
+#: The longest file name (bytes) of the file systems written to; a hidden name made from
+#: a destination's is kept within it.
+NAME_MAX = 255
+
+#: Bytes :func:`fresh_name` adds after the prefix: a random part and the longest suffix.
+_FRESH_TAIL = 12 + len(".tmp")
+
+
+def hidden_prefix(name: str, infix: str, room: int = _FRESH_TAIL) -> str:
+    """``.<name>.<infix>``, the start of a hidden name beside ``name``, within NAME_MAX.
+
+    A destination's name may itself be as long as the file system allows; then its start
+    is kept and the rest replaced by a digest of the whole, so that the hidden name stays
+    legal and still belongs to that destination alone.
+
+    Args:
+        name: The destination's name.
+        infix: What the hidden name is (``partial-``, ``lock``).
+        room: Bytes that will follow the prefix.
+    """
+    prefix = f".{name}.{infix}"
+    if len(prefix.encode("utf-8")) + room <= NAME_MAX:
+        return prefix
+    digest = hashlib.sha256(name.encode("utf-8", "surrogateescape")).hexdigest()[:16]
+    keep = NAME_MAX - room - len(f"..~{digest}.{infix}".encode())
+    start = name.encode("utf-8", "surrogateescape")[:keep].decode("utf-8", "ignore")
+    return f".{start}~{digest}.{infix}"
+
+
 def fresh_name(create, beside: Path, infix: str = "", suffix: str = "") -> tuple[Path, object]:
-    """Creates a hidden, unused name beside ``beside`` with ``create(name)``."""
+    """Creates a hidden, unused name beside ``beside`` with ``create(name)``.
+
+    ``create`` must refuse an existing name (``O_EXCL``, ``mkdir``), a link included, so
+    nothing is ever written through a link planted there.
+    """
+    prefix = hidden_prefix(beside.name, infix, 12 + len(suffix))
     while True:
-        name = beside.parent / f".{beside.name}.{infix}{secrets.token_hex(6)}{suffix}"
+        name = beside.parent / f"{prefix}{secrets.token_hex(6)}{suffix}"
         try:
             return name, create(name)
         except FileExistsError:

@@ -229,6 +229,24 @@ _KEY_NAME = r"[A-Za-z_][A-Za-z0-9_]*(\[[0-9]+\])*"
 _KEY_PATH = re.compile(rf"{_KEY_NAME}(\.{_KEY_NAME})*")
 
 
+def canonical_key(key: str) -> str | None:
+    """One spelling of a key path: no spaces around it, list indices without leading zeros.
+
+    ``vessels[00].pose`` and ``vessels[0].pose``, or ``gains.goal`` and ``gains.goal ``,
+    set the same value, so two of them in one sweep are one axis given twice.
+
+    Args:
+        key: A ``key.path`` as ``--set`` takes it.
+
+    Returns:
+        Its canonical spelling, or ``None`` when it is not a key path.
+    """
+    key = key.strip()
+    if not _KEY_PATH.fullmatch(key):
+        return None
+    return re.sub(r"\[([0-9]+)\]", lambda m: f"[{int(m.group(1))}]", key)
+
+
 def _apply_override(document: dict, override: str) -> None:
     """Sets ``key.path=value`` (``vessels[2].offset=[1, 0]`` works too) in a YAML mapping."""
     key, sep, value = override.partition("=")

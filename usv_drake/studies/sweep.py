@@ -55,6 +55,7 @@ from usv_drake.outputs.files import write_atomically
 from usv_drake.plugins import PluginError, load_plugins, loaded_plugins
 from usv_drake.progress import ProgressBar
 from usv_drake.scenario.loading import (
+    canonical_key,
     parse_yaml,
     read_text,
     scenario_from_yaml,
@@ -172,6 +173,13 @@ def load_sweep(path: str | Path) -> Sweep:
         fixed = []
     grid = _grid_points(document.get("grid"), problems)
     samples = _random_samples(document.get("random"), problems)
+    for key in sorted(set(grid[0]) & set(samples[0])):
+        problems.append(
+            Problem(
+                f"random.parameters.{key}",
+                "is varied by grid too; a key is varied by grid or by random, not both",
+            )
+        )
     if not problems and len(grid) * len(samples) > MAX_RUNS:
         problems.append(
             Problem(
@@ -257,11 +265,15 @@ def _grid_points(grid, problems: list[Problem]) -> list[dict[str, str]]:
         problems.append(Problem("grid", "must map key paths to lists of values"))
         return [{}]
     axes = []
+    seen: dict[str, str] = {}
     for key, values in grid.items():
         if not isinstance(values, list) or not values:
             problems.append(Problem(f"grid.{key}", "must be a non-empty list of values"))
             return [{}]
-        axes.append([(str(key), _value_text(v)) for v in values])
+        name = _axis_key(f"grid.{key}", key, seen, problems)
+        if name is None:
+            return [{}]
+        axes.append([(name, _value_text(v)) for v in values])
     points = math.prod(len(axis) for axis in axes)
     if points > MAX_RUNS:  # counted before the points are listed
         problems.append(
@@ -292,8 +304,12 @@ def _random_samples(spec, problems: list[Problem]) -> list[dict[str, str]]:
         problems.append(Problem("random.parameters", "must map key paths to distributions"))
         return [{}]
     draws = []
+    seen: dict[str, str] = {}
     for key, distribution in parameters.items():
         where = f"random.parameters.{key}"
+        name = _axis_key(where, key, seen, problems)
+        if name is None:
+            continue
         if not isinstance(distribution, dict) or len(distribution) != 1:
             problems.append(Problem(where, f"must be one of {{{', '.join(DISTRIBUTIONS)}: …}}"))
             continue
@@ -305,7 +321,7 @@ def _random_samples(spec, problems: list[Problem]) -> list[dict[str, str]]:
         elif kind in ("uniform", "integers") and not _is_range(argument, kind == "integers"):
             problems.append(Problem(f"{where}.{kind}", "must be [low, high] with low < high"))
         else:
-            draws.append((str(key), kind, argument))
+            draws.append((name, kind, argument))
     if len(problems) > before:
         return [{}]
     rng = np.random.default_rng(seed)
@@ -322,6 +338,30 @@ def _random_samples(spec, problems: list[Problem]) -> list[dict[str, str]]:
             sample[key] = _value_text(value)
         result.append(sample)
     return result
+
+
+def _axis_key(where: str, key, seen: dict[str, str], problems: list[Problem]) -> str | None:
+    """A varied key's canonical spelling; ``None`` (with a problem) if bad or given twice.
+
+    Args:
+        where: The key's place in the sweep file, for messages.
+        key: The key as written.
+        seen: Canonical keys met so far in this section, to the spelling they had.
+        problems: Where a problem goes.
+    """
+    name = canonical_key(key) if isinstance(key, str) else None
+    if name is None:
+        problems.append(
+            Problem(where, "is not a key path (names joined by '.', list entries as [0])")
+        )
+        return None
+    if name in seen:
+        problems.append(
+            Problem(where, f"is {seen[name]!r} again (both are {name}); vary a key once")
+        )
+        return None
+    seen[name] = str(key)
+    return name
 
 
 def _is_range(argument, integers: bool) -> bool:
