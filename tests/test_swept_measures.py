@@ -34,7 +34,9 @@ def test_two_vessels_that_cross_between_samples_collide_and_two_that_pass_do_not
     assert collision_count(crossing, np.zeros((0, 3)), hull_radius=0.25) == 1
     # Through the same point, a step apart: their paths cross, they never meet; closest
     # halfway through the second step, 1.5 / √2 apart.
-    apart = np.array([[[0.0, 0.0], [1.5, -3.0]], [[1.5, 0.0], [1.5, -1.5]], [[3.0, 0.0], [1.5, 0.0]]])
+    apart = np.array(
+        [[[0.0, 0.0], [1.5, -3.0]], [[1.5, 0.0], [1.5, -1.5]], [[3.0, 0.0], [1.5, 0.0]]]
+    )
     np.testing.assert_allclose(min_separation(apart), [3.3541019662496847, 1.5, 1.5 / 2**0.5])
     assert collision_count(apart, np.zeros((0, 3)), hull_radius=0.25) == 0
 
