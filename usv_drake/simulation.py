@@ -13,7 +13,7 @@ from usv_drake.analysis.result import SimulationResult
 from usv_drake.errors import InputError, Problem
 from usv_drake.model.constraints import constraint_of
 from usv_drake.progress import ProgressBar
-from usv_drake.scenario.schema import SANE_BOUND, Scenario
+from usv_drake.scenario.schema import SANE_BOUND, Scenario, logged_size_problem
 from usv_drake.scenario.snapshot import ValidatedView
 from usv_drake.scenario.validation import require_valid
 from usv_drake.systems import STATE_SIZE
@@ -45,13 +45,15 @@ class SimulationDivergedError(RuntimeError):
 _STEPS = constraint_of(next(f for f in dataclasses.fields(Scenario) if f.name == "steps"))
 
 
-def _check_arguments(steps: object, stop_at_goal: object) -> None:
+def _check_arguments(steps: object, stop_at_goal: object, vessels: int) -> None:
     """``steps`` and ``stop_at_goal`` are what the scenario's own fields accept."""
     problems = []
     if steps is not None:
         if not isinstance(steps, numbers.Integral) or isinstance(steps, bool):
             problems.append(Problem("steps", f"must be a whole number, got {steps!r}"))
         elif (message := _STEPS.problem(int(steps))) is not None:
+            problems.append(Problem("steps", message))
+        elif (message := logged_size_problem(vessels, int(steps))) is not None:
             problems.append(Problem("steps", message))
     if stop_at_goal is not None and not isinstance(stop_at_goal, bool):
         problems.append(Problem("stop_at_goal", f"must be True or False, got {stop_at_goal!r}"))
@@ -131,7 +133,7 @@ def simulate(
             diagram to run is missing or does not contain the fleet.
     """
     view = require_valid(scenario)  # also when it was changed in Python after loading
-    _check_arguments(steps, stop_at_goal)
+    _check_arguments(steps, stop_at_goal, len(scenario.vessels))
     steps = scenario.steps if steps is None else int(steps)
     stop_at_goal = scenario.stop_at_goal if stop_at_goal is None else stop_at_goal
     if fleet is not None:

@@ -34,6 +34,14 @@ def _colors(result: SimulationResult) -> list[str]:
 LEGEND_MAX_VESSELS = 12
 
 
+def literal(text: str) -> str:
+    """Text a figure shows as written: a ``$`` would start matplotlib's mathtext.
+
+    A scenario's name is the user's text (``x$^$``), never a formula to typeset.
+    """
+    return text.replace("$", r"\$")
+
+
 def legend_label(result: SimulationResult, i: int) -> str:
     """Legend label of vessel ``i`` (``_nolegend_`` for followers of large fleets)."""
     if i == result.leader:
@@ -168,7 +176,8 @@ def figure_trajectories(result: SimulationResult) -> Figure:
     draw_obstacles(axes, result)
     axes.plot([], [], "o", color="black", fillstyle="none", label="start")
     axes.plot([], [], "s", color="black", fillstyle="none", label="end")
-    _plane_axes(axes, f"{result.scenario.name or 'run'}: trajectories ({result.t[-1]:.1f} s)")
+    name = literal(result.scenario.name or "run")
+    _plane_axes(axes, f"{name}: trajectories ({result.t[-1]:.1f} s)")
     axes.legend(loc="upper left", fontsize="small")
     return figure
 

@@ -56,11 +56,12 @@ def check_steps(option: str, value: int | None) -> None:
     Raises:
         InputError: Naming the option.
     """
-    check_at_least(option, value, 1, MAX_STEPS, _raise("MAX_STEPS"))
+    check_at_least(option, value, 1, MAX_STEPS, bound_reason("MAX_STEPS"))
 
 
-def _raise(name: str) -> str:
-    return f"a bound on work; raise {name} in usv_drake/scenario/schema.py if you mean it"
+def bound_reason(name: str, where: str = "scenario/schema.py") -> str:
+    """Said after a refusal of a bound: what it protects and where to raise it."""
+    return f"a bound on work; raise {name} in usv_drake/{where} if you mean it"
 
 
 def path_option(text: str) -> Path | str:

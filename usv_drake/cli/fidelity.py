@@ -2,10 +2,10 @@
 
 import argparse
 import dataclasses
-from pathlib import Path
 
-from usv_drake.errors import InputError, Problem
+from usv_drake.cli.arguments import bound_reason, check_at_least, check_path, path_option
 from usv_drake.model.otter_dynamics import OtterParams, otter_model
+from usv_drake.scenario.schema import MAX_SUBSTEPS
 from usv_drake.studies.fidelity import compare_with_fossen, comparison_table, load_manoeuvres
 
 
@@ -18,7 +18,7 @@ def add_command(commands) -> None:
     )
     otter.add_argument(
         "--reference",
-        type=Path,
+        type=path_option,
         help="Fossen's manoeuvres as CSV (default: the copy shipped with usv_drake)",
     )
     otter.add_argument(
@@ -33,8 +33,14 @@ def add_command(commands) -> None:
 
 
 def _otter(args: argparse.Namespace) -> int:
-    if args.substeps < 1:
-        raise InputError("--substeps", [Problem("", f"must be at least 1, got {args.substeps}")])
+    check_at_least(
+        "--substeps",
+        args.substeps,
+        1,
+        MAX_SUBSTEPS,
+        bound_reason("MAX_SUBSTEPS", "scenario/schema.py"),
+    )
+    check_path("--reference", args.reference)
     manoeuvres = load_manoeuvres(args.reference)
     params = dataclasses.replace(OtterParams(), quasi_static_attitude=not args.bare)
     print(comparison_table(compare_with_fossen(otter_model(params), manoeuvres, args.substeps)))

@@ -23,7 +23,7 @@ from usv_drake.outputs.figures import write_figures
 from usv_drake.outputs.files import write_atomically
 from usv_drake.outputs.graphs import write_diagram
 from usv_drake.outputs.results import write_metrics, write_trajectory
-from usv_drake.scenario.schema import Scenario
+from usv_drake.scenario.schema import Scenario, logged_size_problem
 from usv_drake.simulation import simulate
 from usv_drake.systems.visualizer import VisualizerOptions
 from usv_drake.wiring.fleet import build_fleet
@@ -82,6 +82,10 @@ def run_command(args: argparse.Namespace) -> int:
     check_steps("--steps", args.steps)
     _check_realtime(args.realtime)
     scenario = load(args)
+    if args.steps is not None:
+        logged = logged_size_problem(len(scenario.vessels), args.steps)
+        if logged is not None:
+            raise InputError("--steps", [Problem("", logged)])
     out = args.out or Path("out") / plain_name(
         scenario.name or args.scenario.stem, str(args.scenario)
     )

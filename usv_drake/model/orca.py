@@ -103,16 +103,36 @@ class Polygons:
     direction: np.ndarray
 
 
+#: Most sides of one obstacle's polygon: each step of every vessel goes round each side.
+MAX_POLYGON_SIDES = 256
+
+#: Most sides of every obstacle's polygon together.
+MAX_POLYGON_EDGES = 200_000
+
+
 def polygon_sides(radius: float, tolerance: float) -> int:
     """Fewest sides (at least 3) whose circumscribing polygon stays within ``tolerance``.
 
     Args:
         radius: The disc's radius (m).
         tolerance: Largest distance from the circle to the polygon (m), positive.
+
+    Returns:
+        The sides; more than :data:`MAX_POLYGON_SIDES` (without counting them) when the
+        tolerance is too fine for the radius, down to where ``r / (r + tolerance)`` rounds
+        to 1 (no polygon of finitely many sides).
     """
     if radius <= 0.0:
         return 3
-    return max(3, math.ceil(math.pi / math.acos(radius / (radius + tolerance))))
+    half_angle = math.acos(radius / (radius + tolerance))
+    if half_angle <= math.pi / MAX_POLYGON_SIDES:
+        return MAX_POLYGON_SIDES + 1
+    return max(3, math.ceil(math.pi / half_angle))
+
+
+def finest_polygon_tolerance(radius: float, sides: int = MAX_POLYGON_SIDES) -> float:
+    """The tolerance below which a disc of ``radius`` needs more than ``sides`` sides."""
+    return radius * (1.0 / math.cos(math.pi / sides) - 1.0)
 
 
 def disc_polygons(discs: np.ndarray, tolerance: float) -> Polygons:

@@ -57,12 +57,28 @@ MAX_OBSTACLES = 5000
 #: Most control steps in a run (10⁷ steps of 0.1 s are 11½ days of simulated time).
 MAX_STEPS = 10_000_000
 
+#: Most vessel-steps a run logs (vessels × (steps + 1)): every one is kept in memory, its
+#: state in the log and in the result, about 100 bytes in all, so this is about a GiB.
+MAX_LOGGED_VESSEL_STEPS = 10_000_000
+
 #: Most RK4 substeps of the Otter inside one control period.
 MAX_SUBSTEPS = 1000
 
 
 def _raise(name: str) -> str:
     return f"a bound on work; raise {name} in usv_drake/scenario/schema.py if you mean it"
+
+
+def logged_size_problem(vessels: int, steps: int) -> str | None:
+    """Why ``vessels`` vessels over ``steps`` steps log too much (``None``: they do not)."""
+    logged = vessels * (steps + 1)
+    if logged <= MAX_LOGGED_VESSEL_STEPS:
+        return None
+    return (
+        f"{vessels} vessels × {steps + 1} logged steps are {logged} vessel-steps, more than "
+        f"the {MAX_LOGGED_VESSEL_STEPS} a run keeps in memory (about a GiB; "
+        f"{_raise('MAX_LOGGED_VESSEL_STEPS')})"
+    )
 
 
 #: Largest seed of the escape's MT19937 generator (``numpy.random.RandomState`` takes 32 bits).

@@ -21,7 +21,7 @@ from usv_drake.scenario.controller import check_controller
 from usv_drake.scenario.field_checks import field_problems
 from usv_drake.scenario.placement import formation_problems, start_and_goal_problems
 from usv_drake.scenario.safety import check_safety, check_safety_names
-from usv_drake.scenario.schema import Scenario, vessel_tag
+from usv_drake.scenario.schema import Scenario, logged_size_problem, vessel_tag
 from usv_drake.scenario.snapshot import ValidatedView, current_view, fingerprint, remember
 from usv_drake.scenario.vessel_model import check_vessel_model
 
@@ -174,6 +174,12 @@ def _check_moving_obstacles(scenario: Scenario) -> list[Problem]:
     return problems
 
 
+def _check_logged_size(scenario: Scenario) -> list[Problem]:
+    """Vessels × steps within what a run may keep in memory."""
+    problem = logged_size_problem(len(scenario.vessels), scenario.steps)
+    return [] if problem is None else [Problem("steps", problem)]
+
+
 # The checkers of the structure stage after the field checks, in order (the vessel model
 # and the controller pair check what they read themselves).
 STRUCTURE_CHECKS = (
@@ -181,6 +187,7 @@ STRUCTURE_CHECKS = (
     field_problems,
     _check_scenario_name,
     _check_names,
+    _check_logged_size,
     _check_moving_obstacles,
     check_vessel_model,
     check_controller,

@@ -16,6 +16,7 @@ from usv_drake.analysis.plots import (
     draw_obstacles,
     followers_legend_entry,
     legend_label,
+    literal,
 )
 from usv_drake.analysis.result import SimulationResult
 from usv_drake.outputs.figures import save_figure
@@ -226,7 +227,7 @@ def write_trajectories_figure(
             if m.fleet_arrived
             else f"not arrived in {m.duration:.0f} s"
         )
-        axis.set_title(f"{variant.label}\n{status}, {m.collisions} collisions", fontsize=9)
+        axis.set_title(f"{literal(variant.label)}\n{status}, {m.collisions} collisions", fontsize=9)
         axis.set_xlim(low[0], high[0])
         axis.set_ylim(low[1], high[1])
         axis.set_aspect("equal")

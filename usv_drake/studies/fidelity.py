@@ -37,6 +37,18 @@ from usv_drake.model.otter_dynamics import (
 REFERENCE_MANOEUVRES = files("usv_drake") / "data" / "otter_fossen_manoeuvres.csv"
 #: Columns the reference file must have.
 COLUMNS = ("manoeuvre", "n_left_cmd", "n_right_cmd", "t", "north", "east", "yaw", "u", "v", "r")
+#: Largest reference file read (bytes): the shipped one is under 0.1 MB.
+MAX_REFERENCE_BYTES = 20_000_000
+
+#: Longest manoeuvre sailed (s): each is simulated as long as its reference lasts, in
+#: steps of 0.1 s (an hour is 36 000 steps, about a minute of work).
+MAX_REFERENCE_SECONDS = 3600.0
+
+
+def _raise_it(name: str) -> str:
+    return f"a bound on work; raise MAX_REFERENCE_{name} in usv_drake/studies/fidelity.py"
+
+
 #: The steady figures are averaged over this last stretch of a manoeuvre (s).
 STEADY_WINDOW = 60.0
 #: The paths are compared over this first stretch (s).
@@ -117,7 +129,15 @@ def load_manoeuvres(path: Path | None = None) -> dict[str, Manoeuvre]:
     """
     source = str(path) if path is not None else "otter_fossen_manoeuvres.csv (shipped)"
     try:
-        text = (REFERENCE_MANOEUVRES if path is None else Path(path)).read_text(encoding="utf-8")
+        # Bounded by the bytes read, not by st_size: a device or a pipe reports 0.
+        with open(REFERENCE_MANOEUVRES if path is None else Path(path), "rb") as stream:
+            data = stream.read(MAX_REFERENCE_BYTES + 1)
+        if len(data) > MAX_REFERENCE_BYTES:
+            raise InputError(
+                source,
+                [Problem("", f"is larger than {MAX_REFERENCE_BYTES} bytes ({_raise_it('BYTES')})")],
+            )
+        text = data.decode("utf-8")
     except (OSError, UnicodeDecodeError) as error:
         reason = getattr(error, "strerror", None) or str(error)
         raise InputError(source, [Problem("", f"cannot be read ({reason})")]) from None
@@ -150,6 +170,17 @@ def load_manoeuvres(path: Path | None = None) -> dict[str, Manoeuvre]:
         if len(t) < 2 or np.any(np.diff(t) <= 0) or t[0] != 0.0:
             raise InputError(
                 source, [Problem(name, "must start at t = 0 with increasing sample times")]
+            )
+        if t[-1] > MAX_REFERENCE_SECONDS:
+            raise InputError(
+                source,
+                [
+                    Problem(
+                        name,
+                        f"lasts {t[-1]:g} s, more than the {MAX_REFERENCE_SECONDS:g} s a "
+                        f"manoeuvre may ({_raise_it('SECONDS')})",
+                    )
+                ],
             )
         manoeuvres[name] = Manoeuvre(
             name=name,

@@ -13,6 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from usv_drake.analysis.columns import columns, metrics_table
+from usv_drake.analysis.plots import literal
 from usv_drake.analysis.result import SimulationResult
 from usv_drake.outputs.figures import save_figure
 from usv_drake.scenario.loading import load_scenario
@@ -133,7 +134,7 @@ def write_comparison_figure(runs: list[PlantRun], path: Path) -> None:
             paths.plot(result.obstacles[:, 0], result.obstacles[:, 1], "kx", label="obstacle")
         paths.plot(*result.goal, "r*", ms=12, label="goal")
         paths.set_aspect("equal")
-        paths.set_title(f"{result.scenario.name}: {run.plant} plant")
+        paths.set_title(f"{literal(result.scenario.name)}: {literal(run.plant)} plant")
         paths.set_xlabel("x (m)")
         paths.set_ylabel("y (m)")
         paths.legend(fontsize=7, loc="lower right")

@@ -17,7 +17,14 @@ from pydrake.systems.primitives import Multiplexer
 from usv_drake.errors import Problem
 from usv_drake.model.cbf import braking_share, max_rate
 from usv_drake.model.moving_obstacles import ObstacleTracks, obstacle_rows_at, step_velocities
-from usv_drake.model.orca import OrcaParams, disc_polygons
+from usv_drake.model.orca import (
+    MAX_POLYGON_EDGES,
+    MAX_POLYGON_SIDES,
+    OrcaParams,
+    disc_polygons,
+    finest_polygon_tolerance,
+    polygon_sides,
+)
 from usv_drake.scenario.safety import FilterPorts, SafetyFilter, register_safety_filter
 from usv_drake.scenario.schema import Scenario, vessel_tag
 from usv_drake.systems.orca_stage import OrcaStage
@@ -267,11 +274,45 @@ def _orca_vectorized(
 
 
 def _check_orca(scenario: Scenario) -> list[Problem]:
-    """Kinematic plant; a vessel must not start inside another's ORCA disc."""
+    """Kinematic plant; a vessel must not start inside another's ORCA disc; polygons bounded."""
     problems = _kinematic_only(scenario, "avoidance.law", "orca")
+    problems += _polygon_problems(scenario)
     return problems + _start_problems(
         scenario, scenario.avoidance.orca.margin, "avoidance.orca.margin"
     )
+
+
+def _polygon_problems(scenario: Scenario) -> list[Problem]:
+    """The fixed obstacles' polygons stay within the bounds on sides (a bound on work)."""
+    orca = scenario.avoidance.orca
+    radii = scenario.obstacle_array[:, 2] + orca.margin / 2.0
+    if scenario.has_moving_obstacles:
+        radii = radii[~scenario.obstacle_tracks.moving]
+    if not len(radii):
+        return []
+    key = "avoidance.orca.polygon_tolerance"
+    how = "a bound on work; raise {} in usv_drake/model/orca.py if you mean it"
+    largest = float(radii.max())
+    if polygon_sides(largest, orca.polygon_tolerance) > MAX_POLYGON_SIDES:
+        finest = finest_polygon_tolerance(largest)
+        return [
+            Problem(
+                key,
+                f"{orca.polygon_tolerance:g} m makes the obstacle of radius {largest:g} m a "
+                f"polygon of more than {MAX_POLYGON_SIDES} sides; give at least {finest:.3g} m "
+                f"({how.format('MAX_POLYGON_SIDES')})",
+            )
+        ]
+    edges = sum(polygon_sides(float(r), orca.polygon_tolerance) for r in radii)
+    if edges > MAX_POLYGON_EDGES:
+        return [
+            Problem(
+                key,
+                f"{orca.polygon_tolerance:g} m makes the obstacles' polygons {edges} sides in "
+                f"all, more than {MAX_POLYGON_EDGES} ({how.format('MAX_POLYGON_EDGES')})",
+            )
+        ]
+    return []
 
 
 #: The stage of ``avoidance.law: orca``.
