@@ -33,3 +33,21 @@ class InputError(Exception):
         self.source = source
         self.problems = list(problems)
         super().__init__("\n".join(p.describe(source) for p in self.problems))
+
+
+def require_type(function: str, argument: str, value: object, kind, expected: str) -> None:
+    """Raises ``TypeError`` naming the argument when ``value`` is not a ``kind``.
+
+    Args:
+        function: The public function called (``simulate``).
+        argument: The argument's name.
+        value: What was passed.
+        kind: The type (or tuple of types) expected.
+        expected: What was expected, in words (``a Scenario (from load_scenario)``).
+    """
+    if not isinstance(value, kind):
+        shown = repr(value)
+        shown = shown if len(shown) <= 60 else shown[:57] + "..."
+        raise TypeError(
+            f"{function}(): {argument} must be {expected}, got {type(value).__name__} {shown}"
+        )

@@ -10,7 +10,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, EventStatus
 
 from usv_drake.analysis.result import SimulationResult
-from usv_drake.errors import InputError, Problem
+from usv_drake.errors import InputError, Problem, require_type
 from usv_drake.model.constraints import constraint_of
 from usv_drake.progress import ProgressBar
 from usv_drake.scenario.schema import SANE_BOUND, Scenario, logged_size_problem
@@ -132,6 +132,13 @@ def simulate(
         ValueError: When ``meshcat`` is given with a ``fleet`` not built with it, or the
             diagram to run is missing or does not contain the fleet.
     """
+    require_type("simulate", "scenario", scenario, Scenario, "a Scenario (from load_scenario)")
+    if fleet is not None:
+        require_type("simulate", "fleet", fleet, Fleet, "a Fleet (from build_fleet or add_fleet)")
+    if diagram is not None:
+        require_type("simulate", "diagram", diagram, Diagram, "a Drake Diagram")
+    if meshcat is not None:
+        require_type("simulate", "meshcat", meshcat, Meshcat, "a pydrake Meshcat")
     view = require_valid(scenario)  # also when it was changed in Python after loading
     _check_arguments(steps, stop_at_goal, len(scenario.vessels))
     steps = scenario.steps if steps is None else int(steps)

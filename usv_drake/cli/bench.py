@@ -15,10 +15,12 @@ from usv_drake.outputs.files import write_atomically
 from usv_drake.progress import ProgressBar
 from usv_drake.scenario.loading import load_scenario
 from usv_drake.scenario.schema import MAX_VESSELS
+from usv_drake.scenario.validation import require_valid
 from usv_drake.scenario.variants import scenario_with_field
 from usv_drake.studies.avoidance_bench import (
     FILTERS_BENCHED,
     Combination,
+    bench_scenario,
     combinations,
     failing_runs,
     figure_success_table,
@@ -286,14 +288,20 @@ def avoidance_command(args: argparse.Namespace) -> int:
         _names("--escapes", args.escapes, list(ESCAPES)),
         _names("--filters", args.filters, list(FILTERS_BENCHED)),
     )
-    base = load_scenario(args.base or shipped_scenario("paper.yaml"))
+    base_path = args.base or shipped_scenario("paper.yaml")
+    base = load_scenario(base_path)
     families = families or list(FAMILIES)
     try:
         for family in families:  # a family the fleet cannot be given says so before any run
             scenario_with_field(base, args.seed, family)
     except ValueError as error:
         raise InputError("--family", [Problem(family, str(error))]) from None
-    with output_folder(args.out, args.force) as staging:
+    for family in families:  # every combination with the base's plant, before any run
+        for combination in chosen:
+            where = f"{base_path} ({combination.label} on the {family} family)"
+            require_valid(bench_scenario(base, family, args.seed, combination), where)
+    writes = ("runs.csv", "summary.md", "success.png")
+    with output_folder(args.out, args.force, writes=writes) as staging:
         bar = ProgressBar(len(families) * args.runs * len(chosen), label="runs")
         try:
             rows = run_benchmark(

@@ -85,7 +85,7 @@ def compare_command(args: argparse.Namespace) -> int:
     chosen = variants(laws, escapes)
     check_variants(scenario, chosen, str(args.scenario))  # every variant before any runs
     out = args.out or Path("out") / f"compare_{_plain(scenario, args)}"
-    with output_folder(out, args.force) as staging:
+    with output_folder(out, args.force, writes=("compare.txt", "compare.png")) as staging:
         results = run_variants(scenario, chosen, batch=args.batch)
         table = format_table(chosen, results)
         print(

@@ -39,8 +39,10 @@ def diagram_command(args: argparse.Namespace) -> int:
     """Writes the ``.dot`` and, when Graphviz can lay it out, the ``.svg``."""
     scenario = load(args)
     check_at_least("--depth", args.depth)
-    name = plain_name(scenario.name or args.scenario.stem, str(args.scenario))
-    out = args.out or Path(f"{name}.dot")
+    # The scenario's name is a file name only when it names the output (no --out).
+    out = args.out or Path(
+        f"{plain_name(scenario.name or args.scenario.stem, str(args.scenario))}.dot"
+    )
     svg = out.with_suffix(".svg")
     with output_files([out, svg], "--out", args.force) as staging:
         why_not_svg = write_diagram(build_fleet(scenario).diagram, staging / out.name, args.depth)

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from pydrake.geometry import Meshcat, MeshcatParams
 
+from usv_drake.analysis.plots import FIGURES
 from usv_drake.analysis.result import SimulationResult
 from usv_drake.cli.arguments import (
     EXIT_OK,
@@ -19,7 +20,7 @@ from usv_drake.cli.arguments import (
 )
 from usv_drake.errors import InputError, Problem
 from usv_drake.outputs.destination import output_folder, plain_name
-from usv_drake.outputs.figures import write_figures
+from usv_drake.outputs.figures import FORMATS, write_figures
 from usv_drake.outputs.files import write_atomically
 from usv_drake.outputs.graphs import write_diagram
 from usv_drake.outputs.results import write_metrics, write_trajectory
@@ -100,7 +101,7 @@ def run_command(args: argparse.Namespace) -> int:
     meshcat = _open_meshcat(args)  # checks --realtime before anything is written
     # Results are staged and moved into `out` only when all are written: an interrupted or
     # failed run leaves `out` as it was.
-    with output_folder(out, args.force) as staging:
+    with output_folder(out, args.force, writes=_run_outputs()) as staging:
         options = VisualizerOptions(top_down=not args.view_3d)
         fleet = build_fleet(scenario, meshcat=meshcat, visualizer_options=options)
         _wait_for_viewer(meshcat, args)
@@ -115,13 +116,19 @@ def run_command(args: argparse.Namespace) -> int:
             written.append(staging / "diagram.svg")
         else:
             print(f"note: no diagram.svg: {why_not_svg}", file=sys.stderr)
-        written += _write_views(result, meshcat, staging)
+        written += _write_views(result, meshcat, staging, args.no_replay)
         names = [path.relative_to(staging) for path in written]
     print(run_summary(result))
     for name in names:
         print(f"wrote {out / name}")
     _keep_serving(meshcat, args)
     return EXIT_OK
+
+
+def _run_outputs() -> tuple[str, ...]:
+    """Every name a run may write into its folder (those known before it runs)."""
+    figures = [f"{name}.{extension}" for name in FIGURES for extension in FORMATS]
+    return ("trajectory.csv", "metrics.json", "diagram.dot", "diagram.svg", "replay.html", *figures)
 
 
 def run_summary(result: SimulationResult) -> str:
@@ -203,10 +210,12 @@ def _keep_serving(meshcat: Meshcat | None, args: argparse.Namespace) -> None:
         pass
 
 
-def _write_views(result: SimulationResult, meshcat: Meshcat | None, out: Path) -> list[Path]:
+def _write_views(
+    result: SimulationResult, meshcat: Meshcat | None, out: Path, no_replay: bool
+) -> list[Path]:
     """Writes ``replay.html`` (self-contained, plays offline) and the figures."""
     figures = write_figures(result, out)
-    if meshcat is None:  # --no-replay
+    if meshcat is None or no_replay:  # --no-replay, also with a live --meshcat view
         return figures
     replay = out / "replay.html"
     write_atomically(replay, meshcat.StaticHtml())

@@ -254,8 +254,30 @@ def _publish_into(staging: Path, folder: Path, old: list[str], manifest: bool) -
                 (folder / name).unlink()
 
 
+def _unlisted_conflicts(folder: Path, old: list[str], writes, option: str, shown: str) -> None:
+    """Refuses, before any work, a file the command will write that it did not write before.
+
+    Publishing would refuse it after the work (a user put it there since the last run).
+    """
+    for name in sorted(set(writes)):
+        entry = folder / name
+        if name not in old and (entry.exists() or entry.is_symlink()):
+            raise InputError(
+                option,
+                [
+                    Problem(
+                        shown,
+                        f"holds {name}, which this command writes but an earlier run did not "
+                        "(a file of yours?); move it, or choose another --out",
+                    )
+                ],
+            )
+
+
 @contextmanager
-def output_folder(folder: Path, force: bool = False, option: str = "--out") -> Iterator[Path]:
+def output_folder(
+    folder: Path, force: bool = False, option: str = "--out", writes: tuple[str, ...] = ()
+) -> Iterator[Path]:
     """Claims an output folder; yields a staging folder published when the block succeeds.
 
     Before the block runs: the folder is resolved (see the module docstring), locked, and
@@ -268,6 +290,8 @@ def output_folder(folder: Path, force: bool = False, option: str = "--out") -> I
         folder: The output folder.
         option: The option that named it (for messages).
         force: Replace the results of an earlier run in ``folder``.
+        writes: Names the command will write (those it knows before the work): one that is
+            there and is not an earlier run's is refused before the work, not after it.
 
     Yields:
         The staging folder to write into.
@@ -289,6 +313,8 @@ def output_folder(folder: Path, force: bool = False, option: str = "--out") -> I
         if real.is_dir():
             _remove_stale_staging(real, INSIDE_STAGING)
         old = _check_folder(real, option, shown, force)
+        if real.is_dir():
+            _unlisted_conflicts(real, old, writes, option, shown)
         mounted = real.is_dir() and os.path.ismount(real)
         try:
             if mounted:  # a rename from beside it cannot cross into another file system

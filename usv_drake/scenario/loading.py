@@ -1,12 +1,13 @@
 """From YAML text or a file to a validated scenario: parse, override, check, load, expand."""
 
+import os
 import re
 from pathlib import Path
 
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
-from usv_drake.errors import InputError, Problem
+from usv_drake.errors import InputError, Problem, require_type
 from usv_drake.scenario import expansion
 from usv_drake.scenario.document import check_document, describe_value
 from usv_drake.scenario.schema import Scenario
@@ -32,6 +33,12 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ())
     Raises:
         InputError: Naming the file, the key path and the problem, for every problem found.
     """
+    require_type("load_scenario", "path", path, (str, os.PathLike), "a file path (str or Path)")
+    if isinstance(overrides, str) or not isinstance(overrides, list | tuple):
+        raise TypeError(
+            "load_scenario(): overrides must be a list of 'key.path=value' strings, "
+            f"got {type(overrides).__name__} {overrides!r:.60}"
+        )
     source = str(path)
     text = read_text(path)
     return scenario_from_yaml(text, source=source, overrides=overrides)

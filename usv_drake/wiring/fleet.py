@@ -10,8 +10,9 @@ controller pair (``controller``); both are looked up in their registries.
 from pydrake.geometry import Meshcat
 from pydrake.systems.framework import DiagramBuilder
 
+from usv_drake.errors import InputError, Problem, require_type
 from usv_drake.scenario.controller import resolve_controllers
-from usv_drake.scenario.schema import AUTO_PER_VESSEL_MAX, Scenario
+from usv_drake.scenario.schema import AUTO_PER_VESSEL_MAX, Scenario, vessel_tag
 from usv_drake.scenario.snapshot import current_view
 from usv_drake.scenario.validation import require_valid
 from usv_drake.scenario.vessel_model import VESSEL_MODELS
@@ -63,7 +64,10 @@ def add_fleet(
     Raises:
         InputError: When the scenario is not valid.
     """
+    require_type("add_fleet", "builder", builder, DiagramBuilder, "a pydrake DiagramBuilder")
+    require_type("add_fleet", "scenario", scenario, Scenario, "a Scenario (from load_scenario)")
     require_valid(scenario)  # nothing is built from a scenario that would run wrong
+    _check_names_free(builder, scenario)
     model = VESSEL_MODELS.lookup(scenario.plant)
     pair = resolve_controllers(scenario.controller)
     if resolved_fleet_mode(scenario) == "vectorized":
@@ -73,6 +77,30 @@ def add_fleet(
     view = current_view(scenario)  # just validated: its fingerprint is the content built
     fleet.fingerprint = None if view is None else view.fingerprint
     return fleet
+
+
+def _check_names_free(builder: DiagramBuilder, scenario: Scenario) -> None:
+    """Refuses a builder that already holds a fleet's systems of these names.
+
+    Drake checks names only in ``Build``, after a screen of errors; two fleets of the same
+    vessel names in one builder would clash there.
+
+    Raises:
+        InputError: Naming the system already there.
+    """
+    names = ["fleet_state", "usv_fleet", *(f"usv_{vessel_tag(n)}" for n in scenario.names)]
+    taken = next((name for name in names if builder.HasSubsystemNamed(name)), None)
+    if taken is not None:
+        raise InputError(
+            "add_fleet",
+            [
+                Problem(
+                    "builder",
+                    f"already holds a system named {taken!r} (a fleet added before?); a "
+                    "builder holds one fleet: build the other in its own builder",
+                )
+            ],
+        )
 
 
 def build_fleet(
@@ -93,6 +121,7 @@ def build_fleet(
     Raises:
         InputError: When the scenario is not valid.
     """
+    require_type("build_fleet", "scenario", scenario, Scenario, "a Scenario (from load_scenario)")
     builder = DiagramBuilder()
     fleet = add_fleet(builder, scenario, meshcat=meshcat, visualizer_options=visualizer_options)
     fleet.diagram = builder.Build()
