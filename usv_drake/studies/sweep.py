@@ -526,8 +526,11 @@ def finished_rows(csv_path: Path, sweep: Sweep) -> dict[int, dict[str, str]]:
             )
         finished[run] = row
     if len(complete) != len(data):
-        with open(csv_path, "r+b") as stream:
-            stream.truncate(len(complete))
+        descriptor = os.open(csv_path, os.O_WRONLY | os.O_CLOEXEC | os.O_NOFOLLOW)
+        try:
+            os.ftruncate(descriptor, len(complete))
+        finally:
+            os.close(descriptor)
     return finished
 
 
@@ -556,7 +559,10 @@ class CsvAppender:
     def __init__(self, csv_path: Path, columns: tuple[str, ...]):
         new = not csv_path.exists() or csv_path.stat().st_size == 0
         csv_path.parent.mkdir(parents=True, exist_ok=True)
-        self._stream = open(csv_path, "a", encoding="utf-8", newline="")  # noqa: SIM115
+        # Never through a link put at the CSV's name after the destination was checked.
+        flags = os.O_WRONLY | os.O_APPEND | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW
+        descriptor = os.open(csv_path, flags, 0o666)
+        self._stream = open(descriptor, "a", encoding="utf-8", newline="")  # noqa: SIM115
         self._writer = csv.DictWriter(self._stream, fieldnames=columns, lineterminator="\n")
         if new:
             self._writer.writeheader()
