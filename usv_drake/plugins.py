@@ -131,8 +131,9 @@ def load_plugin(spec: str) -> ModuleType:
     """Imports a plug-in module the user named: its entries register as it is imported.
 
     Args:
-        spec: An importable module name (``my_laws``, ``lab.controllers``) or the path of a
-            ``.py`` file (imported under its file name without ``.py``).
+        spec: An importable module name (``my_laws``, ``lab.controllers``), the path of a
+            ``.py`` file (imported under its file name without ``.py``), or of a package's
+            folder (imported under the folder's name).
 
     Returns:
         The module.
@@ -144,7 +145,7 @@ def load_plugin(spec: str) -> ModuleType:
     if not isinstance(spec, str) or not spec.strip():
         raise PluginError(f"must be a module name or a .py file, got {spec!r}")
     path = Path(spec)
-    if spec.endswith(".py") or path.is_file():
+    if spec.endswith(".py") or path.is_file() or (path / "__init__.py").is_file():
         module = _load_file(path)
         key = str(path.resolve())
     else:
@@ -173,9 +174,13 @@ def _load_module(name: str) -> ModuleType:
 
 
 def _load_file(path: Path) -> ModuleType:
+    """A plug-in from a ``.py`` file, or from a package's folder (or its ``__init__.py``)."""
+    if path.is_dir():
+        path = path / "__init__.py"
     if not path.is_file() or path.suffix != ".py":
         raise PluginError(f"{str(path)!r} is not a .py file")
-    name = path.stem
+    package = path.name == "__init__.py"
+    name = path.resolve().parent.name if package else path.stem
     if not name.isidentifier():
         raise PluginError(f"{str(path)!r}: {name!r} is not a Python module name")
     protected = _protected(name)
@@ -192,7 +197,10 @@ def _load_file(path: Path) -> ModuleType:
             f"{str(path)!r}: a module named {name!r} is loaded already{where}; one import "
             "name is one module in a process (rename one of them)"
         )
-    spec = importlib.util.spec_from_file_location(name, resolved)
+    locations = [str(resolved.parent)] if package else None
+    spec = importlib.util.spec_from_file_location(
+        name, resolved, submodule_search_locations=locations
+    )
     if spec is None or spec.loader is None:
         raise PluginError(f"{str(path)!r} cannot be imported")
     module = importlib.util.module_from_spec(spec)
@@ -268,6 +276,9 @@ def resolve_import_path(spec: str) -> object:
     if not module_name or not attribute:
         raise PluginError(f"{spec!r} is not an import path module:attribute")
     module = trusted_module(module_name)
+    protected = _protected(module_name, dependencies=False)
+    if module is None and protected:
+        raise PluginError(f"{module_name!r} {protected}; name a registered entry instead")
     if module is None:
         raise PluginError(
             f"{module_name!r} is not a loaded plug-in: a scenario file never imports code; "

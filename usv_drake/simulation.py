@@ -1,6 +1,7 @@
 """Runs a fleet's diagram with Drake's ``Simulator`` and returns plain arrays."""
 
 import dataclasses
+import math
 import numbers
 import time
 
@@ -139,6 +140,17 @@ def simulate(
         require_type("simulate", "diagram", diagram, Diagram, "a Drake Diagram")
     if meshcat is not None:
         require_type("simulate", "meshcat", meshcat, Meshcat, "a pydrake Meshcat")
+    require_type(
+        "simulate", "progress", progress, bool | ProgressBar | None, "a bool or a ProgressBar"
+    )
+    require_type("simulate", "until_fleet_arrives", until_fleet_arrives, bool, "True or False")
+    if isinstance(realtime_rate, bool) or not isinstance(realtime_rate, numbers.Real):
+        require_type("simulate", "realtime_rate", realtime_rate, (), "a number ≥ 0")
+    if not realtime_rate >= 0.0 or not math.isfinite(realtime_rate):  # NaN too
+        raise InputError(
+            "simulate",
+            [Problem("realtime_rate", f"must be a finite number ≥ 0, got {realtime_rate!r}")],
+        )
     view = require_valid(scenario)  # also when it was changed in Python after loading
     _check_arguments(steps, stop_at_goal, len(scenario.vessels))
     steps = scenario.steps if steps is None else int(steps)

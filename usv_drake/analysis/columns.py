@@ -12,6 +12,7 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 
 from usv_drake.analysis.metrics import RunMetrics
+from usv_drake.errors import require_type
 from usv_drake.plugins import add_entry_point_group
 
 #: What a column holds for one run.
@@ -59,6 +60,7 @@ def register_column(column: Column) -> Column:
     Raises:
         ValueError: When its name is empty or taken.
     """
+    require_type("register_column", "column", column, Column, "a usv_drake.Column")
     if COLUMNS.get(column.name) is column:
         return column  # the very same column again (a plug-in's module and entry point)
     if not column.name or column.name in COLUMNS:

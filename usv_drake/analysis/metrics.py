@@ -32,6 +32,7 @@ from usv_drake.analysis.measures import (
     rms_from,
     shared_blocks,
 )
+from usv_drake.errors import require_type
 from usv_drake.plugins import add_entry_point_group
 from usv_drake.scenario.schema import Scenario
 
@@ -224,6 +225,7 @@ def register_metric(metric: Metric) -> Metric:
     Raises:
         ValueError: When the name is empty, is a built-in key or ``scenario``, or is taken.
     """
+    require_type("register_metric", "metric", metric, Metric, "a usv_drake.Metric")
     if not metric.name or metric.name in (*_BUILT_IN, "scenario"):
         raise ValueError(f"metric name {metric.name!r} is empty or built in")
     if METRICS.get(metric.name) is metric:

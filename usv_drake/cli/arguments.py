@@ -50,6 +50,35 @@ def check_at_least(
         raise InputError(option, [Problem("", f"must be at most {most}, got {value}{said}")])
 
 
+#: Most worker processes a local pool starts: each is an interpreter with Drake loaded
+#: (a few hundred MB); more than the machine's cores only wait their turn.
+MAX_WORKERS = 64
+
+#: Most repetitions of a timed benchmark run (``--repeats``, ``--pairs``).
+MAX_REPEATS = 100
+
+
+def check_workers(value: int | None) -> None:
+    """``--workers``: at least 1, at most :data:`MAX_WORKERS`.
+
+    Raises:
+        InputError: Naming the option.
+    """
+    check_at_least("--workers", value, 1, MAX_WORKERS, bound_reason("MAX_WORKERS", _HERE))
+
+
+def check_repeats(option: str, value: int | None, least: int = 1) -> None:
+    """A number of timed repetitions: at least ``least``, at most :data:`MAX_REPEATS`.
+
+    Raises:
+        InputError: Naming the option.
+    """
+    check_at_least(option, value, least, MAX_REPEATS, bound_reason("MAX_REPEATS", _HERE))
+
+
+_HERE = "cli/arguments.py"
+
+
 def check_steps(option: str, value: int | None) -> None:
     """Refuses a step count a scenario's ``steps`` would refuse (below 1, above the bound).
 

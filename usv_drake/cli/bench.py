@@ -5,7 +5,15 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from usv_drake.analysis.plots import figure_trajectories
-from usv_drake.cli.arguments import EXIT_OK, check_at_least, check_steps, shipped_scenario
+from usv_drake.cli.arguments import (
+    EXIT_OK,
+    bound_reason,
+    check_at_least,
+    check_repeats,
+    check_steps,
+    check_workers,
+    shipped_scenario,
+)
 from usv_drake.errors import InputError, Problem
 from usv_drake.model import ESCAPES, LAWS
 from usv_drake.model.benchmark_fields import FAMILIES
@@ -170,7 +178,7 @@ def speed_command(args: argparse.Namespace) -> int:
     if args.scenario is None:
         return _speed_table(args)
     repeats = 7 if args.repeats is None else args.repeats
-    check_at_least("--repeats", repeats)
+    check_repeats("--repeats", repeats)
     scenario = load_scenario(args.scenario)
     print(speed_report(scenario, steps=args.steps, repeats=repeats))
     return EXIT_OK
@@ -179,7 +187,7 @@ def speed_command(args: argparse.Namespace) -> int:
 def _avoidance_cost(args: argparse.Namespace) -> int:
     repeats = 3 if args.repeats is None else args.repeats
     check_at_least("--steps", args.steps)
-    check_at_least("--repeats", repeats)
+    check_repeats("--repeats", repeats)
     path = args.scenario or shipped_scenario("paper.yaml")
     load_scenario(path)  # a bad scenario is reported as itself, before any variant
     print(avoidance_cost_report(path, steps=args.steps, repeats=repeats))
@@ -188,8 +196,7 @@ def _avoidance_cost(args: argparse.Namespace) -> int:
 
 def _versus_numpy(args: argparse.Namespace) -> int:
     check_at_least("--steps", args.steps)
-    if args.pairs < 5:
-        raise InputError("--pairs", [Problem(str(args.pairs), "must be at least 5")])
+    check_repeats("--pairs", args.pairs, least=5)
     scenario = load_scenario(args.scenario or shipped_scenario("paper_reference.yaml"))
     print(versus_numpy_report(scenario, steps=args.steps, pairs=args.pairs))
     return EXIT_OK
@@ -231,8 +238,9 @@ def _speed_table(args: argparse.Namespace) -> int:
     repeats = 5 if args.repeats is None else args.repeats
     if args.steps < 1 or repeats < 1:
         raise InputError("--steps", [Problem("", "--steps and --repeats must be ≥ 1")])
-    if args.batch < 0:
-        raise InputError("--batch", [Problem(str(args.batch), "must be ≥ 0")])
+    check_repeats("--repeats", repeats)
+    # A batch row of 6-vessel fleets is one fleet of 6 × members vessels.
+    check_at_least("--batch", args.batch, 0, MAX_VESSELS // 6, bound_reason("MAX_VESSELS"))
     if args.max_vessel_steps < 0:
         raise InputError("--max-vessel-steps", [Problem(str(args.max_vessel_steps), "must be ≥ 0")])
     if otter:
@@ -279,7 +287,7 @@ def avoidance_command(args: argparse.Namespace) -> int:
     raise_it = "a bound on work; raise MAX_RUNS in usv_drake/studies/sweep.py if you mean it"
     check_at_least("--runs", args.runs, 1, MAX_RUNS, raise_it)
     check_at_least("--seed", args.seed, 0)
-    check_at_least("--workers", args.workers)
+    check_workers(args.workers)
     if args.failures < 0:
         raise InputError("--failures", [Problem(str(args.failures), "must be 0 or more")])
     families = _names("--family", ",".join(args.family), list(FAMILIES)) if args.family else None

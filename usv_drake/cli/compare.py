@@ -136,6 +136,9 @@ def registered_names(option: str, names: list[str] | None, registry: Registry) -
     unknown = [name for name in names or [] if name not in registry]
     if unknown:
         raise InputError(option, [Problem("", registry.unknown(unknown[0]))])
+    twice = [name for i, name in enumerate(names or []) if name in (names or [])[:i]]
+    if twice:
+        raise InputError(option, [Problem(twice[0], "is given twice")])
 
 
 def _plain(scenario: Scenario, args: argparse.Namespace) -> str:

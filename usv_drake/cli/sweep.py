@@ -11,6 +11,7 @@ from usv_drake.cli.arguments import (
     EXIT_OK,
     check_at_least,
     check_path,
+    check_workers,
     path_option,
 )
 from usv_drake.errors import InputError, Problem
@@ -58,7 +59,7 @@ def add_command(commands) -> None:
 def sweep_command(args: argparse.Namespace) -> int:
     """Runs what the CSV does not hold yet and prints what was done."""
     check_path("--out", args.out)
-    check_at_least("--workers", args.workers)
+    check_workers(args.workers)
     check_at_least("--runs-per-worker", args.runs_per_worker)
     _check_address(args.executor, args.address)
     sweep = load_sweep(args.sweep)

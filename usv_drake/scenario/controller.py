@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 from pydrake.systems.framework import System
 
-from usv_drake.errors import Problem
+from usv_drake.errors import Problem, require_type
 from usv_drake.plugins import PluginError, resolve_import_path
 from usv_drake.registry import Registry
 from usv_drake.scenario.schema import Scenario
@@ -113,6 +113,7 @@ def resolve_controllers(spec: str) -> ControllerPair:
     Raises:
         ControllerError: When it names no pair.
     """
+    require_type("resolve_controllers", "spec", spec, str, "a pair's name or module:attribute")
     if ":" not in spec:
         if spec not in CONTROLLERS:
             raise ControllerError(

@@ -95,6 +95,13 @@ def scenario_from_yaml(
     Raises:
         InputError: For every problem found.
     """
+    require_type("scenario_from_yaml", "text", text, str, "YAML text (str)")
+    require_type("scenario_from_yaml", "source", source, str, "text naming where it came from")
+    if isinstance(overrides, str) or not isinstance(overrides, list | tuple):
+        raise TypeError(
+            "scenario_from_yaml(): overrides must be a list of 'key.path=value' strings, "
+            f"got {type(overrides).__name__} {overrides!r:.60}"
+        )
     load_installed_plugins()  # the laws, models, … installed packages add, before any check
     document = parse_yaml(text, source)
     if document is None:
