@@ -46,6 +46,11 @@ BOUNDED = {
         ("validate", "base.yaml", "--set", "steps=9000000"),
         ("steps", "MAX_LOGGED_VESSEL_STEPS"),
     ),
+    "sweep_workers": (("sweep", "sweep.yaml", "--workers", "100000"), ("--workers", "MAX_WORKERS")),
+    "bench_workers": (("bench", "avoidance", "--workers", "5000"), ("--workers", "MAX_WORKERS")),
+    "speed_repeats": (("bench", "speed", "base.yaml", "--repeats", "1000000000"), ("--repeats",)),
+    "speed_pairs": (("bench", "speed", "--versus-numpy", "--pairs", "100000"), ("--pairs",)),
+    "speed_batch": (("bench", "speed", "--batch", "100000000"), ("--batch", "MAX_VESSELS")),
 }  # fmt: skip
 
 

@@ -110,3 +110,27 @@ def test_add_fleet_refuses_a_second_fleet_of_the_same_names(scenario):
         add_fleet(builder, scenario)
     with pytest.raises(TypeError, match=r"add_fleet\(\): builder must be"):
         add_fleet(None, scenario)
+
+
+def test_the_api_names_every_argument_of_the_wrong_type(scenario):
+    from usv_drake import register_metric, resolve_controllers, scenario_from_yaml
+
+    for call, name in [
+        (lambda: simulate(scenario, progress="yes", steps=1), "progress"),
+        (lambda: simulate(scenario, until_fleet_arrives="no", steps=1), "until_fleet_arrives"),
+        (lambda: scenario_from_yaml(3), "text"),
+        (lambda: scenario_from_yaml("{}", overrides="steps=1"), "overrides"),
+        (lambda: resolve_controllers(3), "spec"),
+        (lambda: register_metric("x"), "metric"),
+    ]:
+        with pytest.raises(TypeError, match=name):
+            call()
+    with pytest.raises(InputError, match="realtime_rate"):
+        simulate(scenario, realtime_rate=float("nan"), steps=1)
+
+
+def test_compare_refuses_a_law_given_twice(sandbox):
+    before = sandbox.snapshot()
+    outcome = sandbox.cli("compare", "base.yaml", "--law", "traditional", "--law", "traditional")
+    assert_refused(outcome, "--law", "traditional", "twice")
+    sandbox.assert_untouched(before)
