@@ -18,6 +18,7 @@ and one import name is one module for the life of the process.
 """
 
 import importlib
+import importlib.machinery
 import importlib.metadata
 import importlib.util
 import os
@@ -306,12 +307,30 @@ def _protected(name: str, dependencies: bool = True) -> str:
         return "is a module of Python's standard library, never a plug-in"
     if top == "usv_drake":
         return "is part of usv_drake itself, never a plug-in"
-    if dependencies and top in _dependency_modules():
+    if dependencies and _is_dependency(top):
         return "is a module of one of usv_drake's dependencies, never a plug-in"
     return ""
 
 
 _dependencies: frozenset[str] | None = None
+
+#: Dependencies known without reading any metadata.
+_KNOWN_DEPENDENCIES = frozenset({"pydrake", "numpy", "yaml", "matplotlib", "scipy"})
+
+
+def _is_dependency(top: str) -> bool:
+    """Whether an importable top-level name is one of usv_drake's dependencies.
+
+    A name nothing installed provides (a plug-in file's own) cannot be one, and finding
+    that out imports nothing; only an importable name is looked up in the metadata.
+    """
+    if top in _KNOWN_DEPENDENCIES:
+        return True
+    try:
+        found = importlib.machinery.PathFinder.find_spec(top)
+    except (ImportError, ValueError):
+        found = None
+    return found is not None and top in _dependency_modules()
 
 
 def _dependency_modules() -> frozenset[str]:
@@ -336,7 +355,7 @@ def _dependency_modules() -> frozenset[str]:
                 match = re.match(r"[A-Za-z0-9][A-Za-z0-9._-]*", requirement)
                 if match:
                     wanted.append(match.group(0))
-        modules = {"pydrake", "numpy", "yaml", "matplotlib", "scipy"}
+        modules = set(_KNOWN_DEPENDENCIES)
         for name in seen - {_normal(_DISTRIBUTION)}:
             modules |= _top_level_modules(installed[name])
         _dependencies = frozenset(modules)

@@ -21,7 +21,7 @@ from usv_drake.scenario.controller import check_controller
 from usv_drake.scenario.field_checks import field_problems
 from usv_drake.scenario.placement import formation_problems, start_and_goal_problems
 from usv_drake.scenario.safety import check_safety, check_safety_names
-from usv_drake.scenario.schema import Scenario, logged_size_problem, vessel_tag
+from usv_drake.scenario.schema import MAX_STEPS, Scenario, logged_size_problem, vessel_tag
 from usv_drake.scenario.snapshot import ValidatedView, current_view, fingerprint, remember
 from usv_drake.scenario.vessel_model import check_vessel_model
 
@@ -176,6 +176,8 @@ def _check_moving_obstacles(scenario: Scenario) -> list[Problem]:
 
 def _check_logged_size(scenario: Scenario) -> list[Problem]:
     """Vessels × steps within what a run may keep in memory."""
+    if not 1 <= scenario.steps <= MAX_STEPS:
+        return []  # the field check said what is wrong with the steps themselves
     problem = logged_size_problem(len(scenario.vessels), scenario.steps)
     return [] if problem is None else [Problem("steps", problem)]
 
