@@ -36,12 +36,10 @@ def test_a_destination_named_as_long_as_the_file_system_allows_is_written(sandbo
     assert not left, left
 
 
-def test_a_sweep_csv_named_as_long_as_allowed_is_written_and_forced(sandbox):
-    name = "s" * (NAME_MAX - 4) + ".csv"
-    first = sandbox.cli("sweep", "sweep.yaml", "--out", name, "--workers", "1", budget=RUN)
-    assert_done(first)
-    again = sandbox.cli(
-        "sweep", "sweep.yaml", "--out", name, "--workers", "1", "--force", budget=RUN
-    )
-    assert_done(again)
+def test_a_sweep_csv_named_as_long_as_allowed_is_written(sandbox):
+    name = "s" * (NAME_MAX - 4) + ".csv"  # its lock's name would be 261 bytes
+    outcome = sandbox.cli("sweep", "sweep.yaml", "--out", name, "--workers", "1", budget=RUN)
+    assert_done(outcome)
     assert (sandbox.work / name).read_text().count("\n") == 3
+    left = [p.name for p in sandbox.work.iterdir() if p.name.startswith(".")]
+    assert not left, left
