@@ -88,12 +88,13 @@ def installed() -> bool:
     return True
 
 
-pytestmark = pytest.mark.skipif(
-    not installed(), reason="examples/custom_law is not installed: run make .venv/.installed-stamp"
-)
+def test_the_example_law_is_installed_in_the_test_environment():
+    # Not skipped when missing: the four commands below would prove nothing.
+    assert installed(), "examples/custom_law is not installed: run make .venv/.installed-stamp"
 
 
 def test_the_installed_law_runs_through_run_compare_bench_and_sweep(tmp_path):
+    assert installed(), "examples/custom_law is not installed: run make .venv/.installed-stamp"
     (tmp_path / "near.yaml").write_text(SCENARIO)
     (tmp_path / "sweep.yaml").write_text(SWEEP)
     (tmp_path / "doubled.py").write_text(FILE_LAW)
@@ -132,8 +133,9 @@ def test_the_installed_law_runs_through_run_compare_bench_and_sweep(tmp_path):
     assert len({(row["final_leader_x"], row["final_leader_y"]) for row in rows}) == 3
 
 
-def test_the_example_law_is_the_negative_gradient_of_its_potential():
-    from usv_custom_law import EXPONENTIAL  # noqa: PLC0415 (installed by make)
+def test_the_example_law_is_the_negative_gradient_of_its_potential(monkeypatch):
+    monkeypatch.syspath_prepend(str(ROOT / "examples" / "custom_law"))
+    from usv_custom_law import EXPONENTIAL  # noqa: PLC0415 (the package's own source)
 
     params = RepulsionParams(gain=2.0, influence_range=1.5)
     obstacles = np.array([[0.0, 0.0, 0.4], [2.0, 1.0, 0.3], [9.0, 9.0, 0.5]])
@@ -191,5 +193,6 @@ def test_no_module_of_python_or_of_the_dependencies_is_a_plugin(name):
 def test_the_example_package_declares_its_entry_point():
     text = (ROOT / "examples" / "custom_law" / "pyproject.toml").read_text()
     assert '[project.entry-points."usv_drake.laws"]' in text
+    assert installed(), "examples/custom_law is not installed: run make .venv/.installed-stamp"
     (entry,) = importlib.metadata.entry_points(group="usv_drake.laws", name="exponential")
     assert entry.value == "usv_custom_law:EXPONENTIAL"
