@@ -25,9 +25,10 @@ def test_compare_refuses_a_variant_the_plant_cannot_sail_before_the_first(sandbo
 
 def test_compare_plants_refuses_a_plant_before_it_runs_the_others(sandbox):
     before = sandbox.snapshot()
+    # The kinematic run, first, would sail for many seconds before the Otter's refusal.
     outcome = sandbox.cli(
-        "compare-plants", "base.yaml", "--set", "avoidance.law=orca", "--json", "p.json",
-        budget=QUICK,
+        "compare-plants", "base.yaml", "--set", "avoidance.law=orca", "--set", "steps=200000",
+        "--set", "stop_at_goal=false", "--json", "p.json", budget=QUICK,
     )  # fmt: skip
     assert_refused(outcome, "base.yaml", "avoidance.law")
     sandbox.assert_untouched(before)
