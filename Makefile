@@ -12,8 +12,10 @@ SCENARIO ?= scenarios/paper.yaml
 
 # Every package comes from requirements.lock, exact versions with their hashes, so a clone
 # next year installs today's environment; usv_drake itself is installed last, editable and
-# without build isolation (its build tools are in the lock too).
-$(STAMP): pyproject.toml requirements.lock
+# without build isolation (its build tools are in the lock too), and so is the installable
+# example law, which the tests run through every command as a user's plug-in.
+$(STAMP): pyproject.toml requirements.lock examples/custom_law/pyproject.toml \
+		examples/custom_law/usv_custom_law/__init__.py
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	@$(BIN)/python -c 'import sys; assert sys.version_info[:2] == (3, 12), \
 		"usv_drake needs Python 3.12, .venv has " + sys.version.split()[0]'
@@ -21,6 +23,8 @@ $(STAMP): pyproject.toml requirements.lock
 		-r requirements.lock
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps \
 		--no-build-isolation -e .
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps \
+		--no-build-isolation ./examples/custom_law
 	@touch $(STAMP)
 
 run: $(STAMP)

@@ -11,11 +11,11 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, EventStatus
 
 from usv_drake.analysis.result import SimulationResult
-from usv_drake.errors import InputError, Problem
+from usv_drake.errors import InputError, Problem, require_type
 from usv_drake.model import ieee_math
 from usv_drake.model.constraints import constraint_of
 from usv_drake.progress import ProgressBar
-from usv_drake.scenario.schema import SANE_BOUND, Scenario
+from usv_drake.scenario.schema import SANE_BOUND, Scenario, logged_size_problem
 from usv_drake.scenario.snapshot import ValidatedView
 from usv_drake.scenario.validation import require_valid
 from usv_drake.systems import STATE_SIZE
@@ -53,13 +53,15 @@ def _length(vector: np.ndarray) -> float:
     return math.sqrt(x * x + y * y)
 
 
-def _check_arguments(steps: object, stop_at_goal: object) -> None:
+def _check_arguments(steps: object, stop_at_goal: object, vessels: int) -> None:
     """``steps`` and ``stop_at_goal`` are what the scenario's own fields accept."""
     problems = []
     if steps is not None:
         if not isinstance(steps, numbers.Integral) or isinstance(steps, bool):
             problems.append(Problem("steps", f"must be a whole number, got {steps!r}"))
         elif (message := _STEPS.problem(int(steps))) is not None:
+            problems.append(Problem("steps", message))
+        elif (message := logged_size_problem(vessels, int(steps))) is not None:
             problems.append(Problem("steps", message))
     if stop_at_goal is not None and not isinstance(stop_at_goal, bool):
         problems.append(Problem("stop_at_goal", f"must be True or False, got {stop_at_goal!r}"))
@@ -142,8 +144,26 @@ def simulate(
         ValueError: When ``meshcat`` is given with a ``fleet`` not built with it, or the
             diagram to run is missing or does not contain the fleet.
     """
+    require_type("simulate", "scenario", scenario, Scenario, "a Scenario (from load_scenario)")
+    if fleet is not None:
+        require_type("simulate", "fleet", fleet, Fleet, "a Fleet (from build_fleet or add_fleet)")
+    if diagram is not None:
+        require_type("simulate", "diagram", diagram, Diagram, "a Drake Diagram")
+    if meshcat is not None:
+        require_type("simulate", "meshcat", meshcat, Meshcat, "a pydrake Meshcat")
+    require_type(
+        "simulate", "progress", progress, bool | ProgressBar | None, "a bool or a ProgressBar"
+    )
+    require_type("simulate", "until_fleet_arrives", until_fleet_arrives, bool, "True or False")
+    if isinstance(realtime_rate, bool) or not isinstance(realtime_rate, numbers.Real):
+        require_type("simulate", "realtime_rate", realtime_rate, (), "a number ≥ 0")
+    if not realtime_rate >= 0.0 or not math.isfinite(realtime_rate):  # NaN too
+        raise InputError(
+            "simulate",
+            [Problem("realtime_rate", f"must be a finite number ≥ 0, got {realtime_rate!r}")],
+        )
     view = require_valid(scenario)  # also when it was changed in Python after loading
-    _check_arguments(steps, stop_at_goal)
+    _check_arguments(steps, stop_at_goal, len(scenario.vessels))
     steps = scenario.steps if steps is None else int(steps)
     stop_at_goal = scenario.stop_at_goal if stop_at_goal is None else stop_at_goal
     if fleet is not None:

@@ -16,6 +16,8 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 
 from usv_drake.analysis.metrics import METRICS, RunMetrics
+from usv_drake.errors import require_type
+from usv_drake.plugins import add_entry_point_group
 
 #: What a column holds for one run.
 Cell = bool | int | float | str | None
@@ -62,6 +64,9 @@ def register_column(column: Column) -> Column:
     Raises:
         ValueError: When its name is empty or taken.
     """
+    require_type("register_column", "column", column, Column, "a usv_drake.Column")
+    if COLUMNS.get(column.name) is column:
+        return column  # the very same column again (a plug-in's module and entry point)
     if not column.name or column.name in COLUMNS:
         raise ValueError(f"column name {column.name!r} is empty or already registered")
     COLUMNS[column.name] = column
@@ -80,6 +85,10 @@ def column_named(name: str) -> Column | None:
 def available_columns() -> list[str]:
     """Every column name: the registered columns, then the registered metrics without one."""
     return [*COLUMNS, *(name for name in METRICS if name not in COLUMNS)]
+
+
+# Installed packages add columns through this entry-point group (see usv_drake.plugins).
+add_entry_point_group("usv_drake.columns", register_column)
 
 
 def columns(names: Iterable[str]) -> tuple[Column, ...]:

@@ -5,7 +5,15 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from usv_drake.analysis.plots import figure_trajectories
-from usv_drake.cli.arguments import EXIT_OK, check_at_least, check_steps, shipped_scenario
+from usv_drake.cli.arguments import (
+    EXIT_OK,
+    bound_reason,
+    check_at_least,
+    check_repeats,
+    check_steps,
+    check_workers,
+    shipped_scenario,
+)
 from usv_drake.cli.bench_colregs import add_bench_command
 from usv_drake.errors import InputError, Problem
 from usv_drake.model import ESCAPES, LAWS
@@ -18,11 +26,13 @@ from usv_drake.outputs.provenance import RUN_RECORD, command_line, study_record,
 from usv_drake.progress import ProgressBar
 from usv_drake.scenario.loading import load_scenario
 from usv_drake.scenario.schema import MAX_VESSELS
+from usv_drake.scenario.validation import require_valid
 from usv_drake.scenario.variants import scenario_with_field
 from usv_drake.studies import kernel_accuracy, kernel_speed
 from usv_drake.studies.avoidance_bench import (
     FILTERS_BENCHED,
     Combination,
+    bench_scenario,
     combinations,
     failing_runs,
     figure_success_table,
@@ -204,7 +214,7 @@ def speed_command(args: argparse.Namespace) -> int:
     if args.scenario is None:
         return _speed_table(args)
     repeats = 7 if args.repeats is None else args.repeats
-    check_at_least("--repeats", repeats)
+    check_repeats("--repeats", repeats)
     scenario = load_scenario(args.scenario)
     print(speed_report(scenario, steps=args.steps, repeats=repeats))
     return EXIT_OK
@@ -213,7 +223,7 @@ def speed_command(args: argparse.Namespace) -> int:
 def _avoidance_cost(args: argparse.Namespace) -> int:
     repeats = 3 if args.repeats is None else args.repeats
     check_at_least("--steps", args.steps)
-    check_at_least("--repeats", repeats)
+    check_repeats("--repeats", repeats)
     path = args.scenario or shipped_scenario("paper.yaml")
     load_scenario(path)  # a bad scenario is reported as itself, before any variant
     print(avoidance_cost_report(path, steps=args.steps, repeats=repeats))
@@ -222,8 +232,7 @@ def _avoidance_cost(args: argparse.Namespace) -> int:
 
 def _versus_numpy(args: argparse.Namespace) -> int:
     check_at_least("--steps", args.steps)
-    if args.pairs < 5:
-        raise InputError("--pairs", [Problem(str(args.pairs), "must be at least 5")])
+    check_repeats("--pairs", args.pairs, least=5)
     scenario = load_scenario(args.scenario or shipped_scenario("paper_reference.yaml"))
     print(versus_numpy_report(scenario, steps=args.steps, pairs=args.pairs))
     return EXIT_OK
@@ -265,8 +274,9 @@ def _speed_table(args: argparse.Namespace) -> int:
     repeats = 5 if args.repeats is None else args.repeats
     if args.steps < 1 or repeats < 1:
         raise InputError("--steps", [Problem("", "--steps and --repeats must be ≥ 1")])
-    if args.batch < 0:
-        raise InputError("--batch", [Problem(str(args.batch), "must be ≥ 0")])
+    check_repeats("--repeats", repeats)
+    # A batch row of 6-vessel fleets is one fleet of 6 × members vessels.
+    check_at_least("--batch", args.batch, 0, MAX_VESSELS // 6, bound_reason("MAX_VESSELS"))
     if args.max_vessel_steps < 0:
         raise InputError("--max-vessel-steps", [Problem(str(args.max_vessel_steps), "must be ≥ 0")])
     if not 0 <= args.waves <= MAX_WAVE_FREQUENCIES:
@@ -319,7 +329,7 @@ def avoidance_command(args: argparse.Namespace) -> int:
     raise_it = "a bound on work; raise MAX_RUNS in usv_drake/studies/sweep.py if you mean it"
     check_at_least("--runs", args.runs, 1, MAX_RUNS, raise_it)
     check_at_least("--seed", args.seed, 0)
-    check_at_least("--workers", args.workers)
+    check_workers(args.workers)
     if args.failures < 0:
         raise InputError("--failures", [Problem(str(args.failures), "must be 0 or more")])
     families = _names("--family", ",".join(args.family), list(FAMILIES)) if args.family else None
@@ -328,15 +338,20 @@ def avoidance_command(args: argparse.Namespace) -> int:
         _names("--escapes", args.escapes, list(ESCAPES)),
         _names("--filters", args.filters, list(FILTERS_BENCHED)),
     )
-    base_file = args.base or shipped_scenario("paper.yaml")
-    base = load_scenario(base_file)
+    base_path = args.base or shipped_scenario("paper.yaml")
+    base = load_scenario(base_path)
     families = families or list(FAMILIES)
     try:
         for family in families:  # a family the fleet cannot be given says so before any run
             scenario_with_field(base, args.seed, family)
     except ValueError as error:
         raise InputError("--family", [Problem(family, str(error))]) from None
-    with output_folder(args.out, args.force) as staging:
+    for family in families:  # every combination with the base's plant, before any run
+        for combination in chosen:
+            where = f"{base_path} ({combination.label} on the {family} family)"
+            require_valid(bench_scenario(base, family, args.seed, combination), where)
+    writes = ("runs.csv", "summary.md", "success.png")
+    with output_folder(args.out, args.force, writes=writes) as staging:
         bar = ProgressBar(len(families) * args.runs * len(chosen), label="runs")
         try:
             rows = run_benchmark(
@@ -359,7 +374,7 @@ def avoidance_command(args: argparse.Namespace) -> int:
             "batch": args.batch,
         }
         record = study_record(
-            base, command_line(getattr(args, "command_line", None)), str(base_file), options
+            base, command_line(getattr(args, "command_line", None)), str(base_path), options
         )
         write_record(staging / RUN_RECORD, record)
         for row in failing_runs(rows, args.failures):

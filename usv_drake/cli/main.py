@@ -3,6 +3,9 @@
 Exit status: 0 done, 2 bad input (one clear line per problem on stderr, no traceback),
 1 a run that diverged, a file that cannot be written or an internal error (``--debug``
 shows the traceback), 130 interrupted (Ctrl-C), 143 terminated (SIGTERM).
+
+``--plugin MODULE`` (anywhere, repeatable) loads a plug-in before the command, after the
+installed ones (:mod:`usv_drake.plugins`).
 """
 
 import argparse
@@ -10,7 +13,6 @@ import errno
 import os
 import signal
 import sys
-import threading
 import traceback
 
 from usv_drake.cli import (
@@ -27,22 +29,13 @@ from usv_drake.cli import (
 )
 from usv_drake.cli.arguments import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_OK
 from usv_drake.errors import InputError
+from usv_drake.plugins import PluginError, load_plugins
 from usv_drake.simulation import SimulationDivergedError
+from usv_drake.stopping import Terminated, received, report_stop, stoppable
 
 #: Exit statuses of a command stopped by SIGINT and SIGTERM (128 + the signal, as a shell
 #: reports a process that died of it).
 EXIT_INTERRUPTED, EXIT_TERMINATED = 128 + signal.SIGINT, 128 + signal.SIGTERM
-
-
-class Terminated(BaseException):
-    """SIGTERM, raised where the program is, so that staging is removed as for Ctrl-C.
-
-    A ``BaseException`` like ``KeyboardInterrupt``: no ``except Exception`` swallows it.
-    """
-
-
-def _on_sigterm(signum, frame) -> None:
-    raise Terminated
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -54,45 +47,93 @@ def main(argv: list[str] | None = None) -> int:
     exception is an internal error (1), with the traceback under ``--debug``.
     """
     argv = list(sys.argv[1:] if argv is None else argv)
-    # --debug is accepted anywhere on the line (before or after the command), so it works
-    # for every subcommand without each declaring it.
+    command_line = ["usv-drake", *argv]
+    # --debug and --plugin are accepted anywhere on the line (before or after the command),
+    # so they work for every subcommand without each declaring them.
     debug = "--debug" in argv
     argv = [a for a in argv if a != "--debug"]
+    try:
+        argv, plugins = _plugin_options(argv)
+        # Plug-ins first: the parser's choices and every check read the registries they fill.
+        load_plugins(plugins)
+    except PluginError as error:
+        print(f"error: --plugin: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     args = make_parser().parse_args(argv)
     args.debug = debug
-    args.command_line = ["usv-drake", *argv]  # what run.json records
-    on_main_thread = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGTERM, _on_sigterm) if on_main_thread else None
+    args.command_line = command_line  # what run.json records, --plugin options included
+    args.plugins = plugins
+    with stoppable():
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
+    """Runs the command's handler and turns what it raises into a status and one line."""
     try:
         code = args.handler(args)
         sys.stdout.flush()  # a full stdout (/dev/full) fails here, not at exit
-        return code
     except InputError as error:
+        if received() is not None:  # a check that a signal cut short says nothing true
+            return _stopped(received())
         # A problem found while building (a user's port) has no source: it is the scenario's.
         source = error.source or str(getattr(args, "scenario", None) or "")
         for problem in error.problems:
             print(f"error: {problem.describe(source)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        print("interrupted; no half-written files were left", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return _stopped(signal.SIGINT)
     except Terminated:
-        print("terminated; no half-written files were left", file=sys.stderr)
-        return EXIT_TERMINATED
+        return _stopped(signal.SIGTERM)
     except BrokenPipeError:  # e.g. `usv-drake validate x.yaml | head -1`
         _drop_stdout()
         return EXIT_OK
     except OSError as error:
+        if received() is not None:
+            return _stopped(received())
         if error.filename is None and error.errno in (errno.ENOSPC, errno.EIO, errno.EDQUOT):
             _drop_stdout()  # standard output itself could not be written
             print(f"error: cannot write standard output: {error.strerror}", file=sys.stderr)
             return EXIT_INTERNAL
         return _report_failure(error, args)
     except Exception as error:  # noqa: BLE001 (the last line of defence)
+        # A library that caught the signal's exception may raise another in its place
+        # (matplotlib drawing, Drake calling back into Python): the signal is what happened.
+        if received() is not None:
+            return _stopped(received())
         return _report_failure(error, args)
-    finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+    if received() is not None:  # a library swallowed the signal's exception
+        return _stopped(received())
+    return code
+
+
+def _stopped(signum: int) -> int:
+    """Reports a command stopped by a signal; returns 130 (SIGINT) or 143 (SIGTERM)."""
+    report_stop(signum)
+    return EXIT_INTERRUPTED if signum == signal.SIGINT else EXIT_TERMINATED
+
+
+def _plugin_options(argv: list[str]) -> tuple[list[str], list[str]]:
+    """The command line without its ``--plugin MODULE`` options, and their modules in order.
+
+    Raises:
+        PluginError: For a ``--plugin`` without a module.
+    """
+    rest, plugins = [], []
+    words = iter(argv)
+    for word in words:
+        if word == "--":  # what follows is positional, as argparse reads it
+            rest += [word, *words]
+            break
+        if word == "--plugin":
+            module = next(words, None)
+            if module is None or module.startswith("-"):
+                raise PluginError("needs a MODULE: a module name or a .py file")
+            plugins.append(module)
+        elif word.startswith("--plugin="):
+            plugins.append(word.removeprefix("--plugin="))
+        else:
+            rest.append(word)
+    return rest, plugins
 
 
 def _drop_stdout() -> None:
@@ -112,6 +153,13 @@ def make_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--debug", action="store_true", help="show tracebacks of internal errors (anywhere)"
+    )
+    parser.add_argument(
+        "--plugin",
+        action="append",
+        metavar="MODULE",
+        help="load a plug-in module (a module name or a .py file) that registers laws, "
+        "controllers, vessel models, ... before the command runs (repeatable, anywhere)",
     )
     commands = parser.add_subparsers(dest="command", required=True)
     run.add_command(commands)

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from pydrake.geometry import Meshcat, MeshcatParams
 
+from usv_drake.analysis.plots import FIGURES
 from usv_drake.analysis.result import SimulationResult
 from usv_drake.cli.arguments import (
     EXIT_INTERNAL,
@@ -22,7 +23,7 @@ from usv_drake.cli.live_view import LiveView
 from usv_drake.cli.plot import add_figure_arguments, figure_options
 from usv_drake.errors import InputError, Problem
 from usv_drake.outputs.destination import output_folder, plain_name
-from usv_drake.outputs.figures import write_figures
+from usv_drake.outputs.figures import ALL_FORMATS, write_figures
 from usv_drake.outputs.files import write_atomically
 from usv_drake.outputs.graphs import write_diagram
 from usv_drake.outputs.provenance import RUN_RECORD, write_run_record
@@ -30,7 +31,7 @@ from usv_drake.outputs.reload import read_run_record
 from usv_drake.outputs.results import write_metrics, write_trajectory
 from usv_drake.outputs.targets import write_targets
 from usv_drake.scenario.resolved import scenario_from_document
-from usv_drake.scenario.schema import Scenario
+from usv_drake.scenario.schema import Scenario, logged_size_problem
 from usv_drake.simulation import simulate
 from usv_drake.systems.visualizer import FleetVisualizer, VisualizerOptions
 from usv_drake.wiring.fleet import build_fleet
@@ -112,6 +113,10 @@ def run_command(args: argparse.Namespace) -> int:
         out = args.out or Path("out") / plain_name(
             scenario.name or args.scenario.stem, str(args.scenario)
         )
+    if args.steps is not None:
+        logged = logged_size_problem(len(scenario.vessels), args.steps)
+        if logged is not None:
+            raise InputError("--steps", [Problem("", logged)])
     if _replay_too_large(scenario, args):
         print(
             f"note: no replay.html: {len(scenario.vessels)} vessels are more than the "
@@ -123,7 +128,7 @@ def run_command(args: argparse.Namespace) -> int:
     meshcat = _open_meshcat(args)  # checks --realtime before anything is written
     # Results are staged and moved into `out` only when all are written: an interrupted or
     # failed run leaves `out` as it was.
-    with output_folder(out, args.force) as staging:
+    with output_folder(out, args.force, writes=_run_outputs()) as staging:
         options = VisualizerOptions(top_down=not args.view_3d)
         fleet = build_fleet(scenario, meshcat=meshcat, visualizer_options=options)
         live = LiveView(meshcat.web_url(), fleet.visualizer) if args.meshcat else None
@@ -152,7 +157,9 @@ def run_command(args: argparse.Namespace) -> int:
             written.append(staging / "diagram.svg")
         else:
             print(f"note: no diagram.svg: {why_not_svg}", file=sys.stderr)
-        written += _write_views(result, fleet.visualizer, staging, figure_options(args))
+        # --no-replay means no replay.html, also beside a live --meshcat view.
+        visualizer = None if args.no_replay else fleet.visualizer
+        written += _write_views(result, visualizer, staging, figure_options(args))
         names = [path.relative_to(staging) for path in written]
     print(run_summary(result))
     for name in names:
@@ -178,9 +185,7 @@ def _earlier_run(args: argparse.Namespace) -> tuple[Scenario, dict]:
         )
     record = read_run_record(args.rerun)
     source = str(args.rerun / RUN_RECORD)
-    scenario = scenario_from_document(
-        record["scenario"], f"{source}: scenario", record.get("scenario_folder")
-    )
+    scenario = scenario_from_document(record["scenario"], f"{source}: scenario")
     steps = (record.get("run") or {}).get("steps")
     if steps is not None:
         if not isinstance(steps, int) or isinstance(steps, bool):
@@ -221,6 +226,22 @@ def _report_rerun(earlier: Path, out: Path) -> int:
         file=sys.stderr,
     )
     return EXIT_INTERNAL
+
+
+def _run_outputs() -> tuple[str, ...]:
+    """Every name a run may write into its folder (those known before it runs)."""
+    figures = [f"{name}.{extension}" for name in FIGURES for extension in ALL_FORMATS]
+    return (
+        "trajectory.csv",
+        "metrics.json",
+        RUN_RECORD,
+        "diagram.dot",
+        "diagram.svg",
+        "replay.html",
+        "targets.csv",
+        "targets.json",
+        *figures,
+    )
 
 
 def run_summary(result: SimulationResult) -> str:

@@ -28,7 +28,8 @@ from contextlib import contextmanager, suppress
 from pathlib import Path
 
 from usv_drake.errors import InputError, Problem
-from usv_drake.outputs.files import MANIFEST, fresh_name
+from usv_drake.outputs.files import MANIFEST, fresh_name, hidden_prefix
+from usv_drake.stopping import signals_held
 
 #: Staging folders: ``.<name>.partial-<hex>`` beside the destination, or this prefix inside
 #: a mount point.
@@ -85,14 +86,19 @@ class _Lock:
     """An exclusive ``flock`` on ``.<name>.lock`` beside ``target``, held by this process."""
 
     def __init__(self, target: Path, option: str, shown: str):
-        self.path = target.parent / f".{target.name}.lock"
+        self.path = target.parent / hidden_prefix(target.name, "lock", room=0)
         while True:
             try:
-                fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o666)
+                # Never through a link planted at the lock's name: it could point anywhere.
+                flags = os.O_RDWR | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW
+                fd = os.open(self.path, flags, 0o666)
             except OSError as error:
-                raise InputError(
-                    option, [Problem(shown, f"cannot be written ({error.strerror})")]
-                ) from None
+                why = (
+                    f"its lock {self.path} is a link, not a lock this program made"
+                    if error.errno == errno.ELOOP
+                    else f"cannot be written ({error.strerror})"
+                )
+                raise InputError(option, [Problem(shown, why)]) from None
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
@@ -248,8 +254,30 @@ def _publish_into(staging: Path, folder: Path, old: list[str], manifest: bool) -
                 (folder / name).unlink()
 
 
+def _unlisted_conflicts(folder: Path, old: list[str], writes, option: str, shown: str) -> None:
+    """Refuses, before any work, a file the command will write that it did not write before.
+
+    Publishing would refuse it after the work (a user put it there since the last run).
+    """
+    for name in sorted(set(writes)):
+        entry = folder / name
+        if name not in old and (entry.exists() or entry.is_symlink()):
+            raise InputError(
+                option,
+                [
+                    Problem(
+                        shown,
+                        f"holds {name}, which this command writes but an earlier run did not "
+                        "(a file of yours?); move it, or choose another --out",
+                    )
+                ],
+            )
+
+
 @contextmanager
-def output_folder(folder: Path, force: bool = False, option: str = "--out") -> Iterator[Path]:
+def output_folder(
+    folder: Path, force: bool = False, option: str = "--out", writes: tuple[str, ...] = ()
+) -> Iterator[Path]:
     """Claims an output folder; yields a staging folder published when the block succeeds.
 
     Before the block runs: the folder is resolved (see the module docstring), locked, and
@@ -262,6 +290,8 @@ def output_folder(folder: Path, force: bool = False, option: str = "--out") -> I
         folder: The output folder.
         option: The option that named it (for messages).
         force: Replace the results of an earlier run in ``folder``.
+        writes: Names the command will write (those it knows before the work): one that is
+            there and is not an earlier run's is refused before the work, not after it.
 
     Yields:
         The staging folder to write into.
@@ -279,10 +309,12 @@ def output_folder(folder: Path, force: bool = False, option: str = "--out") -> I
         raise
     staging = None
     try:
-        _remove_stale_staging(real.parent, f".{real.name}.partial-")
+        _remove_stale_staging(real.parent, hidden_prefix(real.name, "partial-"))
         if real.is_dir():
             _remove_stale_staging(real, INSIDE_STAGING)
         old = _check_folder(real, option, shown, force)
+        if real.is_dir():
+            _unlisted_conflicts(real, old, writes, option, shown)
         mounted = real.is_dir() and os.path.ismount(real)
         try:
             if mounted:  # a rename from beside it cannot cross into another file system
@@ -299,10 +331,11 @@ def output_folder(folder: Path, force: bool = False, option: str = "--out") -> I
             yield staging
             names = sorted(p.name for p in staging.iterdir() if p.name != MANIFEST)
             (staging / MANIFEST).write_text("".join(f"{n}\n" for n in names), encoding="utf-8")
-            if not real.exists():
-                os.rename(staging, real)  # one rename: the folder appears complete or not at all
-            else:
-                _publish_into(staging, real, old, manifest=True)
+            with signals_held():  # never half old, half new: a signal waits for the end
+                if not real.exists():
+                    os.rename(staging, real)  # one rename: the folder appears whole or not at all
+                else:
+                    _publish_into(staging, real, old, manifest=True)
         except WriteError:
             raise
         except OSError as error:
@@ -354,7 +387,7 @@ def output_files(paths: list[Path], option: str, force: bool = False) -> Iterato
         raise
     staging = None
     try:
-        _remove_stale_staging(folder, f".{first.name}.partial-")
+        _remove_stale_staging(folder, hidden_prefix(first.name, "partial-"))
         if not force:
             for path in map(Path, paths):
                 if path.exists():
@@ -370,9 +403,10 @@ def output_files(paths: list[Path], option: str, force: bool = False) -> Iterato
         try:
             yield staging
             wanted = {Path(p).name for p in paths}
-            for entry in sorted(staging.iterdir()):
-                if entry.name in wanted:
-                    os.replace(entry, folder / entry.name)
+            with signals_held():  # every file or none: a signal waits for the end
+                for entry in sorted(staging.iterdir()):
+                    if entry.name in wanted:
+                        os.replace(entry, folder / entry.name)
         except WriteError:
             raise
         except OSError as error:
@@ -444,3 +478,29 @@ def _rowless(path: Path) -> bool:
         return path.read_bytes().count(b"\n") <= 1
     except OSError:
         return False
+
+
+@contextmanager
+def staged_replacement(path: Path) -> Iterator[Path]:
+    """A new file to write in place of ``path``, which stays as it was until the block ends.
+
+    The caller holds ``path``'s lock (:func:`appended_file`). The new file is written in a
+    staging folder beside it and replaces ``path`` only when the block succeeds; stopped
+    or failed, the staging goes and ``path`` keeps every byte.
+
+    Args:
+        path: The file to replace.
+
+    Yields:
+        Where to write the new file.
+    """
+    path = Path(path)
+    prefix = hidden_prefix(path.name, "partial-")
+    _remove_stale_staging(path.parent, prefix)
+    staging, _ = fresh_name(lambda n: os.mkdir(n, 0o777), path, "partial-")
+    try:
+        yield staging / path.name
+        with signals_held():
+            os.replace(staging / path.name, path)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)

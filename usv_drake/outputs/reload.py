@@ -110,9 +110,7 @@ def load_result(folder: str | Path) -> SimulationResult:
     folder = Path(folder)
     record = read_run_record(folder)
     source = str(folder / RUN_RECORD)
-    scenario = scenario_from_document(
-        record["scenario"], f"{source}: scenario", record.get("scenario_folder")
-    )
+    scenario = scenario_from_document(record["scenario"], f"{source}: scenario")
     t, names, states = read_trajectory(folder / TRAJECTORY)
     if names != scenario.names:
         raise InputError(

@@ -1,17 +1,17 @@
 """From YAML text or a file to a validated scenario: parse, override, check, load, expand."""
 
+import os
 import re
 from pathlib import Path
 
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
-from usv_drake.errors import InputError, Problem
+from usv_drake.errors import InputError, Problem, require_type
 from usv_drake.scenario import expansion
-from usv_drake.scenario.controller import scenario_folder
 from usv_drake.scenario.document import check_document, describe_value
 from usv_drake.scenario.schema import Scenario
-from usv_drake.scenario.validation import validate
+from usv_drake.scenario.validation import load_installed_plugins, validate
 
 #: Largest scenario file read. YAML is parsed into Python objects at about a megabyte a
 #: second, so this bounds the time a file costs before it is checked; a fleet or an
@@ -33,10 +33,15 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ())
     Raises:
         InputError: Naming the file, the key path and the problem, for every problem found.
     """
+    require_type("load_scenario", "path", path, (str, os.PathLike), "a file path (str or Path)")
+    if isinstance(overrides, str) or not isinstance(overrides, list | tuple):
+        raise TypeError(
+            "load_scenario(): overrides must be a list of 'key.path=value' strings, "
+            f"got {type(overrides).__name__} {overrides!r:.60}"
+        )
     source = str(path)
     text = read_text(path)
-    with scenario_folder(Path(path).parent):  # a `controller: module:attr` may live there
-        return scenario_from_yaml(text, source=source, overrides=overrides)
+    return scenario_from_yaml(text, source=source, overrides=overrides)
 
 
 def read_text(path: str | Path) -> str:
@@ -90,6 +95,14 @@ def scenario_from_yaml(
     Raises:
         InputError: For every problem found.
     """
+    require_type("scenario_from_yaml", "text", text, str, "YAML text (str)")
+    require_type("scenario_from_yaml", "source", source, str, "text naming where it came from")
+    if isinstance(overrides, str) or not isinstance(overrides, list | tuple):
+        raise TypeError(
+            "scenario_from_yaml(): overrides must be a list of 'key.path=value' strings, "
+            f"got {type(overrides).__name__} {overrides!r:.60}"
+        )
+    load_installed_plugins()  # the laws, models, … installed packages add, before any check
     document = parse_yaml(text, source)
     if document is None:
         document = {}
@@ -228,6 +241,24 @@ def parse_yaml(text: str, source: str) -> object:
 #: ``key.path`` of ``--set``: names joined by dots, each maybe followed by list indices.
 _KEY_NAME = r"[A-Za-z_][A-Za-z0-9_]*(\[[0-9]+\])*"
 _KEY_PATH = re.compile(rf"{_KEY_NAME}(\.{_KEY_NAME})*")
+
+
+def canonical_key(key: str) -> str | None:
+    """One spelling of a key path: no spaces around it, list indices without leading zeros.
+
+    ``vessels[00].pose`` and ``vessels[0].pose``, or ``gains.goal`` and ``gains.goal ``,
+    set the same value, so two of them in one sweep are one axis given twice.
+
+    Args:
+        key: A ``key.path`` as ``--set`` takes it.
+
+    Returns:
+        Its canonical spelling, or ``None`` when it is not a key path.
+    """
+    key = key.strip()
+    if not _KEY_PATH.fullmatch(key):
+        return None
+    return re.sub(r"\[([0-9]+)\]", lambda m: f"[{int(m.group(1))}]", key)
 
 
 def _apply_override(document: dict, override: str) -> None:

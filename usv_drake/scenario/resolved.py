@@ -8,13 +8,11 @@ to the original, field by field, without expanding the generators again.
 """
 
 import dataclasses
-from pathlib import Path
 
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
 from usv_drake.errors import InputError, Problem
-from usv_drake.scenario.controller import scenario_folder
 from usv_drake.scenario.document import check_document
 from usv_drake.scenario.schema import Scenario
 from usv_drake.scenario.validation import validate
@@ -45,7 +43,7 @@ def _plain(value: object) -> object:
     return value
 
 
-def scenario_from_document(document: object, source: str, folder: str | None = None) -> Scenario:
+def scenario_from_document(document: object, source: str) -> Scenario:
     """A validated scenario from :func:`scenario_document`'s mapping, exactly as it was.
 
     The generators are not expanded again (the document holds what they made); the rest is
@@ -53,9 +51,9 @@ def scenario_from_document(document: object, source: str, folder: str | None = N
 
     Args:
         document: The mapping.
-        source: Where it came from, for messages (``run.json: scenario``).
-        folder: The original scenario file's folder, where a ``controller: module:attr``
-            is looked up (``None``: the working directory only).
+        source: Where it came from, for messages (``run.json: scenario``). A
+            ``controller: module:attr`` in it resolves only in a loaded plug-in, as in a
+            scenario file.
 
     Returns:
         The scenario.
@@ -77,8 +75,7 @@ def scenario_from_document(document: object, source: str, folder: str | None = N
         raise InputError(source, [Problem("", first)]) from None
     if adjacency is not None:
         scenario.adjacency = [[float(a) for a in row] for row in adjacency]
-    with scenario_folder(Path(folder) if folder is not None else Path.cwd()):
-        problems = validate(scenario)
+    problems = validate(scenario)
     if problems:
         raise InputError(source, problems)
     return scenario

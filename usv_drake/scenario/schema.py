@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from usv_drake.model import LAWS, RepulsionParams, ieee_math
+from usv_drake.model import ESCAPES, LAWS, RepulsionParams, ieee_math
 from usv_drake.model.constraints import SANE_BOUND as SANE_BOUND  # the monitor's bound too
 from usv_drake.model.constraints import (
     Constraint,
@@ -34,8 +34,6 @@ from usv_drake.model.otter_dynamics import OtterParams
 from usv_drake.model.topology import Topology, make_topology
 from usv_drake.scenario.snapshot import VIEW_ATTRIBUTE, current_view
 
-AVOIDANCE_LAWS = tuple(LAWS)
-ESCAPE_STRATEGIES = ("none", "random_kick", "tangent", "boundary")
 FORMATION_SHAPES = ("line", "wedge", "circle", "grid", "explicit")
 TOPOLOGY_KINDS = ("star", "chain", "tree", "knn", "explicit")
 
@@ -61,6 +59,10 @@ MAX_OBSTACLES = 5000
 #: Most control steps in a run (10⁷ steps of 0.1 s are 11½ days of simulated time).
 MAX_STEPS = 10_000_000
 
+#: Most vessel-steps a run logs (vessels × (steps + 1)): every one is kept in memory, its
+#: state in the log and in the result, about 100 bytes in all, so this is about a GiB.
+MAX_LOGGED_VESSEL_STEPS = 10_000_000
+
 #: Most RK4 substeps of the Otter inside one control period.
 MAX_SUBSTEPS = 1000
 
@@ -71,6 +73,18 @@ def _raise(name: str) -> str:
 
 #: Most course offsets, and most speed factors, the COLREGs leader weighs every step.
 MAX_COLREGS_CANDIDATES = 64
+
+
+def logged_size_problem(vessels: int, steps: int) -> str | None:
+    """Why ``vessels`` vessels over ``steps`` steps log too much (``None``: they do not)."""
+    logged = vessels * (steps + 1)
+    if logged <= MAX_LOGGED_VESSEL_STEPS:
+        return None
+    return (
+        f"{vessels} vessels × {steps + 1} logged steps are {logged} vessel-steps, more than "
+        f"the {MAX_LOGGED_VESSEL_STEPS} a run keeps in memory (about a GiB; "
+        f"{_raise('MAX_LOGGED_VESSEL_STEPS')})"
+    )
 
 
 #: Largest seed of the escape's MT19937 generator (``numpy.random.RandomState`` takes 32 bits).
@@ -275,7 +289,7 @@ class Escape:
             trap (m).
     """
 
-    strategy: str = one_of("random_kick", ESCAPE_STRATEGIES)
+    strategy: str = one_of("random_kick", ESCAPES)
     stall_speed: float = not_negative(0.1)
     min_goal_distance: float = not_negative(1.0)
 
@@ -478,8 +492,8 @@ class Scenario:
         fleet_mode: ``per_vessel``, ``vectorized`` or ``auto`` (per-vessel for small fleets).
         controller: The leader and follower controllers: a registered pair (``paper``, the
             paper's laws) or an import path ``module:attribute`` of a
-            ``usv_drake.ControllerPair``, looked up in the scenario file's folder and the
-            working directory.
+            ``usv_drake.ControllerPair`` in a plug-in module loaded outside the file
+            (``--plugin``, an installed entry point); a scenario never imports code.
     """
 
     name: str = ""

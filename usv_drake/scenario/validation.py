@@ -16,11 +16,12 @@ import re
 
 from usv_drake.errors import InputError, Problem
 from usv_drake.model.topology import Topology, check_topology
+from usv_drake.plugins import PluginError, load_installed
 from usv_drake.scenario.controller import check_controller
 from usv_drake.scenario.field_checks import field_problems
 from usv_drake.scenario.placement import formation_problems, start_and_goal_problems
 from usv_drake.scenario.safety import check_safety, check_safety_names
-from usv_drake.scenario.schema import Scenario, vessel_tag
+from usv_drake.scenario.schema import MAX_STEPS, Scenario, logged_size_problem, vessel_tag
 from usv_drake.scenario.snapshot import ValidatedView, current_view, fingerprint, remember
 from usv_drake.scenario.vessel_model import check_vessel_model
 from usv_drake.scenario.waves import check_waves
@@ -36,6 +37,18 @@ def validate(scenario: Scenario) -> list[Problem]:
         The problems found (empty when the scenario can run).
     """
     return _validated(scenario)[0]
+
+
+def load_installed_plugins() -> None:
+    """Loads the installed plug-ins (once per process), so that scenarios can name them.
+
+    Raises:
+        InputError: When an installed plug-in fails to load.
+    """
+    try:
+        load_installed()
+    except PluginError as error:
+        raise InputError("plug-ins", [Problem("", str(error))]) from None
 
 
 def require_valid(scenario: Scenario, source: str | None = None) -> ValidatedView | None:
@@ -65,6 +78,7 @@ def require_valid(scenario: Scenario, source: str | None = None) -> ValidatedVie
 
 def _validated(scenario: Scenario) -> tuple[list[Problem], ValidatedView | None]:
     """The problems, and the view kept beside the scenario when there are none."""
+    load_installed_plugins()  # a scenario made in Python may name an installed plug-in's entry
     key = fingerprint(scenario)
     view = current_view(scenario, key)
     if view is not None:
@@ -187,6 +201,14 @@ def _check_colregs(scenario: Scenario) -> list[Problem]:
     return problems
 
 
+def _check_logged_size(scenario: Scenario) -> list[Problem]:
+    """Vessels × steps within what a run may keep in memory."""
+    if not 1 <= scenario.steps <= MAX_STEPS:
+        return []  # the field check said what is wrong with the steps themselves
+    problem = logged_size_problem(len(scenario.vessels), scenario.steps)
+    return [] if problem is None else [Problem("steps", problem)]
+
+
 # The checkers of the structure stage after the field checks, in order (the vessel model
 # and the controller pair check what they read themselves).
 STRUCTURE_CHECKS = (
@@ -194,6 +216,7 @@ STRUCTURE_CHECKS = (
     field_problems,
     _check_scenario_name,
     _check_names,
+    _check_logged_size,
     _check_moving_obstacles,
     _check_colregs,
     check_vessel_model,

@@ -14,12 +14,18 @@ from matplotlib.figure import Figure
 
 from usv_drake.analysis.columns import columns, metrics_table
 from usv_drake.analysis.measures import formation_error_lengths
-from usv_drake.analysis.plots import draw_obstacles, followers_legend_entry, legend_label
+from usv_drake.analysis.plots import (
+    draw_obstacles,
+    followers_legend_entry,
+    legend_label,
+    literal,
+)
 from usv_drake.analysis.result import SimulationResult
 from usv_drake.errors import InputError
 from usv_drake.outputs.figures import remove_titles, save_figure
 from usv_drake.palette import vessel_colors
 from usv_drake.scenario.loading import load_scenario
+from usv_drake.scenario.schema import Scenario
 from usv_drake.simulation import simulate
 
 
@@ -49,6 +55,38 @@ class PlantRun:
         return errors[:, followers]
 
 
+def check_plants(
+    path: str | Path, plants: list[str], overrides: list[str] | tuple[str, ...] = ()
+) -> list[tuple[Scenario, str]]:
+    """The scenario once per vessel model, every one loaded and validated before any runs.
+
+    A plant that refuses only the scenario's current and wind (the kinematic vessel) gets
+    the scenario in calm water, and its sea says so.
+
+    Returns:
+        ``(scenario, sea)`` per plant, in the order given.
+
+    Raises:
+        InputError: For the first plant the scenario is invalid for (for anything but the
+            environment), naming it.
+    """
+    checked = []
+    for plant in plants:
+        settings = [*overrides, f"plant={plant}"]
+        try:
+            scenario = load_scenario(path, overrides=settings)
+            sea = sea_state(scenario)
+        except InputError as error:
+            if not error.problems or any(p.key != "environment" for p in error.problems):
+                raise
+            # Only the environment is refused: this plant sails the rest in calm water.
+            scenario = load_scenario(path, overrides=[*settings, "environment={}"])
+            described = sea_state(load_scenario(path, overrides=overrides))
+            sea = f"calm ({described} not modelled by {plant})"
+        checked.append((scenario, sea))
+    return checked
+
+
 def compare_plants(
     path: str | Path, plants: list[str], overrides: list[str] | tuple[str, ...] = ()
 ) -> list[PlantRun]:
@@ -70,18 +108,7 @@ def compare_plants(
             but the environment), or a plant is unknown.
     """
     runs = []
-    for plant in plants:
-        settings = [*overrides, f"plant={plant}"]
-        try:
-            scenario = load_scenario(path, overrides=settings)
-            sea = sea_state(scenario)
-        except InputError as error:
-            if not error.problems or any(p.key != "environment" for p in error.problems):
-                raise
-            # Only the environment is refused: this plant sails the rest in calm water.
-            scenario = load_scenario(path, overrides=[*settings, "environment={}"])
-            described = sea_state(load_scenario(path, overrides=overrides))
-            sea = f"calm ({described} not modelled by {plant})"
+    for plant, (scenario, sea) in zip(plants, check_plants(path, plants, overrides), strict=True):
         start = time.perf_counter()
         result = simulate(scenario)
         runs.append(PlantRun(plant, result, time.perf_counter() - start, sea))
@@ -189,7 +216,10 @@ def comparison_figure(runs: list[PlantRun]) -> Figure:
         followers_legend_entry(paths, result)
         draw_obstacles(paths, result)
         paths.set_aspect("equal", adjustable="datalim")
-        paths.set_title(f"{result.scenario.name}: {run.plant} plant\n{run.sea}", fontsize=9)
+        paths.set_title(
+            f"{literal(result.scenario.name)}: {literal(run.plant)} plant\n{literal(run.sea)}",
+            fontsize=9,
+        )
         paths.set_xlabel("x (m)")
         paths.set_ylabel("y (m)")
         paths.grid(alpha=0.3)

@@ -34,6 +34,7 @@ failing run fails alone with its own error and the others keep their rows.
 import csv
 import io
 import itertools
+import logging
 import math
 import multiprocessing
 import os
@@ -51,14 +52,17 @@ from usv_drake.analysis.columns import available_columns, column_named, columns
 from usv_drake.analysis.metrics import RunMetrics
 from usv_drake.errors import InputError, Problem
 from usv_drake.outputs.files import write_atomically
+from usv_drake.plugins import PluginError, load_plugins, loaded_plugins
 from usv_drake.progress import ProgressBar
 from usv_drake.scenario.loading import (
+    canonical_key,
     parse_yaml,
     read_text,
     scenario_from_yaml,
     schema_problems,
 )
 from usv_drake.simulation import simulate, simulate_batch
+from usv_drake.stopping import ignore_interrupts, quiet_start
 from usv_drake.studies.batching import batch_size, in_batches
 from usv_drake.wiring.batched import batch_key
 
@@ -183,6 +187,13 @@ def load_sweep(path: str | Path, metric_columns: list[str] | None = None) -> Swe
         fixed = []
     grid = _grid_points(document.get("grid"), problems)
     samples = _random_samples(document.get("random"), problems)
+    for key in sorted(set(grid[0]) & set(samples[0])):
+        problems.append(
+            Problem(
+                f"random.parameters.{key}",
+                "is varied by grid too; a key is varied by grid or by random, not both",
+            )
+        )
     if not problems and len(grid) * len(samples) > MAX_RUNS:
         problems.append(
             Problem(
@@ -296,11 +307,15 @@ def _grid_points(grid, problems: list[Problem]) -> list[dict[str, str]]:
         problems.append(Problem("grid", "must map key paths to lists of values"))
         return [{}]
     axes = []
+    seen: dict[str, str] = {}
     for key, values in grid.items():
         if not isinstance(values, list) or not values:
             problems.append(Problem(f"grid.{key}", "must be a non-empty list of values"))
             return [{}]
-        axes.append([(str(key), _value_text(v)) for v in values])
+        name = _axis_key(f"grid.{key}", key, seen, problems)
+        if name is None:
+            return [{}]
+        axes.append([(name, _value_text(v)) for v in values])
     points = math.prod(len(axis) for axis in axes)
     if points > MAX_RUNS:  # counted before the points are listed
         problems.append(
@@ -331,8 +346,12 @@ def _random_samples(spec, problems: list[Problem]) -> list[dict[str, str]]:
         problems.append(Problem("random.parameters", "must map key paths to distributions"))
         return [{}]
     draws = []
+    seen: dict[str, str] = {}
     for key, distribution in parameters.items():
         where = f"random.parameters.{key}"
+        name = _axis_key(where, key, seen, problems)
+        if name is None:
+            continue
         if not isinstance(distribution, dict) or len(distribution) != 1:
             problems.append(Problem(where, f"must be one of {{{', '.join(DISTRIBUTIONS)}: …}}"))
             continue
@@ -344,7 +363,7 @@ def _random_samples(spec, problems: list[Problem]) -> list[dict[str, str]]:
         elif kind in ("uniform", "integers") and not _is_range(argument, kind == "integers"):
             problems.append(Problem(f"{where}.{kind}", "must be [low, high] with low < high"))
         else:
-            draws.append((str(key), kind, argument))
+            draws.append((name, kind, argument))
     if len(problems) > before:
         return [{}]
     rng = np.random.default_rng(seed)
@@ -361,6 +380,30 @@ def _random_samples(spec, problems: list[Problem]) -> list[dict[str, str]]:
             sample[key] = _value_text(value)
         result.append(sample)
     return result
+
+
+def _axis_key(where: str, key, seen: dict[str, str], problems: list[Problem]) -> str | None:
+    """A varied key's canonical spelling; ``None`` (with a problem) if bad or given twice.
+
+    Args:
+        where: The key's place in the sweep file, for messages.
+        key: The key as written.
+        seen: Canonical keys met so far in this section, to the spelling they had.
+        problems: Where a problem goes.
+    """
+    name = canonical_key(key) if isinstance(key, str) else None
+    if name is None:
+        problems.append(
+            Problem(where, "is not a key path (names joined by '.', list entries as [0])")
+        )
+        return None
+    if name in seen:
+        problems.append(
+            Problem(where, f"is {seen[name]!r} again (both are {name}); vary a key once")
+        )
+        return None
+    seen[name] = str(key)
+    return name
 
 
 def _is_range(argument, integers: bool) -> bool:
@@ -416,6 +459,15 @@ def _row(spec: RunSpec, metrics: RunMetrics) -> dict[str, str]:
     row = {"run": str(spec.run), "status": "ok", "error": "", **spec.values}
     row.update({column.name: column.csv(metrics) for column in columns(spec.columns)})
     return row
+
+
+def run_batch_with_plugins(specs: list[RunSpec], plugins: tuple[str, ...]) -> list[dict[str, str]]:
+    """:func:`run_batch` in a worker that first loads the plug-ins the sweep was given."""
+    try:
+        load_plugins(plugins)
+    except PluginError as error:
+        return [_failed_row(spec, f"PluginError: {error}") for spec in specs]
+    return run_batch(specs)
 
 
 def _failed_row(spec: RunSpec, error: str) -> dict[str, str]:
@@ -516,8 +568,11 @@ def finished_rows(csv_path: Path, sweep: Sweep) -> dict[int, dict[str, str]]:
             )
         finished[run] = row
     if len(complete) != len(data):
-        with open(csv_path, "r+b") as stream:
-            stream.truncate(len(complete))
+        descriptor = os.open(csv_path, os.O_WRONLY | os.O_CLOEXEC | os.O_NOFOLLOW)
+        try:
+            os.ftruncate(descriptor, len(complete))
+        finally:
+            os.close(descriptor)
     return finished
 
 
@@ -549,7 +604,10 @@ class CsvAppender:
     def __init__(self, csv_path: Path, columns: tuple[str, ...]):
         new = not csv_path.exists() or csv_path.stat().st_size == 0
         csv_path.parent.mkdir(parents=True, exist_ok=True)
-        self._stream = open(csv_path, "a", encoding="utf-8", newline="")  # noqa: SIM115
+        # Never through a link put at the CSV's name after the destination was checked.
+        flags = os.O_WRONLY | os.O_APPEND | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW
+        descriptor = os.open(csv_path, flags, 0o666)
+        self._stream = open(descriptor, "a", encoding="utf-8", newline="")  # noqa: SIM115
         self._writer = csv.DictWriter(self._stream, fieldnames=columns, lineterminator="\n")
         if new:
             self._writer.writeheader()
@@ -607,13 +665,15 @@ def process_pool_rows(
         Each batch's rows, in the order batches finish.
     """
     context = multiprocessing.get_context("spawn")
+    plugins = loaded_plugins()  # a fresh interpreter loads what this one was given
     busy: dict = {}  # connection -> [process, batch being run, batches done]
     idle: list = []  # (connection, process) of workers started before there was work
 
     def new_worker() -> tuple:
         parent, child = context.Pipe()
-        process = context.Process(target=_worker_loop, args=(child,), daemon=True)
-        process.start()
+        process = context.Process(target=_worker_loop, args=(child, plugins), daemon=True)
+        with quiet_start():  # Ctrl-C is the parent's: no traceback from a worker
+            process.start()
         child.close()
         return parent, process
 
@@ -662,8 +722,13 @@ def process_pool_rows(
             process.join()
 
 
-def _worker_loop(connection) -> None:
-    """A worker process: runs the batches arriving on its pipe until told to stop (``None``)."""
+def _worker_loop(connection, plugins: tuple[str, ...] = ()) -> None:
+    """A worker process: runs the batches arriving on its pipe until told to stop (``None``).
+
+    It loads the plug-ins its parent loaded first, so that the runs name the same entries.
+    """
+    ignore_interrupts()
+    load_plugins(plugins)
     while True:
         batch = connection.recv()
         if batch is None:
@@ -693,22 +758,44 @@ def dask_rows(
         ) from None
     cluster = None
     if address is None:
-        cluster = LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-        )
+        with quiet_start():  # Ctrl-C is the sweep's: the cluster's processes do not see it
+            cluster = _local_cluster(LocalCluster, workers)
         address = cluster.scheduler_address
     try:
-        with Client(address) as client:
-            futures = [client.submit(run_batch, batch, pure=False) for batch in batches]
+        with Client(address, timeout=CONNECT_SECONDS) as client:
+            plugins = loaded_plugins()
+            futures = [
+                client.submit(run_batch_with_plugins, batch, plugins, pure=False)
+                for batch in batches
+            ]
             for future in as_completed(futures):
                 yield future.result()
     finally:
         if cluster is not None:
-            cluster.close()
+            cluster.close(timeout=CLOSE_SECONDS)
+
+
+#: Seconds to reach a Dask scheduler before the sweep gives up.
+CONNECT_SECONDS = 10
+
+#: Seconds the local cluster is given to close (a stopped sweep ends within seconds).
+CLOSE_SECONDS = 2
+
+
+def _local_cluster(LocalCluster, workers: int):  # noqa: N803 (the class, imported late)
+    """A local Dask cluster of ``workers`` single-threaded processes.
+
+    Its logs are silenced: a failed run is a row of the CSV, and a stopped sweep ends in
+    one line, not in the screens of tracebacks its workers log as the scheduler goes.
+    """
+    return LocalCluster(
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+        silence_logs=logging.CRITICAL,
+    )
 
 
 # --- The whole sweep. ---
