@@ -1,22 +1,29 @@
 """A user's mistakes in their own systems are reported as theirs, never as internal errors."""
 
 import re
-import shutil
 
 import pytest
 
-from usv_drake import InputError, SimulationDivergedError, build_fleet, load_scenario, simulate
+from usv_drake import (
+    InputError,
+    SimulationDivergedError,
+    build_fleet,
+    load_plugin,
+    load_scenario,
+    simulate,
+)
 from usv_drake.cli import main
 
 from .conftest import ROOT, SCENARIOS
 
-PAIRS = ROOT / "tests" / "data" / "user_controllers"
+#: The user's code, loaded as a plug-in (``--plugin FILE`` on the command line).
+PAIRS = str(ROOT / "tests" / "data" / "user_controllers" / "mistaken_pairs.py")
 
 
 @pytest.fixture
 def written(tmp_path):
-    """Writes the reference scenario, sailed by a pair of mistaken_pairs.py, beside a copy of it."""
-    shutil.copy(PAIRS / "mistaken_pairs.py", tmp_path)
+    """Writes the reference scenario, sailed by a pair of mistaken_pairs.py (loaded)."""
+    load_plugin(PAIRS)  # for the tests that call the Python API; the CLI takes --plugin
     text = re.sub(r"(?m)^steps: .*$", "steps: 40", (SCENARIOS / "paper_reference.yaml").read_text())
 
     def write(pair: str, extra: str = "") -> str:
@@ -31,7 +38,7 @@ def test_validate_reports_a_misnamed_command_port_naming_pair_port_found_and_exp
     written, capsys
 ):
     path = written("MISNAMED")
-    assert main(["validate", path]) == 2
+    assert main(["validate", path, "--plugin", PAIRS]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1, err
     assert err[0].startswith(
@@ -46,7 +53,7 @@ def test_run_reports_the_misnamed_port_as_bad_input_not_an_internal_error(
 ):
     path = written("MISNAMED")
     out = tmp_path / "never"
-    assert main(["run", path, "--out", str(out), "--no-replay"]) == 2
+    assert main(["run", path, "--out", str(out), "--no-replay", "--plugin", PAIRS]) == 2
     err = capsys.readouterr().err
     assert "internal error" not in err and "found 'velocity_cmd'" in err
     assert not out.exists()
@@ -54,7 +61,7 @@ def test_run_reports_the_misnamed_port_as_bad_input_not_an_internal_error(
 
 def test_validate_reports_a_port_of_the_wrong_size(written, capsys):
     path = written("WRONG_SIZE")
-    assert main(["validate", path]) == 2
+    assert main(["validate", path, "--plugin", PAIRS]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err[0] == (
         f"error: {path}: controller: controller pair 'mistaken_pairs:WRONG_SIZE', follower_1: "
@@ -73,7 +80,8 @@ def test_a_nan_command_with_the_replay_on_gives_the_divergence_message(
     written, tmp_path, capsys, replay
 ):
     path = written("NAN_FOLLOWER")
-    args = ["run", path, "--out", str(tmp_path / "out")] + ([] if replay else ["--no-replay"])
+    args = ["run", path, "--out", str(tmp_path / "out"), "--plugin", PAIRS]
+    args += [] if replay else ["--no-replay"]
     assert main(args) == 1
     err = capsys.readouterr().err
     assert "MakeZRotation" not in err and "internal error" not in err
