@@ -219,7 +219,10 @@ def simulate(
     if fleet.escape_state_log is not None:
         active = fleet.escape_state_log.FindLog(root).data()[0::3] > 0.5
     filter_events = _filter_events(fleet, root, names, len(t))
-    return _result(scenario, t, states, draws, active, simulating, filter_events, leader)
+    result = _result(scenario, t, states, draws, active, simulating, filter_events, leader)
+    if fleet.guidance_log is not None:
+        result.guidance = fleet.guidance_log.FindLog(root).data().copy()
+    return result
 
 
 def simulate_batch(

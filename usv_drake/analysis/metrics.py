@@ -53,6 +53,7 @@ class RunRecord(Protocol):
     escapes: dict[str, int] | None
     scenario: Scenario
     filter_events: dict[str, list[tuple[int, str]]] | None
+    guidance: np.ndarray | None
 
     @property
     def positions(self) -> np.ndarray:
@@ -102,6 +103,9 @@ class RunMetrics(Mapping):
             (``safety.filter: cbf``: an infeasible QP, after which the vessel brakes), each
             stage's events as ``[step, vessel]`` pairs, by stage name (else ``None``, and
             no key in ``metrics.json``).
+        guidance: With guidance (``guidance.planner``), the planner's name, the plans it
+            made and the leader's cross-track error from its path, largest and RMS over
+            the run (else ``None``, and no key in ``metrics.json``).
         extra: The registered metrics' values, by name, in registration order.
     """
 
@@ -126,6 +130,7 @@ class RunMetrics(Mapping):
     collisions: int
     escapes: dict[str, int] | None = None
     filter_events: dict[str, list[list]] | None = None
+    guidance: dict[str, Json] | None = None
     extra: dict[str, Json] = field(default_factory=dict)
 
     @property
@@ -185,7 +190,7 @@ class RunMetrics(Mapping):
 _BUILT_IN = tuple(f.name for f in fields(RunMetrics) if f.name != "extra")
 
 #: The built-in keys that ``metrics.json`` leaves out when their value is ``None``.
-_OPTIONAL = ("escapes", "filter_events")
+_OPTIONAL = ("escapes", "filter_events", "guidance")
 
 
 def _worst(per_follower: dict[str, float]) -> float:
@@ -276,8 +281,23 @@ def summarize(result: RunRecord) -> RunMetrics:
         filter_events=None
         if result.filter_events is None
         else {stage: [[k, v] for k, v in events] for stage, events in result.filter_events.items()},
+        guidance=_guidance(result),
         extra={name: _plain(metric.compute(result)) for name, metric in METRICS.items()},
     )
+
+
+def _guidance(result: RunRecord) -> dict[str, Json] | None:
+    """The guidance's figures: plans, and the leader's cross-track error from its path."""
+    log = getattr(result, "guidance", None)
+    if log is None:
+        return None
+    cross = np.abs(np.asarray(log[2], dtype=float))
+    return {
+        "planner": result.scenario.guidance.planner,
+        "plans": int(log[0, -1]),
+        "max_cross_track": float(cross.max()),
+        "rms_cross_track": float(np.sqrt(np.mean(cross * cross))),
+    }
 
 
 def _plain(value) -> Json:

@@ -33,6 +33,9 @@ class SimulationResult:
             from the state after ``k - 1`` steps, was the stage's fallback (the brake).
             ``None`` when the fleet has no such stage.
         scenario: The scenario that was run.
+        guidance: With guidance, the leader's guidance output at every logged time, shape
+            ``(3, T)``: plans made, the active segment, the cross-track error (m).
+            ``None`` without guidance.
         wall_time: Seconds spent ``simulating`` (``Initialize`` + ``AdvanceTo``), for
             benchmarks; not part of the results.
     """
@@ -48,6 +51,7 @@ class SimulationResult:
     escapes: dict[str, int] | None
     scenario: Scenario
     filter_events: dict[str, list[tuple[int, str]]] | None = None
+    guidance: np.ndarray | None = None
     wall_time: dict[str, float] = field(default_factory=dict)
 
     @cached_property

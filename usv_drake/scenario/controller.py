@@ -24,7 +24,9 @@ Outputs:
   record: a rise marks a random kick); without it the fleet records none;
 - ``escape_state`` (the strategy's state size, 3 for ``tangent``), optional, when the
   scenario's escape keeps state (and, for followers, is one followers use): logged for
-  the escape counts; without it the vessel counts as never escaping.
+  the escape counts; without it the vessel counts as never escaping;
+- ``guidance`` (3), leader, optional: with ``guidance.planner``, the plans made, the
+  active segment and the cross-track error; logged for the guidance metrics.
 """
 
 import contextlib
@@ -44,6 +46,7 @@ from usv_drake.scenario.schema import Scenario
 #: Port names of the conventions above.
 STATE, OBSTACLES, LEADER_STATE = "state", "obstacles", "leader_state"
 COMMAND, DRAWS, ESCAPE_STATE = "velocity_command", "draws_taken", "escape_state"
+GUIDANCE = "guidance"
 
 
 @dataclass(frozen=True)

@@ -26,6 +26,7 @@ from usv_drake.model.constraints import (
     vector,
 )
 from usv_drake.model.environment import EnvironmentParams
+from usv_drake.model.guidance import PLANNERS
 from usv_drake.model.moving_obstacles import ObstacleTracks, make_tracks
 from usv_drake.model.otter_autopilot import AutopilotParams
 from usv_drake.model.otter_dynamics import OtterParams
@@ -66,6 +67,14 @@ MAX_SUBSTEPS = 1000
 def _raise(name: str) -> str:
     return f"a bound on work; raise {name} in usv_drake/scenario/schema.py if you mean it"
 
+
+#: Most waypoints a planned path may have (the leader holds them as discrete state, and
+#: each step follows them).
+MAX_WAYPOINTS = 4096
+
+#: Most obstacles the chart planner plans around: its graph has 32 corners per obstacle
+#: and tests every supporting pair of corners against every obstacle.
+MAX_PLANNED_OBSTACLES = 1000
 
 #: Largest seed of the escape's MT19937 generator (``numpy.random.RandomState`` takes 32 bits).
 MAX_SEED = 2**32 - 1
@@ -255,6 +264,40 @@ class Escape:
 
 
 @dataclass
+class Guidance:
+    """Guidance that plans the leader's way (see ``usv_drake.model.guidance``).
+
+    Attributes:
+        planner: ``none`` (the leader steers at its goal, as without this key),
+            ``chart`` (the shortest path around every obstacle, for the formation's
+            footprint, replanned when a moving obstacle's track blocks it), or a
+            registered planner's name (``usv_drake.model.guidance.PLANNERS``).
+        look_ahead: ``Δ`` of the line-of-sight law (m): the leader aims this far ahead
+            of its projection on the path, or at the next waypoint when that is nearer.
+        switch_radius: A waypoint is reached within this distance (m), or once passed.
+        margin: Clearance kept beyond a hull's radius (m), by the path's centre line.
+        footprint: ``formation`` (the path keeps the formation's radius, its largest
+            offset, plus a hull and the margin, wherever that is not much longer) or
+            ``hull`` (a hull and the margin only).
+        narrow_cost: What a metre of path that keeps only a hull's clearance costs beyond
+            a metre that keeps the formation's (``footprint: formation``).
+        horizon: A moving obstacle's track over this many seconds ahead blocks the path (s).
+        replan_period: Shortest time between two plans (s).
+        max_waypoints: Most waypoints a path may have.
+    """
+
+    planner: str = one_of("none", PLANNERS)
+    look_ahead: float = positive(2.0, unit="m")
+    switch_radius: float = positive(0.2, unit="m")
+    margin: float = not_negative(0.1, bounded=True, unit="m")
+    footprint: str = one_of("formation", ("formation", "hull"))
+    narrow_cost: float = not_negative(1.0, bounded=True)
+    horizon: float = positive(10.0, unit="s")
+    replan_period: float = positive(1.0, unit="s")
+    max_waypoints: int = at_least(256, 2, MAX_WAYPOINTS, _raise("MAX_WAYPOINTS"))
+
+
+@dataclass
 class Communication:
     """The links that carry a neighbour's state to a follower.
 
@@ -389,6 +432,7 @@ class Scenario:
         escape: The trap escape strategy.
         communication: Delay and range of the communication links.
         safety: The safety filter between controllers and plants (none by default).
+        guidance: The leader's path planner and line-of-sight guidance (none by default).
         hull_radius: Radius of every vessel's hull (m), for collisions and clearance.
         time_step: Control period ``Δt`` (s).
         steps: Number of control steps to simulate at most.
@@ -422,6 +466,7 @@ class Scenario:
     escape: Escape = field(default_factory=Escape)
     communication: Communication = field(default_factory=Communication)
     safety: Safety = field(default_factory=Safety)
+    guidance: Guidance = field(default_factory=Guidance)
     hull_radius: float = positive(0.25)
     time_step: float = positive(0.1)
     steps: int = at_least(1000, 1, MAX_STEPS, _raise("MAX_STEPS"))

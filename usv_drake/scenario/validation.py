@@ -20,7 +20,7 @@ from usv_drake.scenario.controller import check_controller
 from usv_drake.scenario.field_checks import field_problems
 from usv_drake.scenario.placement import formation_problems, start_and_goal_problems
 from usv_drake.scenario.safety import check_safety, check_safety_names
-from usv_drake.scenario.schema import Scenario, vessel_tag
+from usv_drake.scenario.schema import MAX_PLANNED_OBSTACLES, Scenario, vessel_tag
 from usv_drake.scenario.snapshot import ValidatedView, current_view, fingerprint, remember
 from usv_drake.scenario.vessel_model import check_vessel_model
 
@@ -160,6 +160,31 @@ def _check_moving_obstacles(scenario: Scenario) -> list[Problem]:
     return problems
 
 
+def _check_guidance(scenario: Scenario) -> list[Problem]:
+    """A planner plans for the paper's leader, around a bounded number of obstacles."""
+    if scenario.guidance.planner == "none":
+        return []
+    problems = []
+    if len(scenario.obstacles) > MAX_PLANNED_OBSTACLES:
+        problems.append(
+            Problem(
+                "guidance.planner",
+                f"plans around at most {MAX_PLANNED_OBSTACLES} obstacles, the scenario has "
+                f"{len(scenario.obstacles)} (a bound on work; raise MAX_PLANNED_OBSTACLES in "
+                "usv_drake/scenario/schema.py if you mean it)",
+            )
+        )
+    if scenario.controller != "paper":
+        problems.append(
+            Problem(
+                "guidance.planner",
+                f"is followed by the paper's leader; controller {scenario.controller!r} "
+                "does not follow a path (remove guidance or use controller: paper)",
+            )
+        )
+    return problems
+
+
 # The checkers of the structure stage after the field checks, in order (the vessel model
 # and the controller pair check what they read themselves).
 STRUCTURE_CHECKS = (
@@ -171,4 +196,5 @@ STRUCTURE_CHECKS = (
     check_vessel_model,
     check_controller,
     check_safety_names,
+    _check_guidance,
 )

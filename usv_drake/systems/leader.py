@@ -10,9 +10,58 @@ from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from usv_drake.model import ESCAPES, LAWS, RepulsionParams, goal_attraction, repulsion
 from usv_drake.model.attraction import goal_attraction_xy
+from usv_drake.model.guidance import (
+    Aim,
+    GuidanceParams,
+    PlanningProblem,
+    aim,
+    first_plan,
+    pack,
+    unpack,
+    update_guidance,
+)
+from usv_drake.model.line_of_sight import aimed_attraction
+from usv_drake.model.moving_obstacles import ObstacleTracks, obstacle_rows_at, obstacle_velocities
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.ports import input_view
 from usv_drake.systems.sensor import DETECTION_SIZE, unpack_detections
+
+
+@dataclass(frozen=True)
+class LeaderGuidance:
+    """What the leader's guidance needs besides its parameters.
+
+    Attributes:
+        params: The guidance's parameters (``params.planner`` guides).
+        start: The leader's start, where the first plan begins.
+        obstacles: Every obstacle at ``t = 0``, rows ``(x, y, r)``.
+        tracks: The obstacles' tracks when some move (``None``: all fixed).
+    """
+
+    params: GuidanceParams
+    start: tuple[float, float]
+    obstacles: np.ndarray
+    tracks: ObstacleTracks | None = None
+
+    def problem(self, position: np.ndarray, goal: np.ndarray, time: float) -> PlanningProblem:
+        """The planning problem at ``time`` with the leader at ``position``."""
+        if self.tracks is None:
+            rows, velocities = self.obstacles, np.zeros((len(self.obstacles), 2))
+        else:
+            rows = obstacle_rows_at(self.tracks, time)
+            velocities = obstacle_velocities(self.tracks, time)
+        return PlanningProblem(
+            np.asarray(position, float),
+            np.asarray(goal, float),
+            time,
+            rows,
+            velocities,
+            self.params,
+        )
+
+
+#: The guidance output: plans made, the active segment, the cross-track error (m).
+GUIDANCE_SIZE = 3
 
 
 @dataclass(frozen=True)
@@ -30,6 +79,7 @@ class LeaderParams:
         stall_speed: Per-axis stall threshold of the escape (m/s).
         min_goal_distance: Saturated goal distance above which a stall is a trap (m).
         seed: Seed of the escape's draws.
+        guidance: A planner's path to follow by line of sight (``None``: steer at the goal).
     """
 
     goal: tuple[float, float]
@@ -42,6 +92,7 @@ class LeaderParams:
     stall_speed: float
     min_goal_distance: float
     seed: int
+    guidance: LeaderGuidance | None = None
 
 
 class LeaderDecision(NamedTuple):
@@ -56,6 +107,7 @@ class LeaderDecision(NamedTuple):
         position: The leader's position.
         attraction: Its goal attraction.
         push: Its weighted repulsion ``β F_rep``.
+        aim: With guidance, where it aims (its LOS point, cross-track error, way to go).
     """
 
     command: np.ndarray | tuple[float, float]
@@ -63,6 +115,7 @@ class LeaderDecision(NamedTuple):
     position: np.ndarray | tuple[float, float]
     attraction: np.ndarray | tuple[float, float]
     push: np.ndarray | tuple[float, float]
+    aim: Aim | None = None
 
 
 class LeaderController(LeafSystem):
@@ -82,6 +135,15 @@ class LeaderController(LeafSystem):
         velocity_command (output, 2).
         draws_taken (output, 1): how many random draws the escape has used so far.
         escape_state (output, 3): only with the ``tangent`` or ``boundary`` escape.
+        guidance (output, 3): only with guidance: plans made, the active segment and the
+            cross-track error (m).
+
+    With guidance (``params.guidance``), the leader aims at the line-of-sight point of
+    its path instead of the goal (:func:`usv_drake.model.line_of_sight.aimed_attraction`,
+    the goal distance measured along the path); the repulsion, the escape and the limits
+    are as without it. The path is discrete state (:mod:`usv_drake.model.guidance`):
+    planned when the system is made, its active segment advanced and, when the planner
+    says it is blocked, replanned at each step.
 
     Args:
         params: The law's parameters.
@@ -110,6 +172,14 @@ class LeaderController(LeafSystem):
         if escape.state_size:
             self._escape_index = self.DeclareDiscreteState(BasicVector(np.zeros(escape.state_size)))
             prerequisites.add(self.discrete_state_ticket(self._escape_index))
+        self._guidance = guidance = params.guidance
+        self._guidance_index = None
+        if guidance is not None:
+            start = np.array(guidance.start, dtype=float)
+            initial = first_plan(guidance.problem(start, self._goal, 0.0))
+            size = guidance.params.max_waypoints
+            self._guidance_index = self.DeclareDiscreteState(BasicVector(pack(initial, size)))
+            prerequisites.add(self.discrete_state_ticket(self._guidance_index))
         # The decision (command, whether the escape acted, and the pieces the tangent rule's
         # update needs) is computed once per context and cached: the command output and the
         # discrete update that advances the escape state both read it, so the law runs once
@@ -128,6 +198,15 @@ class LeaderController(LeafSystem):
         )
         self.draws_port = self.DeclareStateOutputPort("draws_taken", draws_index)
         self.escape_state_port = None
+        self.guidance_port = None
+        if guidance is not None:
+            self.guidance_port = self.DeclareVectorOutputPort(
+                "guidance",
+                GUIDANCE_SIZE,
+                self._calc_guidance,
+                prerequisites_of_calc={self._decision.ticket()},
+            )
+            self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update_guidance)
         # What the float path reads, in one tuple: an attribute of a Drake system costs twice
         # a plain object's, and the path runs every step.
         self._float_inputs = (
@@ -157,6 +236,43 @@ class LeaderController(LeafSystem):
         attraction = goal_attraction(position, self._goal, p.goal_gain, p.saturation_length)
         push = p.repulsion_weight * repulsion(p.law, position, obstacles, self._goal, p.repulsion)
         return position, attraction, push, attraction + push
+
+    def _guidance_state(self, context):
+        vector = context.get_discrete_state(self._guidance_index).get_value()
+        return unpack(vector, self._guidance.params.max_waypoints)
+
+    def _aim(self, context, position: np.ndarray) -> Aim:
+        """Where the guided leader aims, from its path in the context."""
+        xy = (float(position[0]), float(position[1]))
+        return aim(xy, self._guidance_state(context), self._guidance.params.look_ahead)
+
+    def _guided_decision(self, context) -> LeaderDecision:
+        """The decision with guidance: the attraction aims at the LOS point."""
+        p = self._params
+        position = self.state_port.Eval(context)[:2]
+        obstacles = unpack_detections(input_view(self.obstacles_port, context))
+        where = self._aim(context, position)
+        xy = (float(position[0]), float(position[1]))
+        pull = aimed_attraction(xy, where.point, where.remaining, p.goal_gain, p.saturation_length)
+        attraction = np.array(pull)
+        push = p.repulsion_weight * repulsion(p.law, position, obstacles, self._goal, p.repulsion)
+        command = attraction + push
+        if self._escape_index is not None:
+            state = context.get_discrete_state(self._escape_index).get_value()
+            if state[0] > 0.5:
+                speed = math.sqrt(pull[0] * pull[0] + pull[1] * pull[1])
+                escaped = self._escape.command(attraction, push, speed, state[1])
+                return LeaderDecision(escaped, True, position, attraction, push, where)
+            return LeaderDecision(command, False, position, attraction, push, where)
+        if self._escape.draws_per_kick:
+            length = min(where.remaining, p.saturation_length)
+            taken = int(context.get_discrete_state(0).GetAtIndex(0))
+            kick = self._escape.kick(
+                command, length, p.min_goal_distance, p.stall_speed, p.seed, taken
+            )
+            if kick is not None:
+                return LeaderDecision(kick, True, position, attraction, push, where)
+        return LeaderDecision(command, False, position, attraction, push, where)
 
     def _plain_decision(self, context) -> LeaderDecision | None:
         """The decision without escape, in Python floats, or None if it may escape.
@@ -213,6 +329,8 @@ class LeaderController(LeafSystem):
     def _decide(self, context) -> LeaderDecision:
         """Computes the decision from the context (see :class:`LeaderDecision`)."""
         p = self._params
+        if self._guidance is not None:
+            return self._guided_decision(context)
         if self._escape_index is None:  # no state machine: the float form, unless stalled
             decision = self._plain_decision(context)
             if decision is not None:
@@ -252,7 +370,10 @@ class LeaderController(LeafSystem):
         decision = self._decision.Eval(context)
         velocity = input_view(self.state_port, context)[3:5]
         state = context.get_discrete_state(self._escape_index).get_value()
-        distance = float(np.linalg.norm(self._goal - decision.position))
+        if decision.aim is not None:  # guided: the target is the path's end, along the path
+            distance = decision.aim.remaining
+        else:
+            distance = float(np.linalg.norm(self._goal - decision.position))
         new_state = self._escape.next_state(
             state,
             velocity,
@@ -263,3 +384,17 @@ class LeaderController(LeafSystem):
             p.stall_speed,
         )
         discrete_state.get_mutable_vector(self._escape_index).SetFromVector(new_state)
+
+    def _calc_guidance(self, context, output) -> None:
+        decision = self._decision.Eval(context)
+        state = self._guidance_state(context)
+        output.SetFromVector([state.plans, state.segment, decision.aim.cross_track])
+
+    def _update_guidance(self, context, discrete_state) -> None:
+        guidance = self._guidance
+        position = self.state_port.Eval(context)[:2]
+        problem = guidance.problem(position, self._goal, context.get_time())
+        new_state = update_guidance(self._guidance_state(context), problem)
+        discrete_state.get_mutable_vector(self._guidance_index).SetFromVector(
+            pack(new_state, guidance.params.max_waypoints)
+        )

@@ -43,15 +43,17 @@ def batch_key(scenario: Scenario) -> str | None:
     """What scenarios must share to run in one batch; ``None`` when it cannot be batched.
 
     Batched: the kinematic plant with the paper's controllers, and no stage between them
-    (no safety filter, no ORCA), among fixed obstacles. Two scenarios with equal keys can
-    be members of one batch: what the key leaves out (the fleet, the field, the goal, the
-    seed, the gains, the avoidance law) may differ.
+    (no safety filter, no ORCA), among fixed obstacles, without guidance. Two scenarios
+    with equal keys can be members of one batch: what the key leaves out (the fleet, the
+    field, the goal, the seed, the gains, the avoidance law) may differ.
     """
     if scenario.plant != "kinematic" or scenario.controller != PAPER.name:
         return None
     if scenario.has_moving_obstacles:  # the batch's sensors and laws see fixed rows only
         return None
     if scenario.safety.filter != "none" or scenario.avoidance.law == "orca":
+        return None
+    if scenario.guidance.planner != "none":  # the batch's leaders steer at their goals
         return None
     shared = dataclasses.replace(
         scenario,

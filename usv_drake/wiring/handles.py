@@ -38,6 +38,8 @@ class Fleet:
         event_logs: Per stage between controllers and plants that reports events (the
             ``cbf`` filter's infeasible QPs), the logger of its per-vessel events, by the
             stage's name.
+        guidance_log: With guidance, logger of the leader's ``guidance`` output (plans
+            made, active segment, cross-track error) at every step (``None`` otherwise).
         diagram: The diagram, when :func:`usv_drake.wiring.fleet.build_fleet` built it
             (``None`` after ``add_fleet`` alone: the caller builds it).
         fingerprint: The content of the scenario when the fleet was built from it
@@ -58,6 +60,7 @@ class Fleet:
     escape_state_log: VectorLogSink | None = None
     visualizer: System | None = None
     event_logs: dict[str, VectorLogSink] = field(default_factory=dict)
+    guidance_log: VectorLogSink | None = None
     diagram: Diagram | None = field(default=None)
     fingerprint: bytes | None = None
 

@@ -15,6 +15,7 @@ from usv_drake.scenario.controller import (
     COMMAND,
     DRAWS,
     ESCAPE_STATE,
+    GUIDANCE,
     LEADER_STATE,
     OBSTACLES,
     STATE,
@@ -143,6 +144,7 @@ def add_per_vessel_fleet(
     draws_log = LogVectorOutput(draws, builder, publish_period=dt)
     draws_log.set_name("escape_log")
     systems["escape_log"] = draws_log
+    guidance_log = add_guidance_log(builder, systems, controller_list[leader], dt)
     visualizer = None
     if meshcat is not None:
         visualizer = add(
@@ -176,7 +178,20 @@ def add_per_vessel_fleet(
         escape_state_log=escape_state_log,
         visualizer=visualizer,
         event_logs=event_logs,
+        guidance_log=guidance_log,
     )
+
+
+def add_guidance_log(
+    builder: DiagramBuilder, systems: dict[str, System], leader: System, dt: float
+):
+    """A ``guidance_log`` of the leader's ``guidance`` output, when it has one (else None)."""
+    if not leader.HasOutputPort(GUIDANCE):
+        return None
+    log = LogVectorOutput(leader.GetOutputPort(GUIDANCE), builder, publish_period=dt)
+    log.set_name("guidance_log")
+    systems["guidance_log"] = log
+    return log
 
 
 def output_or_zeros(

@@ -37,7 +37,7 @@ from usv_drake.systems.vectorized_fleet import FleetCommLink, FleetSensor
 from usv_drake.systems.visualizer import FleetVisualizer, VisualizerOptions
 from usv_drake.wiring.command_stages import add_command_stages
 from usv_drake.wiring.handles import Fleet
-from usv_drake.wiring.per_vessel import output_or_zeros, scene_spec
+from usv_drake.wiring.per_vessel import add_guidance_log, output_or_zeros, scene_spec
 
 
 def add_vectorized_fleet(
@@ -149,6 +149,7 @@ def add_vectorized_fleet(
     draws_log = LogVectorOutput(draws, builder, publish_period=dt)
     draws_log.set_name("escape_log")
     systems["escape_log"] = draws_log
+    guidance_log = add_guidance_log(builder, systems, leader_controller, dt)
     escape_state_log = None
     if followers.HasOutputPort("escape_states"):  # the tangent escape
         escape_size = followers.GetInputPort("leader_escape_state").size()
@@ -180,4 +181,5 @@ def add_vectorized_fleet(
         escape_state_log=escape_state_log,
         visualizer=visualizer,
         event_logs=event_logs,
+        guidance_log=guidance_log,
     )

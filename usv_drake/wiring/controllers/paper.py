@@ -9,11 +9,49 @@ Registered with :func:`usv_drake.register_controllers`, as a user's pair is.
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from usv_drake.model.guidance import PLANNERS, GuidanceParams
 from usv_drake.scenario.controller import ControllerPair, register_controllers
 from usv_drake.scenario.schema import Scenario
 from usv_drake.systems.follower import FollowerController, FollowerParams
-from usv_drake.systems.leader import LeaderController, LeaderParams
+from usv_drake.systems.leader import LeaderController, LeaderGuidance, LeaderParams
 from usv_drake.systems.vectorized_fleet import FleetFollowerController, FleetFollowerParams
+
+
+def guidance_params(scenario: Scenario) -> GuidanceParams:
+    """The guidance's parameters: the clearances from the fleet's hulls and formation.
+
+    The narrow clearance is a hull's radius and the margin; with ``footprint: formation``
+    the wide one adds the formation's radius, its largest offset from the leader.
+    """
+    g = scenario.guidance
+    narrow = scenario.hull_radius + g.margin
+    offsets = scenario.offsets - scenario.offsets[scenario.leader_index]
+    radius = float(np.sqrt(offsets[:, 0] * offsets[:, 0] + offsets[:, 1] * offsets[:, 1]).max())
+    wide = (narrow + radius,) if g.footprint == "formation" and radius > 0.0 else ()
+    return GuidanceParams(
+        planner=g.planner,
+        look_ahead=g.look_ahead,
+        switch_radius=g.switch_radius,
+        clearances=(*wide, narrow),
+        narrow_cost=g.narrow_cost,
+        horizon=g.horizon,
+        replan_period=g.replan_period,
+        max_waypoints=g.max_waypoints,
+        sensing_range=scenario.sensing.detection_range,
+    )
+
+
+def leader_guidance(scenario: Scenario) -> LeaderGuidance | None:
+    """What the leader's guidance needs, or ``None`` without a planner."""
+    if not PLANNERS[scenario.guidance.planner].guides:
+        return None
+    start = scenario.initial_poses[scenario.leader_index, :2]
+    return LeaderGuidance(
+        params=guidance_params(scenario),
+        start=(float(start[0]), float(start[1])),
+        obstacles=scenario.obstacle_array,
+        tracks=scenario.obstacle_tracks if scenario.has_moving_obstacles else None,
+    )
 
 
 def leader_params(scenario: Scenario) -> LeaderParams:
@@ -30,6 +68,7 @@ def leader_params(scenario: Scenario) -> LeaderParams:
         stall_speed=scenario.escape.stall_speed,
         min_goal_distance=scenario.escape.min_goal_distance,
         seed=scenario.seed,
+        guidance=leader_guidance(scenario),
     )
 
 

@@ -1,0 +1,129 @@
+"""Line-of-sight guidance, the guidance state, and guided runs through simulate."""
+
+import copy
+import math
+
+import numpy as np
+import pytest
+
+from usv_drake import load_scenario, simulate
+from usv_drake.model.attraction import goal_attraction_xy
+from usv_drake.model.chart_planner import ChartPath
+from usv_drake.model.guidance import GuidanceState, pack, unpack
+from usv_drake.model.line_of_sight import (
+    aimed_attraction,
+    los_course,
+    los_point,
+    next_segment,
+    remaining_length,
+    track_errors,
+)
+from usv_drake.scenario.schema import ObstacleConfig
+from usv_drake.scenario.validation import validate
+from usv_drake.scenario.variants import scenario_with_field
+
+from .conftest import SCENARIOS
+
+
+def test_track_errors_are_fossens_with_the_cross_track_error_positive_to_port():
+    errors = track_errors((3.0, 1.0), (0.0, 0.0), (10.0, 0.0))
+    assert (errors.along, errors.cross, errors.length) == (3.0, 1.0, 10.0)
+    # Heading north, a point to the east lies to starboard: negative.
+    assert track_errors((1.0, 4.0), (0.0, 0.0), (0.0, 5.0)).cross == -1.0
+
+
+def test_the_los_course_turns_onto_the_path_by_atan_of_e_over_delta():
+    # On a path heading east, 2 m to port with Δ = 2 m: steer 45° to starboard of it.
+    assert los_course((0.0, 2.0), (-5.0, 0.0), (5.0, 0.0), 2.0) == pytest.approx(-math.pi / 4)
+    assert los_course((0.0, 0.0), (-5.0, 0.0), (5.0, 0.0), 2.0) == 0.0
+    # The course points at the LOS point while the segment's end is farther than Δ.
+    point, _ = los_point((0.0, 2.0), (-5.0, 0.0), (5.0, 0.0), 2.0)
+    assert point == (2.0, 0.0)
+
+
+def test_the_los_point_is_held_at_the_waypoint_so_corners_are_not_cut():
+    point, errors = los_point((9.0, 0.5), (0.0, 0.0), (10.0, 0.0), 2.0)
+    assert point == (10.0, 0.0) and errors.cross == 0.5
+
+
+def test_segments_advance_past_reached_waypoints_and_stop_at_the_last():
+    waypoints = [(0.0, 0.0), (10.0, 0.0), (10.0, 0.1), (10.0, 10.0)]
+    assert next_segment((5.0, 1.0), waypoints, 0, 0.2) == 0
+    # Past the first corner's normal, and within 0.2 m of the second: both are reached.
+    assert next_segment((10.05, 0.0), waypoints, 0, 0.2) == 2
+    assert next_segment((10.0, 20.0), waypoints, 2, 0.2) == 2
+
+
+def test_the_aimed_attraction_is_the_goal_attraction_when_the_aim_is_the_goal():
+    position, goal = (1.0, 2.0), (4.0, 6.0)
+    remaining = remaining_length(position, goal, [(1.0, 2.0), goal], 0)
+    assert remaining == 5.0
+    for saturation in (2.0, 10.0):
+        ours = aimed_attraction(position, goal, remaining, 0.2, saturation)
+        theirs = goal_attraction_xy(position, goal, 0.2, saturation)
+        assert ours == pytest.approx(theirs, rel=1e-14, abs=1e-15)
+    # Along a bent path the speed is that of the goal distance along it.
+    waypoints = [(0.0, 0.0), (3.0, 0.0), (3.0, 4.0)]
+    assert remaining_length((0.0, 0.0), (2.0, 0.0), waypoints, 0) == 7.0
+    x, y = aimed_attraction((0.0, 0.0), (2.0, 0.0), 7.0, 0.2, 2.0)
+    assert (x, y) == (0.4, 0.0)
+
+
+def test_the_guidance_state_round_trips_and_refuses_a_path_too_long():
+    state = GuidanceState(
+        3, 1, np.array([[0.0, 0.0], [1.0, 2.0], [3.0, 4.0]]), np.array([True, False]), 2.5
+    )
+    back = unpack(pack(state, 8), 8)
+    assert back.plans == 3 and back.segment == 1 and back.planned_at == 2.5
+    assert np.array_equal(back.waypoints, state.waypoints)
+    assert np.array_equal(back.wide, state.wide)
+    with pytest.raises(ValueError, match="guidance.max_waypoints"):
+        pack(state, 2)
+    assert ChartPath(state.waypoints, state.wide, 0.0).waypoints.shape == (3, 2)
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return load_scenario(SCENARIOS / "paper.yaml")
+
+
+def _guided(scenario, mode="per_vessel", planner="chart"):
+    scenario = copy.deepcopy(scenario)
+    scenario.guidance.planner = planner
+    scenario.fleet_mode = mode
+    return scenario
+
+
+def test_chart_guidance_takes_the_fleet_round_a_cup_that_holds_it_without(paper):
+    """``cup`` 0 holds the traditional law with the tangent rule; with the chart it arrives."""
+    cup = scenario_with_field(paper, 0, "cup")
+    cup.avoidance.law, cup.escape.strategy = "traditional", "tangent"
+    cup.steps = 750
+    plain = simulate(_guided(cup, planner="none"), until_fleet_arrives=True, progress=False)
+    assert not plain.metrics.fleet_arrived
+    assert "guidance" not in plain.metrics.as_dict()
+    for mode in ("per_vessel", "vectorized"):
+        guided = simulate(_guided(cup, mode), until_fleet_arrives=True, progress=False)
+        m = guided.metrics
+        assert m.fleet_arrived and m.collisions == 0
+        assert m["guidance"]["planner"] == "chart" and m["guidance"]["plans"] == 1
+        assert 0.0 < m["guidance"]["rms_cross_track"] < m["guidance"]["max_cross_track"] < 1.5
+
+
+def test_a_crossing_vessel_makes_the_leader_replan(paper):
+    scenario = _guided(paper)
+    scenario.obstacles = [ObstacleConfig(position=[6.0, -6.0], radius=0.5, velocity=[0.0, 0.4])]
+    scenario.steps = 300
+    result = simulate(scenario, progress=False)
+    guidance = result.metrics["guidance"]
+    assert guidance["plans"] >= 2
+    assert result.metrics.collisions == 0
+
+
+def test_guidance_is_refused_for_a_controller_that_does_not_follow_it(paper):
+    scenario = _guided(paper)
+    scenario.controller = "examples.custom_follower:PAIR"
+    messages = [str(p) for p in validate(scenario)]
+    assert any("guidance.planner" in m and "paper's leader" in m for m in messages)
+    scenario = _guided(paper, planner="rrt")
+    assert any("guidance.planner" in str(p) and "chart" in str(p) for p in validate(scenario))
