@@ -70,13 +70,14 @@ def test_the_aimed_attraction_is_the_goal_attraction_when_the_aim_is_the_goal():
 
 
 def test_the_guidance_state_round_trips_and_refuses_a_path_too_long():
-    state = GuidanceState(
-        3, 1, np.array([[0.0, 0.0], [1.0, 2.0], [3.0, 4.0]]), np.array([True, False]), 2.5
-    )
+    waypoints = np.array([[0.0, 0.0], [1.0, 2.0], [3.0, 4.0]])
+    known = np.array([True, False, True, True])
+    state = GuidanceState(3, 1, waypoints, np.array([True, False]), 2.5, known)
     back = unpack(pack(state, 8), 8)
     assert back.plans == 3 and back.segment == 1 and back.planned_at == 2.5
     assert np.array_equal(back.waypoints, state.waypoints)
     assert np.array_equal(back.wide, state.wide)
+    assert np.array_equal(back.known, known)
     with pytest.raises(ValueError, match="guidance.max_waypoints"):
         pack(state, 2)
     assert ChartPath(state.waypoints, state.wide, 0.0).waypoints.shape == (3, 2)
@@ -118,6 +119,23 @@ def test_a_crossing_vessel_makes_the_leader_replan(paper):
     guidance = result.metrics["guidance"]
     assert guidance["plans"] >= 2
     assert result.metrics.collisions == 0
+
+
+def test_the_local_planner_knows_only_what_its_sensor_reached_and_replans_on_it(paper):
+    """A wall across the route, unseen from the start: the leader replans when it sees it."""
+    scenario = _guided(paper, planner="local")
+    scenario.guidance.sensor_range = 3.0
+    ys = np.arange(-4.0, 4.01, 0.8)
+    wall = [ObstacleConfig(position=[3.5 - 0.7 * y, 3.5 + 0.7 * y], radius=0.3) for y in ys]
+    scenario.obstacles = wall
+    scenario.steps = 250
+    result = simulate(scenario, progress=False)
+    plans = result.guidance[0]
+    assert plans[0] == 1 and plans[-1] >= 2
+    # The first plan, made knowing nothing, is the straight line: no cross-track error.
+    assert result.guidance[2, 0] == 0.0
+    chart = simulate(_guided(scenario, planner="chart"), progress=False)
+    assert chart.guidance[0, -1] == 1
 
 
 def test_guidance_is_refused_for_a_controller_that_does_not_follow_it(paper):

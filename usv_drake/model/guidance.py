@@ -19,6 +19,14 @@ The built-in planners:
 - ``chart``: the whole chart is known; the shortest path for the formation's footprint
   (:mod:`usv_drake.model.chart_planner`), replanned when a moving obstacle's track over
   the next ``horizon`` seconds crosses the path ahead.
+- ``local``: only what the sensor has reached is known. The leader plans the shortest
+  path around the obstacles it has sensed so far, taking the unknown as free water (the
+  free-space assumption of sensor-based planners such as D*), and plans again as soon
+  as a newly sensed obstacle blocks the path ahead. Each new plan is forced by an
+  obstacle that was unknown to the last, and a field has finitely many, so after at most
+  that many plans the path is clear of every obstacle that touches it: for a point with
+  a footprint's clearance, the method is complete (it finds a way when one exists) as
+  TangentBug is, and it keeps the shortest known way at every plan.
 """
 
 from dataclasses import dataclass
@@ -74,6 +82,8 @@ class PlanningProblem(NamedTuple):
         obstacles: Every obstacle now, rows ``(x, y, r)``, shape ``(M, 3)``.
         velocities: Their velocities now, shape ``(M, 2)`` (zero: fixed).
         params: The guidance's parameters.
+        known: Which obstacles the leader knows, shape ``(M,)``: all for a chart, those
+            its sensor has reached for a planner that senses.
     """
 
     position: np.ndarray
@@ -82,6 +92,16 @@ class PlanningProblem(NamedTuple):
     obstacles: np.ndarray
     velocities: np.ndarray
     params: GuidanceParams
+    known: np.ndarray
+
+    def only_known(self) -> "PlanningProblem":
+        """The problem with the obstacles the leader knows only."""
+        known = self.known
+        return self._replace(
+            obstacles=self.obstacles[known],
+            velocities=self.velocities[known],
+            known=np.ones(int(known.sum()), dtype=bool),
+        )
 
 
 class Planner(Protocol):
@@ -90,10 +110,13 @@ class Planner(Protocol):
     Attributes:
         name: The name scenarios use (``guidance.planner``).
         guides: False only for ``none``: the leader then steers at its goal.
+        senses: True when the planner knows only what the leader's sensor has reached
+            (``problem.known`` grows as it sails); False for a chart (all known).
     """
 
     name: str
     guides: bool
+    senses: bool
 
     def plan(self, problem: PlanningProblem) -> ChartPath | None:
         """A path from ``problem.position`` to ``problem.goal``, or None when none is found."""
@@ -109,6 +132,7 @@ class NoPlanner:
 
     name = "none"
     guides = False
+    senses = False
 
     def plan(self, problem: PlanningProblem) -> ChartPath | None:
         """No path."""
@@ -153,9 +177,11 @@ class ChartPlanner:
 
     name = "chart"
     guides = True
+    senses = False
 
     def plan(self, problem: PlanningProblem) -> ChartPath | None:
-        """:func:`usv_drake.model.chart_planner.shortest_path` around every obstacle."""
+        """:func:`usv_drake.model.chart_planner.shortest_path` around every known obstacle."""
+        problem = problem.only_known()
         p = problem.params
         discs = swept_discs(problem, 1.5 * p.horizon)
         path = shortest_path(problem.position, problem.goal, discs, p.clearances, p.narrow_cost)
@@ -166,6 +192,7 @@ class ChartPlanner:
 
     def blocked(self, problem: PlanningProblem, waypoints: np.ndarray, segment: int) -> bool:
         """A moving obstacle's track over ``horizon`` crosses the path ahead."""
+        problem = problem.only_known()
         if not _moving(problem).any():
             return False
         ahead = np.vstack([problem.position, waypoints[segment + 1 :]])
@@ -177,10 +204,50 @@ class ChartPlanner:
         return bool(np.any(gaps < reach * reach))
 
 
+class LocalPlanner(ChartPlanner):
+    """``local``: the chart planner on what the sensor has reached (see the module).
+
+    Blocked when a known fixed obstacle comes within a hull's clearance of the path ahead
+    (it was unknown at the last plan), or as the chart planner's for moving ones.
+    """
+
+    name = "local"
+    senses = True
+
+    def blocked(self, problem: PlanningProblem, waypoints: np.ndarray, segment: int) -> bool:
+        """A newly sensed obstacle, or a sensed moving one's track, crosses the path ahead."""
+        known = problem.only_known()
+        fixed = known.obstacles[~_moving(known)]
+        if len(fixed):
+            ahead = np.vstack([known.position, waypoints[segment + 1 :]])
+            gaps = segment_gaps(ahead[:-1], ahead[1:], fixed)
+            reach = fixed[None, :, 2] + known.params.clearances[-1]
+            # An obstacle the leader is already closer to than the clearance (it was sensed
+            # beside it) blocks only a path that would bring it closer still.
+            dx = fixed[:, 0] - known.position[0]
+            dy = fixed[:, 1] - known.position[1]
+            reach[0] = np.minimum(reach[0], np.sqrt(dx * dx + dy * dy))
+            if np.any(gaps < reach * reach * (1.0 - 1e-12)):
+                return True
+        return super().blocked(problem, waypoints, segment)
+
+
+def sensed(problem: PlanningProblem, known: np.ndarray) -> np.ndarray:
+    """``known`` and every obstacle whose surface is within the sensing range now."""
+    rows = problem.obstacles
+    if len(rows) == 0:
+        return known
+    dx = rows[:, 0] - problem.position[0]
+    dy = rows[:, 1] - problem.position[1]
+    within = np.sqrt(dx * dx + dy * dy) - rows[:, 2] <= problem.params.sensing_range
+    return known | within
+
+
 #: Every selectable planner, by the name scenarios use (``guidance.planner``).
 PLANNERS: Registry[Planner] = Registry("planner")
 PLANNERS.register(NoPlanner())
 PLANNERS.register(ChartPlanner())
+PLANNERS.register(LocalPlanner())
 
 
 class GuidanceState(NamedTuple):
@@ -192,6 +259,7 @@ class GuidanceState(NamedTuple):
         waypoints: The path, shape ``(K, 2)``.
         wide: Per segment, whether it keeps the wide clearance, shape ``(K − 1,)``.
         planned_at: The time of the last plan (s).
+        known: Which obstacles the leader knows, shape ``(M,)``.
     """
 
     plans: int
@@ -199,11 +267,12 @@ class GuidanceState(NamedTuple):
     waypoints: np.ndarray
     wide: np.ndarray
     planned_at: float
+    known: np.ndarray
 
 
-def state_size(max_waypoints: int) -> int:
-    """Length of the guidance state vector for paths of at most ``max_waypoints``."""
-    return HEADER + 3 * max_waypoints
+def state_size(max_waypoints: int, obstacles: int) -> int:
+    """Length of the guidance state vector: paths of at most ``max_waypoints``, ``M`` obstacles."""
+    return HEADER + 3 * max_waypoints + obstacles
 
 
 def pack(state: GuidanceState, max_waypoints: int) -> np.ndarray:
@@ -218,11 +287,12 @@ def pack(state: GuidanceState, max_waypoints: int) -> np.ndarray:
             f"a planned path has {count} waypoints, more than guidance.max_waypoints "
             f"({max_waypoints}); raise it"
         )
-    vector = np.zeros(state_size(max_waypoints))
+    vector = np.zeros(state_size(max_waypoints, len(state.known)))
     vector[:HEADER] = [state.plans, state.segment, count, state.planned_at]
     vector[HEADER : HEADER + 2 * count] = np.asarray(state.waypoints, float).ravel()
     wide = HEADER + 2 * max_waypoints
     vector[wide : wide + count - 1] = state.wide
+    vector[HEADER + 3 * max_waypoints :] = state.known
     return vector
 
 
@@ -237,20 +307,29 @@ def unpack(vector: np.ndarray, max_waypoints: int) -> GuidanceState:
         waypoints,
         np.asarray(vector[wide : wide + count - 1]) > 0.5,
         float(vector[3]),
+        np.asarray(vector[HEADER + 3 * max_waypoints :]) > 0.5,
     )
 
 
 def first_plan(problem: PlanningProblem) -> GuidanceState:
-    """The state at the start: the planner's path, or the straight line when it has none."""
-    path = PLANNERS[problem.params.planner].plan(problem)
-    return _from_path(problem, path, 1)
+    """The state at the start: the planner's path, or the straight line when it has none.
+
+    ``problem.known`` is what the leader knows before it sails: all for a chart, nothing
+    for a planner that senses, until its sensor reaches something.
+    """
+    planner = PLANNERS[problem.params.planner]
+    known = np.ones(len(problem.obstacles), dtype=bool)
+    if planner.senses:
+        known = sensed(problem, np.zeros(len(problem.obstacles), dtype=bool))
+    problem = problem._replace(known=known)
+    return _from_path(problem, planner.plan(problem), 1)
 
 
 def _from_path(problem: PlanningProblem, path: ChartPath | None, plans: int) -> GuidanceState:
     if path is None:
         waypoints = np.stack([problem.position, problem.goal])
         path = ChartPath(waypoints, np.zeros(1, bool), 0.0)
-    return GuidanceState(plans, 0, path.waypoints, path.wide, problem.time)
+    return GuidanceState(plans, 0, path.waypoints, path.wide, problem.time, problem.known)
 
 
 def update_guidance(state: GuidanceState, problem: PlanningProblem) -> GuidanceState:
@@ -263,8 +342,10 @@ def update_guidance(state: GuidanceState, problem: PlanningProblem) -> GuidanceS
     position = (float(problem.position[0]), float(problem.position[1]))
     waypoints = [tuple(w) for w in state.waypoints.tolist()]
     segment = line_of_sight.next_segment(position, waypoints, state.segment, p.switch_radius)
-    state = state._replace(segment=segment)
     planner = PLANNERS[p.planner]
+    known = sensed(problem, state.known) if planner.senses else state.known
+    state = state._replace(segment=segment, known=known)
+    problem = problem._replace(known=known)
     if problem.time - state.planned_at < p.replan_period:
         return state
     if not planner.blocked(problem, state.waypoints, segment):

@@ -270,8 +270,10 @@ class Guidance:
     Attributes:
         planner: ``none`` (the leader steers at its goal, as without this key),
             ``chart`` (the shortest path around every obstacle, for the formation's
-            footprint, replanned when a moving obstacle's track blocks it), or a
-            registered planner's name (``usv_drake.model.guidance.PLANNERS``).
+            footprint, replanned when a moving obstacle's track blocks it), ``local``
+            (the same around what the leader's sensor has reached, replanned when a newly
+            sensed obstacle blocks the path), or a registered planner's name
+            (``usv_drake.model.guidance.PLANNERS``).
         look_ahead: ``Δ`` of the line-of-sight law (m): the leader aims this far ahead
             of its projection on the path, or at the next waypoint when that is nearer.
         switch_radius: A waypoint is reached within this distance (m), or once passed.
@@ -284,6 +286,8 @@ class Guidance:
         horizon: A moving obstacle's track over this many seconds ahead blocks the path (s).
         replan_period: Shortest time between two plans (s).
         max_waypoints: Most waypoints a path may have.
+        sensor_range: What the ``local`` planner senses: obstacles whose surface is within
+            this distance of the leader (m); unset: ``sensing.detection_range``.
     """
 
     planner: str = one_of("none", PLANNERS)
@@ -293,8 +297,9 @@ class Guidance:
     footprint: str = one_of("formation", ("formation", "hull"))
     narrow_cost: float = not_negative(1.0, bounded=True)
     horizon: float = positive(10.0, unit="s")
-    replan_period: float = positive(1.0, unit="s")
+    replan_period: float = positive(0.5, unit="s")
     max_waypoints: int = at_least(256, 2, MAX_WAYPOINTS, _raise("MAX_WAYPOINTS"))
+    sensor_range: float | None = positive(None, unit="m")
 
 
 @dataclass

@@ -43,8 +43,13 @@ class LeaderGuidance:
     obstacles: np.ndarray
     tracks: ObstacleTracks | None = None
 
-    def problem(self, position: np.ndarray, goal: np.ndarray, time: float) -> PlanningProblem:
-        """The planning problem at ``time`` with the leader at ``position``."""
+    def problem(
+        self, position: np.ndarray, goal: np.ndarray, time: float, known: np.ndarray | None = None
+    ) -> PlanningProblem:
+        """The planning problem at ``time`` with the leader at ``position``.
+
+        ``known``: which obstacles the leader knows (default: all).
+        """
         if self.tracks is None:
             rows, velocities = self.obstacles, np.zeros((len(self.obstacles), 2))
         else:
@@ -57,6 +62,7 @@ class LeaderGuidance:
             rows,
             velocities,
             self.params,
+            np.ones(len(rows), dtype=bool) if known is None else known,
         )
 
 
@@ -393,8 +399,9 @@ class LeaderController(LeafSystem):
     def _update_guidance(self, context, discrete_state) -> None:
         guidance = self._guidance
         position = self.state_port.Eval(context)[:2]
-        problem = guidance.problem(position, self._goal, context.get_time())
-        new_state = update_guidance(self._guidance_state(context), problem)
+        state = self._guidance_state(context)
+        problem = guidance.problem(position, self._goal, context.get_time(), state.known)
+        new_state = update_guidance(state, problem)
         discrete_state.get_mutable_vector(self._guidance_index).SetFromVector(
             pack(new_state, guidance.params.max_waypoints)
         )

@@ -24,6 +24,7 @@ def guidance_params(scenario: Scenario) -> GuidanceParams:
     the wide one adds the formation's radius, its largest offset from the leader.
     """
     g = scenario.guidance
+    sensed = g.sensor_range
     narrow = scenario.hull_radius + g.margin
     offsets = scenario.offsets - scenario.offsets[scenario.leader_index]
     radius = float(np.sqrt(offsets[:, 0] * offsets[:, 0] + offsets[:, 1] * offsets[:, 1]).max())
@@ -37,7 +38,7 @@ def guidance_params(scenario: Scenario) -> GuidanceParams:
         horizon=g.horizon,
         replan_period=g.replan_period,
         max_waypoints=g.max_waypoints,
-        sensing_range=scenario.sensing.detection_range,
+        sensing_range=scenario.sensing.detection_range if sensed is None else sensed,
     )
 
 
