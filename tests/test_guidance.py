@@ -8,7 +8,7 @@ import pytest
 
 from usv_drake import load_scenario, simulate
 from usv_drake.model.attraction import goal_attraction_xy
-from usv_drake.model.chart_planner import ChartPath
+from usv_drake.model.formation_reshape import column_offsets, narrow_ahead, step_offsets
 from usv_drake.model.guidance import GuidanceState, pack, unpack
 from usv_drake.model.line_of_sight import (
     aimed_attraction,
@@ -72,15 +72,14 @@ def test_the_aimed_attraction_is_the_goal_attraction_when_the_aim_is_the_goal():
 def test_the_guidance_state_round_trips_and_refuses_a_path_too_long():
     waypoints = np.array([[0.0, 0.0], [1.0, 2.0], [3.0, 4.0]])
     known = np.array([True, False, True, True])
-    state = GuidanceState(3, 1, waypoints, np.array([True, False]), 2.5, known)
+    state = GuidanceState(3, 1, waypoints, np.array([0.5, 2.0]), 2.5, known)
     back = unpack(pack(state, 8), 8)
     assert back.plans == 3 and back.segment == 1 and back.planned_at == 2.5
     assert np.array_equal(back.waypoints, state.waypoints)
-    assert np.array_equal(back.wide, state.wide)
+    assert np.array_equal(back.clearance, state.clearance)
     assert np.array_equal(back.known, known)
     with pytest.raises(ValueError, match="guidance.max_waypoints"):
         pack(state, 2)
-    assert ChartPath(state.waypoints, state.wide, 0.0).waypoints.shape == (3, 2)
 
 
 @pytest.fixture(scope="module")
@@ -145,3 +144,46 @@ def test_guidance_is_refused_for_a_controller_that_does_not_follow_it(paper):
     assert any("guidance.planner" in m and "paper's leader" in m for m in messages)
     scenario = _guided(paper, planner="rrt")
     assert any("guidance.planner" in str(p) and "chart" in str(p) for p in validate(scenario))
+
+
+def test_column_offsets_lie_on_the_path_behind_the_leader():
+    waypoints = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0]])
+    ranks = np.array([0, 1, 2, 3])
+    offsets = column_offsets(np.array([4.0, 1.0]), waypoints, 1, ranks, 1.5)
+    # Arc 5 m: the followers at 3.5, 2.0 and 0.5 m of arc, round the corner.
+    expected = np.array([[0.0, 0.0], [-0.5, -1.0], [-2.0, -1.0], [-3.5, -1.0]])
+    assert np.allclose(offsets, expected, atol=1e-15)
+    # A buoy 0.6 m from the second leg (surface): narrow there for a 1 m clearance.
+    buoy = np.array([[4.8, 3.0, 0.2]])
+    assert narrow_ahead(np.array([1.0, 0.0]), waypoints, 0, 2.0, 6.5, 1.0, buoy)
+    assert not narrow_ahead(np.array([1.0, 0.0]), waypoints, 0, 2.0, 3.5, 1.0, buoy)
+    assert not narrow_ahead(np.array([1.0, 0.0]), waypoints, 0, 2.0, 6.5, 0.5, buoy)
+    moved = step_offsets(np.zeros((2, 2)), np.array([[3.0, 4.0], [0.01, 0.0]]), 0.05)
+    assert np.allclose(moved, [[0.03, 0.04], [0.01, 0.0]], atol=1e-15)
+
+
+def test_the_formation_files_through_a_gap_only_a_column_fits_and_re_forms(paper):
+    """A wall across the route with a 2.6 m gap; through it, the fleet files in a column.
+
+    The gap is wider than the repulsion's reach from both sides (the leader passes it
+    unhindered), and narrower than the 6 m-wide formation.
+    """
+    scenario = _guided(paper, mode="vectorized")
+    scenario.guidance.narrow_cost = 0.0  # through the gap, not round the wall
+    scenario.avoidance.law, scenario.escape.strategy = "traditional", "boundary"
+    centre, across = np.array([4.75, 4.5]), np.array([-0.70710678, 0.70710678])
+    edge = 1.3 + 0.3
+    side = edge + 0.85 * np.arange(12)
+    rows = [centre + sign * d * across for sign in (1.0, -1.0) for d in side]
+    scenario.obstacles = [ObstacleConfig(position=list(map(float, r)), radius=0.3) for r in rows]
+    scenario.steps = 1400
+    result = simulate(scenario, until_fleet_arrives=True, progress=False)
+    m = result.metrics
+    assert m.fleet_arrived and m.collisions == 0
+    figures = m["guidance"]
+    assert figures["reshaped_time"] > 10.0 and figures["max_slot_deviation"] > 2.0
+    offsets = result.guidance[3:].T.reshape(len(result.t), -1, 2)
+    steps = np.hypot(*np.diff(offsets, axis=0).transpose(2, 0, 1))
+    assert steps.max() <= scenario.limits.max_speed * scenario.time_step + 1e-12
+    # Re-formed by the goal: the last offsets are the nominal ones, exactly.
+    assert np.array_equal(offsets[-1], scenario.offsets - scenario.offsets[scenario.leader_index])

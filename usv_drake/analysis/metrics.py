@@ -105,7 +105,9 @@ class RunMetrics(Mapping):
             no key in ``metrics.json``).
         guidance: With guidance (``guidance.planner``), the planner's name, the plans it
             made and the leader's cross-track error from its path, largest and RMS over
-            the run (else ``None``, and no key in ``metrics.json``).
+            the run; when it reshapes the formation, the time spent reshaped and the
+            largest distance of a slot from its nominal place (else ``None``, and no key
+            in ``metrics.json``).
         extra: The registered metrics' values, by name, in registration order.
     """
 
@@ -292,12 +294,23 @@ def _guidance(result: RunRecord) -> dict[str, Json] | None:
     if log is None:
         return None
     cross = np.abs(np.asarray(log[2], dtype=float))
-    return {
+    figures = {
         "planner": result.scenario.guidance.planner,
         "plans": int(log[0, -1]),
         "max_cross_track": float(cross.max()),
         "rms_cross_track": float(np.sqrt(np.mean(cross * cross))),
     }
+    if len(log) > 3:  # the offsets follow: the formation reshapes
+        offsets = np.asarray(log[3:], dtype=float).T.reshape(len(log[0]), -1, 2)
+        nominal = result.offsets - result.offsets[result.leader]
+        gap = offsets - nominal[None]
+        deviation = np.sqrt(gap[..., 0] * gap[..., 0] + gap[..., 1] * gap[..., 1]).max(axis=1)
+        # Sample k holds the offsets after k steps; each reshaped one counts a step.
+        figures["reshaped_time"] = float(np.count_nonzero(deviation > 0.0)) * float(
+            result.scenario.time_step
+        )
+        figures["max_slot_deviation"] = float(deviation.max())
+    return figures
 
 
 def _plain(value) -> Json:

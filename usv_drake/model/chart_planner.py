@@ -54,11 +54,14 @@ class ChartPath(NamedTuple):
         waypoints: The polyline from start to goal, shape ``(K, 2)``, ``K ≥ 2``.
         wide: Per segment, whether it keeps the wide clearance, shape ``(K − 1,)``.
         length: Its length (m).
+        clearance: Per segment, its least distance to any obstacle surface (m), shape
+            ``(K − 1,)``; ``inf`` without obstacles.
     """
 
     waypoints: np.ndarray
     wide: np.ndarray
     length: float
+    clearance: np.ndarray
 
 
 def _ring(discs: np.ndarray, clearance: float, sides: int) -> tuple[np.ndarray, np.ndarray]:
@@ -208,7 +211,12 @@ def shortest_path(
         pair_wide[(x, y)] = w
         pair_wide[(y, x)] = w
     wide_flags = np.array([pair_wide[(u, v)] for u, v in zip(route[:-1], route[1:], strict=True)])
-    return ChartPath(waypoints, wide_flags.astype(bool), polyline_length(waypoints))
+    return ChartPath(
+        waypoints,
+        wide_flags.astype(bool),
+        polyline_length(waypoints),
+        path_clearance(waypoints, discs),
+    )
 
 
 def polyline_length(waypoints: np.ndarray) -> float:

@@ -38,6 +38,10 @@ from usv_drake.model import line_of_sight
 from usv_drake.model.chart_planner import ChartPath, segment_gaps, shortest_path
 from usv_drake.registry import Registry
 
+#: Clearances kept in the state are capped here (m): a path with no obstacle near is
+#: "wide" all the same, and the state stays finite.
+CLEARANCE_CAP = 1e6
+
 #: Leading entries of the guidance state: plans made, active segment, waypoint count, and
 #: the time of the last plan.
 HEADER = 4
@@ -257,7 +261,8 @@ class GuidanceState(NamedTuple):
         plans: How many plans were made.
         segment: The active segment.
         waypoints: The path, shape ``(K, 2)``.
-        wide: Per segment, whether it keeps the wide clearance, shape ``(K − 1,)``.
+        clearance: Per segment, its clearance from the obstacles it was planned around
+            (m, at most :data:`CLEARANCE_CAP`), shape ``(K − 1,)``.
         planned_at: The time of the last plan (s).
         known: Which obstacles the leader knows, shape ``(M,)``.
     """
@@ -265,7 +270,7 @@ class GuidanceState(NamedTuple):
     plans: int
     segment: int
     waypoints: np.ndarray
-    wide: np.ndarray
+    clearance: np.ndarray
     planned_at: float
     known: np.ndarray
 
@@ -290,8 +295,8 @@ def pack(state: GuidanceState, max_waypoints: int) -> np.ndarray:
     vector = np.zeros(state_size(max_waypoints, len(state.known)))
     vector[:HEADER] = [state.plans, state.segment, count, state.planned_at]
     vector[HEADER : HEADER + 2 * count] = np.asarray(state.waypoints, float).ravel()
-    wide = HEADER + 2 * max_waypoints
-    vector[wide : wide + count - 1] = state.wide
+    tail = HEADER + 2 * max_waypoints
+    vector[tail : tail + count - 1] = np.minimum(state.clearance, CLEARANCE_CAP)
     vector[HEADER + 3 * max_waypoints :] = state.known
     return vector
 
@@ -300,12 +305,12 @@ def unpack(vector: np.ndarray, max_waypoints: int) -> GuidanceState:
     """The state from its vector (see :func:`pack`)."""
     count = int(vector[2])
     waypoints = np.asarray(vector[HEADER : HEADER + 2 * count]).reshape(count, 2)
-    wide = HEADER + 2 * max_waypoints
+    tail = HEADER + 2 * max_waypoints
     return GuidanceState(
         int(vector[0]),
         int(vector[1]),
         waypoints,
-        np.asarray(vector[wide : wide + count - 1]) > 0.5,
+        np.asarray(vector[tail : tail + count - 1]),
         float(vector[3]),
         np.asarray(vector[HEADER + 3 * max_waypoints :]) > 0.5,
     )
@@ -328,8 +333,8 @@ def first_plan(problem: PlanningProblem) -> GuidanceState:
 def _from_path(problem: PlanningProblem, path: ChartPath | None, plans: int) -> GuidanceState:
     if path is None:
         waypoints = np.stack([problem.position, problem.goal])
-        path = ChartPath(waypoints, np.zeros(1, bool), 0.0)
-    return GuidanceState(plans, 0, path.waypoints, path.wide, problem.time, problem.known)
+        path = ChartPath(waypoints, np.zeros(1, bool), 0.0, np.zeros(1))
+    return GuidanceState(plans, 0, path.waypoints, path.clearance, problem.time, problem.known)
 
 
 def update_guidance(state: GuidanceState, problem: PlanningProblem) -> GuidanceState:

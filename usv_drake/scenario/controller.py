@@ -25,8 +25,12 @@ Outputs:
 - ``escape_state`` (the strategy's state size, 3 for ``tangent``), optional, when the
   scenario's escape keeps state (and, for followers, is one followers use): logged for
   the escape counts; without it the vessel counts as never escaping;
-- ``guidance`` (3), leader, optional: with ``guidance.planner``, the plans made, the
-  active segment and the cross-track error; logged for the guidance metrics.
+- ``guidance`` (3, or 3 + 2N), leader, optional: with ``guidance.planner``, the plans
+  made, the active segment and the cross-track error, then the offsets when it reshapes
+  the formation; logged for the guidance metrics;
+- ``formation_offsets`` (2N), leader, optional: the offsets of every vessel now, when the
+  guidance reshapes the formation; connected to every follower that has an input of that
+  name (2N), which then takes its slots from it.
 """
 
 import contextlib
@@ -46,7 +50,7 @@ from usv_drake.scenario.schema import Scenario
 #: Port names of the conventions above.
 STATE, OBSTACLES, LEADER_STATE = "state", "obstacles", "leader_state"
 COMMAND, DRAWS, ESCAPE_STATE = "velocity_command", "draws_taken", "escape_state"
-GUIDANCE = "guidance"
+GUIDANCE, FORMATION_OFFSETS = "guidance", "formation_offsets"
 
 
 @dataclass(frozen=True)

@@ -288,6 +288,11 @@ class Guidance:
         max_waypoints: Most waypoints a path may have.
         sensor_range: What the ``local`` planner senses: obstacles whose surface is within
             this distance of the leader (m); unset: ``sensing.detection_range``.
+        reshape: ``column`` (where the path ahead, or behind as far as the column
+            reaches, is narrower than the formation's clearance, the followers file into
+            a column on the leader's path, then re-form; ``footprint: formation`` only)
+            or ``none`` (the formation keeps its shape).
+        column_spacing: Arc length between consecutive vessels of the column (m).
     """
 
     planner: str = one_of("none", PLANNERS)
@@ -300,6 +305,8 @@ class Guidance:
     replan_period: float = positive(0.5, unit="s")
     max_waypoints: int = at_least(256, 2, MAX_WAYPOINTS, _raise("MAX_WAYPOINTS"))
     sensor_range: float | None = positive(None, unit="m")
+    reshape: str = one_of("column", ("none", "column"))
+    column_spacing: float = positive(1.2, unit="m")
 
 
 @dataclass

@@ -47,6 +47,9 @@ class FollowerParams:
             program's followers have none).
         stall_speed: Per-axis command at or below which the follower stalls (m/s).
         min_slot_distance: A stall is a trap only farther than this from the slot (m).
+        reshape_rows: When the leader reshapes the formation, this follower's index, its
+            neighbours' and the fleet's size: its offsets then come from the
+            ``formation_offsets`` input (``None``: the fixed offsets above).
     """
 
     offset: tuple[float, float]
@@ -66,6 +69,7 @@ class FollowerParams:
     escape: str = "none"
     stall_speed: float = 0.1
     min_slot_distance: float = 1.0
+    reshape_rows: tuple[int, tuple[int, ...], int] | None = None
 
 
 class FollowerController(LeafSystem):
@@ -131,6 +135,13 @@ class FollowerController(LeafSystem):
             *self._float_gains,
         )
         inputs = [self.state_port, self.leader_state_port, self.obstacles_port]
+        self.formation_offsets_port = None
+        if params.reshape_rows is not None:
+            vessels = params.reshape_rows[2]
+            self.formation_offsets_port = self.DeclareVectorInputPort(
+                "formation_offsets", 2 * vessels
+            )
+            inputs.append(self.formation_offsets_port)
         prerequisites = {port.ticket() for port in inputs + self.neighbour_ports}
         self._escape_index = None
         self.escape_state_port = None
@@ -146,8 +157,11 @@ class FollowerController(LeafSystem):
                 "plan", ValueProducer(allocate=Value[object], calc=self._calc_plan), prerequisites
             )
             prerequisites = {self._plan.ticket()}
-        # Without a follower escape the command is the float path's, computed directly.
+        # Without a follower escape the command is the float path's, computed directly
+        # (with offsets that reshape, the array path's, which reads them).
         calc = self._calc_command if self._plan is not None else self._calc_float_command
+        if self._plan is None and self.formation_offsets_port is not None:
+            calc = self._calc_plain_command
         self.command_port = self.DeclareVectorOutputPort(
             "velocity_command", 2, calc, prerequisites_of_calc=prerequisites
         )
@@ -155,9 +169,22 @@ class FollowerController(LeafSystem):
             self.escape_state_port = self.DeclareStateOutputPort("escape_state", self._escape_index)
             self.DeclarePeriodicDiscreteUpdateEvent(params.time_step, 0.0, self._update_escape)
 
+    def _offsets_now(self, context) -> tuple[np.ndarray, np.ndarray]:
+        """Its own offset and its neighbours' relative offsets ``δ_j − δ_i`` now."""
+        if self.formation_offsets_port is None:
+            return self._offset, self._relative_offsets
+        own, neighbours, _ = self._params.reshape_rows
+        offsets = self.formation_offsets_port.Eval(context).reshape(-1, 2)
+        mine = offsets[own]
+        return mine, offsets[list(neighbours)].reshape(-1, 2) - mine
+
+    def _calc_plain_command(self, context, output) -> None:
+        output.SetFromVector(self._plain_command(context)[0])
+
     def _plain_command(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The command without escape, the consensus velocity and the weighted repulsion."""
         p = self._params
+        _, relative_offsets = self._offsets_now(context)
         state = input_view(self.state_port, context)
         position, velocity = state[:2], state[3:5]
         messages = self._messages_buffer  # scratch, refilled on every evaluation
@@ -168,13 +195,13 @@ class FollowerController(LeafSystem):
             if not message[STATE_SIZE] > 0.5:  # a NaN flag counts as lost, as below
                 all_delivered = False
         if all_delivered:  # the usual case: skip the copies of boolean indexing
-            s = consensus_term(position, messages[:, :2], self._relative_offsets, self._weights)
+            s = consensus_term(position, messages[:, :2], relative_offsets, self._weights)
         else:
             delivered = messages[:, STATE_SIZE] > 0.5
             s = consensus_term(
                 position,
                 messages[delivered, :2],
-                self._relative_offsets[delivered],
+                relative_offsets[delivered],
                 self._weights[delivered],
             )
         leader_velocity = input_view(self.leader_state_port, context)[3:5]
@@ -273,7 +300,7 @@ class FollowerController(LeafSystem):
     def _slot_distance(self, context) -> float:
         """Distance from this follower to its slot beside the leader, ``|p_L + δ_i - p_i|``."""
         position = input_view(self.state_port, context)[:2]
-        slot = input_view(self.leader_state_port, context)[:2] + self._offset
+        slot = input_view(self.leader_state_port, context)[:2] + self._offsets_now(context)[0]
         return float(np.hypot(slot[0] - position[0], slot[1] - position[1]))
 
     def _calc_plan(self, context, value) -> None:

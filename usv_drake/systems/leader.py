@@ -10,6 +10,12 @@ from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from usv_drake.model import ESCAPES, LAWS, RepulsionParams, goal_attraction, repulsion
 from usv_drake.model.attraction import goal_attraction_xy
+from usv_drake.model.formation_reshape import (
+    column_offsets,
+    narrow_ahead,
+    step_offsets,
+    waypoint_offsets,
+)
 from usv_drake.model.guidance import (
     Aim,
     GuidanceParams,
@@ -20,7 +26,7 @@ from usv_drake.model.guidance import (
     unpack,
     update_guidance,
 )
-from usv_drake.model.line_of_sight import aimed_attraction
+from usv_drake.model.line_of_sight import aimed_attraction, track_errors
 from usv_drake.model.moving_obstacles import ObstacleTracks, obstacle_rows_at, obstacle_velocities
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.ports import input_view
@@ -36,12 +42,15 @@ class LeaderGuidance:
         start: The leader's start, where the first plan begins.
         obstacles: Every obstacle at ``t = 0``, rows ``(x, y, r)``.
         tracks: The obstacles' tracks when some move (``None``: all fixed).
+        reshape: How the formation files into a column where the path is narrow
+            (``None``: it keeps its shape).
     """
 
     params: GuidanceParams
     start: tuple[float, float]
     obstacles: np.ndarray
     tracks: ObstacleTracks | None = None
+    reshape: "Reshape | None" = None
 
     def problem(
         self, position: np.ndarray, goal: np.ndarray, time: float, known: np.ndarray | None = None
@@ -64,6 +73,27 @@ class LeaderGuidance:
             self.params,
             np.ones(len(rows), dtype=bool) if known is None else known,
         )
+
+
+@dataclass(frozen=True)
+class Reshape:
+    """How the leader reshapes the formation (see :mod:`usv_drake.model.formation_reshape`).
+
+    Attributes:
+        offsets: The nominal offsets ``δ``, shape ``(N, 2)``.
+        ranks: Each vessel's place in the column (the leader 0), shape ``(N,)``.
+        spacing: Arc length between vessels in the column (m).
+        ahead: Path ahead of the leader whose narrowness makes the column (m).
+        needed: The clearance the formation needs (m).
+        max_step: Most an offset moves in one step (m).
+    """
+
+    offsets: np.ndarray
+    ranks: np.ndarray
+    spacing: float
+    ahead: float
+    needed: float
+    max_step: float
 
 
 #: The guidance output: plans made, the active segment, the cross-track error (m).
@@ -141,8 +171,11 @@ class LeaderController(LeafSystem):
         velocity_command (output, 2).
         draws_taken (output, 1): how many random draws the escape has used so far.
         escape_state (output, 3): only with the ``tangent`` or ``boundary`` escape.
-        guidance (output, 3): only with guidance: plans made, the active segment and the
-            cross-track error (m).
+        guidance (output, 3 or 3 + 2N): only with guidance: plans made, the active
+            segment and the cross-track error (m), then, when it reshapes, the offsets.
+        formation_offsets (output, 2N): only with guidance that reshapes: every vessel's
+            offset ``δ_i`` now (nominal, or moving toward a column where the path is
+            narrow), which every follower reads.
 
     With guidance (``params.guidance``), the leader aims at the line-of-sight point of
     its path instead of the goal (:func:`usv_drake.model.line_of_sight.aimed_attraction`,
@@ -186,6 +219,10 @@ class LeaderController(LeafSystem):
             size = guidance.params.max_waypoints
             self._guidance_index = self.DeclareDiscreteState(BasicVector(pack(initial, size)))
             prerequisites.add(self.discrete_state_ticket(self._guidance_index))
+        self._offsets_index = None
+        if guidance is not None and guidance.reshape is not None:
+            nominal = np.asarray(guidance.reshape.offsets, dtype=float).ravel()
+            self._offsets_index = self.DeclareDiscreteState(BasicVector(nominal))
         # The decision (command, whether the escape acted, and the pieces the tangent rule's
         # update needs) is computed once per context and cached: the command output and the
         # discrete update that advances the escape state both read it, so the law runs once
@@ -205,12 +242,22 @@ class LeaderController(LeafSystem):
         self.draws_port = self.DeclareStateOutputPort("draws_taken", draws_index)
         self.escape_state_port = None
         self.guidance_port = None
+        self.formation_offsets_port = None
+        if self._offsets_index is not None:
+            self.formation_offsets_port = self.DeclareStateOutputPort(
+                "formation_offsets", self._offsets_index
+            )
         if guidance is not None:
+            size = GUIDANCE_SIZE
+            prerequisites_of_guidance = {self._decision.ticket()}
+            if self._offsets_index is not None:
+                size += len(guidance.reshape.offsets) * 2
+                prerequisites_of_guidance.add(self.discrete_state_ticket(self._offsets_index))
             self.guidance_port = self.DeclareVectorOutputPort(
                 "guidance",
-                GUIDANCE_SIZE,
+                size,
                 self._calc_guidance,
-                prerequisites_of_calc={self._decision.ticket()},
+                prerequisites_of_calc=prerequisites_of_guidance,
             )
             self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update_guidance)
         # What the float path reads, in one tuple: an attribute of a Drake system costs twice
@@ -394,7 +441,12 @@ class LeaderController(LeafSystem):
     def _calc_guidance(self, context, output) -> None:
         decision = self._decision.Eval(context)
         state = self._guidance_state(context)
-        output.SetFromVector([state.plans, state.segment, decision.aim.cross_track])
+        head = [state.plans, state.segment, decision.aim.cross_track]
+        if self._offsets_index is None:
+            output.SetFromVector(head)
+            return
+        offsets = context.get_discrete_state(self._offsets_index).get_value()
+        output.SetFromVector(np.concatenate([head, offsets]))
 
     def _update_guidance(self, context, discrete_state) -> None:
         guidance = self._guidance
@@ -405,3 +457,33 @@ class LeaderController(LeafSystem):
         discrete_state.get_mutable_vector(self._guidance_index).SetFromVector(
             pack(new_state, guidance.params.max_waypoints)
         )
+        if self._offsets_index is not None:
+            reshape = guidance.reshape
+            current = context.get_discrete_state(self._offsets_index).get_value().reshape(-1, 2)
+            behind = reshape.spacing * (float(reshape.ranks.max()) + 1.0)
+            known = problem.obstacles[new_state.known]
+            # Near the goal the fleet re-forms for its slots there (clear of obstacles).
+            where = aim((float(position[0]), float(position[1])), new_state, 0.0)
+            narrow = where.remaining > behind and narrow_ahead(
+                position,
+                new_state.waypoints,
+                new_state.segment,
+                behind,
+                reshape.ahead,
+                reshape.needed,
+                known,
+            )
+            target = reshape.offsets
+            if narrow:
+                target = column_offsets(
+                    position, new_state.waypoints, new_state.segment, reshape.ranks, reshape.spacing
+                )
+            k = new_state.segment
+            errors = track_errors(
+                (float(position[0]), float(position[1])),
+                tuple(new_state.waypoints[k]),
+                tuple(new_state.waypoints[k + 1]),
+            )
+            target = waypoint_offsets(current, target, errors.tangent, reshape.spacing)
+            moved = step_offsets(current, target, reshape.max_step)
+            discrete_state.get_mutable_vector(self._offsets_index).SetFromVector(moved.ravel())

@@ -250,6 +250,8 @@ class FleetFollowerParams:
             diagram: the random kick is the leader's alone).
         stall_speed: Per-axis speed at or below which a follower stalls (m/s).
         min_slot_distance: A stall is a trap only farther than this from the slot (m).
+        reshape: The leader reshapes the formation: the offsets come from the
+            ``formation_offsets`` input (2N) at every step instead of ``offsets``.
     """
 
     leader: int | np.ndarray
@@ -268,6 +270,7 @@ class FleetFollowerParams:
     escape: str = "none"
     stall_speed: float = 0.1
     min_slot_distance: float = 1.0
+    reshape: bool = False
     leader_of: np.ndarray | None = None
 
 
@@ -356,6 +359,10 @@ class FleetFollowerController(LeafSystem):
             self.detections_port,
             self.leader_command_port,
         ]
+        self.formation_offsets_port = None
+        if params.reshape:
+            self.formation_offsets_port = self.DeclareVectorInputPort("formation_offsets", 2 * size)
+            inputs.append(self.formation_offsets_port)
         prerequisites = {port.ticket() for port in inputs}
         self._escape_index = None
         self._plain_cache = None
@@ -435,7 +442,7 @@ class FleetFollowerController(LeafSystem):
         delivered = self.delivered_port.Eval(context)
         received = self.positions_port.Eval(context).reshape(-1, 2)
         neighbour = self._neighbour[f]
-        relative_offsets = self._relative_offsets[f]
+        relative_offsets = self._relative_offsets_now(context)[f]
         weights = self._weight[f]
         arrived = self._present[f]
         if len(delivered) and not np.all(delivered > 0.5):
@@ -477,6 +484,19 @@ class FleetFollowerController(LeafSystem):
         weighted_push = self._repulsion_weight * push
         return limited + weighted_push, ideal, weighted_push
 
+    def _offsets_now(self, context) -> np.ndarray:
+        """Every vessel's offset now: the leader's reshaped ones, or the fixed ones."""
+        if self.formation_offsets_port is None:
+            return self._offsets
+        return self.formation_offsets_port.Eval(context).reshape(-1, 2)
+
+    def _relative_offsets_now(self, context) -> np.ndarray:
+        """``δ_j − δ_i`` per vessel and neighbour slot now, shape ``(N, W, 2)``."""
+        if self.formation_offsets_port is None:
+            return self._relative_offsets
+        offsets = self._offsets_now(context)
+        return offsets[self._neighbour] - offsets[:, None, :]
+
     def _plain_terms(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`_plain_commands`, from the cache when there is one."""
         if self._plain_cache is None:
@@ -511,7 +531,7 @@ class FleetFollowerController(LeafSystem):
         state = self.fleet_state_port.Eval(context).reshape(-1, STATE_SIZE)
         position, velocity = state[f, :2], state[f, 3:5]
         # A follower's target is its slot beside the leader now, ``p_L + δ_i``.
-        slot = state[self._leader_rows, :2] + self._offsets[f]
+        slot = state[self._leader_rows, :2] + self._offsets_now(context)[f]
         slot_distance = np.hypot(slot[:, 0] - position[:, 0], slot[:, 1] - position[:, 1])
         escape = self._escape_states(context).copy()
         escape[f] = self._escape.next_state(

@@ -15,6 +15,7 @@ from usv_drake.scenario.controller import (
     COMMAND,
     DRAWS,
     ESCAPE_STATE,
+    FORMATION_OFFSETS,
     GUIDANCE,
     LEADER_STATE,
     OBSTACLES,
@@ -126,6 +127,7 @@ def add_per_vessel_fleet(
             builder.Connect(sensors[i].obstacles_port, controller.GetInputPort(OBSTACLES))
         controller_list.append(controller)
 
+    connect_formation_offsets(builder, controller_list[leader], controller_list)
     commands, event_logs = add_command_stages(
         builder,
         scenario,
@@ -192,6 +194,19 @@ def add_guidance_log(
     log.set_name("guidance_log")
     systems["guidance_log"] = log
     return log
+
+
+def connect_formation_offsets(
+    builder: DiagramBuilder, leader: System, followers: list[System]
+) -> None:
+    """The leader's reshaped ``formation_offsets`` into every follower that reads them."""
+    if not leader.HasOutputPort(FORMATION_OFFSETS):
+        return
+    for follower in followers:
+        if follower is not leader and follower.HasInputPort(FORMATION_OFFSETS):
+            builder.Connect(
+                leader.GetOutputPort(FORMATION_OFFSETS), follower.GetInputPort(FORMATION_OFFSETS)
+            )
 
 
 def output_or_zeros(

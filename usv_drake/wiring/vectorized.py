@@ -37,7 +37,12 @@ from usv_drake.systems.vectorized_fleet import FleetCommLink, FleetSensor
 from usv_drake.systems.visualizer import FleetVisualizer, VisualizerOptions
 from usv_drake.wiring.command_stages import add_command_stages
 from usv_drake.wiring.handles import Fleet
-from usv_drake.wiring.per_vessel import add_guidance_log, output_or_zeros, scene_spec
+from usv_drake.wiring.per_vessel import (
+    add_guidance_log,
+    connect_formation_offsets,
+    output_or_zeros,
+    scene_spec,
+)
 
 
 def add_vectorized_fleet(
@@ -132,6 +137,7 @@ def add_vectorized_fleet(
     builder.Connect(
         leader_controller.GetOutputPort(COMMAND), followers.GetInputPort("leader_command")
     )
+    connect_formation_offsets(builder, leader_controller, [followers])
     commands, event_logs = add_command_stages(
         builder,
         scenario,

@@ -9,11 +9,12 @@ Registered with :func:`usv_drake.register_controllers`, as a user's pair is.
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from usv_drake.model.formation_reshape import column_ranks
 from usv_drake.model.guidance import PLANNERS, GuidanceParams
 from usv_drake.scenario.controller import ControllerPair, register_controllers
 from usv_drake.scenario.schema import Scenario
 from usv_drake.systems.follower import FollowerController, FollowerParams
-from usv_drake.systems.leader import LeaderController, LeaderGuidance, LeaderParams
+from usv_drake.systems.leader import LeaderController, LeaderGuidance, LeaderParams, Reshape
 from usv_drake.systems.vectorized_fleet import FleetFollowerController, FleetFollowerParams
 
 
@@ -42,16 +43,49 @@ def guidance_params(scenario: Scenario) -> GuidanceParams:
     )
 
 
+def reshapes(scenario: Scenario) -> bool:
+    """Whether the leader's guidance reshapes the formation (a column where it is narrow)."""
+    g = scenario.guidance
+    return (
+        PLANNERS[g.planner].guides
+        and g.reshape == "column"
+        and len(guidance_params(scenario).clearances) == 2
+    )
+
+
 def leader_guidance(scenario: Scenario) -> LeaderGuidance | None:
-    """What the leader's guidance needs, or ``None`` without a planner."""
+    """What the leader's guidance needs, or ``None`` without a planner.
+
+    With ``reshape: column``, the column forms where the path ahead is narrow: ahead as
+    far as the leader sails, at its cruising speed ``K_N d_max``, while an offset moves
+    the formation's diameter at ``v_max Δt`` a step, plus one spacing.
+    """
     if not PLANNERS[scenario.guidance.planner].guides:
         return None
+    params = guidance_params(scenario)
     start = scenario.initial_poses[scenario.leader_index, :2]
+    reshape = None
+    if reshapes(scenario):
+        offsets = scenario.offsets - scenario.offsets[scenario.leader_index]
+        heading = np.asarray(scenario.goal, dtype=float) - start
+        max_step = scenario.limits.max_speed * scenario.time_step
+        radius = params.clearances[0] - params.clearances[1]
+        cruise = scenario.gains.goal * scenario.gains.saturation_length
+        spacing = scenario.guidance.column_spacing
+        reshape = Reshape(
+            offsets=offsets,
+            ranks=column_ranks(offsets, scenario.leader_index, heading),
+            spacing=spacing,
+            ahead=2.0 * radius / max_step * scenario.time_step * cruise + spacing,
+            needed=params.clearances[0],
+            max_step=max_step,
+        )
     return LeaderGuidance(
-        params=guidance_params(scenario),
+        params=params,
         start=(float(start[0]), float(start[1])),
         obstacles=scenario.obstacle_array,
         tracks=scenario.obstacle_tracks if scenario.has_moving_obstacles else None,
+        reshape=reshape,
     )
 
 
@@ -98,6 +132,7 @@ def follower_params(scenario: Scenario, index: int) -> FollowerParams:
         escape=scenario.escape.strategy,
         stall_speed=scenario.escape.stall_speed,
         min_slot_distance=scenario.escape.min_goal_distance,
+        reshape_rows=(index, tuple(neighbours), len(names)) if reshapes(scenario) else None,
     )
 
 
@@ -132,6 +167,7 @@ def fleet_follower_params(scenario: Scenario, **rows) -> FleetFollowerParams:
         escape=scenario.escape.strategy,
         stall_speed=scenario.escape.stall_speed,
         min_slot_distance=scenario.escape.min_goal_distance,
+        reshape=reshapes(scenario),
     )
 
 
