@@ -13,11 +13,12 @@ from usv_drake.model.benchmark_fields import (
     draw_route,
     formation_width,
 )
+from usv_drake.model.chart_planner import shortest_path
 from usv_drake.scenario.loading import load_scenario
 from usv_drake.scenario.variants import scenario_with_field
 
 SEEDS = range(25)
-STATIC = ("corridor", "cup", "on_line", "gap", "clutter")
+STATIC = ("corridor", "cup", "on_line", "gap", "clutter", "maze")
 
 
 @pytest.fixture(scope="module")
@@ -135,6 +136,23 @@ def test_cups_lie_across_the_route_and_are_walls(fleet):
         assert np.all(nearest - 2 * BUOY_RADIUS < 2 * fleet.hull_radius)
 
 
+def test_a_maze_is_closed_and_its_one_way_is_longer_than_twice_the_line(fleet):
+    hull = fleet.hull_radius
+    start = fleet.positions[fleet.leader]
+    for seed in range(2):
+        field = benchmark_field("maze", seed, fleet)
+        # The box closes the fleet in: a point far outside is in another component.
+        outside = field.obstacles[:, :2].min(axis=0) - 5.0
+        points = np.vstack([keep_clear(fleet, field.goal), outside])
+        labels = free_components(points, field.obstacles, hull)
+        assert labels[-1] != labels[0] and np.all(labels[:-1] == labels[0])
+        centres = field.obstacles[:, :2]
+        nearest = np.sort(np.hypot(*(centres[:, None] - centres[None]).transpose(2, 0, 1)), 1)[:, 1]
+        assert np.all(nearest - 2 * BUOY_RADIUS < 2 * hull)
+        path = shortest_path(start, field.goal, field.obstacles, (hull,))
+        assert path.length > 2.0 * np.hypot(*(field.goal - start))
+
+
 def test_on_line_obstacles_sit_on_the_start_goal_line(fleet):
     for seed in range(200):
         field = benchmark_field("on_line", seed, fleet)
@@ -190,5 +208,5 @@ def test_crossing_vessels_cross_the_route_at_their_speeds_and_miss_starts_and_sl
 
 
 def test_unknown_family_is_refused(fleet):
-    with pytest.raises(KeyError, match="unknown benchmark family 'maze'"):
-        benchmark_field("maze", 0, fleet)
+    with pytest.raises(KeyError, match="unknown benchmark family 'labyrinth'"):
+        benchmark_field("labyrinth", 0, fleet)

@@ -9,6 +9,7 @@ from usv_drake.cli.arguments import EXIT_OK, check_at_least, check_steps, shippe
 from usv_drake.errors import InputError, Problem
 from usv_drake.model import ESCAPES, LAWS
 from usv_drake.model.benchmark_fields import FAMILIES
+from usv_drake.model.guidance import PLANNERS
 from usv_drake.outputs.destination import output_folder
 from usv_drake.outputs.figures import save_figure
 from usv_drake.outputs.files import write_atomically
@@ -18,11 +19,11 @@ from usv_drake.scenario.schema import MAX_VESSELS
 from usv_drake.scenario.variants import scenario_with_field
 from usv_drake.studies.avoidance_bench import (
     FILTERS_BENCHED,
-    Combination,
     combinations,
     failing_runs,
     figure_success_table,
     rerun,
+    row_combination,
     rows_csv,
     run_benchmark,
     summarize_rows,
@@ -129,6 +130,12 @@ def add_command(commands) -> None:
         default=None,
         help=f"safety filters to run ({', '.join(FILTERS_BENCHED)}), comma-separated "
         "(default both)",
+    )
+    avoidance.add_argument(
+        "--guidance",
+        default=None,
+        help="planners of the leader's guidance to run (none, chart, local or a registered "
+        "one), comma-separated (default none)",
     )
     avoidance.add_argument(
         "--base", type=Path, default=None, help="fleet and gains (default scenarios/paper.yaml)"
@@ -285,6 +292,7 @@ def avoidance_command(args: argparse.Namespace) -> int:
         _names("--laws", args.laws, list(LAWS)),
         _names("--escapes", args.escapes, list(ESCAPES)),
         _names("--filters", args.filters, list(FILTERS_BENCHED)),
+        _names("--guidance", args.guidance, list(PLANNERS)),
     )
     base = load_scenario(args.base or shipped_scenario("paper.yaml"))
     families = families or list(FAMILIES)
@@ -309,7 +317,7 @@ def avoidance_command(args: argparse.Namespace) -> int:
         write_atomically(staging / names[1], markdown)
         save_figure(figure_success_table(summary), staging / names[2])
         for row in failing_runs(rows, args.failures):
-            label = Combination(row["law"], row["escape"], row["filter"]).label
+            label = row_combination(row).label
             slug = label.replace(" + ", "_")
             names.append(f"failure_{row['family']}_{row['field_seed']}_{slug}.png")
             save_figure(figure_trajectories(rerun(base, row)), staging / names[-1])

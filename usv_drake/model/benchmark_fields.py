@@ -17,6 +17,9 @@ obstacles, all clear of the vessels' starts and of their slots at the goal:
   ``2 r_hull + 0.3`` m apart.
 - ``crossing``: 1–4 vessels (hull-sized) crossing the route at 0.2–0.5 m/s within 30° of
   square, timed to meet the fleet mid-route; their tracks pass no start and no slot.
+- ``maze``: a closed box of buoys 24 m wide round the starts and the slots, crossed by
+  two or more walls between them, each with one 3 m opening at the other end from the
+  wall before: one winding way, more than twice the straight line.
 
 Why a path exists: in ``corridor``, ``on_line`` and ``clutter`` the discs grown by the hull
 radius are disjoint (gaps exceed a hull's diameter), and the plane minus disjoint discs is
@@ -24,7 +27,9 @@ connected. A ``cup`` arc or ``gap`` wall grown by the hull radius is one bounded
 encloses no region (a ``gap`` wall is two such blobs, the gap between them wider than a
 hull), and different blobs are kept disjoint, so again every start joins its slot. A
 ``crossing`` vessel keeps a constant velocity: its track misses every start and slot by
-the clear margin and it leaves for good, so waiting is always a way through.
+the clear margin and it leaves for good, so waiting is always a way through. In a
+``maze`` the box and the walls are chains of buoys no hull passes between; the starts lie
+in the first chamber, the slots in the last, and each wall's opening joins two chambers.
 """
 
 import math
@@ -316,6 +321,65 @@ def crossing(rng: np.random.Generator, route: Route, fleet: Fleet) -> BenchmarkF
     return _field("crossing", route, np.array(rows), np.array(velocities))
 
 
+def _wall(start: np.ndarray, end: np.ndarray, spacing: float) -> np.ndarray:
+    """Buoy centres from ``start`` to ``end``, both included, at most ``spacing`` apart."""
+    length = float(np.hypot(*(end - start)))
+    steps = max(1, math.ceil(length / spacing))
+    return start + np.linspace(0.0, 1.0, steps + 1)[:, None] * (end - start)
+
+
+#: The maze's width across the route (m), and the width of each wall's opening (m).
+MAZE_WIDTH = 24.0
+MAZE_OPENING = 3.0
+
+#: A maze's one way is over three times the straight line: its runs get this many times
+#: the base scenario's steps (the other families keep them).
+TIME_FACTOR = {"maze": 3}
+
+
+def maze(rng: np.random.Generator, route: Route, fleet: Fleet) -> BenchmarkField:
+    """A closed box of buoys round the fleet and its goal, crossed by walls with one opening.
+
+    The walls stand across the route between the starts and the slots, each with an
+    opening :data:`MAZE_OPENING` wide at one end of it, at the other end from the wall
+    before: the only way winds from side to side. From one opening to the next it
+    crosses the box, so with ``⌈2L / across⌉ + 1`` walls it is longer than twice the
+    straight line ``L``.
+    """
+    spacing = _buoy_spacing(fleet.hull_radius)
+    frame = np.column_stack([route.along, route.across])
+    local = (route.keep_clear - route.start) @ frame
+    first = local[: len(fleet.positions), 0].max() + CLEAR_MARGIN + BUOY_RADIUS + 0.5
+    last = local[len(fleet.positions) :, 0].min() - CLEAR_MARGIN - BUOY_RADIUS - 0.5
+    behind = local[:, 0].min() - CLEAR_MARGIN - BUOY_RADIUS - 0.5
+    beyond = local[:, 0].max() + CLEAR_MARGIN + BUOY_RADIUS + 0.5
+    # Between two openings the way crosses the box, at least ``across`` (the width less
+    # both openings and their buoys); enough walls make that more than twice the route.
+    across = MAZE_WIDTH - 2.0 * (MAZE_OPENING + 2.0 * BUOY_RADIUS)
+    count = math.ceil(2.0 * route.length / across) + 1
+    for _ in range(LAYOUT_ATTEMPTS):
+        shift = rng.uniform(-1.0, 1.0)
+        low, high = shift - 0.5 * MAZE_WIDTH, shift + 0.5 * MAZE_WIDTH
+        corners = np.array([[behind, low], [beyond, low], [beyond, high], [behind, high]])
+        pieces = [_wall(corners[k], corners[(k + 1) % 4], spacing)[:-1] for k in range(4)]
+        where = np.linspace(first, last, count) + rng.uniform(-0.5, 0.5, count)
+        side = rng.choice([-1.0, 1.0])
+        reach = MAZE_OPENING + 2.0 * BUOY_RADIUS
+        for x in where:
+            if side > 0:  # the opening at the high side
+                wall = _wall(np.array([x, low]), np.array([x, high - reach]), spacing)
+            else:
+                wall = _wall(np.array([x, low + reach]), np.array([x, high]), spacing)
+            pieces.append(wall)
+            side = -side
+        centres = route.start + np.vstack(pieces) @ frame.T
+        if not _clear(route, centres, np.full(len(centres), BUOY_RADIUS)):
+            continue
+        rows = np.column_stack([centres, np.full(len(centres), BUOY_RADIUS)])
+        return _field("maze", route, rows)
+    raise ValueError("no maze layout clear of the fleet")  # pragma: no cover
+
+
 def _field(
     family: str,
     route: Route,
@@ -337,6 +401,7 @@ FAMILIES: dict[str, Callable[[np.random.Generator, Route, Fleet], BenchmarkField
     "gap": gap,
     "clutter": clutter,
     "crossing": crossing,
+    "maze": maze,
 }
 
 

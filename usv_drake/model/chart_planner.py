@@ -136,59 +136,61 @@ def shortest_path(
     end_caps = np.minimum(point_clearances(ends, discs), narrow)
     end_caps_wide = np.minimum(point_clearances(ends, discs), wide)
 
-    corners, owners, turns = [], [], []
+    corners, turns = [], []
     for clearance in dict.fromkeys(clearances):  # each growth once, widest first
         ring, _ = _ring(discs, clearance, sides)
         # The ring neighbours of each corner, for the supporting-edge test.
-        previous = np.roll(ring, 1, axis=1)
-        following = np.roll(ring, -1, axis=1)
-        corners.append(ring.reshape(-1, 2))
-        owners.append(np.repeat(np.arange(len(discs)), sides))
-        turns.append(np.concatenate([previous.reshape(-1, 2), following.reshape(-1, 2)], axis=1))
+        previous = np.roll(ring, 1, axis=1).reshape(-1, 2)
+        following = np.roll(ring, -1, axis=1).reshape(-1, 2)
+        ring = ring.reshape(-1, 2)
+        # A corner inside another disc grown by its own clearance is on no path that
+        # keeps that clearance: a narrow corner is on no path at all, a wide one on no
+        # wide path (where a narrow path passes, the narrow corners serve).
+        if len(ring):
+            keep = ~(point_clearances(ring, discs) < clearance).any(axis=1)
+            ring, previous, following = ring[keep], previous[keep], following[keep]
+        corners.append(ring)
+        turns.append(np.concatenate([previous, following], axis=1))
     corners = np.concatenate(corners) if corners else np.zeros((0, 2))
     turns = np.concatenate(turns) if turns else np.zeros((0, 4))
-    # A corner inside another grown disc is never on a path.
-    if len(corners):
-        inside = point_clearances(corners, discs) < narrow
-        keep = ~inside.any(axis=1)
-        corners, turns = corners[keep], turns[keep]
     nodes = np.concatenate([ends, corners])
     count = len(nodes)
-    is_corner = np.arange(count) >= 2
 
-    # Candidate edges: every pair i < j that supports the polygon at its corner ends.
-    first, second = np.triu_indices(count, k=1)
-    ok = np.ones(len(first), dtype=bool)
-    for end, other in ((first, second), (second, first)):
-        corner = is_corner[end]
-        index = end[corner] - 2
-        vx = nodes[other[corner], 0] - nodes[end[corner], 0]
-        vy = nodes[other[corner], 1] - nodes[end[corner], 1]
-        px = turns[index, 0] - nodes[end[corner], 0]
-        py = turns[index, 1] - nodes[end[corner], 1]
-        fx = turns[index, 2] - nodes[end[corner], 0]
-        fy = turns[index, 3] - nodes[end[corner], 1]
-        supports = _cross(vx, vy, px, py) * _cross(vx, vy, fx, fy) >= 0.0
-        ok[np.flatnonzero(corner)[~supports]] = False
-    first, second = first[ok], second[ok]
-
-    # Each candidate against every disc, exactly, in chunks.
+    # Candidate edges: pairs i < j that support the polygon at their corner ends, found
+    # a block of rows at a time (the pairs are count² / 2, the candidates a few per cent).
+    supports = _supporting(nodes, turns)
     edges_a, edges_b, edges_wide = [], [], []
     per_chunk = max(1, CHUNK // max(1, len(discs)))
+    rows = max(1, CHUNK // max(1, count))
+    pending_i, pending_j = [], []
+    for lo in range(0, count, rows):
+        block = np.arange(lo, min(count, lo + rows))
+        ok = supports(block)  # (rows, count): the edge supports at both ends
+        ok &= np.arange(count)[None, :] > block[:, None]
+        bi, bj = np.nonzero(ok)
+        pending_i.append(block[bi])
+        pending_j.append(bj)
+    first = np.concatenate(pending_i) if pending_i else np.zeros(0, int)
+    second = np.concatenate(pending_j) if pending_j else np.zeros(0, int)
+
+    # Each candidate against every disc, exactly, in chunks.
     for lo in range(0, len(first), per_chunk):
         i, j = first[lo : lo + per_chunk], second[lo : lo + per_chunk]
         if len(discs):
             gaps = segment_gaps(nodes[i], nodes[j], discs)
-            need = np.full((len(i), len(discs)), narrow)
-            need_wide = np.full((len(i), len(discs)), wide)
+            reach = discs[None, :, 2] + np.full((len(i), len(discs)), narrow)
+            reach_wide = discs[None, :, 2] + np.full((len(i), len(discs)), wide)
             for end in (i, j):
-                at_end = end < 2
-                need[at_end] = np.minimum(need[at_end], end_caps[end[at_end]])
-                need_wide[at_end] = np.minimum(need_wide[at_end], end_caps_wide[end[at_end]])
-            reach = discs[None, :, 2] + need
-            reach_wide = discs[None, :, 2] + need_wide
+                at_end = np.flatnonzero(end < 2)
+                if len(at_end):
+                    caps = end_caps[end[at_end]]
+                    caps_wide = end_caps_wide[end[at_end]]
+                    reach[at_end] = np.minimum(reach[at_end], discs[None, :, 2] + caps)
+                    reach_wide[at_end] = np.minimum(
+                        reach_wide[at_end], discs[None, :, 2] + caps_wide
+                    )
             clear = np.all(gaps >= reach * reach, axis=1)
-            clear_wide = np.all(gaps >= reach_wide * reach_wide, axis=1)
+            clear_wide = clear & np.all(gaps >= reach_wide * reach_wide, axis=1)
         else:
             clear = np.ones(len(i), dtype=bool)
             clear_wide = clear
@@ -217,6 +219,40 @@ def shortest_path(
         polyline_length(waypoints),
         path_clearance(waypoints, discs),
     )
+
+
+def _supporting(nodes: np.ndarray, turns: np.ndarray):
+    """A test of rows of node pairs: does the edge support the polygon at each corner end?
+
+    Nodes 0 and 1 (start, goal) are not corners: any edge suits them. ``turns`` holds each
+    corner's ring neighbours ``(previous x, y, following x, y)``.
+    """
+    count = len(nodes)
+    corner = np.arange(count) >= 2
+    previous = np.zeros((count, 2))
+    following = np.zeros((count, 2))
+    previous[2:], following[2:] = turns[:, :2], turns[:, 2:]
+
+    def at(block: np.ndarray) -> np.ndarray:
+        vx = nodes[None, :, 0] - nodes[block, 0][:, None]
+        vy = nodes[None, :, 1] - nodes[block, 1][:, None]
+        # At the block's own end: both its ring neighbours on one side of the edge.
+        px = (previous[block, 0] - nodes[block, 0])[:, None]
+        py = (previous[block, 1] - nodes[block, 1])[:, None]
+        fx = (following[block, 0] - nodes[block, 0])[:, None]
+        fy = (following[block, 1] - nodes[block, 1])[:, None]
+        here = _cross(vx, vy, px, py) * _cross(vx, vy, fx, fy) >= 0.0
+        here |= ~corner[block][:, None]
+        # At the other end, seen from it (the edge reversed).
+        qx = previous[None, :, 0] - nodes[None, :, 0]
+        qy = previous[None, :, 1] - nodes[None, :, 1]
+        gx = following[None, :, 0] - nodes[None, :, 0]
+        gy = following[None, :, 1] - nodes[None, :, 1]
+        there = _cross(-vx, -vy, qx, qy) * _cross(-vx, -vy, gx, gy) >= 0.0
+        there |= ~corner[None, :]
+        return here & there
+
+    return at
 
 
 def polyline_length(waypoints: np.ndarray) -> float:

@@ -4,7 +4,7 @@ import copy
 
 import numpy as np
 
-from usv_drake.model.benchmark_fields import Fleet, benchmark_field
+from usv_drake.model.benchmark_fields import TIME_FACTOR, Fleet, benchmark_field
 from usv_drake.scenario.schema import ObstacleConfig, Scenario
 
 
@@ -24,13 +24,15 @@ def scenario_with_field(base: Scenario, seed: int, family: str = "corridor") -> 
 
     See :func:`usv_drake.model.benchmark_fields.benchmark_field`: the goal is seeded 20–30 m
     from the leader, and a path to every vessel's slot exists by construction. The
-    ``crossing`` family's vessels become obstacles with a constant ``velocity``.
+    ``crossing`` family's vessels become obstacles with a constant ``velocity``; a
+    ``maze`` run gets :data:`~usv_drake.model.benchmark_fields.TIME_FACTOR` times the
+    base's steps.
 
     Args:
         base: The fleet, gains and laws to use (its goal and obstacles are replaced).
         seed: Seeds the goal and the field.
         family: A benchmark family (``corridor``, ``cup``, ``on_line``, ``gap``,
-            ``clutter``, ``crossing``).
+            ``clutter``, ``crossing``, ``maze``).
 
     Returns:
         The new scenario, named ``<base>_<family>_<seed>``.
@@ -51,5 +53,6 @@ def scenario_with_field(base: Scenario, seed: int, family: str = "corridor") -> 
         )
         for (x, y, r), (vx, vy) in zip(field.obstacles, field.velocities, strict=True)
     ]
+    scenario.steps = base.steps * TIME_FACTOR.get(family, 1)
     scenario.name = f"{base.name or 'field'}_{family}_{seed}"
     return scenario

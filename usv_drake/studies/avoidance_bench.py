@@ -1,9 +1,9 @@
-"""``usv-drake bench avoidance``: every method × escape × filter on seeded fields of each family.
+"""``usv-drake bench avoidance``: every method × escape × filter × guidance on seeded fields.
 
 The families are :mod:`usv_drake.model.benchmark_fields`'s (``corridor``, ``cup``,
-``on_line``, ``gap``, ``clutter``, ``crossing``); field ``seed`` of a family is the same
-for every combination. A run succeeds when the whole fleet is in its slots at the goal
-within the base scenario's step limit, with no collision.
+``on_line``, ``gap``, ``clutter``, ``crossing``, ``maze``); field ``seed`` of a family is
+the same for every combination. A run succeeds when the whole fleet is in its slots at
+the goal within the base scenario's step limit, with no collision.
 """
 
 import csv
@@ -23,6 +23,7 @@ from usv_drake.analysis.intervals import wilson_interval
 from usv_drake.analysis.result import SimulationResult
 from usv_drake.model import ESCAPES, LAWS
 from usv_drake.model.benchmark_fields import FAMILIES
+from usv_drake.model.chart_planner import shortest_path
 from usv_drake.scenario.schema import Scenario
 from usv_drake.scenario.variants import scenario_with_field
 from usv_drake.simulation import simulate, simulate_batch
@@ -49,14 +50,22 @@ CSV_COLUMNS = (
     "law",
     "escape",
     "filter",
+    "guidance",
     "obstacles",
     "goal_distance",
     "success",
     *BENCH_METRICS,
+    "shortest_path_ratio",
 )
 
 #: The filter axis when the scenario has no safety filters: none.
 NO_FILTER = "none"
+
+#: The guidance axis without a planner: none.
+NO_GUIDANCE = "none"
+
+#: The guidance benched by default: none (the reactive methods alone).
+GUIDANCE_BENCHED = (NO_GUIDANCE,)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -67,16 +76,19 @@ class Combination:
         law: ``avoidance.law``.
         escape: ``escape.strategy``.
         filter: ``safety.filter`` (``none``: no filter).
+        guidance: ``guidance.planner`` (``none``: the leader steers at its goal).
     """
 
     law: str
     escape: str
     filter: str = NO_FILTER
+    guidance: str = NO_GUIDANCE
 
     @property
     def label(self) -> str:
-        """``law + escape`` and, when filtered, ``+ filter``."""
+        """``law + escape`` and, when filtered or guided, ``+ filter``, ``+ planner``."""
         parts = [self.law, self.escape] + ([self.filter] if self.filter != NO_FILTER else [])
+        parts += [self.guidance] if self.guidance != NO_GUIDANCE else []
         return " + ".join(parts)
 
 
@@ -88,12 +100,17 @@ def combinations(
     laws: Sequence[str] | None = None,
     escapes: Sequence[str] | None = None,
     filters: Sequence[str] | None = None,
+    guidance: Sequence[str] | None = None,
 ) -> list[Combination]:
-    """Every law × escape × filter (by default every registered one), in that order."""
+    """Every law × escape × filter × guidance, in that order.
+
+    By default every registered law and escape, both filters and no guidance.
+    """
     laws = list(LAWS) if laws is None else list(laws)
     escapes = list(ESCAPES) if escapes is None else list(escapes)
     filters = list(FILTERS_BENCHED) if filters is None else list(filters)
-    return [Combination(*c) for c in itertools.product(laws, escapes, filters)]
+    guidance = list(GUIDANCE_BENCHED) if guidance is None else list(guidance)
+    return [Combination(*c) for c in itertools.product(laws, escapes, filters, guidance)]
 
 
 def bench_scenario(base: Scenario, family: str, seed: int, combination: Combination) -> Scenario:
@@ -103,6 +120,8 @@ def bench_scenario(base: Scenario, family: str, seed: int, combination: Combinat
     scenario.escape.strategy = combination.escape
     if combination.filter != NO_FILTER:
         scenario.safety.filter = combination.filter
+    if combination.guidance != NO_GUIDANCE:
+        scenario.guidance.planner = combination.guidance
     return scenario
 
 
@@ -146,11 +165,31 @@ def _row(scenario: Scenario, job: tuple, result: SimulationResult) -> dict:
         "law": combination.law,
         "escape": combination.escape,
         "filter": combination.filter,
+        "guidance": combination.guidance,
         "obstacles": len(scenario.obstacles),
         "goal_distance": float(np.hypot(*(np.asarray(scenario.goal) - leader_start))),
         "success": m.fleet_arrived and m.collisions == 0,
         **{column.name: column.read(m) for column in columns(BENCH_METRICS)},
+        "shortest_path_ratio": shortest_path_ratio(scenario, result),
     }
+
+
+def shortest_path_ratio(scenario: Scenario, result: SimulationResult) -> float | None:
+    """The leader's path over the chart planner's shortest path for a hull (None: no path).
+
+    The shortest path keeps a hull's radius and 0.1 m from every fixed obstacle (moving
+    ones are left out: around them, waiting may be the shortest way).
+    """
+    fixed = ~np.array([o.velocity is not None or bool(o.waypoints) for o in scenario.obstacles])
+    discs = scenario.obstacle_array[fixed] if len(scenario.obstacles) else np.zeros((0, 3))
+    start = scenario.initial_poses[scenario.leader_index, :2]
+    path = shortest_path(
+        start, np.asarray(scenario.goal, float), discs, (scenario.hull_radius + 0.1,)
+    )
+    if path is None or path.length == 0.0:
+        return None
+    sailed = result.metrics.path_length[result.names[result.leader]]
+    return float(sailed / path.length)
 
 
 def run_benchmark(
@@ -212,7 +251,12 @@ def run_benchmark(
 
 
 def _job_key(row: dict) -> tuple[str, int, Combination]:
-    return row["family"], row["field_seed"], Combination(row["law"], row["escape"], row["filter"])
+    return row["family"], row["field_seed"], row_combination(row)
+
+
+def row_combination(row: dict) -> Combination:
+    """The combination a row of :func:`run_benchmark` ran (rows without guidance: none)."""
+    return Combination(row["law"], row["escape"], row["filter"], row.get("guidance", NO_GUIDANCE))
 
 
 def _mean(values: list) -> float | None:
@@ -238,12 +282,12 @@ def summarize_rows(rows: list[dict], hull_radius: float) -> list[dict]:
     Returns:
         One summary per (family, combination), in first-seen order.
     """
-    groups: dict[tuple[str, str, str, str], list[dict]] = {}
+    groups: dict[tuple[str, Combination], list[dict]] = {}
     for row in rows:
-        key = (row["family"], row["law"], row["escape"], row["filter"])
+        key = (row["family"], row_combination(row))
         groups.setdefault(key, []).append(row)
     summary = []
-    for (family, law, escape, filter_), group in groups.items():
+    for (family, combination), group in groups.items():
         successes = sum(r["success"] for r in group)
         low, high = wilson_interval(successes, len(group))
         won = [r for r in group if r["success"]]
@@ -252,7 +296,7 @@ def summarize_rows(rows: list[dict], hull_radius: float) -> list[dict]:
         summary.append(
             {
                 "family": family,
-                "combination": Combination(law, escape, filter_),
+                "combination": combination,
                 "runs": len(group),
                 "successes": successes,
                 "success_rate": successes / len(group),
@@ -264,6 +308,7 @@ def summarize_rows(rows: list[dict], hull_radius: float) -> list[dict]:
                 "min_obstacle_gap": None if clearance is None else clearance - hull_radius,
                 "mean_arrival_time": _mean([r["fleet_arrival_time"] for r in won]),
                 "mean_path_ratio": _mean([r["path_ratio"] for r in won]),
+                "mean_shortest_path_ratio": _mean([r.get("shortest_path_ratio") for r in won]),
                 "mean_assembled_rms": _mean([r["assembled_rms_formation_error"] for r in group]),
             }
         )
@@ -299,10 +344,10 @@ def summary_markdown(summary: list[dict], runs: int, seed: int) -> str:
             "",
             f"### {family}",
             "",
-            "| method + escape (+ filter) | success | collisions (runs) | out of time "
-            "| min hull gap m | min obstacle gap m | mean arrival s | path ÷ line "
-            "| RMS e after assembly m |",
-            "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+            "| method + escape (+ filter) (+ guidance) | success | collisions (runs) "
+            "| out of time | min hull gap m | min obstacle gap m | mean arrival s "
+            "| path ÷ line | leader's path ÷ shortest | RMS e after assembly m |",
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
         ]
         for s in (s for s in summary if s["family"] == family):
             lines.append(
@@ -311,6 +356,7 @@ def summary_markdown(summary: list[dict], runs: int, seed: int) -> str:
                 f"{s['runs_with_collision']} | {s['timeouts']} | "
                 f"{_cell(s['min_hull_gap'], 3)} | {_cell(s['min_obstacle_gap'], 3)} | "
                 f"{_cell(s['mean_arrival_time'], 1)} | {_cell(s['mean_path_ratio'], 2)} | "
+                f"{_cell(s['mean_shortest_path_ratio'], 2)} | "
                 f"{_cell(s['mean_assembled_rms'], 3)} |"
             )
     return "\n".join(lines) + "\n"
@@ -360,9 +406,9 @@ def failing_runs(rows: list[dict], per_family: int = 1) -> list[dict]:
     """
     wins: dict[tuple, int] = {}
     for row in rows:
-        key = (row["law"], row["escape"], row["filter"])
+        key = row_combination(row)
         wins[key] = wins.get(key, 0) + bool(row["success"])
-    ranked = sorted(rows, key=lambda r: -wins[(r["law"], r["escape"], r["filter"])])
+    ranked = sorted(rows, key=lambda r: -wins[row_combination(r)])
     taken: dict[str, int] = {}
     chosen = []
     for row in ranked:
@@ -375,6 +421,5 @@ def failing_runs(rows: list[dict], per_family: int = 1) -> list[dict]:
 
 def rerun(base: Scenario, row: dict) -> SimulationResult:
     """Runs a benchmark row again (for its figures): the same field and combination."""
-    combination = Combination(row["law"], row["escape"], row["filter"])
-    scenario = bench_scenario(base, row["family"], row["field_seed"], combination)
+    scenario = bench_scenario(base, row["family"], row["field_seed"], row_combination(row))
     return simulate(scenario, until_fleet_arrives=True, progress=False)
