@@ -29,6 +29,7 @@ from usv_drake.studies.avoidance_bench import (
     summarize_rows,
     summary_markdown,
 )
+from usv_drake.studies.planner_cost import planner_cost, planner_cost_table
 from usv_drake.studies.speed_bench import (
     MAX_VESSEL_STEPS,
     TABLE_OTTER_SIZES,
@@ -105,6 +106,15 @@ def add_command(commands) -> None:
     speed.add_argument(
         "--pairs", type=int, default=7, help="paired runs of --versus-numpy (at least 5)"
     )
+    speed.add_argument(
+        "--guidance",
+        default=None,
+        help="the cost of a planner (chart, local or a registered one): ms per plan and "
+        "plans per run on each benchmark family (SCENARIO default scenarios/paper.yaml)",
+    )
+    speed.add_argument(
+        "--fields", type=int, default=5, help="fields per family of --guidance (default 5)"
+    )
     speed.set_defaults(handler=speed_command)
 
     avoidance = benches.add_parser(
@@ -172,6 +182,8 @@ def speed_command(args: argparse.Namespace) -> int:
         return _avoidance_cost(args)
     if args.versus_numpy:
         return _versus_numpy(args)
+    if args.guidance is not None:
+        return _planner_cost(args)
     if args.scenario is None:
         return _speed_table(args)
     repeats = 7 if args.repeats is None else args.repeats
@@ -188,6 +200,21 @@ def _avoidance_cost(args: argparse.Namespace) -> int:
     path = args.scenario or shipped_scenario("paper.yaml")
     load_scenario(path)  # a bad scenario is reported as itself, before any variant
     print(avoidance_cost_report(path, steps=args.steps, repeats=repeats))
+    return EXIT_OK
+
+
+def _planner_cost(args: argparse.Namespace) -> int:
+    names = _names("--guidance", args.guidance, [p for p in PLANNERS if p != "none"])
+    if len(names) != 1:
+        raise InputError("--guidance", [Problem(args.guidance, "must name one planner")])
+    planner = names[0]
+    raise_it = "a bound on work; raise MAX_RUNS in usv_drake/studies/sweep.py if you mean it"
+    check_at_least("--fields", args.fields, 1, MAX_RUNS, raise_it)
+    repeats = 3 if args.repeats is None else args.repeats
+    check_at_least("--repeats", repeats)
+    base = load_scenario(args.scenario or shipped_scenario("paper.yaml"))
+    rows = planner_cost(base, planner, args.fields, repeats)
+    print(planner_cost_table(rows, planner, args.fields), end="")
     return EXIT_OK
 
 

@@ -84,13 +84,21 @@ def _unchanged(builder, scenario, commands, fleet_state) -> FilterPorts:
 NO_FILTER = register_safety_filter(SafetyFilter("none", _unchanged, _unchanged))
 
 
+#: The stage of ``deadlock.rule: starboard`` (registered in ``usv_drake.wiring``).
+DEADLOCK_STAGE = "deadlock_starboard"
+
+
 def command_stages(scenario: Scenario) -> list[SafetyFilter]:
     """The stages the fleet adds after the controllers, in order (``none`` is left out).
+
+    The deadlock rule's stage comes first (``deadlock.rule``), then the law's (ORCA's),
+    then ``safety.filter``.
 
     Args:
         scenario: A validated scenario.
     """
-    names = [getattr(LAWS[scenario.avoidance.law], "velocity_stage", None)]
+    names = [DEADLOCK_STAGE if scenario.deadlock.rule != "none" else None]
+    names.append(getattr(LAWS[scenario.avoidance.law], "velocity_stage", None))
     names.append(scenario.safety.filter)
     return [SAFETY_FILTERS[name] for name in names if name is not None and name != NO_FILTER.name]
 

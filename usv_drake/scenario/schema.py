@@ -310,6 +310,28 @@ class Guidance:
 
 
 @dataclass
+class Deadlock:
+    """Deadlocks broken by rule (see ``usv_drake.model.deadlock``).
+
+    Attributes:
+        rule: ``none`` or ``starboard``: a follower that has come no closer to its slot
+            for ``patience`` seconds, while farther than the goal tolerance from it, is
+            pushed to starboard of its way to the slot for ``passing`` seconds. Each such
+            deadlock is an event (``filter_events.deadlock_starboard`` in metrics.json).
+        patience: Seconds without progress that make a deadlock (s).
+        progress: Metres closer to the slot that count as progress (m).
+        passing: Seconds of passing to starboard (s).
+        speed: The starboard push (m/s).
+    """
+
+    rule: str = one_of("none", ("none", "starboard"))
+    patience: float = positive(10.0, unit="s")
+    progress: float = positive(0.05, unit="m")
+    passing: float = positive(5.0, unit="s")
+    speed: float = not_negative(0.25, bounded=True, unit="m/s")
+
+
+@dataclass
 class Communication:
     """The links that carry a neighbour's state to a follower.
 
@@ -445,6 +467,7 @@ class Scenario:
         communication: Delay and range of the communication links.
         safety: The safety filter between controllers and plants (none by default).
         guidance: The leader's path planner and line-of-sight guidance (none by default).
+        deadlock: The rule that breaks followers' deadlocks (none by default).
         hull_radius: Radius of every vessel's hull (m), for collisions and clearance.
         time_step: Control period ``Δt`` (s).
         steps: Number of control steps to simulate at most.
@@ -479,6 +502,7 @@ class Scenario:
     communication: Communication = field(default_factory=Communication)
     safety: Safety = field(default_factory=Safety)
     guidance: Guidance = field(default_factory=Guidance)
+    deadlock: Deadlock = field(default_factory=Deadlock)
     hull_radius: float = positive(0.25)
     time_step: float = positive(0.1)
     steps: int = at_least(1000, 1, MAX_STEPS, _raise("MAX_STEPS"))

@@ -24,6 +24,7 @@ from usv_drake.analysis.result import SimulationResult
 from usv_drake.model import ESCAPES, LAWS
 from usv_drake.model.benchmark_fields import FAMILIES
 from usv_drake.model.chart_planner import shortest_path
+from usv_drake.scenario.safety import DEADLOCK_STAGE
 from usv_drake.scenario.schema import Scenario
 from usv_drake.scenario.variants import scenario_with_field
 from usv_drake.simulation import simulate, simulate_batch
@@ -56,6 +57,8 @@ CSV_COLUMNS = (
     "success",
     *BENCH_METRICS,
     "shortest_path_ratio",
+    "plans",
+    "deadlocks",
 )
 
 #: The filter axis when the scenario has no safety filters: none.
@@ -171,6 +174,8 @@ def _row(scenario: Scenario, job: tuple, result: SimulationResult) -> dict:
         "success": m.fleet_arrived and m.collisions == 0,
         **{column.name: column.read(m) for column in columns(BENCH_METRICS)},
         "shortest_path_ratio": shortest_path_ratio(scenario, result),
+        "plans": m["guidance"]["plans"] if "guidance" in m else None,
+        "deadlocks": len((m.filter_events or {}).get(DEADLOCK_STAGE, [])),
     }
 
 

@@ -12,6 +12,7 @@ from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 
 from usv_drake.scenario.safety import FilterPorts, SafetyFilter, command_stages
 from usv_drake.scenario.schema import Scenario
+from usv_drake.wiring import deadlock_stage as _deadlock_stage  # noqa: F401 (registers)
 from usv_drake.wiring import safety_filters as _built_in_filters  # noqa: F401 (registers)
 
 
