@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from usv_drake import load_scenario, simulate
+from usv_drake.analysis.guidance_plots import figure_guided_run
 from usv_drake.model.attraction import goal_attraction_xy
 from usv_drake.model.formation_reshape import column_offsets, narrow_ahead, step_offsets
 from usv_drake.model.guidance import GuidanceState, pack, unpack
@@ -118,6 +119,10 @@ def test_a_crossing_vessel_makes_the_leader_replan(paper):
     guidance = result.metrics["guidance"]
     assert guidance["plans"] >= 2
     assert result.metrics.collisions == 0
+    # Its figure draws the first planned path (one solid line per wide segment).
+    axes = figure_guided_run(result).axes[0]
+    assert "chart guidance" in axes.get_title()
+    assert sum(line.get_linestyle() == "-" and len(line.get_xdata()) == 2 for line in axes.lines)
 
 
 def test_the_local_planner_knows_only_what_its_sensor_reached_and_replans_on_it(paper):

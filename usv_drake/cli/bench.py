@@ -4,6 +4,7 @@ import argparse
 from collections.abc import Sequence
 from pathlib import Path
 
+from usv_drake.analysis.guidance_plots import figure_guided_run
 from usv_drake.analysis.plots import figure_trajectories
 from usv_drake.cli.arguments import EXIT_OK, check_at_least, check_steps, shipped_scenario
 from usv_drake.errors import InputError, Problem
@@ -347,7 +348,9 @@ def avoidance_command(args: argparse.Namespace) -> int:
             label = row_combination(row).label
             slug = label.replace(" + ", "_")
             names.append(f"failure_{row['family']}_{row['field_seed']}_{slug}.png")
-            save_figure(figure_trajectories(rerun(base, row)), staging / names[-1])
+            result = rerun(base, row)
+            draw = figure_guided_run if result.guidance is not None else figure_trajectories
+            save_figure(draw(result), staging / names[-1])
     for name in names:
         print(f"wrote {args.out / name}")
     return EXIT_OK
