@@ -94,3 +94,16 @@ def test_a_bench_scenario_is_the_family_field_with_the_combination():
     speeds = np.hypot(*scenario.obstacle_tracks.velocity.T)
     assert np.all((speeds >= 0.2) & (speeds <= 0.5))
     assert base.obstacles != scenario.obstacles  # the base is left alone
+
+
+def test_the_guidance_axis_comes_last_and_sets_the_planner():
+    chosen = combinations(["traditional"], ["boundary"], ["cbf"], ["none", "chart", "local"])
+    assert [c.label for c in chosen] == [
+        "traditional + boundary + cbf",
+        "traditional + boundary + cbf + chart",
+        "traditional + boundary + cbf + local",
+    ]
+    base = load_scenario("scenarios/paper.yaml")
+    maze = bench_scenario(base, "maze", 0, chosen[1])
+    assert maze.guidance.planner == "chart" and maze.safety.filter == "cbf"
+    assert maze.steps == 3 * base.steps and base.guidance.planner == "none"
