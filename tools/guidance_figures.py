@@ -5,6 +5,7 @@ For each family: the first successful and the first failing guided run of the CS
 its corridor and the formation's slots. Usage::
 
     python tools/guidance_figures.py RUNS.csv [--base scenarios/paper.yaml] [--out docs/images]
+        [--family F ...]
 """
 
 import argparse
@@ -23,13 +24,16 @@ def main() -> None:
     parser.add_argument("runs", type=Path)
     parser.add_argument("--base", type=Path, default=Path("scenarios/paper.yaml"))
     parser.add_argument("--out", type=Path, default=Path("docs/images"))
+    parser.add_argument("--family", action="append", help="only these families (repeatable)")
     args = parser.parse_args()
     base = load_scenario(args.base)
     with args.runs.open() as handle:
         rows = [row for row in csv.DictReader(handle) if row["guidance"] != "none"]
+    if args.family:
+        rows = [row for row in rows if row["family"] in args.family]
     chosen: dict[tuple[str, bool], dict] = {}
     for row in rows:
-        key = (row["family"], row["success"] == "True")
+        key = (row["family"], row["success"].lower() == "true")
         chosen.setdefault(key, row)
     for (family, success), row in sorted(chosen.items()):
         row = {**row, "field_seed": int(row["field_seed"])}
