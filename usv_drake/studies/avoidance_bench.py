@@ -55,10 +55,10 @@ CSV_COLUMNS = (
     "obstacles",
     "goal_distance",
     "success",
-    *BENCH_METRICS,
     "shortest_path_ratio",
     "plans",
     "deadlocks",
+    *BENCH_METRICS,
 )
 
 #: The filter axis when the scenario has no safety filters: none.
