@@ -27,6 +27,7 @@ from usv_drake import (
     simulate,
 )
 from usv_drake.errors import Problem
+from usv_drake.model.guidance import PLANNERS
 from usv_drake.model.limits import confine
 from usv_drake.scenario.safety import SAFETY_FILTERS
 from usv_drake.scenario.schema import vessel_tag
@@ -68,7 +69,8 @@ def test_the_built_ins_are_registered_by_the_names_scenarios_use():
     assert VESSEL_MODELS.names() == ("kinematic", "otter")
     assert CONTROLLERS.names() == ("paper",)
     assert LAWS.names() == ("traditional", "improved", "sensor_weighted", "orca")
-    assert SAFETY_FILTERS.names() == ("none", "cbf", "orca")
+    assert SAFETY_FILTERS.names() == ("none", "deadlock_starboard", "cbf", "orca")
+    assert PLANNERS.names() == ("none", "chart", "local")
     assert ESCAPES.names() == ("none", "random_kick", "tangent", "boundary")
     assert [m.supports_vectorized for m in VESSEL_MODELS.values()] == [True, True]
     assert CONTROLLERS["paper"].supports_vectorized

@@ -115,6 +115,8 @@ def check_safety_names(scenario: Scenario) -> list[Problem]:
     name = scenario.safety.filter
     if name not in SAFETY_FILTERS:
         return [Problem("safety.filter", SAFETY_FILTERS.unknown(name))]
+    if name == DEADLOCK_STAGE:
+        return [Problem("safety.filter", f"{name!r} is set by deadlock.rule: starboard")]
     stage = getattr(LAWS.get(scenario.avoidance.law), "velocity_stage", None)
     if stage is not None and stage == name:
         return [
