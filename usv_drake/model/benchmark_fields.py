@@ -323,7 +323,8 @@ def crossing(rng: np.random.Generator, route: Route, fleet: Fleet) -> BenchmarkF
 
 def _wall(start: np.ndarray, end: np.ndarray, spacing: float) -> np.ndarray:
     """Buoy centres from ``start`` to ``end``, both included, at most ``spacing`` apart."""
-    length = float(np.hypot(*(end - start)))
+    dx, dy = float(end[0] - start[0]), float(end[1] - start[1])
+    length = math.sqrt(dx * dx + dy * dy)
     steps = max(1, math.ceil(length / spacing))
     return start + np.linspace(0.0, 1.0, steps + 1)[:, None] * (end - start)
 
@@ -347,8 +348,14 @@ def maze(rng: np.random.Generator, route: Route, fleet: Fleet) -> BenchmarkField
     straight line ``L``.
     """
     spacing = _buoy_spacing(fleet.hull_radius)
-    frame = np.column_stack([route.along, route.across])
-    local = (route.keep_clear - route.start) @ frame
+    rel = route.keep_clear - route.start
+    # The route frame, its products written out (no matrix product: the same bits everywhere).
+    local = np.column_stack(
+        [
+            rel[:, 0] * route.along[0] + rel[:, 1] * route.along[1],
+            rel[:, 0] * route.across[0] + rel[:, 1] * route.across[1],
+        ]
+    )
     first = local[: len(fleet.positions), 0].max() + CLEAR_MARGIN + BUOY_RADIUS + 0.5
     last = local[len(fleet.positions) :, 0].min() - CLEAR_MARGIN - BUOY_RADIUS - 0.5
     behind = local[:, 0].min() - CLEAR_MARGIN - BUOY_RADIUS - 0.5
@@ -372,7 +379,13 @@ def maze(rng: np.random.Generator, route: Route, fleet: Fleet) -> BenchmarkField
                 wall = _wall(np.array([x, low + reach]), np.array([x, high]), spacing)
             pieces.append(wall)
             side = -side
-        centres = route.start + np.vstack(pieces) @ frame.T
+        flat = np.vstack(pieces)
+        centres = np.column_stack(
+            [
+                route.start[0] + flat[:, 0] * route.along[0] + flat[:, 1] * route.across[0],
+                route.start[1] + flat[:, 0] * route.along[1] + flat[:, 1] * route.across[1],
+            ]
+        )
         if not _clear(route, centres, np.full(len(centres), BUOY_RADIUS)):
             continue
         rows = np.column_stack([centres, np.full(len(centres), BUOY_RADIUS)])
