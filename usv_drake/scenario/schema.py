@@ -277,7 +277,9 @@ class Guidance:
         look_ahead: ``Δ`` of the line-of-sight law (m): the leader aims this far ahead
             of its projection on the path, or at the next waypoint when that is nearer.
         switch_radius: A waypoint is reached within this distance (m), or once passed.
-        margin: Clearance kept beyond a hull's radius (m), by the path's centre line.
+        margin: Clearance kept beyond a hull's radius (m), by the path's centre line;
+            unset: the repulsion's reach beyond a hull, ``ρ₀ − hull_radius`` (at least
+            0.1 m), so that the repulsion does not fight the path where it has room.
         footprint: ``formation`` (the path keeps the formation's radius, its largest
             offset, plus a hull and the margin, wherever that is not much longer) or
             ``hull`` (a hull and the margin only).
@@ -298,7 +300,7 @@ class Guidance:
     planner: str = one_of("none", PLANNERS)
     look_ahead: float = positive(2.0, unit="m")
     switch_radius: float = positive(0.2, unit="m")
-    margin: float = not_negative(0.1, bounded=True, unit="m")
+    margin: float | None = not_negative(None, bounded=True, unit="m")
     footprint: str = one_of("formation", ("formation", "hull"))
     narrow_cost: float = not_negative(1.0, bounded=True)
     horizon: float = positive(10.0, unit="s")

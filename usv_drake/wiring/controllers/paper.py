@@ -18,6 +18,19 @@ from usv_drake.systems.leader import LeaderController, LeaderGuidance, LeaderPar
 from usv_drake.systems.vectorized_fleet import FleetFollowerController, FleetFollowerParams
 
 
+def guidance_margin(scenario: Scenario) -> float:
+    """``guidance.margin``, or unset, the repulsion's reach beyond a hull (at least 0.1 m).
+
+    A path whose centre line keeps ``ρ₀`` from every surface meets no repulsion: where
+    the water is that wide, the field does not push the leader off its path, nor stop
+    it at the mouth of a passage with repulsion from both sides.
+    """
+    margin = scenario.guidance.margin
+    if margin is not None:
+        return margin
+    return max(0.1, scenario.influence_range - scenario.hull_radius)
+
+
 def guidance_params(scenario: Scenario) -> GuidanceParams:
     """The guidance's parameters: the clearances from the fleet's hulls and formation.
 
@@ -26,7 +39,7 @@ def guidance_params(scenario: Scenario) -> GuidanceParams:
     """
     g = scenario.guidance
     sensed = g.sensor_range
-    narrow = scenario.hull_radius + g.margin
+    narrow = scenario.hull_radius + guidance_margin(scenario)
     offsets = scenario.offsets - scenario.offsets[scenario.leader_index]
     radius = float(np.sqrt(offsets[:, 0] * offsets[:, 0] + offsets[:, 1] * offsets[:, 1]).max())
     wide = (narrow + radius,) if g.footprint == "formation" and radius > 0.0 else ()
