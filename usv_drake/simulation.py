@@ -261,6 +261,8 @@ def simulate(
     result = _result(scenario, t, states, draws, active, simulating, filter_events, leader)
     if return_context:
         result.simulator, result.context, result.diagram = simulator, root, diagram
+    if fleet.guidance_log is not None:
+        result.guidance = fleet.guidance_log.FindLog(root).data().copy()
     return result
 
 

@@ -4,6 +4,7 @@ import argparse
 from collections.abc import Sequence
 from pathlib import Path
 
+from usv_drake.analysis.guidance_plots import figure_guided_run
 from usv_drake.analysis.plots import figure_trajectories
 from usv_drake.cli.arguments import (
     EXIT_OK,
@@ -18,6 +19,7 @@ from usv_drake.cli.bench_colregs import add_bench_command
 from usv_drake.errors import InputError, Problem
 from usv_drake.model import ESCAPES, LAWS
 from usv_drake.model.benchmark_fields import FAMILIES
+from usv_drake.model.guidance import PLANNERS
 from usv_drake.model.sea_state import MAX_WAVE_FREQUENCIES
 from usv_drake.outputs.destination import output_folder
 from usv_drake.outputs.figures import save_figure
@@ -31,17 +33,18 @@ from usv_drake.scenario.variants import scenario_with_field
 from usv_drake.studies import kernel_accuracy, kernel_speed
 from usv_drake.studies.avoidance_bench import (
     FILTERS_BENCHED,
-    Combination,
     bench_scenario,
     combinations,
     failing_runs,
     figure_success_table,
     rerun,
+    row_combination,
     rows_csv,
     run_benchmark,
     summarize_rows,
     summary_markdown,
 )
+from usv_drake.studies.planner_cost import planner_cost, planner_cost_table
 from usv_drake.studies.speed_bench import (
     MAX_VESSEL_STEPS,
     TABLE_OTTER_SIZES,
@@ -126,6 +129,15 @@ def add_command(commands) -> None:
     speed.add_argument(
         "--pairs", type=int, default=7, help="paired runs of --versus-numpy (at least 5)"
     )
+    speed.add_argument(
+        "--guidance",
+        default=None,
+        help="the cost of a planner (chart, local or a registered one): ms per plan and "
+        "plans per run on each benchmark family (SCENARIO default scenarios/paper.yaml)",
+    )
+    speed.add_argument(
+        "--fields", type=int, default=5, help="fields per family of --guidance (default 5)"
+    )
     speed.set_defaults(handler=speed_command)
 
     avoidance = benches.add_parser(
@@ -151,6 +163,12 @@ def add_command(commands) -> None:
         default=None,
         help=f"safety filters to run ({', '.join(FILTERS_BENCHED)}), comma-separated "
         "(default both)",
+    )
+    avoidance.add_argument(
+        "--guidance",
+        default=None,
+        help="planners of the leader's guidance to run (none, chart, local or a registered "
+        "one), comma-separated (default none)",
     )
     avoidance.add_argument(
         "--base", type=Path, default=None, help="fleet and gains (default scenarios/paper.yaml)"
@@ -211,6 +229,8 @@ def speed_command(args: argparse.Namespace) -> int:
         return _avoidance_cost(args)
     if args.versus_numpy:
         return _versus_numpy(args)
+    if args.guidance is not None:
+        return _planner_cost(args)
     if args.scenario is None:
         return _speed_table(args)
     repeats = 7 if args.repeats is None else args.repeats
@@ -227,6 +247,21 @@ def _avoidance_cost(args: argparse.Namespace) -> int:
     path = args.scenario or shipped_scenario("paper.yaml")
     load_scenario(path)  # a bad scenario is reported as itself, before any variant
     print(avoidance_cost_report(path, steps=args.steps, repeats=repeats))
+    return EXIT_OK
+
+
+def _planner_cost(args: argparse.Namespace) -> int:
+    names = _names("--guidance", args.guidance, [p for p in PLANNERS if p != "none"])
+    if len(names) != 1:
+        raise InputError("--guidance", [Problem(args.guidance, "must name one planner")])
+    planner = names[0]
+    raise_it = "a bound on work; raise MAX_RUNS in usv_drake/studies/sweep.py if you mean it"
+    check_at_least("--fields", args.fields, 1, MAX_RUNS, raise_it)
+    repeats = 3 if args.repeats is None else args.repeats
+    check_at_least("--repeats", repeats)
+    base = load_scenario(args.scenario or shipped_scenario("paper.yaml"))
+    rows = planner_cost(base, planner, args.fields, repeats)
+    print(planner_cost_table(rows, planner, args.fields), end="")
     return EXIT_OK
 
 
@@ -337,6 +372,7 @@ def avoidance_command(args: argparse.Namespace) -> int:
         _names("--laws", args.laws, list(LAWS)),
         _names("--escapes", args.escapes, list(ESCAPES)),
         _names("--filters", args.filters, list(FILTERS_BENCHED)),
+        _names("--guidance", args.guidance, list(PLANNERS)),
     )
     base_path = args.base or shipped_scenario("paper.yaml")
     base = load_scenario(base_path)
@@ -378,10 +414,12 @@ def avoidance_command(args: argparse.Namespace) -> int:
         )
         write_record(staging / RUN_RECORD, record)
         for row in failing_runs(rows, args.failures):
-            label = Combination(row["law"], row["escape"], row["filter"]).label
+            label = row_combination(row).label
             slug = label.replace(" + ", "_")
             names.append(f"failure_{row['family']}_{row['field_seed']}_{slug}.png")
-            save_figure(figure_trajectories(rerun(base, row)), staging / names[-1])
+            result = rerun(base, row)
+            draw = figure_guided_run if result.guidance is not None else figure_trajectories
+            save_figure(draw(result), staging / names[-1])
     for name in names:
         print(f"wrote {args.out / name}")
     return EXIT_OK

@@ -25,7 +25,13 @@ Outputs:
   record: a rise marks a random kick); without it the fleet records none;
 - ``escape_state`` (the strategy's state size, 3 for ``tangent``), optional, when the
   scenario's escape keeps state (and, for followers, is one followers use): logged for
-  the escape counts; without it the vessel counts as never escaping.
+  the escape counts; without it the vessel counts as never escaping;
+- ``guidance`` (3, or 3 + 2N), leader, optional: with ``guidance.planner``, the plans
+  made, the active segment and the cross-track error, then the offsets when it reshapes
+  the formation; logged for the guidance metrics;
+- ``formation_offsets`` (2N), leader, optional: the offsets of every vessel now, when the
+  guidance reshapes the formation; connected to every follower that has an input of that
+  name (2N), which then takes its slots from it.
 """
 
 from collections.abc import Callable
@@ -41,6 +47,7 @@ from usv_drake.scenario.schema import Scenario
 #: Port names of the conventions above.
 STATE, OBSTACLES, LEADER_STATE = "state", "obstacles", "leader_state"
 COMMAND, DRAWS, ESCAPE_STATE = "velocity_command", "draws_taken", "escape_state"
+GUIDANCE, FORMATION_OFFSETS = "guidance", "formation_offsets"
 
 
 @dataclass(frozen=True)

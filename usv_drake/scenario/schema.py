@@ -28,6 +28,7 @@ from usv_drake.model.constraints import (
     vector,
 )
 from usv_drake.model.environment import EnvironmentParams
+from usv_drake.model.guidance import PLANNERS
 from usv_drake.model.moving_obstacles import ObstacleTracks, make_tracks
 from usv_drake.model.otter_autopilot import AutopilotParams
 from usv_drake.model.otter_dynamics import OtterParams
@@ -86,6 +87,14 @@ def logged_size_problem(vessels: int, steps: int) -> str | None:
         f"{_raise('MAX_LOGGED_VESSEL_STEPS')})"
     )
 
+
+#: Most waypoints a planned path may have (the leader holds them as discrete state, and
+#: each step follows them).
+MAX_WAYPOINTS = 4096
+
+#: Most obstacles the chart planner plans around: its graph has 32 corners per obstacle
+#: and tests every supporting pair of corners against every obstacle.
+MAX_PLANNED_OBSTACLES = 1000
 
 #: Largest seed of the escape's MT19937 generator (``numpy.random.RandomState`` takes 32 bits).
 MAX_SEED = 2**32 - 1
@@ -295,6 +304,76 @@ class Escape:
 
 
 @dataclass
+class Guidance:
+    """Guidance that plans the leader's way (see ``usv_drake.model.guidance``).
+
+    Attributes:
+        planner: ``none`` (the leader steers at its goal, as without this key),
+            ``chart`` (the shortest path around every obstacle, for the formation's
+            footprint, replanned when a moving obstacle's track blocks it), ``local``
+            (the same around what the leader's sensor has reached, replanned when a newly
+            sensed obstacle blocks the path), or a registered planner's name
+            (``usv_drake.model.guidance.PLANNERS``).
+        look_ahead: ``Δ`` of the line-of-sight law (m): the leader aims this far ahead
+            of its projection on the path, or at the next waypoint when that is nearer.
+        switch_radius: A waypoint is reached within this distance (m), or once passed.
+        margin: Clearance kept beyond a hull's radius (m), by the path's centre line;
+            unset: the repulsion's reach beyond a hull, ``ρ₀ − hull_radius`` (at least
+            0.1 m), so that the repulsion does not fight the path where it has room.
+        footprint: ``formation`` (the path keeps the formation's radius, its largest
+            offset, plus a hull and the margin, wherever that is not much longer) or
+            ``hull`` (a hull and the margin only).
+        narrow_cost: What a metre of path that keeps only a hull's clearance costs beyond
+            a metre that keeps the formation's (``footprint: formation``).
+        horizon: A moving obstacle's track over this many seconds ahead blocks the path (s).
+        replan_period: Shortest time between two plans (s).
+        max_waypoints: Most waypoints a path may have.
+        sensor_range: What the ``local`` planner senses: obstacles whose surface is within
+            this distance of the leader (m); unset: ``sensing.detection_range``.
+        reshape: ``column`` (where the path ahead, or behind as far as the column
+            reaches, is narrower than the formation's clearance, the followers file into
+            a column on the leader's path, then re-form; ``footprint: formation`` only)
+            or ``none`` (the formation keeps its shape).
+        column_spacing: Arc length between consecutive vessels of the column (m).
+    """
+
+    planner: str = one_of("none", PLANNERS)
+    look_ahead: float = positive(2.0, unit="m")
+    switch_radius: float = positive(0.2, unit="m")
+    margin: float | None = not_negative(None, bounded=True, unit="m")
+    footprint: str = one_of("formation", ("formation", "hull"))
+    narrow_cost: float = not_negative(1.0, bounded=True)
+    horizon: float = positive(10.0, unit="s")
+    replan_period: float = positive(0.5, unit="s")
+    max_waypoints: int = at_least(256, 2, MAX_WAYPOINTS, _raise("MAX_WAYPOINTS"))
+    sensor_range: float | None = positive(None, unit="m")
+    reshape: str = one_of("column", ("none", "column"))
+    column_spacing: float = positive(1.2, unit="m")
+
+
+@dataclass
+class Deadlock:
+    """Deadlocks broken by rule (see ``usv_drake.model.deadlock``).
+
+    Attributes:
+        rule: ``none`` or ``starboard``: a follower that has come no closer to its slot
+            for ``patience`` seconds, while farther than the goal tolerance from it, is
+            pushed to starboard of its way to the slot for ``passing`` seconds. Each such
+            deadlock is an event (``filter_events.deadlock_starboard`` in metrics.json).
+        patience: Seconds without progress that make a deadlock (s).
+        progress: Metres closer to the slot that count as progress (m).
+        passing: Seconds of passing to starboard (s).
+        speed: The starboard push (m/s).
+    """
+
+    rule: str = one_of("none", ("none", "starboard"))
+    patience: float = positive(10.0, unit="s")
+    progress: float = positive(0.05, unit="m")
+    passing: float = positive(5.0, unit="s")
+    speed: float = not_negative(0.25, bounded=True, unit="m/s")
+
+
+@dataclass
 class Communication:
     """The links that carry a neighbour's state to a follower.
 
@@ -476,6 +555,8 @@ class Scenario:
         escape: The trap escape strategy.
         communication: Delay and range of the communication links.
         safety: The safety filter between controllers and plants (none by default).
+        guidance: The leader's path planner and line-of-sight guidance (none by default).
+        deadlock: The rule that breaks followers' deadlocks (none by default).
         hull_radius: Radius of every vessel's hull (m), for collisions and clearance.
         time_step: Control period ``Δt`` (s).
         steps: Number of control steps to simulate at most.
@@ -511,6 +592,8 @@ class Scenario:
     escape: Escape = field(default_factory=Escape)
     communication: Communication = field(default_factory=Communication)
     safety: Safety = field(default_factory=Safety)
+    guidance: Guidance = field(default_factory=Guidance)
+    deadlock: Deadlock = field(default_factory=Deadlock)
     hull_radius: float = positive(0.25)
     time_step: float = positive(0.1)
     steps: int = at_least(1000, 1, MAX_STEPS, _raise("MAX_STEPS"))

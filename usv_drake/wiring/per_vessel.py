@@ -16,6 +16,8 @@ from usv_drake.scenario.controller import (
     COMMAND,
     DRAWS,
     ESCAPE_STATE,
+    FORMATION_OFFSETS,
+    GUIDANCE,
     LEADER_STATE,
     OBSTACLES,
     STATE,
@@ -134,6 +136,7 @@ def add_per_vessel_fleet(
             builder.Connect(sensors[i].obstacles_port, controller.GetInputPort(OBSTACLES))
         controller_list.append(controller)
 
+    connect_formation_offsets(builder, controller_list[leader], controller_list)
     commands, event_logs = add_command_stages(
         builder,
         scenario,
@@ -152,6 +155,7 @@ def add_per_vessel_fleet(
     draws_log = LogVectorOutput(draws, builder, publish_period=dt)
     draws_log.set_name("escape_log")
     systems["escape_log"] = draws_log
+    guidance_log = add_guidance_log(builder, systems, controller_list[leader], dt)
     visualizer = None
     if meshcat is not None:
         visualizer = add(
@@ -186,6 +190,7 @@ def add_per_vessel_fleet(
         escape_state_log=escape_state_log,
         visualizer=visualizer,
         event_logs=event_logs,
+        guidance_log=guidance_log,
     )
 
 
@@ -235,6 +240,31 @@ def _check_plants(scenario: Scenario, vessels) -> None:
                 )
     if problems:
         raise InputError("", problems)
+
+
+def add_guidance_log(
+    builder: DiagramBuilder, systems: dict[str, System], leader: System, dt: float
+):
+    """A ``guidance_log`` of the leader's ``guidance`` output, when it has one (else None)."""
+    if not leader.HasOutputPort(GUIDANCE):
+        return None
+    log = LogVectorOutput(leader.GetOutputPort(GUIDANCE), builder, publish_period=dt)
+    log.set_name("guidance_log")
+    systems["guidance_log"] = log
+    return log
+
+
+def connect_formation_offsets(
+    builder: DiagramBuilder, leader: System, followers: list[System]
+) -> None:
+    """The leader's reshaped ``formation_offsets`` into every follower that reads them."""
+    if not leader.HasOutputPort(FORMATION_OFFSETS):
+        return
+    for follower in followers:
+        if follower is not leader and follower.HasInputPort(FORMATION_OFFSETS):
+            builder.Connect(
+                leader.GetOutputPort(FORMATION_OFFSETS), follower.GetInputPort(FORMATION_OFFSETS)
+            )
 
 
 def output_or_zeros(

@@ -9,11 +9,97 @@ Registered with :func:`usv_drake.register_controllers`, as a user's pair is.
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from usv_drake.model.formation_reshape import column_ranks
+from usv_drake.model.guidance import PLANNERS, GuidanceParams
 from usv_drake.scenario.controller import ControllerPair, register_controllers
 from usv_drake.scenario.schema import Scenario
 from usv_drake.systems.follower import FollowerController, FollowerParams
-from usv_drake.systems.leader import LeaderController, LeaderParams
+from usv_drake.systems.leader import LeaderController, LeaderGuidance, LeaderParams, Reshape
 from usv_drake.systems.vectorized_fleet import FleetFollowerController, FleetFollowerParams
+
+
+def guidance_margin(scenario: Scenario) -> float:
+    """``guidance.margin``, or unset, the repulsion's reach beyond a hull (at least 0.1 m).
+
+    A path whose centre line keeps ``ρ₀`` from every surface meets no repulsion: where
+    the water is that wide, the field does not push the leader off its path, nor stop
+    it at the mouth of a passage with repulsion from both sides.
+    """
+    margin = scenario.guidance.margin
+    if margin is not None:
+        return margin
+    return max(0.1, scenario.influence_range - scenario.hull_radius)
+
+
+def guidance_params(scenario: Scenario) -> GuidanceParams:
+    """The guidance's parameters: the clearances from the fleet's hulls and formation.
+
+    The narrow clearance is a hull's radius and the margin; with ``footprint: formation``
+    the wide one adds the formation's radius, its largest offset from the leader.
+    """
+    g = scenario.guidance
+    sensed = g.sensor_range
+    narrow = scenario.hull_radius + guidance_margin(scenario)
+    offsets = scenario.offsets - scenario.offsets[scenario.leader_index]
+    radius = float(np.sqrt(offsets[:, 0] * offsets[:, 0] + offsets[:, 1] * offsets[:, 1]).max())
+    wide = (narrow + radius,) if g.footprint == "formation" and radius > 0.0 else ()
+    return GuidanceParams(
+        planner=g.planner,
+        look_ahead=g.look_ahead,
+        switch_radius=g.switch_radius,
+        clearances=(*wide, narrow),
+        narrow_cost=g.narrow_cost,
+        horizon=g.horizon,
+        replan_period=g.replan_period,
+        max_waypoints=g.max_waypoints,
+        sensing_range=scenario.sensing.detection_range if sensed is None else sensed,
+    )
+
+
+def reshapes(scenario: Scenario) -> bool:
+    """Whether the leader's guidance reshapes the formation (a column where it is narrow)."""
+    g = scenario.guidance
+    return (
+        PLANNERS[g.planner].guides
+        and g.reshape == "column"
+        and len(guidance_params(scenario).clearances) == 2
+    )
+
+
+def leader_guidance(scenario: Scenario) -> LeaderGuidance | None:
+    """What the leader's guidance needs, or ``None`` without a planner.
+
+    With ``reshape: column``, the column forms where the path ahead is narrow: ahead as
+    far as the leader sails, at its cruising speed ``K_N d_max``, while an offset moves
+    the formation's diameter at ``v_max Δt`` a step, plus one spacing.
+    """
+    if not PLANNERS[scenario.guidance.planner].guides:
+        return None
+    params = guidance_params(scenario)
+    start = scenario.initial_poses[scenario.leader_index, :2]
+    reshape = None
+    if reshapes(scenario):
+        offsets = scenario.offsets - scenario.offsets[scenario.leader_index]
+        heading = np.asarray(scenario.goal, dtype=float) - start
+        max_step = scenario.limits.max_speed * scenario.time_step
+        radius = params.clearances[0] - params.clearances[1]
+        cruise = scenario.gains.goal * scenario.gains.saturation_length
+        spacing = scenario.guidance.column_spacing
+        reshape = Reshape(
+            offsets=offsets,
+            ranks=column_ranks(offsets, scenario.leader_index, heading),
+            spacing=spacing,
+            ahead=2.0 * radius / max_step * scenario.time_step * cruise + spacing,
+            needed=params.clearances[0],
+            max_step=max_step,
+        )
+    return LeaderGuidance(
+        params=params,
+        start=(float(start[0]), float(start[1])),
+        obstacles=scenario.obstacle_array,
+        tracks=scenario.obstacle_tracks if scenario.has_moving_obstacles else None,
+        reshape=reshape,
+    )
 
 
 def leader_params(scenario: Scenario) -> LeaderParams:
@@ -30,6 +116,7 @@ def leader_params(scenario: Scenario) -> LeaderParams:
         stall_speed=scenario.escape.stall_speed,
         min_goal_distance=scenario.escape.min_goal_distance,
         seed=scenario.seed,
+        guidance=leader_guidance(scenario),
     )
 
 
@@ -58,6 +145,7 @@ def follower_params(scenario: Scenario, index: int) -> FollowerParams:
         escape=scenario.escape.strategy,
         stall_speed=scenario.escape.stall_speed,
         min_slot_distance=scenario.escape.min_goal_distance,
+        reshape_rows=(index, tuple(neighbours), len(names)) if reshapes(scenario) else None,
     )
 
 
@@ -92,6 +180,7 @@ def fleet_follower_params(scenario: Scenario, **rows) -> FleetFollowerParams:
         escape=scenario.escape.strategy,
         stall_speed=scenario.escape.stall_speed,
         min_slot_distance=scenario.escape.min_goal_distance,
+        reshape=reshapes(scenario),
     )
 
 
