@@ -57,7 +57,14 @@ a run with `stop_at_goal: false` goes on for its `steps` and may see both.
 
 def type_text(annotation: object) -> str:
     """How a key's value reads in ``metrics.json``: ``integer``, ``number or null``, ..."""
-    words = {float: "number", int: "integer", str: "text", bool: "true or false"}
+    words = {
+        float: "number",
+        int: "integer",
+        str: "text",
+        bool: "true or false",
+        list: "list",
+        dict: "mapping",
+    }
     origin = typing.get_origin(annotation)
     args = typing.get_args(annotation)
     if origin in (typing.Union, types.UnionType):
@@ -66,6 +73,8 @@ def type_text(annotation: object) -> str:
         return f"{text} or null" if len(present) < len(args) else text
     if origin is dict:
         key, value = args
+        if dict in typing.get_args(value):  # any JSON value: a mapping of named figures
+            return "mapping of named values"
         inner = "list" if typing.get_origin(value) is list else type_text(value)
         return f"{{vessel: {inner}}}" if key is str else f"mapping of {inner}"
     if origin is tuple:
