@@ -15,7 +15,7 @@ from usv_drake.model import goal_attraction, repulsion
 from .conftest import SCENARIOS
 
 #: The benchmark families as error messages list them.
-_FAMILIES = "corridor, cup, on_line, gap, clutter, crossing"
+_FAMILIES = "corridor, cup, on_line, gap, clutter, crossing, maze"
 
 
 def run(name, *overrides):
@@ -284,7 +284,9 @@ def test_bench_avoidance_writes_csv_markdown_and_figures(tmp_path):
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
     csv_lines = (out / "runs.csv").read_text().splitlines()
-    assert csv_lines[0].startswith("family,field_seed,law,escape,filter,obstacles,goal_distance")
+    assert csv_lines[0].startswith(
+        "family,field_seed,law,escape,filter,guidance,obstacles,goal_distance"
+    )
     assert len(csv_lines) == 1 + 2 * 4  # 2 families x 2 laws x 2 escapes on one field each
     rows = list(csv.DictReader(io.StringIO("\n".join(csv_lines))))
     assert {r["family"] for r in rows} == {"corridor", "crossing"}
@@ -309,11 +311,11 @@ def test_bench_avoidance_writes_csv_markdown_and_figures(tmp_path):
 def test_bench_avoidance_refuses_an_unknown_family():
     from .test_cli import run_cli
 
-    done = run_cli("bench", "avoidance", "--runs", "1", "--family", "corridor,maze")
+    done = run_cli("bench", "avoidance", "--runs", "1", "--family", "corridor,labyrinth")
     assert done.returncode == 2
     (line,) = done.stderr.strip().splitlines()
-    assert line.startswith("error: --family: corridor,maze: must name some of corridor, cup")
-    assert line.endswith("unknown: maze")
+    assert line.startswith("error: --family: corridor,labyrinth: must name some of corridor, cup")
+    assert line.endswith("unknown: labyrinth")
 
 
 def test_bad_avoidance_settings_are_one_clear_line_each():

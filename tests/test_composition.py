@@ -67,13 +67,13 @@ def test_a_registry_refuses_a_taken_name_unless_told_to_replace():
 
 def test_the_built_ins_are_registered_by_the_names_scenarios_use():
     assert VESSEL_MODELS.names() == ("kinematic", "otter")
-    assert CONTROLLERS.names() == ("paper",)
+    assert CONTROLLERS.names() == ("paper", "colregs")
     assert LAWS.names() == ("traditional", "improved", "sensor_weighted", "orca")
     assert SAFETY_FILTERS.names() == ("none", "deadlock_starboard", "cbf", "orca")
     assert PLANNERS.names() == ("none", "chart", "local")
     assert ESCAPES.names() == ("none", "random_kick", "tangent", "boundary")
     assert [m.supports_vectorized for m in VESSEL_MODELS.values()] == [True, True]
-    assert CONTROLLERS["paper"].supports_vectorized
+    assert all(pair.supports_vectorized for pair in CONTROLLERS.values())
 
 
 def test_add_fleet_adds_to_the_callers_builder_and_returns_handles(reference_scenario):

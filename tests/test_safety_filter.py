@@ -190,7 +190,10 @@ def test_the_default_rate_is_the_bound_of_the_derivation():
         (["safety.rate=10.0"], "safety.rate: 10 1/s times time_step 0.1 s must be below 1"),
         (["safety.margin=5.0"], "safety.margin: usv_1 and usv_2 start"),
         (["safety.solver=gurobi"], "safety.solver: must be one of clarabel, osqp"),
-        (["safety.filter=cfb"], "safety.filter: must be one of none, cbf, orca, got 'cfb'"),
+        (
+            ["safety.filter=cfb"],
+            "safety.filter: must be one of none, deadlock_starboard, cbf, orca, got 'cfb'",
+        ),
         (["plant=otter"], "safety.filter: the cbf filter needs plant: kinematic"),
         (["avoidance.law=orca", "safety.filter=orca"], "'orca' already runs as avoidance.law"),
     ],

@@ -159,7 +159,7 @@ def test_a_sweep_with_a_diverging_run_gives_the_same_csv_batched(edge, tmp_path)
     assert batched.read_bytes() == alone.read_bytes()
 
 
-def _worker_dying_on_run_1(connection) -> None:
+def _worker_dying_on_run_1(connection, plugins: tuple[str, ...] = ()) -> None:
     """A worker whose process dies on run 1 (as a crash in native code would)."""
     while True:
         batch = connection.recv()

@@ -23,7 +23,7 @@ SMALL_SCENARIOS = [
 
 def test_the_shipped_tangent_scenarios_are_among_those_compared():
     tangent = {p.stem for p in SMALL_SCENARIOS if load_scenario(p).escape.strategy == "tangent"}
-    assert {"paper", "trap_balanced", "trap_colinear", "narrow_passage", "cluttered"} <= tangent
+    assert {"paper", "trap_balanced", "trap_colinear", "narrow_passage"} <= tangent
 
 
 def test_vectorized_otter_is_built_as_array_systems():

@@ -16,7 +16,6 @@ ARGPARSE_REFUSALS = {
     "debug_only": (("--debug",), "the following arguments are required"),
     "unknown_command": (("simulate", "base.yaml"), "simulate"),
     "unknown_option": (("run", "base.yaml", "--bogus"), "--bogus"),
-    "run_without_scenario": (("run",), "scenario"),
     "steps_not_a_number": (("run", "base.yaml", "--steps", "abc"), "--steps"),
     "steps_a_fraction": (("run", "base.yaml", "--steps", "1.5"), "--steps"),
     "steps_without_value": (("run", "base.yaml", "--steps"), "--steps"),
@@ -43,6 +42,7 @@ def test_a_malformed_command_line_is_refused_naming_the_option(sandbox, case):
 # --- Option values the commands check: refused cleanly today -------------------------------
 
 OPTION_REFUSALS = {
+    "run_without_scenario_or_from": (("run",), ("SCENARIO", "--from")),
     "steps_zero": (("run", "base.yaml", "--steps", "0"), ("--steps",)),
     "steps_negative": (("run", "base.yaml", "--steps", "-3"), ("--steps",)),
     "realtime_negative": (("run", "base.yaml", "--realtime", "-1"), ("--realtime",)),

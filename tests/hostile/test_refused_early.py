@@ -114,7 +114,7 @@ def test_add_fleet_refuses_a_second_fleet_of_the_same_names(scenario):
 
 
 def test_the_api_names_every_argument_of_the_wrong_type(scenario):
-    from usv_drake import register_metric, resolve_controllers, scenario_from_yaml
+    from usv_drake import register_metric, resolve_controllers, scenario_from_yaml, summarize
 
     for call, name in [
         (lambda: simulate(scenario, progress="yes", steps=1), "progress"),
@@ -123,6 +123,7 @@ def test_the_api_names_every_argument_of_the_wrong_type(scenario):
         (lambda: scenario_from_yaml("{}", overrides="steps=1"), "overrides"),
         (lambda: resolve_controllers(3), "spec"),
         (lambda: register_metric("x"), "metric"),
+        (lambda: summarize("x"), r"summarize\(\): result must be a SimulationResult"),
     ]:
         with pytest.raises(TypeError, match=name):
             call()

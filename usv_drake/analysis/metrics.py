@@ -13,7 +13,7 @@ said once, in :mod:`usv_drake.analysis.columns`.
 
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field, fields
-from typing import Protocol
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
@@ -37,6 +37,7 @@ from usv_drake.plugins import add_entry_point_group
 from usv_drake.scenario.schema import Scenario
 
 
+@runtime_checkable
 class RunRecord(Protocol):
     """What the metrics read of a finished run.
 
@@ -262,6 +263,7 @@ def summarize(result: RunRecord) -> RunMetrics:
     Returns:
         Its metrics.
     """
+    require_type("summarize", "result", result, RunRecord, "a SimulationResult (from simulate)")
     scenario = result.scenario
     names, leader, t = result.names, result.leader, result.t
     positions = planar(result.positions)  # one copy of the coordinates for every measure

@@ -1,6 +1,7 @@
 """``usv-drake bench speed`` and ``bench avoidance``: benchmarks that print figures."""
 
 import argparse
+import copy
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -27,13 +28,13 @@ from usv_drake.outputs.files import write_atomically
 from usv_drake.outputs.provenance import RUN_RECORD, command_line, study_record, write_record
 from usv_drake.progress import ProgressBar
 from usv_drake.scenario.loading import load_scenario
-from usv_drake.scenario.schema import MAX_VESSELS
+from usv_drake.scenario.schema import MAX_VESSELS, Scenario
 from usv_drake.scenario.validation import require_valid
 from usv_drake.scenario.variants import scenario_with_field
 from usv_drake.studies import kernel_accuracy, kernel_speed
 from usv_drake.studies.avoidance_bench import (
     FILTERS_BENCHED,
-    bench_scenario,
+    Combination,
     combinations,
     failing_runs,
     figure_success_table,
@@ -43,6 +44,7 @@ from usv_drake.studies.avoidance_bench import (
     run_benchmark,
     summarize_rows,
     summary_markdown,
+    with_combination,
 )
 from usv_drake.studies.planner_cost import planner_cost, planner_cost_table
 from usv_drake.studies.speed_bench import (
@@ -359,6 +361,20 @@ def _names(option: str, text: str | None, known: Sequence[str]) -> list[str] | N
     return names
 
 
+def _require_valid_combinations(
+    base: Scenario, base_path: Path, families: list[str], seed: int, chosen: list[Combination]
+) -> None:
+    """Every combination on each family's first field, with the base's plant, before any run."""
+    for family in families:
+        try:  # a family the fleet cannot be given says so before any run
+            field = scenario_with_field(base, seed, family)
+        except ValueError as error:
+            raise InputError("--family", [Problem(family, str(error))]) from None
+        for combination in chosen:
+            where = f"{base_path} ({combination.label} on the {family} family)"
+            require_valid(with_combination(copy.deepcopy(field), combination), where)
+
+
 def avoidance_command(args: argparse.Namespace) -> int:
     """Every combination on ``--runs`` fields of each family; prints the summary, writes files."""
     raise_it = "a bound on work; raise MAX_RUNS in usv_drake/studies/sweep.py if you mean it"
@@ -377,17 +393,9 @@ def avoidance_command(args: argparse.Namespace) -> int:
     base_path = args.base or shipped_scenario("paper.yaml")
     base = load_scenario(base_path)
     families = families or list(FAMILIES)
-    try:
-        for family in families:  # a family the fleet cannot be given says so before any run
-            scenario_with_field(base, args.seed, family)
-    except ValueError as error:
-        raise InputError("--family", [Problem(family, str(error))]) from None
-    for family in families:  # every combination with the base's plant, before any run
-        for combination in chosen:
-            where = f"{base_path} ({combination.label} on the {family} family)"
-            require_valid(bench_scenario(base, family, args.seed, combination), where)
     writes = ("runs.csv", "summary.md", "success.png")
     with output_folder(args.out, args.force, writes=writes) as staging:
+        _require_valid_combinations(base, base_path, families, args.seed, chosen)
         bar = ProgressBar(len(families) * args.runs * len(chosen), label="runs")
         try:
             rows = run_benchmark(

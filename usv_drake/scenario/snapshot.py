@@ -14,6 +14,7 @@ behind (see ``Scenario.__getstate__``).
 
 import dataclasses
 import hashlib
+import io
 import pickle
 from dataclasses import dataclass
 
@@ -57,11 +58,16 @@ def fingerprint(scenario: object) -> bytes | None:
     content = scenario
     if dataclasses.is_dataclass(scenario):
         content = [getattr(scenario, field.name) for field in dataclasses.fields(scenario)]
+    buffer = io.BytesIO()
+    pickler = pickle.Pickler(buffer, protocol=pickle.HIGHEST_PROTOCOL)
+    # Without the memo, equal content gives equal bytes whichever objects it shares: a
+    # default "none" and one read from a file are the same string here, not a back-reference.
+    pickler.fast = True
     try:
-        data = pickle.dumps(content, protocol=pickle.HIGHEST_PROTOCOL)
-    except (pickle.PicklingError, TypeError, AttributeError):
-        return None
-    return hashlib.sha1(data, usedforsecurity=False).digest()
+        pickler.dump(content)
+    except (pickle.PicklingError, TypeError, AttributeError, RecursionError, ValueError):
+        return None  # RecursionError, ValueError: a scenario that holds itself
+    return hashlib.sha1(buffer.getbuffer(), usedforsecurity=False).digest()
 
 
 def current_view(scenario: object, key: bytes | None = None) -> ValidatedView | None:

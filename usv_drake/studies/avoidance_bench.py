@@ -120,7 +120,19 @@ def combinations(
 
 def bench_scenario(base: Scenario, family: str, seed: int, combination: Combination) -> Scenario:
     """The scenario of one run: field ``seed`` of ``family``, with the combination's settings."""
-    scenario = scenario_with_field(base, seed, family)
+    return with_combination(scenario_with_field(base, seed, family), combination)
+
+
+def with_combination(scenario: Scenario, combination: Combination) -> Scenario:
+    """``scenario`` (changed in place) with the combination's law, escape, filter and guidance.
+
+    Args:
+        scenario: A field's scenario (from :func:`scenario_with_field`), or a copy of one.
+        combination: The settings to give it.
+
+    Returns:
+        ``scenario`` itself.
+    """
     scenario.avoidance.law = combination.law
     scenario.escape.strategy = combination.escape
     if combination.filter != NO_FILTER:
