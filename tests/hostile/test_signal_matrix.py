@@ -17,6 +17,7 @@ The commands are the small scenario's (a few steps): each cell costs one to two 
 """
 
 import os
+import shutil
 import signal
 import time
 from pathlib import Path
@@ -216,4 +217,48 @@ def test_bench_speed_stops_with_its_worker(sandbox):
     )
     time.sleep(2.5)  # its worker process is importing or timing
     _assert_stopped(*_stop(running, signal.SIGTERM, group=False), signal.SIGTERM)
+    sandbox.assert_untouched(before)
+
+
+#: The other commands that run for more than a second, each a few seconds' work: a
+#: plant comparison (two plants in turn), the Otter's fidelity table, a sea-state study, the
+#: COLREGs bench with a worker pool and the graphs of every shipped scenario.
+LONG_COMMANDS = {
+    "compare_plants": (
+        "compare-plants", "long.yaml", "--plant", "kinematic", "--plant", "otter",
+        "--figure", "cp.png",
+    ),
+    "fidelity_otter": ("fidelity", "otter"),
+    "study_sea_state": (
+        "study", "sea-state", "long.yaml", "--hs", "0,0.1,0.2,0.3", "--set", "stop_at_goal=false",
+        "--out", "st",
+    ),
+    "bench_colregs_pool": (
+        "bench", "colregs", "--methods", "colregs", "--cases", "1,2", "--runs", "1",
+        "--workers", "2", "--out", "bc",
+    ),
+    "diagrams": ("diagrams", "--out", "dg"),
+}  # fmt: skip
+
+#: moment: (seconds after the start, signal, to the group): SIGTERM while it reads and
+#: checks its input and starts, Ctrl-C (to the whole job) once it is at its work.
+LONG_MOMENTS = {
+    "at_start_sigterm": (0.3, signal.SIGTERM, False),
+    "mid_work_ctrl_c": (2.5, signal.SIGINT, True),
+}
+
+
+@pytest.mark.parametrize("moment", sorted(LONG_MOMENTS))
+@pytest.mark.parametrize("command", sorted(LONG_COMMANDS))
+def test_every_long_command_stops_at_its_start_and_mid_work(sandbox, command, moment):
+    if command == "diagrams" and shutil.which("dot") is None:
+        pytest.skip("diagrams needs Graphviz's dot")
+    delay, which, group = LONG_MOMENTS[moment]
+    waves = "environment: {waves: {spectrum: jonswap, hs: 0.3, peak_period: 3.0}}"
+    sandbox.scenario("long.yaml", waves, replace={"steps: 5": "steps: 3000"})
+    before = sandbox.snapshot()
+    running = sandbox.start(*LONG_COMMANDS[command])
+    time.sleep(delay)
+    assert running.alive(), f"ended within {delay} s, before the moment: {running.finish()}"
+    _assert_stopped(*_stop(running, which, group), which)
     sandbox.assert_untouched(before)

@@ -10,7 +10,6 @@ import csv
 import dataclasses
 import io
 import itertools
-import multiprocessing
 import os
 import statistics
 from collections.abc import Callable, Sequence
@@ -24,13 +23,12 @@ from usv_drake.analysis.result import SimulationResult
 from usv_drake.model import ESCAPES, LAWS, ieee_math
 from usv_drake.model.benchmark_fields import FAMILIES
 from usv_drake.model.chart_planner import shortest_path
-from usv_drake.plugins import load_plugins, loaded_plugins
 from usv_drake.scenario.safety import DEADLOCK_STAGE
 from usv_drake.scenario.schema import Scenario
 from usv_drake.scenario.variants import scenario_with_field
 from usv_drake.simulation import simulate, simulate_batch
-from usv_drake.stopping import ignore_interrupts, quiet_start
 from usv_drake.studies.batching import batch_size, in_batches
+from usv_drake.studies.worker_pool import worker_pool
 from usv_drake.wiring.batched import batch_key
 
 #: What each run records of its metrics (names of :data:`usv_drake.analysis.columns.COLUMNS`).
@@ -260,25 +258,13 @@ def run_benchmark(
         for part in itertools.chain(map(run_batch, batches), ([run_one(j)] for j in alone)):
             record(part)
     else:
-        with quiet_start():
-            pool = multiprocessing.Pool(workers, _start_worker, (loaded_plugins(),))
-        try:
+        with worker_pool(workers) as pool:
             parts = pool.imap(run_batch, batches)
             ones = pool.imap(run_one, alone, chunksize=2)
             for part in itertools.chain(parts, ([row] for row in ones)):
                 record(part)
-            pool.close()
-        finally:
-            pool.terminate()  # at once, also when stopped: no worker computes on
-            pool.join()
     rows = {_job_key(row): row for part in done for row in part}
     return [rows[(family, k, c)] for _, family, k, c in jobs]
-
-
-def _start_worker(plugins: tuple[str, ...]) -> None:
-    """A worker process: Ctrl-C is its parent's; the parent's plug-ins are loaded."""
-    ignore_interrupts()
-    load_plugins(plugins)
 
 
 def _job_key(row: dict) -> tuple[str, int, Combination]:

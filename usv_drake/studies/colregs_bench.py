@@ -14,7 +14,6 @@ import math
 import os
 import textwrap
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,6 +27,7 @@ from usv_drake.model.colregs_traffic import random_encounter
 from usv_drake.palette import vessel_colors
 from usv_drake.scenario.schema import ObstacleConfig, Scenario
 from usv_drake.simulation import simulate
+from usv_drake.studies.worker_pool import worker_pool
 
 
 @dataclass(frozen=True)
@@ -222,8 +222,8 @@ def run_bench(
         for done, job in enumerate(jobs, start=1):
             record(job, run_one(job), done)
     else:
-        with ProcessPoolExecutor(max_workers=min(workers, os.cpu_count() or 1)) as pool:
-            outcomes = pool.map(run_one, jobs)
+        with worker_pool(min(workers, os.cpu_count() or 1)) as pool:
+            outcomes = pool.imap(run_one, jobs)
             for done, (job, outcome) in enumerate(zip(jobs, outcomes, strict=True), start=1):
                 record(job, outcome, done)
     return rows, kept
