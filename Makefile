@@ -1,6 +1,6 @@
 # usv_drake: the two commands of the README, and a few helpers.
 #   make run    set up .venv if needed, simulate the paper scenario into out/paper/
-#   make test   set up .venv if needed, run the test suite
+#   make test   set up .venv if needed, run the test suite (its slow tier is make test-slow)
 SHELL := /bin/bash
 PYTHON ?= $(shell command -v python3.12 2>/dev/null || echo python3)
 VENV := .venv
@@ -8,7 +8,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 SCENARIO ?= scenarios/paper.yaml
 
-.PHONY: run test lint format diagrams docs bench lock clean
+.PHONY: run test test-slow test-all lint format diagrams docs bench lock clean
 
 # Every package comes from requirements.lock, exact versions with their hashes, so a clone
 # next year installs today's environment; usv_drake itself is installed last, editable and
@@ -30,7 +30,15 @@ $(STAMP): pyproject.toml requirements.lock examples/custom_law/pyproject.toml \
 run: $(STAMP)
 	$(BIN)/usv-drake run $(SCENARIO) --out out/paper --force
 
+# The suite in two tiers: `make test` leaves out the tests marked slow (long runs, the
+# Otter's, whole benches, signal timings), `make test-slow` runs only those; CI runs both.
 test: $(STAMP)
+	$(BIN)/python -m pytest -q -n auto -m "not slow"
+
+test-slow: $(STAMP)
+	$(BIN)/python -m pytest -q -n auto -m slow
+
+test-all: $(STAMP)
 	$(BIN)/python -m pytest -q -n auto
 
 lint: $(STAMP)

@@ -13,6 +13,10 @@ SCENARIOS = sorted((ROOT / "scenarios").glob("*.yaml"))
 GOLDEN = ROOT / "tests" / "data" / "golden"
 #: Scenarios whose trajectory is too large to commit: only its SHA-256 is kept.
 HASHED = {"wedge_1000", "otter_fleet_100"}
+
+#: Runs of ten seconds and more (the Otter's RK4 steps, a thousand vessels): in the slow
+#: tier of the suite (``make test-slow``), the rest in ``make test``.
+SLOW = {"paper_otter", "otter_waves", "otter_fleet_100", "wedge_1000"}
 #: Steps of the short runs that other CPU dispatch settings must reproduce to the bit
 #: (``tests/test_portable_bits.py``): enough for any rounding difference to show.
 PREFIX_STEPS = 300

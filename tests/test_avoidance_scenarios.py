@@ -162,6 +162,7 @@ def test_tangent_escape_runs_are_bit_identical():
     assert first.metrics["escapes"] == second.metrics["escapes"]
 
 
+@pytest.mark.slow
 def test_narrow_passage_and_cluttered_field_are_crossed_without_collision():
     for name in ("narrow_passage", "cluttered"):
         result = run(name)
@@ -171,6 +172,7 @@ def test_narrow_passage_and_cluttered_field_are_crossed_without_collision():
     assert run("narrow_passage").metrics["fleet_arrived"]
 
 
+@pytest.mark.slow
 def test_the_cluttered_field_is_crossed_whatever_the_last_bits_of_the_start():
     """Its outcome has a margin: nudged by nanometres, the leader still gets through.
 
@@ -189,6 +191,7 @@ def test_the_cluttered_field_is_crossed_whatever_the_last_bits_of_the_start():
         assert m["arrived"] and m["arrival_step"] < 1400 and m["collisions"] == 0, nudge
 
 
+@pytest.mark.slow
 def test_compare_prints_the_table_and_writes_the_figure(tmp_path):
     from .test_cli import run_cli
 
@@ -230,6 +233,7 @@ def test_compare_prints_the_table_and_writes_the_figure(tmp_path):
     assert record["run"]["variants"] == list(rows) and record["command"][1] == "compare"
 
 
+@pytest.mark.slow
 def test_compare_batches_the_variants_that_can_share_one_and_prints_the_same_table(
     tmp_path, monkeypatch
 ):
@@ -255,6 +259,7 @@ def test_compare_batches_the_variants_that_can_share_one_and_prints_the_same_tab
         assert np.array_equal(one.states.view(np.uint64), other.states.view(np.uint64))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("batch", [[], ["--no-batch"]])
 def test_compare_says_in_one_line_which_variant_diverged(tmp_path, batch):
     from .test_cli import run_cli
@@ -273,6 +278,7 @@ def test_compare_says_in_one_line_which_variant_diverged(tmp_path, batch):
     assert not (tmp_path / "cmp").exists()
 
 
+@pytest.mark.slow
 def test_bench_avoidance_writes_csv_markdown_and_figures(tmp_path):
     from .test_cli import run_cli
 
@@ -341,6 +347,7 @@ def test_bad_avoidance_settings_are_one_clear_line_each():
     ]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("option", "value", "ending"),
     [

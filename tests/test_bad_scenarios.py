@@ -68,6 +68,7 @@ IN_A_PROCESS = [
 ]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("stem", IN_A_PROCESS)
 def test_bad_scenario_in_a_separate_process(stem):
     path = HERE / f"{stem}.yaml"

@@ -37,6 +37,7 @@ def assert_same_run(alone, member) -> None:
     assert member.metrics.as_dict() == alone.metrics.as_dict()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "variant",
     [
@@ -60,6 +61,7 @@ def test_each_member_of_a_batch_is_its_vectorised_run_alone(variant):
         assert_same_run(simulate(scenario, until_fleet_arrives=True), member)
 
 
+@pytest.mark.slow
 def test_members_stop_on_their_own_rules_and_freeze():
     scenarios = members(Variant("sensor_weighted", "none"), [3, 4, 5])
     scenarios[0] = dataclasses.replace(scenarios[0], steps=120)  # stops on its step limit
@@ -89,6 +91,7 @@ def test_a_stopped_member_keeps_its_final_state():
     assert list(stopped) == [51.0, 201.0]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("escape", ["random_kick", "tangent"])
 def test_members_with_their_own_gains_and_laws_are_their_runs_alone(escape):
     # Five members: each law, and gains of their own (every gain changes somewhere).
@@ -147,6 +150,7 @@ def test_scenarios_that_differ_in_more_than_the_field_cannot_share_a_batch():
     assert batch_key(otter) is None
 
 
+@pytest.mark.slow
 def test_avoidance_bench_rows_are_the_same_batched_and_one_by_one(monkeypatch):
     # Two batchable combinations on fixed fields, a filtered one and a moving family that
     # run alone: the rows come back in job order, equal cell for cell.

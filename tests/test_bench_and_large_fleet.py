@@ -155,6 +155,7 @@ def test_fleets_beyond_the_vessel_step_budget_run_fewer_steps():
     assert row_steps(10**7, 1000, 1_000_000) == 1  # at least one step
 
 
+@pytest.mark.slow
 def test_bench_speed_table_lists_every_mode_the_skipped_ones_and_the_growth():
     done = run_cli(
         "bench",
@@ -215,6 +216,7 @@ def test_bench_speed_table_lists_every_mode_the_skipped_ones_and_the_growth():
     assert cells[8][2] == "2x6" and cells[8][-1].endswith("x")
 
 
+@pytest.mark.slow
 def test_the_1000_vessel_wedge_runs_from_the_command_line_without_collisions(tmp_path):
     scenario = load_scenario(SCENARIOS / "wedge_1000.yaml")
     assert len(scenario.vessels) == 1000 and len(scenario.obstacles) == 70

@@ -59,6 +59,7 @@ def free_components(points, obstacles, hull, resolution=0.05):
     return labels[cells[:, 0], cells[:, 1]]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("family", list(FAMILIES))
 def test_fields_are_seeded_and_clear_of_starts_and_slots(family, fleet):
     for seed in SEEDS:
@@ -80,6 +81,7 @@ def test_fields_are_seeded_and_clear_of_starts_and_slots(family, fleet):
     assert len(goals) == 1
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("family", STATIC)
 def test_every_start_connects_to_its_slot_around_hull_grown_obstacles(family, fleet):
     for seed in SEEDS:
@@ -153,6 +155,7 @@ def test_a_maze_is_closed_and_its_one_way_is_longer_than_twice_the_line(fleet):
         assert path.length > 2.0 * np.hypot(*(field.goal - start))
 
 
+@pytest.mark.slow
 def test_on_line_obstacles_sit_on_the_start_goal_line(fleet):
     for seed in range(200):
         field = benchmark_field("on_line", seed, fleet)

@@ -122,6 +122,7 @@ def _arc_centre_and_radius(buoys: np.ndarray) -> tuple[np.ndarray, float]:
     return centre, float(np.hypot(*(a - centre)))
 
 
+@pytest.mark.slow
 def test_the_boundary_escape_frees_the_fleet_from_a_cup_that_holds_the_tangent_rule(cup_0):
     tangent = cup_0("tangent")
     # The premise, with margins far beyond any rounding: the tangent rule never frees the

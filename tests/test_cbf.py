@@ -235,6 +235,7 @@ def run_scene(seed, vessels, obstacles, moving_speed, steps=250):
     return np.array(history), np.array(feasible)
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(
     seed=st.integers(0, 2**32 - 1),
@@ -247,6 +248,7 @@ def test_fleet_among_fixed_obstacles_keeps_the_margin_at_every_step(seed, vessel
     assert history.min() >= MARGIN - ROUNDING
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(seed=st.integers(0, 2**32 - 1), obstacles=st.integers(1, 6))
 def test_one_vessel_among_crossing_obstacles_keeps_the_margin(seed, obstacles):
@@ -255,6 +257,7 @@ def test_one_vessel_among_crossing_obstacles_keeps_the_margin(seed, obstacles):
     assert history.min() >= MARGIN - ROUNDING
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(
     seed=st.integers(0, 2**32 - 1),

@@ -27,6 +27,7 @@ def run_cli(*args, cwd=None):
     )
 
 
+@pytest.mark.slow
 def test_run_writes_trajectory_metrics_and_diagram(tmp_path, reference_result):
     out = tmp_path / "paper"
     done = run_cli("run", REFERENCE, "--out", out)
@@ -69,6 +70,7 @@ def test_run_refuses_a_non_empty_output_folder_without_force(tmp_path):
     assert sorted(p.name for p in out.iterdir()) == ["notes.txt"]
 
 
+@pytest.mark.slow
 def test_steps_and_set_override(tmp_path):
     out = tmp_path / "short"
     done = run_cli("run", REFERENCE, "--out", out, "--steps", "20", "--set", "gains.goal=0.4")

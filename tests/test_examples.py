@@ -104,6 +104,7 @@ def test_a_registered_pair_is_named_like_a_built_in_one(examples, custom_result)
     np.testing.assert_array_equal(by_name.states, custom_result.states)
 
 
+@pytest.mark.slow
 def test_usv_drake_run_sails_the_pair_of_a_plugin_file(tmp_path, custom_result):
     # Run from elsewhere, with nothing on PYTHONPATH: only --plugin names the module.
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}

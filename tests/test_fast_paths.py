@@ -150,6 +150,7 @@ def _array_paths(monkeypatch) -> None:
     monkeypatch.setattr(LeaderController, "_plain_decision", lambda self, context: None)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("law", ["traditional", "improved", "sensor_weighted"])
 def test_the_float_paths_command_exactly_what_the_array_paths_do(monkeypatch, law):
     scenario = scenario_from_yaml(

@@ -4,10 +4,15 @@ import hashlib
 
 import pytest
 
-from tests.golden import GOLDEN, HASHED, SCENARIOS, outputs
+from tests.golden import GOLDEN, HASHED, SCENARIOS, SLOW, outputs
+
+CASES = [
+    pytest.param(path, id=path.stem, marks=[pytest.mark.slow] if path.stem in SLOW else [])
+    for path in SCENARIOS
+]
 
 
-@pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", CASES)
 def test_outputs_are_byte_identical_to_the_committed_ones(path):
     trajectory, metrics = outputs(path)
     assert metrics == (GOLDEN / f"{path.stem}.metrics.json").read_bytes()

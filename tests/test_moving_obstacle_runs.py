@@ -265,6 +265,7 @@ def test_the_safety_filter_and_orca_see_the_obstacles_where_they_are(scenario):
     np.testing.assert_array_equal(moving_velocities, step_velocities(tracks, 12.3, 0.1)[1:])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mode", ["per_vessel", "vectorized"])
 def test_the_cbf_filter_keeps_its_margin_from_crossing_obstacles(scenario, mode):
     filtered = copy.deepcopy(scenario)

@@ -88,6 +88,7 @@ def test_the_law_adds_an_orca_stage_per_vessel_and_keeps_the_margin_in_a_swap(ho
     assert metrics.filter_events == {"orca": []}
 
 
+@pytest.mark.slow
 def test_an_antipodal_circle_of_eight_all_arrive_without_contact(homing):
     angle = 2 * np.pi * np.arange(8) / 8
     starts = 4.0 * np.column_stack([np.cos(angle), np.sin(angle)])
@@ -99,6 +100,7 @@ def test_an_antipodal_circle_of_eight_all_arrive_without_contact(homing):
     np.testing.assert_allclose(result.positions[-1], -starts, atol=0.05)
 
 
+@pytest.mark.slow
 def test_orca_per_vessel_and_vectorised_sail_the_same_paths():
     text = "\n".join(
         [

@@ -134,6 +134,7 @@ def test_heel_in_a_turn_is_outward_and_moves_the_payloads_weight():
     assert MODEL.roll_stiffness == pytest.approx(967.27, abs=0.01)  # ρ g ∇ GM_T, GM_T 1.23 m
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("thrust", "speed", "bare_speed"),
     [(60.0, 0.861, 0.774), (120.0, 1.643, 1.547), (200.0, 2.695, 2.579)],
@@ -189,6 +190,7 @@ def turning_circle():
     return radius, speed, float(np.mean(steady[:, 5])), steady
 
 
+@pytest.mark.slow
 def test_one_propeller_at_full_speed_turns_a_circle_of_about_5_m():
     radius, speed, yaw_rate, steady = turning_circle()
     print(f"turning circle: radius {radius:.3f} m at {speed:.3f} m/s, r = {yaw_rate:.4f} rad/s")
@@ -202,6 +204,7 @@ def test_one_propeller_at_full_speed_turns_a_circle_of_about_5_m():
     assert np.ptp(steady[:, 5]) < 1e-6
 
 
+@pytest.mark.slow
 def test_rk4_substeps_agree():
     # A hard manoeuvre (a full turn from rest) in a current and a wind: the default two
     # substeps against eight (measured: 1.8e-4 m and 5e-6 m/s apart after 30 s; one
@@ -214,6 +217,7 @@ def test_rk4_substeps_agree():
     np.testing.assert_allclose(two[-1, 3:6], eight[-1, 3:6], atol=1e-5)
 
 
+@pytest.mark.slow
 def test_propeller_and_speed_limits_hold():
     # Commanding twice the largest shaft speed: the propellers saturate at n_max and the
     # Otter tops out at Fossen's 3.220 m/s (6 kn, 3.086 m/s, without the trim's push).
@@ -256,6 +260,7 @@ def autopilot_sail(command, seconds, params, start=None, current=CALM):
     return np.array(states)
 
 
+@pytest.mark.slow
 def test_autopilot_turn_rate_limit_holds_in_a_u_turn():
     params = AutopilotParams(max_turn_rate=0.2)
     # Sailing east at 1.5 m/s, then told to go west: the hardest turn there is.
@@ -269,6 +274,7 @@ def test_autopilot_turn_rate_limit_holds_in_a_u_turn():
     assert states[-1, 3] == pytest.approx(1.5, abs=0.02)
 
 
+@pytest.mark.slow
 def test_autopilot_speed_limit_and_tracking():
     params = AutopilotParams(max_speed=2.0)
     states = autopilot_sail([3.0, 3.0], 60.0, params)
@@ -282,6 +288,7 @@ def test_autopilot_speed_limit_and_tracking():
     assert abs(states[-1, 4]) < 1e-6
 
 
+@pytest.mark.slow
 def test_autopilot_compensates_a_known_current():
     current = np.array([0.0, 0.4])  # a cross current from the south
     on = autopilot_sail([1.0, 0.0], 120.0, AutopilotParams(), current=current)
@@ -318,6 +325,7 @@ def ground_velocity(state):
     return np.array([c * state[3] - s * state[4], s * state[3] + c * state[4]])
 
 
+@pytest.mark.slow
 def test_propellers_off_the_vessel_drifts_with_the_current():
     # The bare 3-DOF model: moving with the water is an equilibrium, it drifts exactly
     # with the current.

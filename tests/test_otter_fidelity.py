@@ -65,6 +65,7 @@ def runs():
     return {name: (fossen(name), sail(fossen(name)["command"], 120.0)) for name in names}
 
 
+@pytest.mark.slow
 def test_the_file_holds_fossens_published_figures(runs):
     # The reference README's steady figures, read back from the (decimated) file.
     for name, (speed, rate, radius) in {
@@ -80,6 +81,7 @@ def test_the_file_holds_fossens_published_figures(runs):
     np.testing.assert_array_equal(straight["xy"][:, 1], 0.0)
 
 
+@pytest.mark.slow
 def test_straight_full_speed_within_3_percent(runs):
     ref, ours = runs["straight_full"]
     speed = ours[-600:, 3].mean()
@@ -90,6 +92,7 @@ def test_straight_full_speed_within_3_percent(runs):
     assert np.all(ours[:, [1, 2, 4, 5]] == 0.0)  # straight: no sway, no yaw, no drift
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("name", "radius_error", "rate_error"),
     [("turn_left_full_right_off", 0.003, 0.002), ("turn_left_full_right_half", 0.003, 0.002)],
@@ -113,6 +116,7 @@ def test_turning_radius_and_yaw_rate_within_5_percent(runs, name, radius_error, 
     assert speed == pytest.approx(ref_speed, rel=0.003)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("name", "largest_gap"),
     [
@@ -160,6 +164,7 @@ def test_the_study_converts_the_frames_as_the_test_does():
     assert fidelity.REFERENCE_MANOEUVRES.read_bytes() == DATA.read_bytes()
 
 
+@pytest.mark.slow
 def test_fidelity_command_prints_the_side_by_side_table(capsys):
     assert main(["fidelity", "otter"]) == 0
     out = capsys.readouterr().out

@@ -16,6 +16,7 @@ def otter_result():
     return simulate(load_scenario(OTTER))
 
 
+@pytest.mark.slow
 def test_paper_otter_reaches_the_goal(otter_result):
     m = otter_result.metrics
     assert m["arrived"]
@@ -23,6 +24,7 @@ def test_paper_otter_reaches_the_goal(otter_result):
     assert m["arrival_step"] < otter_result.scenario.steps
 
 
+@pytest.mark.slow
 def test_paper_otter_has_no_collision(otter_result):
     scenario = otter_result.scenario
     m = otter_result.metrics
@@ -40,6 +42,7 @@ def test_paper_otter_has_no_collision(otter_result):
     assert not inside.any()
 
 
+@pytest.mark.slow
 def test_paper_otter_reforms_after_avoidance(otter_result):
     errors = np.linalg.norm(otter_result.formation_errors(), axis=-1)
     followers = [i for i in range(len(otter_result.names)) if i != otter_result.leader]
@@ -51,6 +54,7 @@ def test_paper_otter_reforms_after_avoidance(otter_result):
     assert np.all(final < 1.0)
 
 
+@pytest.mark.slow
 def test_paper_otter_is_deterministic():
     scenario = load_scenario(OTTER)
     first = simulate(scenario, steps=150, stop_at_goal=False)
@@ -82,6 +86,7 @@ environment: {current: {speed: 0.3, direction: 1.5707963267948966}}
 """
 
 
+@pytest.mark.slow
 def test_the_environment_reaches_the_plants_and_the_autopilot_compensates():
     # A cross current sets the vessel north unless the autopilot crabs into it.
     compensated = simulate(scenario_from_yaml(CROSS_CURRENT), steps=600)

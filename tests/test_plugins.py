@@ -93,6 +93,7 @@ def test_the_example_law_is_installed_in_the_test_environment():
     assert installed(), "examples/custom_law is not installed: run make .venv/.installed-stamp"
 
 
+@pytest.mark.slow
 def test_the_installed_law_runs_through_run_compare_bench_and_sweep(tmp_path):
     assert installed(), "examples/custom_law is not installed: run make .venv/.installed-stamp"
     (tmp_path / "near.yaml").write_text(SCENARIO)

@@ -37,6 +37,7 @@ def _committed(name: str) -> str:
     return (GOLDEN / f"{name}.prefix.sha256").read_text().strip()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("setting", SETTINGS, ids=str)
 def test_every_scenario_writes_the_committed_bytes_under_other_cpu_dispatch(setting):
     environment = {**os.environ, **SETTINGS[setting], "PYTHONHASHSEED": "0"}

@@ -283,6 +283,7 @@ def test_the_laws_round_as_the_specification_writes_them():
     assert np.count_nonzero(np.any(fleet != 0, axis=1)) > 20  # most see an obstacle in range
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("index", range(VARIANTS))
 def test_a_variant_agrees_with_the_transcription_at_every_step(index):
     variant = reference_variant(index)

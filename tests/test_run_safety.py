@@ -144,6 +144,7 @@ def test_internal_errors_exit_1_and_debug_shows_the_traceback(tmp_path, monkeypa
 # --- Determinism -------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_same_scenario_and_seed_give_bit_identical_trajectories_in_two_processes(tmp_path):
     # 250 steps include both escapes (steps 171 and 196), so the seeded draws are exercised;
     # different hash seeds make sure no set or dict order leaks into the results.

@@ -87,6 +87,7 @@ def hull_gaps(result) -> tuple[np.ndarray, np.ndarray]:
     )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("seed", "mode"),
     [(seed, "vectorized") for seed in range(12)] + [(seed, "per_vessel") for seed in (2, 4, 13)],

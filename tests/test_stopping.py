@@ -84,6 +84,7 @@ with stoppable():
 """
 
 
+@pytest.mark.slow
 def test_a_command_deaf_to_the_signal_is_ended_by_the_watchdog():
     process = subprocess.Popen(
         [sys.executable, "-c", DEAF], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True

@@ -88,6 +88,7 @@ def sweep_command(out, *extra):
     ]
 
 
+@pytest.mark.slow
 def test_a_killed_sweep_resumes_without_redoing_finished_runs(tmp_path):
     out = tmp_path / "killed.csv"
     process = subprocess.Popen(
@@ -125,6 +126,7 @@ def test_a_killed_sweep_resumes_without_redoing_finished_runs(tmp_path):
     assert sum(r["status"] == "failed" for r in after) == 3 * 2
 
 
+@pytest.mark.slow
 def test_process_pool_and_dask_cluster_give_identical_csvs(tmp_path):
     pytest.importorskip("distributed")
     from distributed import LocalCluster

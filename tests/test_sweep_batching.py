@@ -86,6 +86,7 @@ def key_of(spec):
     return batch_key(scenario_from_yaml(spec.scenario_text, spec.source, spec.overrides))
 
 
+@pytest.mark.slow
 def test_runs_that_share_a_key_are_planned_together_and_the_others_alone(mixed):
     loaded, _ = mixed
     plan = plan_batches(list(loaded.runs), workers=2)
@@ -107,6 +108,7 @@ def test_runs_that_share_a_key_are_planned_together_and_the_others_alone(mixed):
     )
 
 
+@pytest.mark.slow
 def test_a_batched_sweep_writes_the_same_csv_bytes_as_one_by_one(mixed, tmp_path):
     loaded, alone = mixed
     calls = []
@@ -170,6 +172,7 @@ def _worker_dying_on_run_1(connection, plugins: tuple[str, ...] = ()) -> None:
         connection.send(run_batch(batch))
 
 
+@pytest.mark.slow
 def test_a_batch_whose_worker_dies_is_done_again_one_by_one(edge, monkeypatch):
     # Spawned workers import their target by name: this module's function, not sweep's.
     monkeypatch.setattr(sweep, "_worker_loop", _worker_dying_on_run_1)
@@ -185,6 +188,7 @@ def test_a_batch_whose_worker_dies_is_done_again_one_by_one(edge, monkeypatch):
             assert rows[str(spec.run)] == run_one(spec)
 
 
+@pytest.mark.slow
 def test_a_batched_sweep_resumes_from_a_cut_csv_and_retries_its_failures(mixed, tmp_path):
     loaded, alone = mixed
     lines = alone.decode().splitlines(keepends=True)

@@ -48,6 +48,7 @@ def assert_same_run(per_vessel, vectorized):
     assert per_vessel.metrics.get("escapes") == vectorized.metrics.get("escapes")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", SMALL_SCENARIOS, ids=lambda p: p.stem)
 def test_vectorized_matches_per_vessel_on_every_shipped_scenario(path):
     per_vessel, vectorized = both_modes(load_scenario(path))
@@ -61,6 +62,7 @@ def test_vectorized_reproduces_the_reference_program(reference_scenario, referen
     np.testing.assert_allclose(vectorized.states, reference_result.states, rtol=0, atol=1e-9)
 
 
+@pytest.mark.slow
 def test_vectorized_matches_per_vessel_on_a_generated_30_vessel_obstacle_field():
     scenario = load_scenario(GENERATED_30)
     assert len(scenario.vessels) == 30 and len(scenario.obstacles) == 40
@@ -87,6 +89,7 @@ def escape_state_log(scenario, fleet_mode):
     return fleet.escape_state_log.FindLog(simulator.get_context()).data()
 
 
+@pytest.mark.slow
 def test_modes_agree_on_a_generated_36_vessel_field_where_followers_escape_together():
     scenario = load_scenario(GENERATED_TANGENT_36)
     assert len(scenario.vessels) == 36 and scenario.escape.strategy == "tangent"
@@ -102,6 +105,7 @@ def test_modes_agree_on_a_generated_36_vessel_field_where_followers_escape_toget
     assert per_vessel.metrics["collisions"] == vectorized.metrics["collisions"] == 0
 
 
+@pytest.mark.slow
 def test_the_escape_state_log_has_the_per_vessel_layout_and_numbers():
     scenario = load_scenario(GENERATED_TANGENT_36, overrides=["steps=400"])
     per_vessel = escape_state_log(scenario, "per_vessel")
@@ -113,6 +117,7 @@ def test_the_escape_state_log_has_the_per_vessel_layout_and_numbers():
     assert set(np.unique(vectorized[1::3])) == {-1.0, 0.0, 1.0}  # both sides are taken
 
 
+@pytest.mark.slow
 def test_the_boundary_escape_keeps_the_same_states_and_numbers_in_both_modes():
     scenario = load_scenario(GENERATED_TANGENT_36, overrides=["escape.strategy=boundary"])
     assert_same_run(*both_modes(scenario))
@@ -128,6 +133,7 @@ def test_the_boundary_escape_keeps_the_same_states_and_numbers_in_both_modes():
     assert updated.sum() >= 10
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "overrides",
     [

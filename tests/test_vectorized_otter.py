@@ -53,6 +53,7 @@ def assert_close(per_vessel, vectorized) -> None:
     assert vectorized.escape_steps == per_vessel.escape_steps
 
 
+@pytest.mark.slow
 def test_paper_otter_sails_the_same_in_both_modes():
     per_vessel, vectorized = both_modes(load_scenario(SCENARIOS / "paper_otter.yaml"))
     assert len(per_vessel.t) > 1000  # the whole run, to the goal
@@ -76,6 +77,7 @@ def assert_same_metrics(got, expected) -> None:
         assert got == expected
 
 
+@pytest.mark.slow
 def test_a_generated_field_of_30_otters_sails_the_same_in_both_modes():
     scenario = scenario_from_yaml(FIELD_30, "otter_field_30.yaml")
     assert len(scenario.vessels) == 30 and len(scenario.obstacles) == 8

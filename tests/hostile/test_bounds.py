@@ -54,6 +54,7 @@ BOUNDED = {
 }  # fmt: skip
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", sorted(BOUNDED))
 def test_a_number_beyond_its_bound_is_refused_before_any_work(sandbox, case):
     args, names = BOUNDED[case]

@@ -6,6 +6,8 @@ so both are past their start before either writes its results.
 
 import json
 
+import pytest
+
 from .support import assert_answered, assert_done, assert_refused
 
 
@@ -44,6 +46,7 @@ def test_two_sweeps_into_one_csv_do_not_both_run(sandbox):
     assert_refused(loser, "s.csv")
 
 
+@pytest.mark.slow
 def test_two_runs_into_two_folders_both_succeed(sandbox):
     before = sandbox.snapshot()
     first = ("run", "base.yaml", "--out", "one", "--no-replay", "--steps", "4")

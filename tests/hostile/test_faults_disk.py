@@ -192,6 +192,7 @@ def test_out_as_a_dangling_link_is_refused_before_any_work(sandbox):
     sandbox.assert_untouched(before)
 
 
+@pytest.mark.slow
 def test_out_as_a_link_to_a_file_is_refused(sandbox):
     (sandbox.work / "link").symlink_to(sandbox.elsewhere / "keep.txt")
     before = sandbox.snapshot()

@@ -10,6 +10,8 @@ same entry point with the same signal dispositions, for a second less of CPU eac
 import signal
 import time
 
+import pytest
+
 from .support import RUN, changes
 
 #: A run long enough to be signalled in the middle: 100 000 steps of the three vessels.
@@ -80,6 +82,7 @@ def test_sigterm_during_a_forced_run_keeps_the_previous_results(sandbox):
     sandbox.assert_untouched(before)
 
 
+@pytest.mark.slow
 def test_the_leftovers_of_a_killed_run_are_cleaned_up_by_the_next(sandbox):
     before = sandbox.snapshot()
     process = sandbox.start("run", "base.yaml", "--out", "res", *LONG_RUN)

@@ -3,6 +3,8 @@ a name it uses, and with names that stay legal for any legal destination name.""
 
 import os
 
+import pytest
+
 from .support import QUICK, RUN, assert_done, assert_refused
 
 #: The longest name most file systems take (bytes).
@@ -27,6 +29,7 @@ def test_a_link_planted_at_a_sweeps_lock_is_not_followed(sandbox):
     assert not victim.exists()
 
 
+@pytest.mark.slow
 def test_a_destination_named_as_long_as_the_file_system_allows_is_written(sandbox):
     name = "r" * (NAME_MAX - 5)  # legal; its hidden staging and lock names would not be
     outcome = sandbox.cli("run", "base.yaml", "--out", name, "--no-replay", budget=RUN)

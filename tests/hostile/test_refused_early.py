@@ -46,6 +46,7 @@ def test_bench_avoidance_refuses_a_combination_before_any_run(sandbox):
     sandbox.assert_untouched(before)
 
 
+@pytest.mark.slow
 def test_force_refuses_a_file_of_the_users_before_the_run(sandbox):
     # The earlier run wrote no replay; the user has since put a replay.html of their own.
     done = sandbox.cli("run", "base.yaml", "--out", "mine", "--no-replay", budget=RUN)
@@ -57,6 +58,7 @@ def test_force_refuses_a_file_of_the_users_before_the_run(sandbox):
     sandbox.assert_untouched(before)
 
 
+@pytest.mark.slow
 def test_no_replay_with_a_live_view_writes_no_replay(sandbox):
     outcome = sandbox.cli(
         "run", "base.yaml", "--out", "live", "--meshcat", "--no-wait", "--no-replay", budget=RUN

@@ -108,6 +108,7 @@ RUN_MOMENTS = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("moment", sorted(RUN_MOMENTS))
 def test_a_forced_run_stops_at_every_moment_and_keeps_whole_results(sandbox, moment):
     sign_of, which = RUN_MOMENTS[moment]
@@ -161,6 +162,7 @@ SWEEP_CELLS = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cell", sorted(SWEEP_CELLS))
 def test_a_sweep_with_a_worker_pool_stops_with_its_workers(sandbox, cell):
     which, group, when = SWEEP_CELLS[cell]
@@ -173,6 +175,7 @@ def test_a_sweep_with_a_worker_pool_stops_with_its_workers(sandbox, cell):
     _rows_only(sandbox, before, "s.csv")
 
 
+@pytest.mark.slow
 def test_a_dask_sweep_stops_with_its_cluster(sandbox):
     pytest.importorskip("distributed")
     sandbox.write("long.yaml", LONG_SWEEP)
@@ -194,6 +197,7 @@ BENCH_CELLS = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cell", sorted(BENCH_CELLS))
 def test_bench_avoidance_stops_with_its_workers(sandbox, cell):
     workers, which, group = BENCH_CELLS[cell]
@@ -248,6 +252,7 @@ LONG_MOMENTS = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("moment", sorted(LONG_MOMENTS))
 @pytest.mark.parametrize("command", sorted(LONG_COMMANDS))
 def test_every_long_command_stops_at_its_start_and_mid_work(sandbox, command, moment):

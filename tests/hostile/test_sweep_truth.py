@@ -56,6 +56,7 @@ def test_a_sweep_whose_runs_fail_exits_non_zero_with_the_count(sandbox):
     assert [row.split(",")[1] for row in rows[1:]] == ["failed", "ok"]
 
 
+@pytest.mark.slow
 def test_a_forced_sweep_stopped_midway_keeps_the_previous_csv(sandbox):
     sandbox.write("long.yaml", LONG_SWEEP)
     done = sandbox.cli(
