@@ -60,6 +60,21 @@ def _wait(running, found, what: str, timeout: float = 60.0) -> None:
         time.sleep(0.005)
 
 
+#: Runs started to catch a brief moment before the case gives up.
+ATTEMPTS = 5
+
+
+def _caught(running, found, timeout: float = 60.0) -> bool:
+    """Polls until ``found()``: true, or false when the command ended first."""
+    deadline = time.monotonic() + timeout
+    while not found():
+        if not running.alive():
+            return False
+        assert time.monotonic() < deadline, f"no sign of the moment in {timeout} s"
+        time.sleep(0.002)
+    return True
+
+
 def _group_alive(pgid: int) -> bool:
     try:
         os.killpg(pgid, 0)
@@ -112,9 +127,14 @@ RUN_MOMENTS = {
 @pytest.mark.parametrize("moment", sorted(RUN_MOMENTS))
 def test_a_forced_run_stops_at_every_moment_and_keeps_whole_results(sandbox, moment):
     sign_of, which = RUN_MOMENTS[moment]
-    before = sandbox.snapshot()
-    running = sandbox.start("run", "base.yaml", "--out", "prev", "--force")
-    _wait(running, sign_of(sandbox), moment)
+    for _ in range(ATTEMPTS):  # publishing lasts milliseconds: a run may finish unseen
+        before = sandbox.snapshot()
+        running = sandbox.start("run", "base.yaml", "--out", "prev", "--force")
+        if _caught(running, sign_of(sandbox)):
+            break
+        assert running.finish()[0] == 0  # it ran to the end, and is tried again
+    else:
+        pytest.fail(f"{moment} was not caught in {ATTEMPTS} runs")
     code, err, took = _stop(running, which, group=which == signal.SIGINT)
     _assert_stopped(code, err, took, which)
     changed = changes(before, sandbox.snapshot())
@@ -224,6 +244,8 @@ def test_bench_speed_stops_with_its_worker(sandbox):
     sandbox.assert_untouched(before)
 
 
+SHIPPED = Path(__file__).resolve().parents[2] / "scenarios"
+
 #: The other commands that run for more than a second, each a few seconds' work: a
 #: plant comparison (two plants in turn), the Otter's fidelity table, a sea-state study, the
 #: COLREGs bench with a worker pool and the graphs of every shipped scenario.
@@ -241,7 +263,7 @@ LONG_COMMANDS = {
         "bench", "colregs", "--methods", "colregs", "--cases", "1,2", "--runs", "1",
         "--workers", "2", "--out", "bc",
     ),
-    "diagrams": ("diagrams", "--out", "dg"),
+    "diagrams": ("diagrams", "--scenarios", SHIPPED, "--out", "dg"),
 }  # fmt: skip
 
 #: moment: (seconds after the start, signal, to the group): SIGTERM while it reads and
@@ -251,6 +273,9 @@ LONG_MOMENTS = {
     "mid_work_ctrl_c": (2.5, signal.SIGINT, True),
 }
 
+#: The graphs of the shipped scenarios take about two seconds in all: mid-work is sooner.
+MID_WORK = {"diagrams": 0.8}
+
 
 @pytest.mark.slow
 @pytest.mark.parametrize("moment", sorted(LONG_MOMENTS))
@@ -259,6 +284,7 @@ def test_every_long_command_stops_at_its_start_and_mid_work(sandbox, command, mo
     if command == "diagrams" and shutil.which("dot") is None:
         pytest.skip("diagrams needs Graphviz's dot")
     delay, which, group = LONG_MOMENTS[moment]
+    delay = min(delay, MID_WORK.get(command, delay))
     waves = "environment: {waves: {spectrum: jonswap, hs: 0.3, peak_period: 3.0}}"
     sandbox.scenario("long.yaml", waves, replace={"steps: 5": "steps: 3000"})
     before = sandbox.snapshot()
