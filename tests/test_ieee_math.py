@@ -18,6 +18,7 @@ import pytest
 from usv_drake.cli import main
 from usv_drake.model import ieee_math
 from usv_drake.model.ieee_math import pi_reduction
+from usv_drake.model.ieee_math.elementwise import FEW
 from usv_drake.studies import kernel_accuracy as study
 
 ONE_ARGUMENT = ["sin", "cos", "atan", "exp", "expm1", "log", "tanh", "acos"]
@@ -159,8 +160,21 @@ def test_the_special_values_are_exact(name, args, expected):
     got = getattr(ieee_math, name)(*args)
     assert _bits_equal([got], [expected]), (got, expected)
     if name not in ("maximum", "minimum"):
-        array = getattr(ieee_math, name + "_array")(*[np.array([a]) for a in args])
-        assert _bits_equal(array, [expected]), (array, expected)
+        for copies in (1, FEW + 1):  # the float form's path for few elements, the array's
+            array = getattr(ieee_math, name + "_array")(*[np.full(copies, a) for a in args])
+            assert _bits_equal(array, [expected] * copies), (copies, array, expected)
+
+
+@pytest.mark.parametrize("name", ONE_ARGUMENT + TWO_ARGUMENTS)
+def test_few_elements_take_the_float_form_with_the_array_forms_bits(name):
+    kernel = study.KERNELS[name]
+    args = study.inputs(kernel, 4 * FEW, seed=11)
+    array_form = getattr(ieee_math, name + "_array")
+    whole = array_form(*args)  # more than FEW elements: the array operations
+    for start in range(0, args[0].size, FEW):
+        few = array_form(*(a[start : start + FEW] for a in args))
+        assert _bits_equal(few, whole[start : start + FEW]), (name, start)
+    assert array_form(*(np.asarray(a[:FEW]).reshape(2, -1) for a in args)).shape == (2, FEW // 2)
 
 
 def test_huge_arguments_reduce_exactly():

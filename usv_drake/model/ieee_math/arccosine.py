@@ -76,7 +76,7 @@ def _below_minus_half(s: np.ndarray, r: np.ndarray) -> np.ndarray:
     return result + (((PI - result) - 2.0 * v) - 2.0 * vl)
 
 
-@elementwise
+@elementwise(scalar=acos)
 def acos_array(x: np.ndarray) -> np.ndarray:
     """:func:`acos` of every element."""
     central = (x > -0.5) & (x < 0.5)

@@ -246,7 +246,7 @@ def _atan_parts_array(a: np.ndarray, dz: np.ndarray | float) -> tuple[np.ndarray
     return z, np.where(lowest, 0.0, (hi - z) - inner)
 
 
-@elementwise
+@elementwise(scalar=atan)
 def atan_array(x: np.ndarray) -> np.ndarray:
     """:func:`atan` of every element."""
     a = np.abs(x)
@@ -285,7 +285,7 @@ def _extreme_ratios(q: np.ndarray, z: np.ndarray, zl: np.ndarray) -> tuple[np.nd
     return z, zl
 
 
-@elementwise
+@elementwise(scalar=atan2)
 def atan2_array(y: np.ndarray, x: np.ndarray) -> np.ndarray:
     """:func:`atan2` of every pair (broadcast)."""
     ax = np.abs(x)

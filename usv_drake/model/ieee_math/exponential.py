@@ -142,7 +142,7 @@ def _exp_core(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return lo, kf.astype(np.int64)
 
 
-@elementwise
+@elementwise(scalar=exp)
 def exp_array(x: np.ndarray) -> np.ndarray:
     """:func:`exp` of every element."""
     y, k = _exp_core(x)
@@ -157,7 +157,7 @@ def exp_array(x: np.ndarray) -> np.ndarray:
     return y
 
 
-@elementwise
+@elementwise(scalar=expm1)
 def expm1_array(x: np.ndarray) -> np.ndarray:
     """:func:`expm1` of every element."""
     inside = (x > -EXPM1_FLOOR) & (x <= OVERFLOW)

@@ -75,7 +75,7 @@ def tanh(x: float) -> float:
     return 1.0 if x > 0.0 else -1.0
 
 
-@elementwise
+@elementwise(scalar=tanh)
 def tanh_array(x: np.ndarray) -> np.ndarray:
     """:func:`tanh` of every element."""
     a = np.abs(x)

@@ -126,7 +126,7 @@ def _corrected_array(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return s
 
 
-@elementwise
+@elementwise(scalar=hypot)
 def hypot_array(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """:func:`hypot` of every pair (broadcast)."""
     ax = np.abs(x)

@@ -54,7 +54,7 @@ def log(x: float) -> float:
     return x + x  # inf or NaN
 
 
-@elementwise
+@elementwise(scalar=log)
 def log_array(x: np.ndarray) -> np.ndarray:
     """:func:`log` of every element."""
     inside = (x > 0.0) & (x < INF)

@@ -206,13 +206,13 @@ def _quadrants(x: np.ndarray, shift: int) -> np.ndarray:
     return result
 
 
-@elementwise
+@elementwise(scalar=sin)
 def sin_array(x: np.ndarray) -> np.ndarray:
     """:func:`sin` of every element."""
     return np.where(np.abs(x) < SIN_TINY, x, _quadrants(x, 0))
 
 
-@elementwise
+@elementwise(scalar=cos)
 def cos_array(x: np.ndarray) -> np.ndarray:
     """:func:`cos` of every element."""
     return _quadrants(x, 1)
