@@ -131,6 +131,7 @@ def _mutate(document, path, operation, value):
     return document
 
 
+@pytest.mark.slow
 @FUZZ
 @given(
     which=st.integers(0, len(DOCUMENTS) - 1),

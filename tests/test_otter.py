@@ -155,6 +155,7 @@ def test_steady_surge_speed_balances_thrust_damping_and_trim(thrust, speed, bare
     assert bare[3] == pytest.approx(bare_speed, abs=0.001)
 
 
+@pytest.mark.slow
 def test_steady_surge_through_the_drake_plant():
     builder = DiagramBuilder()
     plant = builder.AddSystem(OtterPlant([1.0, 2.0, math.pi / 2], MODEL, DT, 2))

@@ -77,6 +77,7 @@ def test_progress_bar_is_off_when_the_stream_is_not_a_terminal():
     assert not bar.enabled and stream.getvalue() == ""
 
 
+@pytest.mark.slow
 def test_meshcat_no_wait_prints_the_live_url_and_runs_at_once(tmp_path, capsys):
     out = tmp_path / "live"
     argv = ["run", str(REFERENCE), "--out", str(out), "--steps", "5", "--meshcat", "--no-wait"]
@@ -97,6 +98,7 @@ def test_realtime_rate_paces_the_run(reference_scenario):
     assert elapsed >= 1.9 / 8.0
 
 
+@pytest.mark.slow
 def test_no_replay_skips_the_recording_but_not_the_figures(tmp_path, capsys):
     out = tmp_path / "quick"
     assert main(["run", str(REFERENCE), "--out", str(out), "--steps", "5", "--no-replay"]) == 0

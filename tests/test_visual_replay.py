@@ -65,6 +65,7 @@ def test_detection_discs_and_trails_can_be_turned_off(reference_scenario):
     assert not meshcat.HasPath(f"{ROOT}/trails/usv_1/0")
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(
     chromium_path() is None, reason="chromium is not installed (.ci/run installs it)"
 )
@@ -95,6 +96,7 @@ def test_replay_html_plays_offline_in_headless_chromium(tmp_path, reference_scen
     assert col_2 - col_1 > 3 and row_1 - row_2 > 3, (row_1, col_1, row_2, col_2)
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(
     chromium_path() is None, reason="chromium is not installed (.ci/run installs it)"
 )

@@ -186,6 +186,7 @@ def _waves_scenario(path, steps, **waves):
 SEA = {"hs": 0.3, "peak_period": 3.0, "direction": 2.4, "frequencies": 40, "seed": 7}
 
 
+@pytest.mark.slow
 def test_the_otter_fleet_in_waves_gives_the_same_bytes_per_vessel_and_vectorised():
     spread = {**SEA, "spreading": "cos2s", "directions": 3}  # several relative directions
     scenario = _waves_scenario("scenarios/paper_otter.yaml", 40, **spread)
