@@ -252,7 +252,7 @@ SHIPPED = Path(__file__).resolve().parents[2] / "scenarios"
 LONG_COMMANDS = {
     "compare_plants": (
         "compare-plants", "long.yaml", "--plant", "kinematic", "--plant", "otter",
-        "--figure", "cp.png",
+        "--set", "stop_at_goal=false", "--figure", "cp.png",
     ),
     "fidelity_otter": ("fidelity", "otter"),
     "study_sea_state": (
