@@ -400,7 +400,8 @@ def figure_success_table(summary: list[dict]) -> Figure:
         )
         if s["runs_with_collision"]:
             text[i][j] += f"\n{s['runs_with_collision']} coll."
-    figure = Figure(figsize=(1.5 * len(families) + 3.2, 0.62 * len(labels) + 1.6))
+    # At least 6.4 in wide: one family's column must still hold the title and the colour bar.
+    figure = Figure(figsize=(max(6.4, 1.5 * len(families) + 3.2), 0.62 * len(labels) + 1.9))
     axes = figure.add_subplot()
     image = axes.imshow(rate, cmap="RdYlGn", vmin=0.0, vmax=100.0, aspect="auto")
     for i, j in itertools.product(range(len(labels)), range(len(families))):
@@ -408,7 +409,7 @@ def figure_success_table(summary: list[dict]) -> Figure:
     runs = max((s["runs"] for s in summary), default=0)
     axes.set_xticks(range(len(families)), families)
     axes.set_yticks(range(len(labels)), labels, fontsize=8)
-    axes.set_title(f"Success per family ({runs} fields each; 95 % Wilson interval)")
+    axes.set_title(f"Success per family\n({runs} fields each; 95 % Wilson interval)")
     figure.colorbar(image, ax=axes, label="success %", shrink=0.8)
     figure.tight_layout()
     return figure
