@@ -70,21 +70,36 @@ def exp(x: float) -> float:
     return x + x
 
 
+def expm1_reduction(x):
+    """The reduction and rational correction of fdlibm's expm1, for a float or an array alike.
+
+    ``x = k ln 2 + r + c`` with ``kf`` the integer ``k`` as a float and ``c`` the rounding
+    of ``r``; ``hxs`` is ``r²/2`` and ``e`` the polynomial's correction. The operations are
+    the same on either type, which keeps the float and array forms (and ``tanh``, built on
+    them) to the same bits.
+
+    Returns:
+        ``(kf, r, c, hxs, e)``.
+    """
+    kf = (x * INVLN2 + ROUNDER) - ROUNDER
+    hi = x - kf * LN2_HI
+    lo = kf * LN2_LO
+    r = hi - lo
+    c = (hi - r) - lo
+    hfx = 0.5 * r
+    hxs = r * hfx
+    r1 = 1.0 + hxs * (Q1 + hxs * (Q2 + hxs * (Q3 + hxs * (Q4 + hxs * Q5))))
+    t = 3.0 - r1 * hfx
+    e = hxs * ((r1 - t) / (6.0 - r * t))
+    return kf, r, c, hxs, e
+
+
 def expm1(x: float) -> float:
     """``e`` to the ``x``, less one, accurate near zero; ``expm1(-0.0) == -0.0``."""
     if -EXPM1_FLOOR < x <= OVERFLOW:
         if -EXPM1_TINY < x < EXPM1_TINY:
             return x
-        kf = (x * INVLN2 + ROUNDER) - ROUNDER
-        hi = x - kf * LN2_HI
-        lo = kf * LN2_LO
-        r = hi - lo
-        c = (hi - r) - lo
-        hfx = 0.5 * r
-        hxs = r * hfx
-        r1 = 1.0 + hxs * (Q1 + hxs * (Q2 + hxs * (Q3 + hxs * (Q4 + hxs * Q5))))
-        t = 3.0 - r1 * hfx
-        e = hxs * ((r1 - t) / (6.0 - r * t))
+        kf, r, c, hxs, e = expm1_reduction(x)
         if kf == 0.0:
             return r - (r * e - hxs)
         e = (r * (e - c) - c) - hxs
@@ -161,17 +176,7 @@ def exp_array(x: np.ndarray) -> np.ndarray:
 def expm1_array(x: np.ndarray) -> np.ndarray:
     """:func:`expm1` of every element."""
     inside = (x > -EXPM1_FLOOR) & (x <= OVERFLOW)
-    xs = np.where(inside, x, 0.0)
-    kf = (xs * INVLN2 + ROUNDER) - ROUNDER
-    hi = xs - kf * LN2_HI
-    lo = kf * LN2_LO
-    r = hi - lo
-    c = (hi - r) - lo
-    hfx = 0.5 * r
-    hxs = r * hfx
-    r1 = 1.0 + hxs * (Q1 + hxs * (Q2 + hxs * (Q3 + hxs * (Q4 + hxs * Q5))))
-    t = 3.0 - r1 * hfx
-    e = hxs * ((r1 - t) / (6.0 - r * t))
+    kf, r, c, hxs, e = expm1_reduction(np.where(inside, x, 0.0))
     at_zero = r - (r * e - hxs)
     e = (r * (e - c) - c) - hxs
     k = kf.astype(np.int64)
