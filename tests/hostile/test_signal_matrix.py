@@ -53,11 +53,7 @@ def _staging(work: Path, name: str) -> list[Path]:
 
 def _wait(running, found, what: str, timeout: float = 60.0) -> None:
     """Polls until ``found()`` is true; fails if the command ended or time ran out."""
-    deadline = time.monotonic() + timeout
-    while not found():
-        assert running.alive(), f"ended before {what}: {running.finish()}"
-        assert time.monotonic() < deadline, f"no sign of {what} in {timeout} s"
-        time.sleep(0.005)
+    assert _caught(running, found, timeout), f"ended before {what}: {running.finish()}"
 
 
 #: Runs started to catch a brief moment before the case gives up.
