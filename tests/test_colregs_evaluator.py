@@ -163,6 +163,41 @@ def test_stand_on_excused_by_a_give_way_duty():
     assert stand_on.rule_score == pytest.approx(1.0 - 0.2 * 0.5, rel=1e-15)
 
 
+def _near_the_head_on_edge():
+    """A leader meeting a ship 4° off the head-on line, and a follower 100 m abeam to
+    starboard: both turn 90° to starboard at t = 180 s."""
+    heading = math.radians(-90.0 + 8.0)  # south, 8° toward east: meets the leader at t = 300 s
+    velocity = (10.0 * math.cos(heading), 10.0 * math.sin(heading))
+    start = (-300.0 * velocity[0], 3000.0 - 300.0 * velocity[1])
+    leader = track("leader", (0.0, 0.0), [(0, NORTH), (180, EAST)])
+    follower = track("follower", (100.0, -50.0), [(0, NORTH), (180, EAST)])
+    return leader, follower, track("T1", start, [(0, velocity)])
+
+
+def test_a_formation_owes_the_leaders_duty_to_each_target():
+    # At detection the leader sees the ship at β = 356°, α = 4° (head-on, give way); the
+    # follower, 100 m to starboard, at β = 353.84°, α = 1.84°: a crossing from port, in which
+    # it alone would stand on. The formation gives way as one.
+    leader, follower, target = _near_the_head_on_edge()
+    result = evaluate_tracks(T, [leader, follower], [target])
+    ruling, own = result.encounters
+    assert ruling.bearing_at_detection == pytest.approx(356.0, abs=1e-9)
+    assert own.bearing_at_detection == pytest.approx(353.84, abs=0.01)
+    assert own.contact_angle_at_detection == pytest.approx(1.84, abs=0.01)
+    assert ruling.encounter == own.encounter == HEAD_ON and own.duty == "give_way"
+    assert own.starboard and own.apparent and own.timely and result.passed
+    # Each vessel classified from its own geometry: the follower "did not stand on".
+    each = EvaluatorParams(formation_encounter=False)
+    result = evaluate_tracks(T, [leader, follower], [target], each)
+    assert result.encounters[1].encounter == CROSSING_STAND_ON
+    assert result.encounters[1].failures == ["did not stand on"] and not result.passed
+    # The duty is the leader's, whichever vessel is listed first.
+    result = evaluate_tracks(T, [follower, leader], [target], leader=1)
+    assert [e.encounter for e in result.encounters] == [HEAD_ON, HEAD_ON] and result.passed
+    with pytest.raises(ValueError, match="leader 2"):
+        evaluate_tracks(T, [follower, leader], [target], leader=2)
+
+
 def test_scaled_params_scale_distances_only():
     p = EvaluatorParams().scaled(0.05)
     assert p.detection_range == 125.0 and p.collision == 1.5 and p.near_miss == 2.5
@@ -236,3 +271,16 @@ def test_evaluate_colregs_refuses_a_folder_without_targets(tmp_path, capsys):
     assert main(["evaluate", "colregs", str(tmp_path)]) == 2
     assert "no targets.csv" in capsys.readouterr().err
     assert main(["evaluate", "colregs", str(tmp_path / "nothing")]) == 2
+
+
+def test_evaluate_colregs_refuses_a_leader_that_is_not_a_vessel(tmp_path, capsys):
+    own = track("own", (0.0, 0.0), [(0, NORTH)])
+    target = track("target", (3000.0, 3000.0), [(0, WEST)])
+    _write_run(tmp_path, own, target)
+    info = json.loads((tmp_path / "targets.json").read_text())
+    info["leader"] = "usv_9"
+    (tmp_path / "targets.json").write_text(json.dumps(info), encoding="utf-8")
+    assert main(["evaluate", "colregs", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "targets.json" in err and "leader" in err and "usv_9" in err
+    assert len(err.strip().splitlines()) == 1

@@ -232,6 +232,7 @@ def evaluate_pair(
     params: EvaluatorParams,
     detection: int | None = None,
     close_quarters: int | None = None,
+    formation_duty: tuple[str, bool] | None = None,
 ) -> EncounterScore:
     """Scores one vessel's encounter with one target (before give-way compensation).
 
@@ -244,6 +245,9 @@ def evaluate_pair(
             which this vessel is under way within the detection range of the target.
         close_quarters: The first sample of stage 3 (a stand-on vessel may act from it);
             unset: the first at which this vessel is within the close-quarters range.
+        formation_duty: The formation's ``(encounter type, risk of collision)`` for this
+            target, which this vessel owes whatever its own geometry gives; unset: this
+            vessel's own classification.
 
     Returns:
         The encounter's score.
@@ -303,6 +307,8 @@ def evaluate_pair(
     dcpa, _ = straight_line_cpa(tuple(relative[d].tolist()), tuple(rel_v.tolist()))
     score.predicted_dcpa = dcpa
     score.risk = bool(dcpa < p.risk_distance)
+    if formation_duty is not None:
+        score.encounter, score.risk = formation_duty
     if score.encounter == NO_ENCOUNTER or not score.risk:
         score.passed = not score.failures
         return score
@@ -528,13 +534,19 @@ def evaluate_tracks(
     vessels: list[ShipTrack],
     targets: list[ShipTrack],
     params: EvaluatorParams | None = None,
+    leader: int = 0,
 ) -> ColregsEvaluation:
     """Scores every vessel of a formation against every target ship.
 
     With ``formation_detection`` (the default), the formation is one own ship: every
     vessel's encounter with a target is classified at the first sample at which any
-    vessel of the formation detects it, from that vessel's own position and course, and
-    stage 3 (when a stand-on vessel may act) begins for all when the first is that close.
+    vessel of the formation detects it, and stage 3 (when a stand-on vessel may act)
+    begins for all when the first is that close. With ``formation_encounter`` (the
+    default) it also has one duty per target: the encounter type and the risk of
+    collision the leader's geometry gives, owed by every vessel. (Classified from its own
+    position, a follower abeam of the leader sees a head-on ship a degree or two off the
+    leader's bearing, so near the 5° head-on sector's edge it would owe a stand-on while
+    the formation gives way.)
 
     A stand-on vessel that owes a give-way manoeuvre to another ship whose judged window
     overlaps this one's is excused from standing on (Rule 17 yields to its duty to keep
@@ -545,15 +557,19 @@ def evaluate_tracks(
         vessels: The formation's tracks.
         targets: The target ships' tracks.
         params: Thresholds and weights; default :class:`EvaluatorParams` ().
+        leader: Index in ``vessels`` of the formation's leader.
 
     Returns:
         The evaluation.
 
     Raises:
-        ValueError: When the tracks do not all have ``T`` samples.
+        ValueError: When the tracks do not all have ``T`` samples, or ``leader`` is not
+            an index of ``vessels``.
     """
     params = EvaluatorParams() if params is None else params
     t = np.asarray(t, dtype=float)
+    if vessels and not 0 <= leader < len(vessels):
+        raise ValueError(f"leader {leader} is not one of the {len(vessels)} vessels")
     for track in (*vessels, *targets):
         if track.position.shape != (len(t), 2) or track.velocity.shape != (len(t), 2):
             raise ValueError(
@@ -573,10 +589,16 @@ def evaluate_tracks(
             ]
             found = [f for f in first if f is not None]
             close[k] = min(found) if found else len(t)
+    duties: list[tuple[str, bool] | None] = [None] * len(targets)
+    if params.formation_encounter and vessels:
+        for k, target in enumerate(targets):
+            ruling = evaluate_pair(t, vessels[leader], target, params, detections[k], close[k])
+            if ruling.detection_time is not None:
+                duties[k] = (ruling.encounter, ruling.risk)
     encounters = []
     for vessel in vessels:
         own = [
-            evaluate_pair(t, vessel, target, params, detections[k], close[k])
+            evaluate_pair(t, vessel, target, params, detections[k], close[k], duties[k])
             for k, target in enumerate(targets)
         ]
         for e in own:

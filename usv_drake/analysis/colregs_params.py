@@ -81,6 +81,9 @@ class EvaluatorParams:
         formation_detection: *Choice*: the formation is one own ship: every vessel's
             encounter with a target is classified when the first vessel detects it (True);
             False: when the vessel itself does.
+        formation_encounter: *Choice*: the formation has one duty per target, the
+            encounter type and risk of collision of the leader's geometry at detection
+            (True); False: each vessel's own.
         thresholds: The classification's sector limits (trafficgen's).
     """
 
@@ -117,6 +120,7 @@ class EvaluatorParams:
     gamma_give_way_compensation: float = 0.2
     overtaking_needs_starboard: bool = False
     formation_detection: bool = True
+    formation_encounter: bool = True
     thresholds: EncounterThresholds = field(default_factory=EncounterThresholds)
 
     def scaled(self, length_scale: float) -> "EvaluatorParams":

@@ -123,7 +123,12 @@ def evaluate_run(folder: Path, params: EvaluatorParams | None = None) -> Colregs
     t, vessels, targets, info = read_run(folder)
     if params is None:
         params = EvaluatorParams().scaled(float(info.get("length_scale", 1.0)))
-    return evaluate_tracks(t, vessels, targets, params)
+    names = [vessel.name for vessel in vessels]
+    leader = info.get("leader", names[0] if names else None)
+    if vessels and leader not in names:
+        shown = str(Path(folder) / TARGETS_INFO)
+        raise InputError(shown, [Problem("leader", f"{leader!r} is not a vessel of {TRAJECTORY}")])
+    return evaluate_tracks(t, vessels, targets, params, names.index(leader) if vessels else 0)
 
 
 def _number(value: float | None, digits: int = 2) -> str:
@@ -204,4 +209,4 @@ def evaluate_result(result, params: EvaluatorParams | None = None) -> ColregsEva
     if params is None:
         colregs = result.scenario.colregs
         params = EvaluatorParams().scaled(1.0 if colregs is None else colregs.length_scale)
-    return evaluate_tracks(result.t, vessels, targets, params)
+    return evaluate_tracks(result.t, vessels, targets, params, result.leader)
