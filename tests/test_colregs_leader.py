@@ -52,6 +52,17 @@ def test_crossing_from_starboard_gives_way_to_starboard():
     assert duty == CROSSING_GIVE_WAY and offset >= 40.0
 
 
+def test_a_fine_crossing_from_starboard_is_given_way_by_a_turn_not_by_slowing_alone():
+    # A ship 20° on the starboard bow crossing at a fine angle (a random encounter of the
+    # benchmark): halving the speed lets it pass ahead at less risk than any turn does at
+    # first, but the evaluator asks a starboard manoeuvre in a crossing, so slowing alone
+    # costs a broken rule as a port turn does.
+    target = Target(42.79, 125.05, -0.3067, -0.3281)
+    duty, (offset, factor) = decide(target, position=(0.0, 8.8))
+    assert duty == CROSSING_GIVE_WAY
+    assert offset > 0.0 and factor == 1.0
+
+
 def test_crossing_from_port_stands_on_beyond_the_stand_on_range():
     duty, behaviour = decide(Target(-70.0, 170.0, 0.5, 0.0), position=(0.0, 100.0))
     assert duty == CROSSING_STAND_ON and behaviour == (0.0, 1.0)

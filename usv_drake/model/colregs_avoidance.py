@@ -14,7 +14,10 @@ cost is sailed. Here the cost is:
 
   - give way (head-on, crossing from starboard, overtaking): a turn to port (of the route,
     or of the present course: no return to the route while giving way), a turn to
-    starboard smaller than the readily apparent ``apparent_change`` (Rule 8), a CPA
+    starboard smaller than the readily apparent ``apparent_change`` (Rule 8), slowing
+    without a turn in a head-on or crossing encounter (the evaluator's starboard
+    manoeuvre, as in its ``gamma_non_starboard``; an overtaking ship may pass either side
+    and may slow), a CPA
     closer than the passing distance however far ahead it lies (early action, Rule 16),
     or passing ahead of the target at its CPA (Rule 15) cost; a head-on target must pass
     port to port (Rule 14);
@@ -40,6 +43,7 @@ from usv_drake.model.colregs_encounters import (
     DEGREES,
     GIVE_WAY_TYPES,
     HEAD_ON,
+    OVERTAKING,
     STAND_ON_TYPES,
     EncounterThresholds,
     bearing_and_contact_angle,
@@ -239,6 +243,8 @@ def behaviour_cost(
         if duty in GIVE_WAY_TYPES:
             if offset < 0.0 or 0.0 < offset < p.apparent_change:
                 cost += p.rule_weight  # not to starboard, or not readily apparent
+            elif offset == 0.0 and factor != 1.0 and duty != OVERTAKING:
+                cost += p.rule_weight  # slowing alone: head-on and crossing need a turn
             if vy * velocity[0] - vx * velocity[1] > port_limit * speed * speed_now:
                 cost += p.rule_weight  # a turn to port of the present course while giving way
             if dcpa < p.passing_distance:
