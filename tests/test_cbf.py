@@ -14,6 +14,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from usv_drake.model.cbf import (
+    Motion,
     brake,
     engagement_distance,
     filter_command,
@@ -270,3 +271,74 @@ def test_with_moving_obstacles_every_feasible_step_keeps_the_margin(seed, vessel
     history, feasible = run_scene(seed, vessels, obstacles, moving_speed=0.35)
     safe_before = history[:-1] >= MARGIN - ROUNDING
     assert np.all(history[1:][feasible & safe_before] >= MARGIN - ROUNDING)
+
+
+def _pair_rows(p, q, vp, vq, rate):
+    """Each vessel's half of the pair's row, split around motion."""
+    limits = (V_MAX, A_MAX, DT)
+    rows_p = vessel_rows(p, q[None], HULL, MARGIN, rate, moving=Motion(vp, vq[None], *limits))
+    rows_q = vessel_rows(q, p[None], HULL, MARGIN, rate, moving=Motion(vq, vp[None], *limits))
+    return rows_p, rows_q
+
+
+def _box_extremes(normal, velocity):
+    """``min`` and ``max`` of ``normal · u`` over the box of ``velocity``."""
+    lower, upper = velocity_box(velocity, V_MAX, A_MAX, DT)
+    corners = np.array([[x, y] for x in (lower[0], upper[0]) for y in (lower[1], upper[1])])
+    values = corners @ normal
+    return values.min(), values.max()
+
+
+def test_split_around_motion_the_two_halves_are_the_pairs_row_and_each_can_be_met():
+    rng = np.random.default_rng(23)
+    rate = max_rate(V_MAX, A_MAX, DT)
+    reach = 2 * HULL + MARGIN
+    feasible_pairs = 0
+    for _ in range(2000):
+        p, q = rng.uniform(-1.5, 1.5, (2, 2))
+        vp, vq = rng.uniform(-V_MAX, V_MAX, (2, 2))
+        (np_, bp), (nq, bq) = _pair_rows(p, q, vp, vq, rate)
+        d = p - q
+        h = d @ d - reach * reach
+        # The other's normal is this one's, negated; the offsets sum to the pair's, -α h
+        # (the common term cancels exactly: both vessels compute it with opposite signs).
+        np.testing.assert_array_equal(nq[0], -np_[0])
+        assert bp[0] + bq[0] == pytest.approx(-rate * h, rel=1e-12, abs=1e-15)
+        # Whenever some pair of box velocities meets the pair's row, each half can be met
+        # from its own vessel's box.
+        _, most_p = _box_extremes(np_[0], vp)
+        least_q, _ = _box_extremes(np_[0], vq)
+        if most_p - least_q >= -rate * h:
+            feasible_pairs += 1
+            assert most_p >= bp[0] - 1e-12
+            assert -least_q >= bq[0] - 1e-12
+    assert feasible_pairs > 1500
+
+
+def test_split_around_motion_lets_vessels_sailing_together_keep_their_speed():
+    rate = max_rate(V_MAX, A_MAX, DT)
+    behind, ahead = np.array([0.0, 0.0]), np.array([0.0, 1.5])  # in line, 1.5 m apart
+    cruise = np.array([0.0, 0.5])
+    (normals, offsets), _ = _pair_rows(behind, ahead, cruise, cruise, rate)
+    assert normals[0] @ cruise >= offsets[0]  # the cruise velocity meets the row
+    # Split around rest, the vessel behind may close on the one ahead at α ψ / 2 at most.
+    normals, offsets = vessel_rows(behind, ahead[None], HULL, MARGIN, rate)
+    psi = (1.5**2 - (2 * HULL + MARGIN) ** 2) / (2 * 1.5)
+    assert -offsets[0] / 3.0 == pytest.approx(rate * psi / 2, rel=1e-12)
+    assert normals[0] @ cruise < offsets[0] and rate * psi / 2 < 0.2
+
+
+def test_split_around_motion_rows_beyond_the_engagement_distance_never_bind():
+    rate = max_rate(V_MAX, A_MAX, DT)
+    safe = 2 * HULL + MARGIN
+    reach = engagement_distance(
+        rate, V_MAX, safe, share=0.5, obstacle_speed=math.sqrt(2) * A_MAX * DT
+    )
+    rng = np.random.default_rng(12)
+    for _ in range(500):
+        vp, vq = rng.uniform(-V_MAX, V_MAX, (2, 2))
+        angle = rng.uniform(0, 2 * np.pi)
+        q = (reach * (1 + 1e-9)) * np.array([math.cos(angle), math.sin(angle)])
+        (normals, offsets), _ = _pair_rows(np.zeros(2), q, vp, vq, rate)
+        least, _ = _box_extremes(normals[0], vp)
+        assert least >= offsets[0]

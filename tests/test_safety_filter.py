@@ -103,9 +103,25 @@ def test_scenes_driven_toward_contact_keep_the_margin_at_every_step(seed, mode):
     assert result.metrics.filter_events == {"cbf": []}
 
 
-def test_per_vessel_and_vectorised_filters_agree_within_1e_9_on_binding_scenes():
+@pytest.mark.slow
+def test_split_around_motion_the_crowded_scenes_brake_but_keep_the_hulls_apart():
+    # The trade-off docs/avoidance_methods.md states: the scenes above, whose slots are
+    # closer than the rows allow, brake in 9 of 12 with the motion split (0 of 12 around
+    # rest), and the hull gap dips below the margin, never to contact.
+    braking, gaps = 0, []
+    for seed in range(12):
+        result = simulate(scene(seed, overrides=("safety.split=motion",)))
+        braking += bool(result.metrics.filter_events["cbf"])
+        gaps.append(min(g.min() for g in hull_gaps(result)))
+        assert result.metrics.collisions == 0
+    assert braking == 9
+    assert 0.075 < min(gaps) < MARGIN - 0.01
+
+
+@pytest.mark.parametrize("split", ["rest", "motion"])
+def test_per_vessel_and_vectorised_filters_agree_within_1e_9_on_binding_scenes(split):
     rng = np.random.default_rng(7)
-    scenario = scene(3)
+    scenario = scene(3, overrides=(f"safety.split={split}",))
     params = cbf_params(scenario)
     obstacles = scenario.obstacle_array
     size = len(scenario.vessels)
@@ -118,7 +134,7 @@ def test_per_vessel_and_vectorised_filters_agree_within_1e_9_on_binding_scenes()
         nominal = rng.uniform(-0.6, 0.6, (size, 2))
         fleet = filter_fleet(
             nominal, states[:, :2], states[:, 3:5], obstacles, None, HULL, MARGIN,
-            params.rate, params.max_speed, params.max_acceleration, params.time_step,
+            params.rate, params.max_speed, params.max_acceleration, params.time_step, split,
         )  # fmt: skip
         for i, system in enumerate(filters):
             command, feasible = system.filtered(nominal[i], states, 0.0)
@@ -141,6 +157,30 @@ def test_per_vessel_and_vectorised_runs_sail_the_same_paths():
         build_fleet(scene(5, "per_vessel")).systems
     )
     assert {"fleet_safety", "cbf_events_log"} <= set(build_fleet(scene(5)).systems)
+
+
+def test_a_formation_split_around_motion_sails_as_without_the_filter():
+    # A wedge of six sailing north at its cruise, 1.5 m apart, nothing else in reach: no
+    # row binds around motion, so every state is the unfiltered run's, bit for bit.
+    text = (
+        "generate:\n  formation: {shape: wedge, count: 6, spacing: 1.5, start: [0.0, 0.0]}\n"
+        "  topology: {kind: star}\ngoal: [0, 200]\nsteps: 300\nstop_at_goal: false\n"
+        "limits: {max_speed: 1.0, max_acceleration: 0.5}\n"
+        "avoidance: {law: traditional, gain: 0.0}\nescape: {strategy: none}\n"
+        "fleet_mode: vectorized\n"
+    )
+    runs = {
+        split: simulate(scenario_from_yaml(text + f"safety: {{filter: {split}}}\n", source="s"))
+        for split in ("none",)
+    }
+    for split in ("rest", "motion"):
+        filtered = text + f"safety: {{filter: cbf, split: {split}}}\n"
+        runs[split] = simulate(scenario_from_yaml(filtered, source="s"))
+    np.testing.assert_array_equal(runs["motion"].states, runs["none"].states)
+    assert runs["motion"].metrics.filter_events == {"cbf": []}
+    # Around rest the followers are held back toward the vessels ahead of them.
+    lag = runs["rest"].states[-1, :, 1] - runs["none"].states[-1, :, 1]
+    assert lag[0] == 0.0 and np.all(lag[1:] < -4.0)
 
 
 def test_without_the_filter_nothing_is_added_and_the_metrics_have_no_events():

@@ -25,8 +25,20 @@ The row ``ḣ = 2 dᵀw ≥ −α h`` therefore gives ``h⁺ ≥ (1 − αΔt) h
 ``h ≥ 0`` at one sample implies it at the next. The sampled-data remainder
 ``Δt²‖w‖²`` is never negative because ``h`` is convex in ``p``, so no extra margin is
 needed against the plant's own discretisation; ``margin`` only sets the clearance kept.
-Two vessels that both run the filter split the row (``share = ½`` each,
-``2 dᵀu_i ≥ −½ α h``): summed, their rows are the row on the relative velocity. Against a
+Two vessels that both run the filter split the row on their relative velocity,
+``2 dᵀ(u_i − u_j) ≥ −α h``, into a half each; summed, the two halves are the relative
+row, so the guarantee is kept. The split is a choice (``safety.split``):
+
+- ``rest`` (the default): ``2 dᵀu_i ≥ −½ α h``. Every such row holds at rest, which keeps
+  a crowd of vessels pressed together feasible; but it caps a vessel's speed toward
+  where another *is* at ``α ψ / 2`` (``ψ`` below), whatever that vessel does, so a
+  follower sailing behind another at a formation's spacing falls far behind its slot;
+- ``motion``: around the current velocities, ``2 dᵀu_i ≥ −½ α h + dᵀ(v_i + v_j)``, the
+  common term clipped to where both halves can be met (:func:`vessel_rows`). Vessels
+  sailing together keep their speed; in a crowd pressed closer than the rows allow, a
+  half can be infeasible where the rest split's is not (the vessel then brakes, counted).
+
+Against a
 vessel that does not filter, whose next velocity is unknown but lies in its own ``confine``
 box, the row takes the worst velocity of that box (:func:`uncooperative_rows`): that is the
 sampled-data margin of an unknown neighbour.
@@ -70,6 +82,11 @@ from usv_drake.model.small_matrices import dot2
 #: The filter's default clearance between hulls, and between a hull and a surface (m).
 DEFAULT_MARGIN = 0.1
 
+#: How two filtering vessels share their pair's row (see :func:`vessel_rows`): around
+#: rest (``q = 0``: every vessel row holds at rest, so the rows stay feasible in a crowd)
+#: or around their current velocities (vessels sailing together keep their speed).
+REST, MOTION = "rest", "motion"
+
 
 class FilterResult(NamedTuple):
     """The filtered command.
@@ -94,6 +111,24 @@ def _padded(
     return np.where(mask[..., None], normals, 0.0), np.where(mask, offsets, -1.0)
 
 
+class Motion(NamedTuple):
+    """What :func:`vessel_rows` needs to split a pair's row around the current velocities.
+
+    Attributes:
+        velocity: The vessel's velocity, shape ``(..., 2)``.
+        other_velocities: The others', shape ``(..., K, 2)``.
+        max_speed: Per-axis speed limit (m/s).
+        max_acceleration: Per-axis acceleration limit (m/s²).
+        time_step: ``Δt`` (s).
+    """
+
+    velocity: np.ndarray
+    other_velocities: np.ndarray
+    max_speed: float
+    max_acceleration: float
+    time_step: float
+
+
 def vessel_rows(
     position: np.ndarray,
     others: np.ndarray,
@@ -102,8 +137,18 @@ def vessel_rows(
     rate: float,
     share: float = 0.5,
     mask: np.ndarray | None = None,
+    moving: Motion | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Rows ``2 dᵀu ≥ −share · α h_ij`` against other vessels that run the same filter.
+    """Rows against other vessels that run the same filter: this vessel's share of each pair.
+
+    The pair's row ``2 dᵀ(u_i − u_j) ≥ −α h_ij`` is split as ``2 dᵀu_i ≥ −s α h + 2 q``
+    for this vessel (``s = share``) and ``−2 dᵀu_j ≥ −(1 − s) α h − 2 q`` for the other;
+    summed, they are the pair's row whatever the common ``q``. At rest (``moving`` unset)
+    ``q = 0``. Moving, ``q = dᵀ((1 − s) v_i + s v_j)`` (the split around the current
+    velocities, so vessels sailing together keep their speed), clipped to where both
+    halves can be met from the two velocity boxes: ``q ≤ max dᵀu_i + s α h / 2`` and
+    ``q ≥ min dᵀu_j − (1 − s) α h / 2``; whenever the pair's row can be met, so can each
+    half. Both vessels compute the same ``q`` (with opposite sign).
 
     Args:
         position: The vessel's position, shape ``(..., 2)``.
@@ -113,6 +158,7 @@ def vessel_rows(
         rate: ``α`` (1/s).
         share: This vessel's part of the pair's row (½ when the other filters too).
         mask: Which of the ``K`` are real, shape ``(..., K)``.
+        moving: The current velocities and the limits of the boxes; unset: at rest.
 
     Returns:
         ``(normals, offsets)``, shapes ``(..., K, 2)`` and ``(..., K)``.
@@ -120,7 +166,23 @@ def vessel_rows(
     d = np.asarray(position, float)[..., None, :] - np.asarray(others, float)
     reach = 2.0 * hull_radius + margin
     h = dot2(d, d) - reach * reach
-    return _padded(2.0 * d, -share * rate * h, mask)
+    offsets = -share * rate * h
+    if moving is not None:
+        own = np.asarray(moving.velocity, float)[..., None, :]
+        theirs = np.asarray(moving.other_velocities, float)
+        limits = (moving.max_speed, moving.max_acceleration, moving.time_step)
+        own_low, own_high = velocity_box(own, *limits)
+        their_low, their_high = velocity_box(theirs, *limits)
+        own_most = np.maximum(d * own_low, d * own_high)
+        their_least = np.minimum(d * their_low, d * their_high)
+        high = own_most[..., 0] + own_most[..., 1] + 0.5 * share * rate * h
+        low = their_least[..., 0] + their_least[..., 1] - 0.5 * (1.0 - share) * rate * h
+        common = dot2(d, (1.0 - share) * own + share * theirs)
+        common = np.where(
+            low <= high, np.minimum(np.maximum(common, low), high), 0.5 * (low + high)
+        )
+        offsets = offsets + 2.0 * common
+    return _padded(2.0 * d, offsets, mask)
 
 
 def uncooperative_rows(
@@ -255,7 +317,12 @@ def filter_command(
     solution = project(np.asarray(nominal, float), normals, offsets, lower, upper)
     fallback = brake(velocity, max_speed, max_acceleration, time_step)
     command = np.where(solution.feasible[..., None], solution.point, fallback)
-    return FilterResult(command, solution.feasible)
+    # Where every row holds at confine's answer, it is the answer to the bit (the
+    # projection would rebuild a box corner by arithmetic, an ulp off).
+    clipped = np.minimum(np.maximum(np.asarray(nominal, float), lower), upper)
+    slack = np.all(dot2(np.asarray(normals, float), clipped[..., None, :]) >= offsets, axis=-1)
+    command = np.where(slack[..., None], clipped, command)
+    return FilterResult(command, solution.feasible | slack)
 
 
 def braking_share(max_speed: float, max_acceleration: float, time_step: float) -> float:
@@ -319,11 +386,13 @@ def engagement_distance(
 
 def fleet_rows(
     positions: np.ndarray,
+    velocities: np.ndarray,
     obstacles: np.ndarray,
     obstacle_velocities: np.ndarray | None,
     hull_radius: float,
     margin: float,
     rate: float,
+    limits: tuple[float, float, float] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Every vessel's rows against every other vessel (all filtering) and every obstacle.
 
@@ -333,11 +402,13 @@ def fleet_rows(
 
     Args:
         positions: Shape ``(N, 2)``.
+        velocities: The vessels' current velocities, shape ``(N, 2)``.
         obstacles: Rows ``(x, y, radius)``, shape ``(M, 3)``, at the current time.
         obstacle_velocities: Shape ``(M, 2)``, or None for fixed obstacles.
         hull_radius: ``r_hull`` (m).
         margin: Clearance (m).
         rate: ``α`` (1/s).
+        limits: ``(max_speed, max_acceleration, time_step)`` of every vessel's box.
 
     Returns:
         ``(normals, offsets)``, shapes ``(N, N − 1 + M, 2)`` and ``(N, N − 1 + M)``; vessel
@@ -347,7 +418,9 @@ def fleet_rows(
     count = len(positions)
     others = np.array([[j for j in range(count) if j != i] for i in range(count)], dtype=np.intp)
     others = others.reshape(count, max(count - 1, 0))
-    vn, vb = vessel_rows(positions, positions[others], hull_radius, margin, rate)
+    velocities = np.asarray(velocities, float)
+    moving = None if limits is None else Motion(velocities, velocities[others], *limits)
+    vn, vb = vessel_rows(positions, positions[others], hull_radius, margin, rate, moving=moving)
     obstacles = np.asarray(obstacles, float).reshape(-1, 3)
     velocities = None
     if obstacle_velocities is not None:
@@ -377,6 +450,7 @@ def filter_fleet(
     max_speed: float,
     max_acceleration: float,
     time_step: float,
+    split: str = REST,
 ) -> FilterResult:
     """The filtered commands of a whole fleet at once (the vectorised mode).
 
@@ -392,12 +466,20 @@ def filter_fleet(
         max_speed: Per-axis speed limit (m/s).
         max_acceleration: Per-axis acceleration limit (m/s²).
         time_step: ``Δt`` (s).
+        split: How each pair's row is shared: :data:`REST` or :data:`MOTION`.
 
     Returns:
         Commands ``(N, 2)`` and feasibility ``(N,)``.
     """
     normals, offsets = fleet_rows(
-        positions, obstacles, obstacle_velocities, hull_radius, margin, rate
+        positions,
+        velocities,
+        obstacles,
+        obstacle_velocities,
+        hull_radius,
+        margin,
+        rate,
+        (max_speed, max_acceleration, time_step) if split == MOTION else None,
     )
     return filter_command(
         nominal, velocities, normals, offsets, max_speed, max_acceleration, time_step

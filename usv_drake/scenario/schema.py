@@ -276,12 +276,18 @@ class Safety:
         rate: The barrier's decay rate ``α`` (1/s); unset: the largest for which the
             guarantee holds at the scenario's limits (``usv_drake.model.cbf.max_rate``).
         solver: The per-vessel QP solver: ``clarabel`` or ``osqp`` (Drake's own).
+        split: How two filtering vessels share the row that keeps them apart: ``rest``
+            (every row holds at rest: feasible in a crowd, but a vessel's speed toward
+            where another is now is capped, so a formation's followers lag) or
+            ``motion`` (around their current velocities: a formation sails at its speed;
+            in a crowd a vessel brakes more often). See ``usv_drake.model.cbf``.
     """
 
     filter: str = "none"
     margin: float = not_negative(0.1, bounded=True, unit="m")
     rate: float | None = positive(None, unit="1/s")
     solver: str = one_of("clarabel", ("clarabel", "osqp"))
+    split: str = one_of("rest", ("rest", "motion"))
 
 
 @dataclass

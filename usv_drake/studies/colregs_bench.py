@@ -60,7 +60,10 @@ def method_scenario(scenario: Scenario, method: Method, safety: str) -> Scenario
     """A copy of ``scenario`` sailed by ``method``, with the safety filter ``safety``.
 
     With the CBF filter the fleet is vectorised: its one batched QP for the fleet costs
-    less than a QP per vessel (the same filter, solved exactly).
+    less than a QP per vessel (the same filter, solved exactly). Its vessels share each
+    pair's row around their motion (``safety.split: motion``): split around rest, the
+    rows cap each follower's speed toward the vessels ahead of it at a fraction of the
+    cruise, and the formation falls apart behind its leader before any ship is near.
     """
     run = copy.deepcopy(scenario)
     run.controller = method.controller
@@ -68,6 +71,7 @@ def method_scenario(scenario: Scenario, method: Method, safety: str) -> Scenario
     run.safety.filter = safety
     if safety == "cbf":
         run.fleet_mode = "vectorized"
+        run.safety.split = "motion"
     return run
 
 

@@ -10,6 +10,7 @@ the fleet system solves every vessel's QP at once, exactly
 solver's tolerance.
 """
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -19,6 +20,9 @@ from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from usv_drake.model import ieee_math
 from usv_drake.model.cbf import (
+    MOTION,
+    REST,
+    Motion,
     brake,
     engagement_distance,
     filter_fleet,
@@ -49,6 +53,8 @@ class CbfParams:
         time_step: ``Δt`` (s).
         obstacle_speed: The fastest obstacle's speed (m/s), for the sensing distance.
         solver: The per-vessel QP solver (``clarabel`` or ``osqp``).
+        split: How two vessels share their pair's row (``rest`` or ``motion``, see
+            :mod:`usv_drake.model.cbf`).
     """
 
     hull_radius: float
@@ -59,12 +65,26 @@ class CbfParams:
     time_step: float
     obstacle_speed: float = 0.0
     solver: str = "clarabel"
+    split: str = REST
 
     @property
     def vessel_reach(self) -> float:
-        """Centre distance beyond which another (filtering) vessel's row cannot bind (m)."""
+        """Centre distance beyond which another (filtering) vessel's row cannot bind (m).
+
+        Split around motion, the pair's row is shared around the mean of the two current
+        velocities, which may differ by ``2√2 v_max``: from this vessel's box the row sees
+        an approach of at most ``√2 (v_max + a Δt)``, the ``√2 a Δt`` counted as the
+        other's speed.
+        """
+        extra = 0.0
+        if self.split == MOTION:
+            extra = math.sqrt(2.0) * self.max_acceleration * self.time_step
         return engagement_distance(
-            self.rate, self.max_speed, 2.0 * self.hull_radius + self.margin, share=0.5
+            self.rate,
+            self.max_speed,
+            2.0 * self.hull_radius + self.margin,
+            share=0.5,
+            obstacle_speed=extra,
         )
 
     def obstacle_reach(self, radius: float) -> float:
@@ -136,7 +156,16 @@ class CbfFilter(LeafSystem):
         position, velocity = states[self._index, :2], states[self._index, 3:5]
         others = states[self._others, :2]
         near = ieee_math.hypot_array(*(others - position).T) < p.vessel_reach
-        vn, vb = vessel_rows(position, others[near], p.hull_radius, p.margin, p.rate)
+        moving = None
+        if p.split == MOTION:
+            moving = Motion(
+                velocity,
+                states[self._others[near], 3:5],
+                p.max_speed,
+                p.max_acceleration,
+                p.time_step,
+            )
+        vn, vb = vessel_rows(position, others[near], p.hull_radius, p.margin, p.rate, moving=moving)
         obstacles, obstacle_velocities = self._obstacles_at(time)
         reach = np.array([p.obstacle_reach(r) for r in obstacles[:, 2]])
         close = ieee_math.hypot_array(*(obstacles[:, :2] - position).T) < reach
@@ -221,6 +250,7 @@ class FleetCbfFilter(LeafSystem):
             p.max_speed,
             p.max_acceleration,
             p.time_step,
+            p.split,
         )
         command, feasible = result.command.reshape(-1, 2), result.feasible
         broken = ~np.isfinite(nominal).all(axis=1)

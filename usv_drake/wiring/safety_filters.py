@@ -92,6 +92,7 @@ def cbf_params(scenario: Scenario) -> CbfParams:
         time_step=scenario.time_step,
         obstacle_speed=obstacle_speed(scenario),
         solver=scenario.safety.solver,
+        split=scenario.safety.split,
     )
 
 
