@@ -64,11 +64,36 @@ def consensus_term(
     Returns:
         The consensus term, shape ``(..., 2)``.
     """
-    errors = (neighbour_positions - position[..., None, :]) - relative_offsets
-    terms = (weights * edge_weight(errors))[..., None] * errors
+    errors = slot_errors(position, neighbour_positions, relative_offsets)
+    return weighted_sum(errors, weights, edge_weight(errors))
+
+
+def slot_errors(
+    position: np.ndarray, neighbour_positions: np.ndarray, relative_offsets: np.ndarray
+) -> np.ndarray:
+    """``e_ij = (p_j - p_i) - (δ_j - δ_i)`` per neighbour, shape ``(..., M, 2)``."""
+    return (neighbour_positions - position[..., None, :]) - relative_offsets
+
+
+def weighted_sum(errors: np.ndarray, weights: np.ndarray, edge_weights: np.ndarray) -> np.ndarray:
+    """``Σ_j a_ij w_ij e_ij`` of :func:`slot_errors` and their :func:`edge_weight`.
+
+    A caller that groups followers by their number of neighbours computes the edge weights
+    of the whole fleet in one call (the exponential's cost is mostly per call) and sums
+    each group's here: the same bits as :func:`consensus_term`.
+
+    Args:
+        errors: Slot errors, shape ``(..., M, 2)``.
+        weights: Adjacency weights ``a_ij``, shape ``(..., M)``.
+        edge_weights: ``w_ij``, shape ``(..., M)``.
+
+    Returns:
+        The consensus term, shape ``(..., 2)``.
+    """
+    terms = (weights * edge_weights)[..., None] * errors
     # Summed one neighbour at a time, in order, as docs/method.md §4's Σ and the reference
     # program do: a matrix product may fuse or reorder the additions and round otherwise.
-    total = np.zeros(np.broadcast_shapes(position.shape, terms.shape[:-2] + (2,)))
+    total = np.zeros(terms.shape[:-2] + (2,))
     for j in range(terms.shape[-2]):
         total = total + terms[..., j, :]
     return total

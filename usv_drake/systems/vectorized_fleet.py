@@ -23,10 +23,10 @@ from usv_drake.model import (
     LAWS,
     RepulsionParams,
     confine,
-    consensus_term,
     ieee_math,
     saturate,
 )
+from usv_drake.model.consensus import edge_weight, slot_errors, weighted_sum
 from usv_drake.model.moving_obstacles import ObstacleTracks, obstacle_rows_at
 from usv_drake.model.neighbours import Detections, NeighbourSearch
 from usv_drake.systems.plant import STATE_SIZE
@@ -476,12 +476,11 @@ class FleetFollowerController(LeafSystem):
             relative_offsets = np.take_along_axis(relative_offsets, order[..., None], axis=1)
             weights = np.take_along_axis(weights, order, axis=1)
         s = np.zeros((len(f), 2))  # a follower that heard no one has no consensus term
+        errors = slot_errors(position, received[neighbour], relative_offsets)
+        edge_weights = edge_weight(errors)  # elementwise: one call for every group
         for count, rows in _groups(arrived.sum(axis=1)):
-            s[rows] = consensus_term(
-                position[rows],
-                received[neighbour[rows, :count]],
-                relative_offsets[rows, :count],
-                weights[rows, :count],
+            s[rows] = weighted_sum(
+                errors[rows, :count], weights[rows, :count], edge_weights[rows, :count]
             )
         leader_velocity = state[self._leader_rows, 3:5]
         ideal = self._leader_feedforward * leader_velocity + self._consensus_gain * saturate(
