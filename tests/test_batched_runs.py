@@ -7,11 +7,13 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from usv_drake import load_scenario, simulate
+from usv_drake.model import ieee_math
 from usv_drake.model.repulsion import _goal_factor
 from usv_drake.scenario.variants import scenario_with_field
 from usv_drake.simulation import simulate_batch
 from usv_drake.studies import avoidance_bench, speed_bench
 from usv_drake.studies.compare import Variant, with_variant
+from usv_drake.systems.batched_plant import MemberStop, _stops
 from usv_drake.wiring.batched import batch_key, build_batch
 
 from .conftest import SCENARIOS
@@ -206,3 +208,29 @@ def test_bench_speed_prints_the_otter_rows_and_the_batch_row():
     fields = batch.split()
     assert fields[:3] == ["18", "batch", "3x6"]
     assert float(fields[3]) > 0 and float(fields[6]) > 0  # s/1000 steps, µs/vessel/step
+
+
+def test_the_fleet_stop_rule_refuses_far_vessels_without_their_distances_to_the_same_verdict():
+    # Around the tolerance along one axis, and on the diagonal, the quick refusal and the
+    # distances agree: every vessel within the tolerance of its slot, by the kernel's hypot.
+    rng = np.random.default_rng(4)
+    tolerance = 1.0
+    slots = rng.uniform(-5, 5, (6, 2))
+    stop = MemberStop(10**6, "fleet", slots, np.zeros(2), 0, tolerance)
+    stopped = 0
+    for _ in range(4000):
+        gaps = rng.uniform(-0.3, 0.3, (6, 2))
+        k = rng.integers(6)
+        angle = rng.uniform(0, 2 * np.pi)
+        edge = tolerance * (1 + rng.choice([-1, 1]) * 10.0 ** rng.uniform(-16, -1))
+        gaps[k] = (
+            edge * np.array([np.cos(angle), np.sin(angle)])
+            if rng.random() < 0.5
+            else [edge * rng.choice([-1, 1]), 0.0]
+        )
+        states = np.zeros((6, 5))
+        states[:, :2] = slots - gaps
+        expected = bool(np.all(ieee_math.hypot_array(*(slots - states[:, :2]).T) < tolerance))
+        assert _stops(stop, states, 1) == expected
+        stopped += expected
+    assert 1000 < stopped < 3000

@@ -137,6 +137,11 @@ class BatchedPlant(LeafSystem):
         discrete_state.get_mutable_vector(1).set_value(stopped)
 
 
+#: ``hypot(x, y) ≥ |x| (1 − 2⁻⁵²)`` within the kernel's ulp, so ``|x|`` beyond this times
+#: the tolerance puts the distance beyond the tolerance (with a margin of 2⁻⁴⁰).
+FAR_ALONG_AN_AXIS = 1.0 + 2.0**-40
+
+
 def _stops(stop: MemberStop, states: np.ndarray, step: int) -> bool:
     """Whether a member's run ends with ``states``, its state after ``step`` steps.
 
@@ -145,7 +150,13 @@ def _stops(stop: MemberStop, states: np.ndarray, step: int) -> bool:
     if step >= stop.steps:
         return True
     if stop.rule == "fleet":
-        slot_gaps = ieee_math.hypot_array(*(stop.slots - states[:, :2]).T)
+        gaps = stop.slots - states[:, :2]
+        # The kernel's hypot is within an ulp of a length no shorter than either side, so a
+        # vessel this far from its slot along one axis is out: most steps of a run end here,
+        # without the distances (a call per member and step).
+        if np.max(np.abs(gaps)) > stop.tolerance * FAR_ALONG_AN_AXIS:
+            return False
+        slot_gaps = ieee_math.hypot_array(gaps[:, 0], gaps[:, 1])
         return bool(np.all(slot_gaps < stop.tolerance))
     if stop.rule == "leader":
         dx, dy = states[stop.leader, :2] - stop.goal
