@@ -42,6 +42,7 @@ def test_run_json_records_the_resolved_scenario_command_and_versions(finished_ru
         "margin": 0.1,
         "rate": None,
         "solver": "clarabel",
+        "split": "rest",
     }
     assert set(record["versions"]) == {"usv_drake", "drake", "numpy", "matplotlib", "python"}
     assert record["versions"]["drake"].startswith("1.")
