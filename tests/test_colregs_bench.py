@@ -4,6 +4,9 @@ import math
 
 import pytest
 
+from tests.conftest import SCENARIOS
+from usv_drake.analysis.colregs_run import evaluate_result
+from usv_drake.analysis.measures import formation_error_lengths
 from usv_drake.cli.main import main
 from usv_drake.model.colregs_encounters import (
     ENCOUNTER_TYPES,
@@ -14,6 +17,7 @@ from usv_drake.model.colregs_encounters import (
 from usv_drake.model.colregs_traffic import random_encounter
 from usv_drake.scenario.loading import load_scenario
 from usv_drake.scenario.validation import validate
+from usv_drake.simulation import simulate
 from usv_drake.studies.colregs_bench import (
     METHODS,
     encounter_scenario,
@@ -83,3 +87,22 @@ def test_bench_colregs_refuses_bad_options(capsys):
     assert main(["bench", "colregs", "--runs", "100000"]) == 2
     err = capsys.readouterr().err
     assert "--cases" in err and "--methods" in err and "--safety" in err and "--runs" in err
+
+
+@pytest.mark.slow
+def test_the_filtered_formation_keeps_its_slots_and_passes_the_encounter_it_collided_in():
+    # A random crossing from port (seed 0), the rule-following formation with the CBF
+    # filter. Split around rest, the filter held the followers 6-20 m behind their slots
+    # and the laggards met the ship at 1.49 m (a collision by the evaluator's 1.5 m).
+    base = load_scenario(SCENARIOS / "imazu" / "imazu01.yaml")
+    scenario = encounter_scenario(base, "crossing_stand_on", 0)
+    filtered = method_scenario(scenario, METHODS["colregs"], "cbf")
+    assert filtered.safety.split == "motion"
+    result = simulate(filtered, progress=False)
+    evaluation = evaluate_result(result)
+    assert evaluation.passed and evaluation.count("collision") == 0
+    assert evaluation.min_cpa == pytest.approx(12.4687, abs=1e-4)
+    lengths = formation_error_lengths(result.states[:, :, :2], result.offsets, result.leader)
+    assert lengths.max() < 1.2  # the wedge forms from rest within its first metre
+    assert lengths[len(lengths) // 2 :].max() < 0.1
+    assert result.metrics.filter_events == {"cbf": []}
