@@ -202,7 +202,7 @@ def clearances(positions, obstacles):
     return min(gaps)
 
 
-def run_scene(seed, vessels, obstacles, moving_speed, steps=250):
+def run_scene(seed, vessels, obstacles, moving_speed, steps=250, split="rest"):
     """Drives a random scene toward contact; returns clearances and feasibility per step."""
     rng = np.random.default_rng(seed)
     positions = rng.uniform(-3.0, 3.0, (vessels, 2))
@@ -225,8 +225,9 @@ def run_scene(seed, vessels, obstacles, moving_speed, steps=250):
         heading = targets - positions
         nominal = 1.5 * V_MAX * heading / np.maximum(np.hypot(*heading.T), 1e-9)[:, None]
         result = filter_fleet(
-            nominal, positions, velocities, now, velocities_o, HULL, MARGIN, rate, V_MAX, A_MAX, DT
-        )
+            nominal, positions, velocities, now, velocities_o, HULL, MARGIN, rate, V_MAX, A_MAX, DT,
+            split,
+        )  # fmt: skip
         assert np.all(np.isfinite(result.command))
         velocities = confine(velocities, result.command, V_MAX, A_MAX, DT)
         positions = positions + DT * velocities
@@ -269,6 +270,22 @@ def test_with_moving_obstacles_every_feasible_step_keeps_the_margin(seed, vessel
     # Moving obstacles can squeeze a vessel against another (the condition covers one row
     # at a time): then the QP is infeasible and reported, and only then may h drop below 0.
     history, feasible = run_scene(seed, vessels, obstacles, moving_speed=0.35)
+    safe_before = history[:-1] >= MARGIN - ROUNDING
+    assert np.all(history[1:][feasible & safe_before] >= MARGIN - ROUNDING)
+
+
+@pytest.mark.slow
+@SETTINGS
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    vessels=st.integers(2, 7),
+    obstacles=st.integers(0, 6),
+)
+def test_split_around_motion_every_feasible_step_keeps_the_margin(seed, vessels, obstacles):
+    # The halves sum to the pair's row, so a step at which every vessel's QP is feasible
+    # keeps every barrier; unlike the split around rest, a half can be infeasible in a
+    # crowd (the vessel brakes), and only then may h drop.
+    history, feasible = run_scene(seed, vessels, obstacles, moving_speed=0.0, split="motion")
     safe_before = history[:-1] >= MARGIN - ROUNDING
     assert np.all(history[1:][feasible & safe_before] >= MARGIN - ROUNDING)
 
