@@ -237,13 +237,23 @@ def run_scene(seed, vessels, obstacles, moving_speed, steps=250, split="rest"):
     return np.array(history), np.array(feasible)
 
 
+def assert_every_feasible_step_keeps_the_margin(history, feasible):
+    """A step whose QPs were all feasible, from a safe state, keeps the margin."""
+    safe_before = history[:-1] >= MARGIN - ROUNDING
+    assert np.all(history[1:][feasible & safe_before] >= MARGIN - ROUNDING)
+
+
+#: Random fleets among fixed obstacles.
+FLEETS = {
+    "seed": st.integers(0, 2**32 - 1),
+    "vessels": st.integers(2, 7),
+    "obstacles": st.integers(0, 6),
+}
+
+
 @pytest.mark.slow
 @SETTINGS
-@given(
-    seed=st.integers(0, 2**32 - 1),
-    vessels=st.integers(2, 7),
-    obstacles=st.integers(0, 6),
-)
+@given(**FLEETS)
 def test_fleet_among_fixed_obstacles_keeps_the_margin_at_every_step(seed, vessels, obstacles):
     history, feasible = run_scene(seed, vessels, obstacles, moving_speed=0.0)
     assert feasible.all()
@@ -270,24 +280,18 @@ def test_with_moving_obstacles_every_feasible_step_keeps_the_margin(seed, vessel
     # Moving obstacles can squeeze a vessel against another (the condition covers one row
     # at a time): then the QP is infeasible and reported, and only then may h drop below 0.
     history, feasible = run_scene(seed, vessels, obstacles, moving_speed=0.35)
-    safe_before = history[:-1] >= MARGIN - ROUNDING
-    assert np.all(history[1:][feasible & safe_before] >= MARGIN - ROUNDING)
+    assert_every_feasible_step_keeps_the_margin(history, feasible)
 
 
 @pytest.mark.slow
 @SETTINGS
-@given(
-    seed=st.integers(0, 2**32 - 1),
-    vessels=st.integers(2, 7),
-    obstacles=st.integers(0, 6),
-)
+@given(**FLEETS)
 def test_split_around_motion_every_feasible_step_keeps_the_margin(seed, vessels, obstacles):
     # The halves sum to the pair's row, so a step at which every vessel's QP is feasible
     # keeps every barrier; unlike the split around rest, a half can be infeasible in a
     # crowd (the vessel brakes), and only then may h drop.
     history, feasible = run_scene(seed, vessels, obstacles, moving_speed=0.0, split="motion")
-    safe_before = history[:-1] >= MARGIN - ROUNDING
-    assert np.all(history[1:][feasible & safe_before] >= MARGIN - ROUNDING)
+    assert_every_feasible_step_keeps_the_margin(history, feasible)
 
 
 def _pair_rows(p, q, vp, vq, rate):

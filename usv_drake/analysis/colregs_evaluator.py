@@ -590,17 +590,23 @@ def evaluate_tracks(
             found = [f for f in first if f is not None]
             close[k] = min(found) if found else len(t)
     duties: list[tuple[str, bool] | None] = [None] * len(targets)
+    rulings: list[EncounterScore] | None = None
     if params.formation_encounter and vessels:
-        for k, target in enumerate(targets):
-            ruling = evaluate_pair(t, vessels[leader], target, params, detections[k], close[k])
-            if ruling.detection_time is not None:
-                duties[k] = (ruling.encounter, ruling.risk)
-    encounters = []
-    for vessel in vessels:
-        own = [
-            evaluate_pair(t, vessel, target, params, detections[k], close[k], duties[k])
+        # The leader's own scores: its duty is the formation's.
+        rulings = [
+            evaluate_pair(t, vessels[leader], target, params, detections[k], close[k])
             for k, target in enumerate(targets)
         ]
+        duties = [(r.encounter, r.risk) if r.detection_time is not None else None for r in rulings]
+    encounters = []
+    for index, vessel in enumerate(vessels):
+        if rulings is not None and index == leader:
+            own = rulings
+        else:
+            own = [
+                evaluate_pair(t, vessel, target, params, detections[k], close[k], duties[k])
+                for k, target in enumerate(targets)
+            ]
         for e in own:
             if e.duty != STAND_ON or e.stood_on:
                 continue

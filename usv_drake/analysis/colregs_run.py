@@ -124,11 +124,13 @@ def evaluate_run(folder: Path, params: EvaluatorParams | None = None) -> Colregs
     if params is None:
         params = EvaluatorParams().scaled(float(info.get("length_scale", 1.0)))
     names = [vessel.name for vessel in vessels]
-    leader = info.get("leader", names[0] if names else None)
-    if vessels and leader not in names:
+    leader = info.get("leader")
+    if leader is not None and leader not in names:
         shown = str(Path(folder) / TARGETS_INFO)
         raise InputError(shown, [Problem("leader", f"{leader!r} is not a vessel of {TRAJECTORY}")])
-    return evaluate_tracks(t, vessels, targets, params, names.index(leader) if vessels else 0)
+    return evaluate_tracks(
+        t, vessels, targets, params, 0 if leader is None else names.index(leader)
+    )
 
 
 def _number(value: float | None, digits: int = 2) -> str:

@@ -319,10 +319,33 @@ def filter_command(
     command = np.where(solution.feasible[..., None], solution.point, fallback)
     # Where every row holds at confine's answer, it is the answer to the bit (the
     # projection would rebuild a box corner by arithmetic, an ulp off).
-    clipped = np.minimum(np.maximum(np.asarray(nominal, float), lower), upper)
-    slack = np.all(dot2(np.asarray(normals, float), clipped[..., None, :]) >= offsets, axis=-1)
+    clipped, slack = confined_if_slack(nominal, normals, offsets, lower, upper)
     command = np.where(slack[..., None], clipped, command)
     return FilterResult(command, solution.feasible | slack)
+
+
+def confined_if_slack(
+    nominal: np.ndarray,
+    normals: np.ndarray,
+    offsets: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``confine``'s answer to the nominal command, and whether every row holds at it.
+
+    Args:
+        nominal: The controller's command, shape ``(..., 2)``.
+        normals: Rows' normals, shape ``(..., K, 2)``.
+        offsets: Rows' offsets, shape ``(..., K)``.
+        lower: The box's lower corner, shape ``(..., 2)``.
+        upper: Its upper corner, shape ``(..., 2)``.
+
+    Returns:
+        The clipped command ``(..., 2)`` and, per vessel, whether no row binds ``(...)``.
+    """
+    clipped = np.minimum(np.maximum(np.asarray(nominal, float), lower), upper)
+    slack = np.all(dot2(np.asarray(normals, float), clipped[..., None, :]) >= offsets, axis=-1)
+    return clipped, slack
 
 
 def braking_share(max_speed: float, max_acceleration: float, time_step: float) -> float:

@@ -24,13 +24,13 @@ from usv_drake.model.cbf import (
     REST,
     Motion,
     brake,
+    confined_if_slack,
     engagement_distance,
     filter_fleet,
     obstacle_rows,
     velocity_box,
     vessel_rows,
 )
-from usv_drake.model.small_matrices import dot2
 from usv_drake.systems.plant import STATE_SIZE
 from usv_drake.systems.ports import input_view
 from usv_drake.systems.safety_qp import solve_safety_qp
@@ -180,8 +180,8 @@ class CbfFilter(LeafSystem):
         normals = np.concatenate([vn, on]).reshape(-1, 2)
         offsets = np.concatenate([vb, ob]).reshape(-1)
         lower, upper = velocity_box(velocity, p.max_speed, p.max_acceleration, p.time_step)
-        clipped = np.minimum(np.maximum(nominal, lower), upper)  # confine's answer
-        if np.all(dot2(normals, clipped) >= offsets):
+        clipped, slack = confined_if_slack(nominal, normals, offsets, lower, upper)
+        if slack:
             return clipped, True
         solution = solve_safety_qp(nominal, normals, offsets, lower, upper, p.solver)
         if bool(solution.feasible):
