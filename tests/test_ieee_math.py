@@ -1,5 +1,8 @@
 """The portable kernels: float and array forms agree to the bit, C99's special values, ≤ 1 ulp.
 
+The compiled kernels give the bits of their Python source as CPython runs it, on this CPU
+and compiled for another.
+
 The long measurement (10⁶ inputs per function) is ``usv-drake bench kernels``; these checks
 are its cheap part.
 """
@@ -8,17 +11,18 @@ import ast
 import builtins
 import math
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
 
+import numba
 import numpy as np
 import pytest
 
 from usv_drake.cli import main
 from usv_drake.model import ieee_math
-from usv_drake.model.ieee_math import pi_reduction
-from usv_drake.model.ieee_math.elementwise import FEW
+from usv_drake.model.ieee_math import compiled, pi_reduction
 from usv_drake.studies import kernel_accuracy as study
 
 ONE_ARGUMENT = ["sin", "cos", "atan", "exp", "expm1", "log", "tanh", "acos"]
@@ -160,21 +164,24 @@ def test_the_special_values_are_exact(name, args, expected):
     got = getattr(ieee_math, name)(*args)
     assert _bits_equal([got], [expected]), (got, expected)
     if name not in ("maximum", "minimum"):
-        for copies in (1, FEW + 1):  # the float form's path for few elements, the array's
+        for copies in (1, 17):
             array = getattr(ieee_math, name + "_array")(*[np.full(copies, a) for a in args])
             assert _bits_equal(array, [expected] * copies), (copies, array, expected)
 
 
-@pytest.mark.parametrize("name", ONE_ARGUMENT + TWO_ARGUMENTS)
-def test_few_elements_take_the_float_form_with_the_array_forms_bits(name):
-    kernel = study.KERNELS[name]
-    args = study.inputs(kernel, 4 * FEW, seed=11)
-    array_form = getattr(ieee_math, name + "_array")
-    whole = array_form(*args)  # more than FEW elements: the array operations
-    for start in range(0, args[0].size, FEW):
-        few = array_form(*(a[start : start + FEW] for a in args))
-        assert _bits_equal(few, whole[start : start + FEW]), (name, start)
-    assert array_form(*(np.asarray(a[:FEW]).reshape(2, -1) for a in args)).shape == (2, FEW // 2)
+# Fused multiply-adds round a product and a sum once where the source rounds twice.
+FUSED = re.compile(r"\b(v?f(n)?m(add|sub)\w*|fml[as]\w*)\b", re.IGNORECASE)
+
+
+@pytest.mark.parametrize("name", ONE_ARGUMENT + TWO_ARGUMENTS + ["sincos"])
+def test_the_compiled_float_forms_have_no_fused_multiply_add(name):
+    kernel = getattr(ieee_math, name)
+    (signature,) = kernel.signatures
+    # Numba reads no machine code back from its cache: compile the same source, same options.
+    fresh = numba.njit(signature, **{**compiled.OPTIONS, "cache": False})(kernel.py_func)
+    assembly = fresh.inspect_asm(signature)
+    assert "ret" in assembly and "mulsd" in assembly  # the machine code is there to read
+    assert not FUSED.search(assembly), FUSED.search(assembly).group(0)
 
 
 def test_huge_arguments_reduce_exactly():
@@ -219,7 +226,7 @@ ALLOWED_NUMPY = {
     "abs", "asarray", "broadcast_arrays", "clip", "concatenate", "errstate", "flatnonzero",
     "float64", "frexp", "int64", "isfinite", "isinf", "nan", "ndarray", "select", "signbit",
     "sqrt", "where", "array", "ascontiguousarray", "subtract", "maximum", "minimum", "empty",
-    "moveaxis", "ones_like", "zeros",
+    "moveaxis", "ones_like", "zeros", "ufunc", "vectorize",
 }  # fmt: skip
 ALLOWED_MATH = {"copysign", "frexp", "inf", "isfinite", "nan", "sqrt"}
 
@@ -242,7 +249,7 @@ def test_the_kernels_call_no_transcendental_of_numpy_or_math():
         if name not in (ALLOWED_MATH if module == "math" else ALLOWED_NUMPY)
     }
     assert not forbidden
-    assert ("sine_cosine.py", "np", "where") in used  # the walk does see the modules' calls
+    assert ("hypotenuse.py", "math", "sqrt") in used  # the walk does see the modules' calls
 
 
 def test_a_missing_mpmath_is_one_line_saying_how_to_install_it(monkeypatch, capsys):
@@ -300,27 +307,37 @@ result = digest.hexdigest()
 """
 
 
-def test_the_array_forms_give_the_same_bits_under_every_cpu_dispatch():
+# Where the digest is recomputed: NumPy's dispatch without AVX-512, then without AVX2 too
+# (numpy.show_config() lists the groups); the kernels compiled for the generic x86-64 (SSE2:
+# no AVX, no FMA) instead of this CPU; and the kernels' Python source run by CPython.
+ELSEWHERE = [
+    {"NPY_DISABLE_CPU_FEATURES": "X86_V4 AVX512_ICL AVX512_SPR"},
+    {"NPY_DISABLE_CPU_FEATURES": "X86_V4 AVX512_ICL AVX512_SPR X86_V3"},
+    {"NUMBA_CPU_NAME": "generic"},
+    {"NUMBA_DISABLE_JIT": "1"},
+]
+
+
+@pytest.mark.parametrize(
+    "setting", ELSEWHERE, ids=lambda e: " ".join(f"{k}={v}" for k, v in e.items())
+)
+def test_the_array_forms_give_the_same_bits_compiled_for_any_cpu_and_interpreted(setting):
     here = {}
     exec(_DIGEST, here)
     root = str(Path(ieee_math.__file__).parents[3])
-    # NumPy's groups for AVX-512, then AVX2 as well (numpy.show_config() lists them).
-    for disabled in ("X86_V4 AVX512_ICL AVX512_SPR", "X86_V4 AVX512_ICL AVX512_SPR X86_V3"):
-        run = subprocess.run(
-            [sys.executable, "-c", _STUB + _DIGEST + "print(result)", root],
-            env={**os.environ, "NPY_DISABLE_CPU_FEATURES": disabled},
-            capture_output=True,
-            text=True,
-            check=True,
-        )
-        assert run.stdout.strip() == here["result"], disabled
+    run = subprocess.run(
+        [sys.executable, "-c", _STUB + _DIGEST + "print(result)", root],
+        env={**os.environ, **setting},
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert run.stdout.strip() == here["result"], setting
 
 
-def test_long_arrays_go_through_in_blocks_with_the_same_bits():
-    from usv_drake.model.ieee_math.elementwise import BLOCK
-
+def test_long_arrays_and_strided_views_give_each_elements_bits():
     rng = np.random.default_rng(5)
-    x = np.concatenate([rng.uniform(-800.0, 800.0, 3 * BLOCK), [np.nan, -0.0, 1e300, 5e-324]])
+    x = np.concatenate([rng.uniform(-800.0, 800.0, 3 * 8192), [np.nan, -0.0, 1e300, 5e-324]])
     y = rng.uniform(-3.0, 3.0, x.size)
     for name in ("sin", "exp", "tanh", "log"):
         whole = getattr(ieee_math, name + "_array")(x)
@@ -328,6 +345,7 @@ def test_long_arrays_go_through_in_blocks_with_the_same_bits():
             [getattr(ieee_math, name + "_array")(x[i : i + 1000]) for i in range(0, x.size, 1000)]
         )
         assert _bits_equal(whole, parts), name
+        assert _bits_equal(getattr(ieee_math, name + "_array")(x[::3]), whole[::3]), name
     whole = ieee_math.atan2_array(y.reshape(4, -1), x.reshape(4, -1))
     assert whole.shape == (4, x.size // 4)
     pairs = zip(y.tolist(), x.tolist(), strict=True)

@@ -4,12 +4,13 @@ Every value that reaches a simulated state goes through these functions (or thro
 ``+ - * / sqrt``, comparisons and exact conversions, which IEEE 754 already fixes). They are
 built from those operations alone: ports of fdlibm's algorithms (Sun's freely distributable
 libm, as FreeBSD and musl carry it), with exact argument reduction, so that they return the
-same bits on every CPU whatever NumPy's SIMD dispatch or the C library's variants. The float
-form (``sin``) works on Python floats, for the per-vessel laws; the array form
-(``sin_array``) on float64 arrays of any shape, for the vectorised fleets. Both perform the
-same operations in the same order (branches become masks), so they give the same bits for
-the same input, including the sign of zero and NaN-ness. Each is within one ulp of the
-correctly rounded value: ``usv-drake bench kernels`` measures it against mpmath.
+same bits on every CPU whatever NumPy's SIMD dispatch or the C library's variants. Each is
+written once, as a Python function of floats, and compiled by Numba without fast-math
+(:mod:`.compiled`): the float form (``sin``) for the per-vessel laws, and the array form
+(``sin_array``), a NumPy ufunc of the same compiled function, for the vectorised fleets. The
+two give the same bits for the same input by construction, including the sign of zero and
+NaN-ness. Each is within one ulp of the correctly rounded value: ``usv-drake bench kernels``
+measures it against mpmath.
 """
 
 from usv_drake.model.ieee_math.arccosine import acos, acos_array

@@ -9,9 +9,7 @@ the subtraction from ``π`` is rounded once (a two-sum), where fdlibm rounds twi
 
 import math
 
-import numpy as np
-
-from usv_drake.model.ieee_math.elementwise import elementwise
+from usv_drake.model.ieee_math.compiled import array_kernel, float_kernel
 
 PI = 3.14159265358979311600e00  # 0x400921FB 54442D18
 PIO2_HI = 1.57079632679489655800e00  # 0x3FF921FB 54442D18
@@ -34,6 +32,7 @@ NAN = float("nan")
 _sqrt = math.sqrt
 
 
+@float_kernel("float64(float64)")
 def acos(x: float) -> float:
     """The arc cosine of ``x`` in ``[0, π]``; NaN outside ``[-1, 1]``."""
     if -0.5 < x < 0.5:
@@ -67,34 +66,7 @@ def acos(x: float) -> float:
     return NAN  # |x| > 1 or NaN
 
 
-def _below_minus_half(s: np.ndarray, r: np.ndarray) -> np.ndarray:
-    """:func:`acos`'s branch ``x <= -1/2`` on every element."""
-    w = r * s - PIO2_LO
-    v = s + w
-    vl = (s - v) + w
-    result = PI - 2.0 * v
-    return result + (((PI - result) - 2.0 * v) - 2.0 * vl)
-
-
-@elementwise(scalar=acos)
-def acos_array(x: np.ndarray) -> np.ndarray:
-    """:func:`acos` of every element."""
-    central = (x > -0.5) & (x < 0.5)
-    upper = (x >= 0.5) & (x < 1.0)
-    lower = (x > -1.0) & (x <= -0.5)
-    z = np.where(central, x * x, np.where(upper, (1.0 - x) * 0.5, (1.0 + x) * 0.5))
-    z = np.where(central | upper | lower, z, 0.25)
-    p = z * (PS0 + z * (PS1 + z * (PS2 + z * (PS3 + z * (PS4 + z * PS5)))))
-    q = 1.0 + z * (QS1 + z * (QS2 + z * (QS3 + z * QS4)))
-    r = p / q
-    s = np.sqrt(z)
-    t = s * SPLITTER
-    df = t - (t - s)
-    c = (z - df * df) / (s + df)
-    result = np.where(
-        central,
-        PIO2_HI - (x - (PIO2_LO - x * r)),
-        np.where(upper, 2.0 * (df + (r * s + c)), _below_minus_half(s, r)),
-    )
-    edge = np.where(x == 1.0, 0.0, np.where(x == -1.0, ACOS_MINUS_ONE, NAN))
-    return np.where(central | upper | lower, result, edge)
+@array_kernel("float64(float64)")
+def acos_array(x):
+    """:func:`acos` of every element (broadcast, as float64)."""
+    return acos(x)

@@ -8,9 +8,7 @@ values are C99's (Annex F): the signs of zero, the infinities and NaN.
 
 import math
 
-import numpy as np
-
-from usv_drake.model.ieee_math.elementwise import elementwise
+from usv_drake.model.ieee_math.compiled import array_kernel, float_kernel, helper
 
 ATAN_HI = (
     4.63647609000806093515e-01,  # atan(0.5): 0x3FDDAC67 0561BB4F
@@ -64,6 +62,7 @@ SCALE_UP = float.fromhex("0x1p600")
 SPLITTER = 134217729.0  # 2**27 + 1, Veltkamp's splitter
 
 
+@helper
 def _atan_parts(a: float, dz: float) -> tuple[float, float]:
     """``atan(a) + dz`` as ``(z, zl)``: ``z`` rounded, ``zl`` its last rounding's error.
 
@@ -98,6 +97,7 @@ def _atan_parts(a: float, dz: float) -> tuple[float, float]:
     return z, (ATAN_HI[i] - z) - inner
 
 
+@float_kernel("float64(float64)")
 def atan(x: float) -> float:
     """The arc tangent of ``x`` in ``[-π/2, π/2]``; ``atan(-0.0) == -0.0``."""
     if ATAN_TINY <= x < ATAN_HUGE:
@@ -111,6 +111,7 @@ def atan(x: float) -> float:
     return PIO2 if x > 0.0 else -PIO2
 
 
+@helper
 def _angle(ay: float, ax: float) -> tuple[float, float]:
     """``atan(ay/ax)`` in ``[0, π/2]`` as :func:`_atan_parts`, for positive ``ax`` and ``ay``.
 
@@ -134,6 +135,29 @@ def _angle(ay: float, ax: float) -> tuple[float, float]:
     return _atan_parts(q, da / (1.0 + q * q))
 
 
+@helper
+def _atan2_special(y: float, x: float) -> float:
+    """``atan2`` where ``x`` or ``y`` is zero, infinite or NaN (C99 Annex F)."""
+    if x != x or y != y:
+        return x + y
+    if y == 0.0:
+        if _copysign(1.0, x) > 0.0:
+            return y  # atan2(±0, +anything) = ±0
+        return _copysign(PI, y)  # atan2(±0, -anything) = ±π
+    if x == 0.0:
+        return _copysign(PIO2, y)
+    if x == _INF:
+        if y == _INF or y == -_INF:
+            return _copysign(PIO4, y)
+        return _copysign(0.0, y)
+    if x == -_INF:
+        if y == _INF or y == -_INF:
+            return _copysign(THREE_PIO4, y)
+        return _copysign(PI, y)
+    return _copysign(PIO2, y)  # y = ±inf, x finite
+
+
+@float_kernel("float64(float64, float64)")
 def atan2(y: float, x: float) -> float:
     """The angle of ``(x, y)`` in ``[-π, π]``, with C99's signs of zero and infinities."""
     ax = x if x > 0.0 else -x
@@ -196,144 +220,13 @@ def atan2(y: float, x: float) -> float:
     return r if y > 0.0 else -r
 
 
-def _atan2_special(y: float, x: float) -> float:
-    """``atan2`` where ``x`` or ``y`` is zero, infinite or NaN (C99 Annex F)."""
-    if x != x or y != y:
-        return x + y
-    if y == 0.0:
-        if _copysign(1.0, x) > 0.0:
-            return y  # atan2(±0, +anything) = ±0
-        return _copysign(PI, y)  # atan2(±0, -anything) = ±π
-    if x == 0.0:
-        return _copysign(PIO2, y)
-    if x == _INF:
-        if y == _INF or y == -_INF:
-            return _copysign(PIO4, y)
-        return _copysign(0.0, y)
-    if x == -_INF:
-        if y == _INF or y == -_INF:
-            return _copysign(THREE_PIO4, y)
-        return _copysign(PI, y)
-    return _copysign(PIO2, y)  # y = ±inf, x finite
+@array_kernel("float64(float64)")
+def atan_array(x):
+    """:func:`atan` of every element (broadcast, as float64)."""
+    return atan(x)
 
 
-_ATAN_HI_ARRAY = np.array(ATAN_HI)
-_ATAN_LO_ARRAY = np.array(ATAN_LO)
-
-
-def _atan_parts_array(a: np.ndarray, dz: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`_atan_parts` of every element (meaningful in ``[ATAN_TINY, ATAN_HUGE)``)."""
-    lowest = a < 0.4375
-    below_one = a < 0.6875
-    below_mid = a < 1.1875
-    below_two = a < 2.4375
-    index = np.where(below_mid, np.where(below_one, 0, 1), np.where(below_two, 2, 3))
-    numerator = np.where(
-        below_mid, np.where(below_one, 2.0 * a - 1.0, a - 1.0), np.where(below_two, a - 1.5, -1.0)
-    )
-    denominator = np.where(
-        below_mid, np.where(below_one, 2.0 + a, a + 1.0), np.where(below_two, 1.0 + 1.5 * a, a)
-    )
-    t = np.where(lowest, a, numerator / denominator)
-    z = t * t
-    w = z * z
-    s1 = z * (AT0 + w * (AT2 + w * (AT4 + w * (AT6 + w * (AT8 + w * AT10)))))
-    s2 = w * (AT1 + w * (AT3 + w * (AT5 + w * (AT7 + w * AT9))))
-    ts = t * (s1 + s2)
-    hi = np.where(lowest, t, _ATAN_HI_ARRAY[index])
-    inner = np.where(lowest, ts - dz, (ts - (_ATAN_LO_ARRAY[index] + dz)) - t)
-    z = hi - inner
-    return z, np.where(lowest, 0.0, (hi - z) - inner)
-
-
-@elementwise(scalar=atan)
-def atan_array(x: np.ndarray) -> np.ndarray:
-    """:func:`atan` of every element."""
-    a = np.abs(x)
-    middle = (a >= ATAN_TINY) & (a < ATAN_HUGE)
-    core, _ = _atan_parts_array(np.where(middle, a, 1.0), 0.0)
-    result = np.where(x < 0.0, -core, core)
-    result = np.where(a < ATAN_TINY, x, result)
-    result = np.where(a >= ATAN_HUGE, np.where(x > 0.0, PIO2, -PIO2), result)
-    return np.where(x != x, x, result)
-
-
-def _angle_array(ay: np.ndarray, ax: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`_angle` of every pair."""
-    q = ay / ax
-    kernel = (q >= ATAN_TINY) & (q <= RATIO_HUGE)
-    p = q * SPLITTER
-    qh = (q - p) + p
-    ql = q - qh
-    p = ax * SPLITTER
-    xh = (ax - p) + p
-    xl = ax - xh
-    m = q * ax
-    ml = ((qh * xh - m) + qh * xl + ql * xh) + ql * xl
-    da = ((ay - m) - ml) / ax
-    qk = np.where(kernel, q, 1.0)
-    z, zl = _atan_parts_array(qk, np.where(kernel, da, 0.0) / (1.0 + qk * qk))
-    return _extreme_ratios(q, z, zl)
-
-
-def _extreme_ratios(q: np.ndarray, z: np.ndarray, zl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(z, zl)`` with :func:`_angle`'s values where ``q`` is beyond the kernel's range."""
-    tiny = q < ATAN_TINY
-    huge = q > RATIO_HUGE
-    z = np.where(huge, PIO2, np.where(tiny, q, z))
-    zl = np.where(huge, PIO2_LO, np.where(tiny, 0.0, zl))
-    return z, zl
-
-
-@elementwise(scalar=atan2)
-def atan2_array(y: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """:func:`atan2` of every pair (broadcast)."""
-    ax = np.abs(x)
-    ay = np.abs(y)
-    z, zl = _angle_array(ay, ax)
-    rare = np.flatnonzero(
-        ~((ax > IN_RANGE_LOW) & (ax < IN_RANGE_HIGH) & (ay > IN_RANGE_LOW) & (ay < IN_RANGE_HIGH))
-    )
-    if rare.size:
-        z[rare], zl[rare] = _angle_rescaled_array(ay[rare], ax[rare])
-    r = PI - z  # (π + π_lo) - (z + zl), rounded once
-    t = PI - r
-    t -= z
-    t += PI_LO - zl
-    r += t
-    result = np.where(x > 0.0, z, r)
-    result = np.where(y > 0.0, result, -result)
-    if rare.size:
-        xr, yr = x[rare], y[rare]
-        special = (xr == 0.0) | (yr == 0.0) | ~(ax[rare] < _INF) | ~(ay[rare] < _INF)
-        result[rare] = np.where(special, _atan2_special_array(yr, xr), result[rare])
-    return result
-
-
-def _angle_rescaled_array(ay: np.ndarray, ax: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`atan2`'s angle where ``|x|`` or ``|y|`` is beyond ``IN_RANGE_*`` (or special)."""
-    q = ay / ax
-    kernel = (q >= ATAN_TINY) & (q <= RATIO_HUGE)
-    s = np.where(kernel, np.where(ax > 1.0, SCALE_DOWN, SCALE_UP), 1.0)
-    z, zl = _angle_array(ay * s, ax * s)
-    extreme_z, extreme_zl = _extreme_ratios(q, z, zl)  # q unscaled, as the float form takes it
-    return np.where(kernel, z, extreme_z), np.where(kernel, zl, extreme_zl)
-
-
-def _atan2_special_array(y: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """:func:`_atan2_special` of every pair, its order of precedence kept (the first applies)."""
-    negative_y = np.signbit(y)
-    x_inf = np.isinf(x)
-    y_inf = np.isinf(y)
-    special = np.where(y_inf, np.where(negative_y, -PIO2, PIO2), 0.0)
-    both_inf = x_inf & y_inf
-    at_plus_inf = np.where(both_inf, PIO4, 0.0)
-    at_minus_inf = np.where(both_inf, THREE_PIO4, PI)
-    special = np.where(
-        x_inf,
-        np.where(negative_y, -1.0, 1.0) * np.where(x > 0.0, at_plus_inf, at_minus_inf),
-        special,
-    )
-    special = np.where(x == 0.0, np.where(negative_y, -PIO2, PIO2), special)
-    special = np.where(y == 0.0, np.where(np.signbit(x), np.where(negative_y, -PI, PI), y), special)
-    return np.where((x != x) | (y != y), x + y, special)
+@array_kernel("float64(float64, float64)")
+def atan2_array(y, x):
+    """:func:`atan2` of every pair (broadcast, as float64)."""
+    return atan2(y, x)

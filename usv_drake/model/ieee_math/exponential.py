@@ -7,16 +7,8 @@ exactly (:mod:`.powers_of_two`). ``k`` is ``x/ln2`` rounded to the nearest integ
 which the same formulas already cover with ``k = 0`` and ``k = ±1``).
 """
 
-import numpy as np
-
-from usv_drake.model.ieee_math.elementwise import elementwise
-from usv_drake.model.ieee_math.powers_of_two import (
-    LOWEST,
-    POWERS,
-    power_array,
-    scale,
-    scale_array,
-)
+from usv_drake.model.ieee_math.compiled import array_kernel, float_kernel, helper
+from usv_drake.model.ieee_math.powers_of_two import LOWEST, POWERS, scale
 
 LN2_HI = 6.93147180369123816490e-01  # 0x3FE62E42 FEE00000: 32 bits, so k·LN2_HI is exact
 LN2_LO = 1.90821492927058770002e-10  # 0x3DEA39EF 35793C76
@@ -49,6 +41,7 @@ ROUNDER = 6755399441055744.0
 INF = float("inf")
 
 
+@float_kernel("float64(float64)")
 def exp(x: float) -> float:
     """``e`` to the ``x``: ``inf`` above ``OVERFLOW``, ``0.0`` below ``UNDERFLOW``."""
     if UNDERFLOW <= x <= OVERFLOW:
@@ -70,13 +63,13 @@ def exp(x: float) -> float:
     return x + x
 
 
-def expm1_reduction(x):
-    """The reduction and rational correction of fdlibm's expm1, for a float or an array alike.
+@helper
+def expm1_reduction(x: float) -> tuple[float, float, float, float, float]:
+    """The reduction and rational correction of fdlibm's expm1.
 
     ``x = k ln 2 + r + c`` with ``kf`` the integer ``k`` as a float and ``c`` the rounding
-    of ``r``; ``hxs`` is ``r²/2`` and ``e`` the polynomial's correction. The operations are
-    the same on either type, which keeps the float and array forms (and ``tanh``, built on
-    them) to the same bits.
+    of ``r``; ``hxs`` is ``r²/2`` and ``e`` the polynomial's correction (``tanh`` is built on
+    them too).
 
     Returns:
         ``(kf, r, c, hxs, e)``.
@@ -94,6 +87,7 @@ def expm1_reduction(x):
     return kf, r, c, hxs, e
 
 
+@float_kernel("float64(float64)")
 def expm1(x: float) -> float:
     """``e`` to the ``x``, less one, accurate near zero; ``expm1(-0.0) == -0.0``."""
     if -EXPM1_FLOOR < x <= OVERFLOW:
@@ -122,75 +116,13 @@ def expm1(x: float) -> float:
     return x + x
 
 
-#: ``exp_array`` scales by one power of two where ``k`` is a normal exponent; beyond (results
-#: that overflow or underflow, ±inf, NaN) it takes the float form's rare branches, vectorised.
-EXP_COMMON_LOW = -707.0
-EXP_COMMON_HIGH = 709.0
+@array_kernel("float64(float64)")
+def exp_array(x):
+    """:func:`exp` of every element (broadcast, as float64)."""
+    return exp(x)
 
 
-def _exp_core(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(y, k)`` with ``e**x = y·2**k`` for every element, in :func:`exp`'s operations."""
-    kf = x * INVLN2
-    kf += ROUNDER
-    kf -= ROUNDER
-    hi = kf * LN2_HI
-    np.subtract(x, hi, out=hi)
-    lo = kf * LN2_LO
-    r = hi - lo
-    t = r * r
-    c = t * P5  # c = r - t·(P1 + t·(P2 + t·(P3 + t·(P4 + t·P5))))
-    c += P4
-    c *= t
-    c += P3
-    c *= t
-    c += P2
-    c *= t
-    c += P1
-    c *= t
-    np.subtract(r, c, out=c)
-    r *= c  # y = 1 - ((lo - (r·c)/(2 - c)) - hi)
-    np.subtract(2.0, c, out=c)
-    r /= c
-    lo -= r
-    lo -= hi
-    np.subtract(1.0, lo, out=lo)
-    return lo, kf.astype(np.int64)
-
-
-@elementwise(scalar=exp)
-def exp_array(x: np.ndarray) -> np.ndarray:
-    """:func:`exp` of every element."""
-    y, k = _exp_core(x)
-    y *= power_array(k)
-    rare = np.flatnonzero(~((x >= EXP_COMMON_LOW) & (x <= EXP_COMMON_HIGH)))
-    if rare.size:
-        xr = x.reshape(-1)[rare]
-        yr, kr = _exp_core(xr)
-        value = scale_array(yr, kr)
-        value = np.where(xr > OVERFLOW, INF, np.where(xr < UNDERFLOW, 0.0, value))
-        y.reshape(-1)[rare] = np.where(xr != xr, xr, value)
-    return y
-
-
-@elementwise(scalar=expm1)
-def expm1_array(x: np.ndarray) -> np.ndarray:
-    """:func:`expm1` of every element."""
-    inside = (x > -EXPM1_FLOOR) & (x <= OVERFLOW)
-    kf, r, c, hxs, e = expm1_reduction(np.where(inside, x, 0.0))
-    at_zero = r - (r * e - hxs)
-    e = (r * (e - c) - c) - hxs
-    k = kf.astype(np.int64)
-    at_minus_one = 0.5 * (r - e) - 0.5
-    at_one = np.where(r < -0.25, -2.0 * (e - (r + 0.5)), 1.0 + 2.0 * (r - e))
-    far = scale_array(1.0 - (e - r), k) - 1.0
-    near_power = power_array(-np.clip(k, 2, 56))  # 2**-k where it is used
-    below_twenty = scale_array((1.0 - near_power) - (e - r), k)
-    up_to_56 = scale_array((r - (e + near_power)) + 1.0, k)
-    result = np.select(
-        [k == 0, k == -1, k == 1, (k <= -2) | (k > 56), k < 20],
-        [at_zero, at_minus_one, at_one, far, below_twenty],
-        up_to_56,
-    )
-    result = np.where(np.abs(x) < EXPM1_TINY, x, result)
-    outside = np.where(x > OVERFLOW, INF, np.where(x <= -EXPM1_FLOOR, -1.0, x + x))
-    return np.where(inside, result, outside)
+@array_kernel("float64(float64)")
+def expm1_array(x):
+    """:func:`expm1` of every element (broadcast, as float64)."""
+    return expm1(x)

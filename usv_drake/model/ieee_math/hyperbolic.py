@@ -8,11 +8,9 @@ result, the quotient ``2/(E + 1)`` is corrected once with an exact product (Dekk
 both parts carry about 106 bits.
 """
 
-import numpy as np
-
-from usv_drake.model.ieee_math.elementwise import elementwise
+from usv_drake.model.ieee_math.compiled import array_kernel, float_kernel, helper
 from usv_drake.model.ieee_math.exponential import expm1_reduction
-from usv_drake.model.ieee_math.powers_of_two import LOWEST, POWERS, power_array
+from usv_drake.model.ieee_math.powers_of_two import LOWEST, POWERS
 
 #: Beyond, ``tanh`` rounds to ``±1``; below ``TANH_TINY`` to ``x``.
 TANH_SATURATED = 22.0
@@ -20,25 +18,12 @@ TANH_TINY = float.fromhex("0x1p-28")
 SPLITTER = 134217729.0  # 2**27 + 1
 
 
-def tanh(x: float) -> float:
-    """The hyperbolic tangent of ``x``; ``tanh(-0.0) == -0.0``, ``tanh(±inf) == ±1``."""
-    a = x if x > 0.0 else -x
-    if TANH_TINY <= a < TANH_SATURATED:
-        kf, r, c, hxs, e = expm1_reduction(a + a)
-        z = _tanh_from_reduction(r, c, hxs, e, POWERS[int(kf) - LOWEST])
-        return z if x > 0.0 else -z
-    if a < TANH_TINY:
-        return x
-    if x != x:
-        return x + x
-    return 1.0 if x > 0.0 else -1.0
-
-
+@helper
 def _tanh_from_reduction(r, c, hxs, e, p):
-    """``tanh(|x|)`` from the reduction of ``2|x|`` and ``p = 2**k``, of floats or arrays.
+    """``tanh(|x|)`` from the reduction of ``2|x|`` and ``p = 2**k``.
 
     ``e**(2|x|) = E = eh + el`` in double-double, then ``1 - 2/(E + 1)`` with the quotient's
-    error carried; the same operations on either type.
+    error carried.
     """
     e = (r * (e - c) - c) - hxs  # e**(r + c) = 1 + r - e
     mh = r - e  # expm1(r + c) = mh + ml (|e| <= |r|)
@@ -63,13 +48,22 @@ def _tanh_from_reduction(r, c, hxs, e, p):
     return w + (((1.0 - w) - q) - qc)
 
 
-@elementwise(scalar=tanh)
-def tanh_array(x: np.ndarray) -> np.ndarray:
-    """:func:`tanh` of every element."""
-    a = np.abs(x)
-    inside = (a >= TANH_TINY) & (a < TANH_SATURATED)
-    kf, r, c, hxs, e = expm1_reduction(np.where(inside, a + a, 1.0))
-    z = _tanh_from_reduction(r, c, hxs, e, power_array(kf.astype(np.int64)))
-    result = np.where(x > 0.0, z, -z)
-    outside = np.where(a < TANH_TINY, x, np.where(x != x, x, np.where(x > 0.0, 1.0, -1.0)))
-    return np.where(inside, result, outside)
+@float_kernel("float64(float64)")
+def tanh(x: float) -> float:
+    """The hyperbolic tangent of ``x``; ``tanh(-0.0) == -0.0``, ``tanh(±inf) == ±1``."""
+    a = x if x > 0.0 else -x
+    if TANH_TINY <= a < TANH_SATURATED:
+        kf, r, c, hxs, e = expm1_reduction(a + a)
+        z = _tanh_from_reduction(r, c, hxs, e, POWERS[int(kf) - LOWEST])
+        return z if x > 0.0 else -z
+    if a < TANH_TINY:
+        return x
+    if x != x:
+        return x + x
+    return 1.0 if x > 0.0 else -1.0
+
+
+@array_kernel("float64(float64)")
+def tanh_array(x):
+    """:func:`tanh` of every element (broadcast, as float64)."""
+    return tanh(x)

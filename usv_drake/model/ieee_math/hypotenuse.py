@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from usv_drake.model.ieee_math.elementwise import elementwise
+from usv_drake.model.ieee_math.compiled import array_kernel, float_kernel, helper
 
 #: Veltkamp's splitter for 53-bit floats, ``2**27 + 1``.
 SPLITTER = 134217729.0
@@ -30,6 +30,7 @@ NAN = float("nan")
 _sqrt = math.sqrt
 
 
+@helper
 def _corrected(a: float, b: float) -> float:
     """``sqrt(a² + b²)`` for ``a >= b > 0`` whose squares neither overflow nor vanish."""
     p = a * SPLITTER
@@ -53,6 +54,7 @@ def _corrected(a: float, b: float) -> float:
     return h + (((s - q) - ql) + tail) / (h + h)
 
 
+@float_kernel("float64(float64, float64)")
 def hypot(x: float, y: float) -> float:
     """``sqrt(x² + y²)`` without overflow or underflow on the way; ``hypot(inf, nan) == inf``."""
     a = x if x > 0.0 else -x
@@ -74,84 +76,10 @@ def hypot(x: float, y: float) -> float:
     return _corrected(a * SCALE_UP, b * SCALE_UP) * SCALE_DOWN
 
 
-def _corrected_array(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """:func:`_corrected` of every pair, in the same operations."""
-    p = a * SPLITTER
-    ah = a - p
-    ah += p
-    al = a - ah
-    aa = a * a
-    aal = ah * ah
-    aal -= aa
-    ah *= 2.0
-    ah *= al
-    aal += ah
-    al *= al
-    aal += al  # a² = aa + aal exactly
-    p = b * SPLITTER
-    bh = b - p
-    bh += p
-    bl = b - bh
-    bb = b * b
-    bbl = bh * bh
-    bbl -= bb
-    bh *= 2.0
-    bh *= bl
-    bbl += bh
-    bl *= bl
-    bbl += bl
-    s = aa + bb
-    aa -= s  # tail = (((aa - s) + bb) + aal) + bbl
-    aa += bb
-    aa += aal
-    aa += bbl
-    h = np.sqrt(s)
-    p = h * SPLITTER
-    hh = h - p
-    hh += p
-    hl = h - hh
-    q = h * h
-    ql = hh * hh
-    ql -= q
-    hh *= 2.0
-    hh *= hl
-    ql += hh
-    hl *= hl
-    ql += hl
-    s -= q  # h + (((s - q) - ql) + tail)/(h + h)
-    s -= ql
-    s += aa
-    s /= h + h
-    s += h
-    return s
-
-
-@elementwise(scalar=hypot)
-def hypot_array(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """:func:`hypot` of every pair (broadcast)."""
-    ax = np.abs(x)
-    ay = np.abs(y)
-    a = np.maximum(ax, ay)  # the float form's swap, where no NaN is involved
-    b = np.minimum(ax, ay)
-    result = _corrected_array(a, b)
-    rare = np.flatnonzero(~((b > SMALL) & (a < BIG)))  # zeros, extremes, ±inf, NaN
-    if rare.size:
-        result[rare] = _rare_array(a[rare], b[rare], ax[rare], ay[rare])
-    return result
-
-
-def _rare_array(a: np.ndarray, b: np.ndarray, ax: np.ndarray, ay: np.ndarray) -> np.ndarray:
-    """:func:`hypot`'s branches after its common case, on every pair."""
-    down = a >= BIG
-    factor = np.where(down, SCALE_DOWN, SCALE_UP)
-    usable = (b > 0.0) & (a < INF)  # keeps zeros, infinities and NaN out of the arithmetic
-    a_scaled = np.where(usable, a, 1.0) * factor
-    b_scaled = np.where(usable, b, 1.0) * factor
-    value = _corrected_array(a_scaled, b_scaled) * np.where(down, SCALE_UP, SCALE_DOWN)
-    value = np.where(b < a * RATIO, a + b, value)
-    value = np.where(b == 0.0, a, value)
-    value = np.where((a != a) | (b != b), NAN, value)
-    return np.where((ax == INF) | (ay == INF), INF, value)
+@array_kernel("float64(float64, float64)")
+def hypot_array(x, y):
+    """:func:`hypot` of every pair (broadcast, as float64)."""
+    return hypot(x, y)
 
 
 def norm_array(v: np.ndarray) -> np.ndarray:

@@ -9,9 +9,7 @@ one rule for both forms.
 
 import math
 
-import numpy as np
-
-from usv_drake.model.ieee_math.elementwise import elementwise
+from usv_drake.model.ieee_math.compiled import array_kernel, float_kernel
 
 LN2_HI = 6.93147180369123816490e-01  # 0x3FE62E42 FEE00000
 LN2_LO = 1.90821492927058770002e-10  # 0x3DEA39EF 35793C76
@@ -30,6 +28,7 @@ NAN = float("nan")
 _frexp = math.frexp
 
 
+@float_kernel("float64(float64)")
 def log(x: float) -> float:
     """The natural logarithm of ``x``: ``-inf`` at ``±0``, NaN below zero, ``inf`` at ``inf``."""
     if 0.0 < x < INF:
@@ -54,20 +53,7 @@ def log(x: float) -> float:
     return x + x  # inf or NaN
 
 
-@elementwise(scalar=log)
-def log_array(x: np.ndarray) -> np.ndarray:
-    """:func:`log` of every element."""
-    inside = (x > 0.0) & (x < INF)
-    m, k = np.frexp(np.where(inside, x, 1.0))
-    low = m < SQRT1_2
-    f = np.where(low, (m + m) - 1.0, m - 1.0)
-    dk = (k - low).astype(np.float64)
-    s = f / (2.0 + f)
-    z = s * s
-    w = z * z
-    t1 = w * (LG2 + w * (LG4 + w * LG6))
-    t2 = z * (LG1 + w * (LG3 + w * (LG5 + w * LG7)))
-    hfsq = 0.5 * f * f
-    result = dk * LN2_HI - ((hfsq - (s * (hfsq + (t2 + t1)) + dk * LN2_LO)) - f)
-    outside = np.where(x == 0.0, -INF, np.where(x < 0.0, NAN, x + x))
-    return np.where(inside, result, outside)
+@array_kernel("float64(float64)")
+def log_array(x):
+    """:func:`log` of every element (broadcast, as float64)."""
+    return log(x)

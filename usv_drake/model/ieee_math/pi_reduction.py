@@ -8,14 +8,15 @@ times a power of two, ``x = m·2**e``, and Python's integers multiply ``m`` by a
 ``2/π`` exactly, which fixes the quadrant and 192 bits of the fraction for any float up to
 ``2**1024`` (Payne and Hanek's idea, without tables).
 
-The float forms of sine and cosine inline the first round and call :func:`reduce_again` and
-:func:`reduce_huge` for the rest; :func:`reduce_array` performs the same operations on every
-element below ``MEDIUM`` (the callers send the few huge ones through the float forms).
+Sine and cosine inline the first round and call :func:`reduce_again` and, through
+:func:`reduce_huge_compiled`, :func:`reduce_huge` for the rest.
 """
 
 import math
 
-import numpy as np
+import numba
+
+from usv_drake.model.ieee_math.compiled import helper
 
 #: ``2/π`` in 1280 bits after the point: ``floor(2**1280 · 2/π)``; the digits agree with
 #: fdlibm's table ``ipio2`` (a test checks them against mpmath).
@@ -88,6 +89,7 @@ def reduce_huge(x: float) -> tuple[int, float, float]:
     return quadrant & 3, y0, y1
 
 
+@helper
 def reduce_again(x: float, fn: float, r: float) -> tuple[int, float, float]:
     """``(n mod 4, y0, y1)`` by the second (and third) Cody–Waite rounds.
 
@@ -110,44 +112,9 @@ def reduce_again(x: float, fn: float, r: float) -> tuple[int, float, float]:
     return int(fn) & 3, y0, (r - y0) - w
 
 
-def reduce_array(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`reduce` of every element with ``|x| < MEDIUM``; ``|x| <= PIO4`` gives ``(0, x, 0)``.
-
-    Args:
-        x: A float64 array; huge, infinite and NaN elements give garbage the caller replaces.
-
-    Returns:
-        ``n mod 4`` (int64), ``y0`` and ``y1``, each of ``x``'s shape.
-    """
-    # Cody–Waite on every element: where |x| <= π/4, fn = 0 (π/4·2/π rounds to 1/2, and
-    # 1/2 rounds to the even 0), so y0 = x and y1 = 0 exactly, as the float forms take them.
-    fn = x * INVPIO2
-    fn += ROUNDER
-    fn -= ROUNDER
-    r = x - fn * PIO2_1
-    w = fn * PIO2_1T
-    y0 = r - w
-    xx = x * x
-    again = np.flatnonzero(y0 * y0 < xx * SECOND_ROUND)
-    if again.size:  # near a multiple of π/2: the second and third rounds, on those only
-        r, w, y0 = r.reshape(-1), w.reshape(-1), y0.reshape(-1)
-        fn_a, xx_a = fn.reshape(-1)[again], xx.reshape(-1)[again]
-        t = r[again]
-        w_a = fn_a * PIO2_2
-        r_a = t - w_a
-        w_a = fn_a * PIO2_2T - ((t - r_a) - w_a)
-        y0_a = r_a - w_a
-        third = y0_a * y0_a < xx_a * THIRD_ROUND
-        t = r_a
-        w_3 = fn_a * PIO2_3
-        r_3 = t - w_3
-        w_3 = fn_a * PIO2_3T - ((t - r_3) - w_3)
-        y0_3 = r_3 - w_3
-        r[again] = np.where(third, r_3, r_a)
-        w[again] = np.where(third, w_3, w_a)
-        y0[again] = np.where(third, y0_3, y0_a)
-        r, w, y0 = r.reshape(x.shape), w.reshape(x.shape), y0.reshape(x.shape)
-    y1 = (r - y0) - w
-    n = fn.astype(np.int64)
-    n &= 3
-    return n, y0, y1
+@helper
+def reduce_huge_compiled(x: float) -> tuple[int, float, float]:
+    """:func:`reduce_huge` from compiled code: its integers are Python's, of any size."""
+    with numba.objmode(quadrant="int64", y0="float64", y1="float64"):
+        quadrant, y0, y1 = reduce_huge(x)
+    return quadrant, y0, y1

@@ -3,15 +3,13 @@
 The kernels are those of FreeBSD's ``k_sin.c`` and ``k_cos.c`` (fdlibm's, with Bruce Evans's
 rearrangement of the cosine that needs no bit tricks): odd and even minimax polynomials whose
 error stays below one ulp on ``|y| <= π/4``, with ``y1`` (the reduction's tail) entering to
-first order. Every argument, reduced or not, goes through the same two-part kernels, so the
-float and array forms perform the same operations; the float form merely skips the
-multiplications by a zero ``y1`` where ``|x| <= π/4``, which changes no bit (the terms it
-drops are exact zeros added to non-zero values).
+first order. Where ``|x| <= π/4`` the kernels skip the multiplications by a zero ``y1``,
+which changes no bit (the terms dropped are exact zeros added to non-zero values).
 """
 
 import numpy as np
 
-from usv_drake.model.ieee_math.elementwise import elementwise
+from usv_drake.model.ieee_math.compiled import array_kernel, float_kernel, helper
 from usv_drake.model.ieee_math.pi_reduction import (
     INVPIO2,
     MEDIUM,
@@ -21,8 +19,7 @@ from usv_drake.model.ieee_math.pi_reduction import (
     ROUNDER,
     SECOND_ROUND,
     reduce_again,
-    reduce_array,
-    reduce_huge,
+    reduce_huge_compiled,
 )
 
 S1 = -1.66666666666666324348e-01  # 0xBFC55555 55555549
@@ -43,6 +40,7 @@ C6 = -1.13596475577881948265e-11  # 0xBDA8FAE9 BE8838D4
 SIN_TINY = float.fromhex("0x1p-26")
 
 
+@helper
 def _kernel_sin(x: float, y: float) -> float:
     z = x * x
     w = z * z
@@ -51,6 +49,7 @@ def _kernel_sin(x: float, y: float) -> float:
     return x - ((z * (0.5 * y - v * r) - y) - v * S1)
 
 
+@helper
 def _kernel_cos(x: float, y: float) -> float:
     z = x * x
     w = z * z
@@ -60,6 +59,7 @@ def _kernel_cos(x: float, y: float) -> float:
     return w + (((1.0 - w) - hz) + (z * r - x * y))
 
 
+@helper
 def _quadrant_value(n: int, y0: float, y1: float) -> float:
     """``sin(n·π/2 + y0 + y1)`` from the kernels."""
     if n & 1:
@@ -69,6 +69,7 @@ def _quadrant_value(n: int, y0: float, y1: float) -> float:
     return -value if n & 2 else value
 
 
+@float_kernel("float64(float64)")
 def sin(x: float) -> float:
     """The sine of ``x`` (radians); ``sin(-0.0) == -0.0``, NaN for NaN and ±inf."""
     if -PIO4 <= x <= PIO4:
@@ -102,9 +103,10 @@ def sin(x: float) -> float:
         return -value if n & 2 else value
     if x - x != 0.0:  # NaN or ±inf
         return x - x
-    return _quadrant_value(*reduce_huge(x))
+    return _quadrant_value(*reduce_huge_compiled(x))
 
 
+@float_kernel("float64(float64)")
 def cos(x: float) -> float:
     """The cosine of ``x`` (radians); NaN for NaN and ±inf."""
     if -PIO4 <= x <= PIO4:
@@ -138,10 +140,11 @@ def cos(x: float) -> float:
         return -value if n & 2 else value
     if x - x != 0.0:
         return x - x
-    n, y0, y1 = reduce_huge(x)
+    n, y0, y1 = reduce_huge_compiled(x)
     return _quadrant_value(n + 1, y0, y1)
 
 
+@float_kernel("UniTuple(float64, 2)(float64)")
 def sincos(x: float) -> tuple[float, float]:
     """``(sin(x), cos(x))``, the same bits as the two calls, for one reduction of ``x``."""
     if -PIO4 <= x <= PIO4:
@@ -169,7 +172,7 @@ def sincos(x: float) -> tuple[float, float]:
     elif x - x != 0.0:
         return x - x, x - x
     else:
-        n, y0, y1 = reduce_huge(x)
+        n, y0, y1 = reduce_huge_compiled(x)
     s = _kernel_sin(y0, y1)
     c = _kernel_cos(y0, y1)
     if n & 1:
@@ -177,62 +180,18 @@ def sincos(x: float) -> tuple[float, float]:
     return (-s, -c) if n & 2 else (s, c)
 
 
-def _kernels_array(y0: np.ndarray, y1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Both kernels on every element: ``(sin, cos)`` of ``y0 + y1``."""
-    z = y0 * y0
-    w = z * z
-    r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6)
-    v = z * y0
-    s = y0 - ((z * (0.5 * y1 - v * r) - y1) - v * S1)
-    r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6))
-    hz = 0.5 * z
-    w = 1.0 - hz
-    c = w + (((1.0 - w) - hz) + (z * r - y0 * y1))
-    return s, c
+@array_kernel("float64(float64)")
+def sin_array(x):
+    """:func:`sin` of every element (broadcast, as float64)."""
+    return sin(x)
 
 
-def _quadrants(x: np.ndarray, shift: int) -> np.ndarray:
-    """``sin(x + shift·π/2)`` of every element: the sine (``shift`` 0) or the cosine (1)."""
-    n, y0, y1 = reduce_array(x)
-    s, c = _kernels_array(y0, y1)
-    n += shift
-    result = np.where(n & 1, c, s)
-    result = np.where(n & 2, -result, result)
-    rare = np.flatnonzero(~(np.abs(x) < MEDIUM))  # huge, ±inf, NaN
-    if rare.size:
-        flat, values = result.reshape(-1), x.reshape(-1)
-        function = sin if shift == 0 else cos
-        flat[rare] = [function(v) for v in values[rare].tolist()]
-    return result
+@array_kernel("float64(float64)")
+def cos_array(x):
+    """:func:`cos` of every element (broadcast, as float64)."""
+    return cos(x)
 
 
-@elementwise(scalar=sin)
-def sin_array(x: np.ndarray) -> np.ndarray:
-    """:func:`sin` of every element."""
-    return np.where(np.abs(x) < SIN_TINY, x, _quadrants(x, 0))
-
-
-@elementwise(scalar=cos)
-def cos_array(x: np.ndarray) -> np.ndarray:
-    """:func:`cos` of every element."""
-    return _quadrants(x, 1)
-
-
-@elementwise
 def sincos_array(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`sincos` of every element: ``(sin_array(x), cos_array(x))`` for one reduction."""
-    n, y0, y1 = reduce_array(x)
-    s, c = _kernels_array(y0, y1)
-    odd = (n & 1).astype(bool)
-    sine = np.where(odd, c, s)
-    cosine = np.where(odd, -s, c)
-    negative = (n & 2).astype(bool)
-    sine = np.where(negative, -sine, sine)
-    cosine = np.where(negative, -cosine, cosine)
-    sine = np.where(np.abs(x) < SIN_TINY, x, sine)
-    rare = np.flatnonzero(~(np.abs(x) < MEDIUM))  # huge, ±inf, NaN
-    if rare.size:
-        pairs = [sincos(v) for v in x[rare].tolist()]
-        sine[rare] = [p[0] for p in pairs]
-        cosine[rare] = [p[1] for p in pairs]
-    return sine, cosine
+    """:func:`sincos` of every element: ``(sin_array(x), cos_array(x))``, the same bits."""
+    return sin_array(x), cos_array(x)
