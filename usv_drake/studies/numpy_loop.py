@@ -5,17 +5,21 @@ The program is docs/method.md §9.
 It is the program a user would write without Drake: one loop over the steps, and inside it a
 loop over the vessels on 2-vectors, in the style of the test suite's independent
 transcription. It calls nothing in ``usv_drake.model`` on purpose (a baseline that shared the
-package's laws would speed up with them) but for the elementary functions of
-``usv_drake.model.ieee_math``: without them no program gives the same bits on every CPU,
-and a scalar call of theirs costs about what NumPy's does. Lengths are ``√(x·x + y·y)`` and
-``d³`` is ``d·d·d``, the specification's order, as in the diagram. It reads its numbers
-from a scenario, and only from scenarios that the reference program describes (kinematic
-vessels, point obstacles, the traditional law with ``k = 1`` and ``ρ₀ = R``, followers that
-see every vessel, a one-step delay, unlimited range); on those it computes the trajectory
-the diagram computes, bit for bit.
+package's laws would speed up with them). It reads its numbers from a scenario, and only
+from scenarios that the reference program describes (kinematic vessels, point obstacles, the
+traditional law with ``k = 1`` and ``ρ₀ = R``, followers that see every vessel, a one-step
+delay, unlimited range).
+
+It is written in either of two arithmetics (:class:`LoopArithmetic`). :data:`NUMPY` is what
+a user writes: ``np.linalg.norm``, ``d**3``, ``e @ e``, NumPy's ``exp``, ``arctan2``, ``cos``
+and ``sin``, whose last bits depend on the CPU; the speed bench times it. :data:`PORTABLE`
+takes ``usv_drake.model.ieee_math``'s functions and the specification's order
+(``√(x·x + y·y)``, ``d·d·d``), as the diagram does, and then computes the diagram's
+trajectory bit for bit on any CPU, which is the test that the loop is the same program.
 """
 
 import math
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -23,6 +27,57 @@ import numpy as np
 from usv_drake.errors import InputError, Problem
 from usv_drake.model import ieee_math
 from usv_drake.scenario.schema import Scenario
+
+
+class LoopArithmetic(NamedTuple):
+    """The elementary operations the loop is written with.
+
+    Attributes:
+        length: ``‖v‖`` of a 2-vector.
+        squared_length: ``‖v‖²`` of a 2-vector.
+        cube: ``d³``.
+        exp: ``e**x`` of a float.
+        direction: ``(cos θ, sin θ)`` of the angle ``θ`` of ``(y, x)``'s point, from ``(y, x)``.
+        headings: The angles of the velocities ``(vy, vx)``, elementwise.
+    """
+
+    length: Callable[[np.ndarray], float]
+    squared_length: Callable[[np.ndarray], float]
+    cube: Callable[[float], float]
+    exp: Callable[[float], float]
+    direction: Callable[[float, float], tuple[float, float]]
+    headings: Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+
+def _numpy_direction(y: float, x: float) -> tuple[float, float]:
+    angle = np.arctan2(y, x)
+    return np.cos(angle), np.sin(angle)
+
+
+def _portable_direction(y: float, x: float) -> tuple[float, float]:
+    sine, cosine = ieee_math.sincos(ieee_math.atan2(y, x))
+    return cosine, sine
+
+
+#: What a user writes with NumPy (the timed baseline).
+NUMPY = LoopArithmetic(
+    length=np.linalg.norm,
+    squared_length=lambda v: v @ v,
+    cube=lambda d: d**3,
+    exp=np.exp,
+    direction=_numpy_direction,
+    headings=np.arctan2,
+)
+
+#: The diagram's portable functions and order of operations (bit for bit with the diagram).
+PORTABLE = LoopArithmetic(
+    length=lambda v: math.sqrt(v[0] * v[0] + v[1] * v[1]),
+    squared_length=lambda v: v[0] * v[0] + v[1] * v[1],
+    cube=lambda d: d * d * d,
+    exp=ieee_math.exp,
+    direction=_portable_direction,
+    headings=ieee_math.atan2_array,
+)
 
 
 class NumpyLoopResult(NamedTuple):
@@ -74,7 +129,10 @@ def reference_problems(scenario: Scenario) -> list[Problem]:
 
 
 def run_numpy_loop(
-    scenario: Scenario, steps: int | None = None, stop_at_goal: bool | None = None
+    scenario: Scenario,
+    steps: int | None = None,
+    stop_at_goal: bool | None = None,
+    arithmetic: LoopArithmetic = NUMPY,
 ) -> NumpyLoopResult:
     """Runs the reference program on a scenario as one plain loop over the vessels' 2-vectors.
 
@@ -84,6 +142,7 @@ def run_numpy_loop(
         steps: Number of steps at most; ``None`` takes the scenario's.
         stop_at_goal: End when the leader is within the goal tolerance; ``None`` takes the
             scenario's.
+        arithmetic: :data:`NUMPY` (a user's loop) or :data:`PORTABLE` (the diagram's bits).
 
     Returns:
         The states at every step and the escape steps.
@@ -116,18 +175,21 @@ def run_numpy_loop(
         u = np.clip(u, v - amax * dt, v + amax * dt)
         return np.clip(u, -vmax, vmax)
 
+    length, squared_length, cube = arithmetic.length, arithmetic.squared_length, arithmetic.cube
+    exp, direction, headings = arithmetic.exp, arithmetic.direction, arithmetic.headings
+
     def repulse(p, points):
         force = np.zeros(2)
         for q in points:
             gap = p - q
-            d = math.sqrt(gap[0] * gap[0] + gap[1] * gap[1])
+            d = length(gap)
             if d <= r:
-                force += (1 / d - 1 / r) / (d * d * d) * gap
+                force += (1 / d - 1 / r) / cube(d) * gap
         return force
 
     def sat(s):
-        length = math.sqrt(s[0] * s[0] + s[1] * s[1])
-        return s if length == 0 else min(length, dmax) * s / length
+        size = length(s)
+        return s if size == 0 else min(size, dmax) * s / size
 
     rng = np.random.RandomState(scenario.seed)
     p = scenario.initial_poses[:, :2].copy()
@@ -139,8 +201,8 @@ def run_numpy_loop(
     for k in range(steps):
         u = np.zeros((n, 2))
         to_goal = goal - p[leader]
-        dist = min(math.sqrt(to_goal[0] * to_goal[0] + to_goal[1] * to_goal[1]), dmax)
-        sine, cosine = ieee_math.sincos(ieee_math.atan2(to_goal[1], to_goal[0]))
+        dist = min(length(to_goal), dmax)
+        cosine, sine = direction(to_goal[1], to_goal[0])
         u_leader = kn * dist * np.array([cosine, sine]) + beta * repulse(p[leader], obstacles)
         if dist > min_length and abs(u_leader[0]) <= stall and abs(u_leader[1]) <= stall:
             u_leader = np.array([-1 + 2 * rng.random_sample(), -1 + 2 * rng.random_sample()])
@@ -153,15 +215,14 @@ def run_numpy_loop(
             for j in range(n):
                 if adjacency[i, j]:
                     e = (previous[j] - p[i]) - (offsets[j] - offsets[i])
-                    s += adjacency[i, j] * (2 - ieee_math.exp(-(e[0] * e[0] + e[1] * e[1]))) * e
+                    s += adjacency[i, j] * (2 - exp(-squared_length(e))) * e
             ideal = k0 * v[leader] + gamma * sat(s)
             others = [p[j] for j in range(n) if j != i] + list(obstacles)
             u[i] = confine(v[i], ideal) + beta * repulse(p[i], others)
         v = np.array([confine(v[i], u[i]) for i in range(n)])
         previous, p = p, p + dt * v
-        theta = ieee_math.atan2_array(v[:, 1], v[:, 0])
+        theta = headings(v[:, 1], v[:, 0])
         states.append(np.column_stack([p, theta, v]))
-        gap = p[leader] - goal
-        if stop_at_goal and math.sqrt(gap[0] * gap[0] + gap[1] * gap[1]) < scenario.goal_tolerance:
+        if stop_at_goal and length(p[leader] - goal) < scenario.goal_tolerance:
             break
     return NumpyLoopResult(np.array(states), escapes)

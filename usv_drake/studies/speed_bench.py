@@ -13,7 +13,7 @@ from usv_drake.scenario.loading import load_scenario, scenario_from_yaml
 from usv_drake.scenario.schema import Scenario
 from usv_drake.simulation import simulate, simulate_batch
 from usv_drake.stopping import ignore_interrupts, quiet_start
-from usv_drake.studies.numpy_loop import run_numpy_loop
+from usv_drake.studies.numpy_loop import NUMPY, PORTABLE, run_numpy_loop
 from usv_drake.wiring.fleet import build_fleet, resolved_fleet_mode
 
 
@@ -155,10 +155,12 @@ def avoidance_cost_report(
 def versus_numpy_report(scenario: Scenario, steps: int = 1000, pairs: int = 7) -> str:
     """The per-vessel diagram and the plain NumPy loop, timed in pairs in this process.
 
-    Each pair runs the diagram (a fresh ``Simulator`` on a fleet built once, stop rule off)
-    and then :func:`usv_drake.studies.numpy_loop.run_numpy_loop` on the same scenario and
-    steps, so both meet the same load of the machine; the ratio is the median over the
-    pairs of loop time / diagram time. One short untimed pair warms both up first.
+    Each pair runs the diagram (a fresh ``Simulator`` on a fleet built once, stop rule off),
+    then :func:`usv_drake.studies.numpy_loop.run_numpy_loop` on the same scenario and steps
+    as a user writes it (NumPy's functions: the baseline), then the same loop in the
+    diagram's portable arithmetic, so all three meet the same load of the machine; each
+    ratio is the median over the pairs of loop time / diagram time. One short untimed round
+    warms all three up first.
 
     Args:
         scenario: A scenario the reference program describes (the loop refuses others),
@@ -174,18 +176,21 @@ def versus_numpy_report(scenario: Scenario, steps: int = 1000, pairs: int = 7) -
     """
     scenario = dataclasses.replace(scenario, fleet_mode="per_vessel")
     fleet = build_fleet(scenario)
-    run_numpy_loop(scenario, steps=min(steps, 20), stop_at_goal=False)
+    for arithmetic in (NUMPY, PORTABLE):
+        run_numpy_loop(scenario, steps=min(steps, 20), stop_at_goal=False, arithmetic=arithmetic)
     simulate(scenario, steps=min(steps, 20), stop_at_goal=False, fleet=fleet)
-    diagram, simulator, loop = [], [], []
+    diagram, simulator, loop, portable = [], [], [], []
     for _ in range(pairs):
         start = time.perf_counter()
         result = simulate(scenario, steps=steps, stop_at_goal=False, fleet=fleet)
         diagram.append(time.perf_counter() - start)
         simulator.append(result.wall_time["simulating"])
-        start = time.perf_counter()
-        run_numpy_loop(scenario, steps=steps, stop_at_goal=False)
-        loop.append(time.perf_counter() - start)
+        for times, arithmetic in ((loop, NUMPY), (portable, PORTABLE)):
+            start = time.perf_counter()
+            run_numpy_loop(scenario, steps=steps, stop_at_goal=False, arithmetic=arithmetic)
+            times.append(time.perf_counter() - start)
     ratios = [b / a for a, b in zip(diagram, loop, strict=True)]
+    portable_ratios = [b / a for a, b in zip(diagram, portable, strict=True)]
     median = statistics.median
     return "\n".join(
         [
@@ -193,9 +198,12 @@ def versus_numpy_report(scenario: Scenario, steps: int = 1000, pairs: int = 7) -
             f"{pairs} paired runs in one process (medians)",
             f"  per-vessel diagram     {median(diagram):8.3f} s  (Simulator alone "
             f"{median(simulator):.3f} s)",
-            f"  plain NumPy loop       {median(loop):8.3f} s",
+            f"  plain NumPy loop       {median(loop):8.3f} s  (NumPy's functions, as a user "
+            "writes it)",
             f"  loop / diagram         {median(ratios):8.2f}x  (min {min(ratios):.2f}, "
             f"max {max(ratios):.2f}; above 1 the diagram is faster)",
+            f"  the loop, portable     {median(portable):8.3f} s  (the diagram's functions "
+            f"and bits: {median(portable_ratios):.2f}x)",
         ]
     )
 
