@@ -79,6 +79,15 @@ class BatchedPlant(LeafSystem):
         self._size = size
         self._members = len(stops)
         self._stops = stops
+        # Every member's slots (zeros for a member whose rule is not ``fleet``) and the
+        # distance along an axis beyond which a fleet-rule member is out at once.
+        self._slots = np.stack(
+            [s.slots if s.rule == "fleet" else np.zeros((size, 2)) for s in stops]
+        ).reshape(self._members, size, 2)
+        self._far = np.array(
+            [s.tolerance * FAR_ALONG_AN_AXIS if s.rule == "fleet" else np.inf for s in stops]
+        )
+        self._last_steps = np.array([s.steps for s in stops])
         self._max_speed = max_speed
         self._max_acceleration = max_acceleration
         self._time_step = time_step
@@ -130,7 +139,11 @@ class BatchedPlant(LeafSystem):
         new_state[frozen] = state[frozen]  # a finished run keeps its final state
         step = round(context.get_time() / self._time_step) + 1  # the new state's index
         members = new_state.reshape(self._members, self._size, STATE_SIZE)
-        for b in np.flatnonzero(running):
+        # A fleet-rule member with a vessel farther than the tolerance from its slot along
+        # one axis runs on (see _stops), unless its steps are up: one test for all members.
+        along = np.abs(self._slots - members[:, :, :2]).max(axis=(1, 2))
+        candidates = running & ((along <= self._far) | (step >= self._last_steps))
+        for b in np.flatnonzero(candidates):
             if _stops(self._stops[b], members[b], step):
                 stopped[b] = step + 1
         discrete_state.get_mutable_vector(0).set_value(new_state.ravel())
