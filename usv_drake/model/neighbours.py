@@ -7,6 +7,7 @@ small margin); the decision is the per-vessel sensor's own test, ``hypot(Δx, Δ
 things, in the same order: the other vessels in fleet order, then the obstacles in order.
 """
 
+from collections.abc import Iterator
 from typing import NamedTuple
 
 import numpy as np
@@ -168,3 +169,15 @@ def _empty(size: int) -> Detections:
         rows=np.zeros((size, 0, 3)),
         counts=np.zeros(size, dtype=np.intp),
     )
+
+
+def count_groups(counts: np.ndarray) -> Iterator[tuple[int, np.ndarray]]:
+    """``(count, rows)`` for every non-zero count: the rows that have that many items.
+
+    Vessels are processed in groups of equal neighbour or detection count, with no padding:
+    a sum over padded rows rounds differently from the per-vessel sum over the real ones,
+    and the two fleet modes are meant to give the same numbers, not nearly the same.
+    """
+    tally = np.bincount(counts)  # the counts present, ascending, as np.unique lists them
+    for count in np.flatnonzero(tally[1:]) + 1:
+        yield int(count), np.flatnonzero(counts == count)

@@ -4,10 +4,11 @@ A batch (:mod:`usv_drake.wiring.batched`) has one leader per member; stepping th
 array system instead of one ``LeaderController`` and one ``ObstacleSensor`` each saves a
 few Python callbacks per member and step. The law is the leader controller's, with the
 same ``model/`` functions on rows ``(B, …)``; what the leader controller computes with a
-one-vessel reduction (the √ of its goal vector's squared length, the repulsion of the
-obstacles it detected) is computed here per member with the very same call, so each
-member's leader gives the numbers of a ``LeaderController`` alone, bit for bit (the batch
-tests check it for every law and escape).
+one-vessel reduction (the √ of its goal vector's squared length) is computed here per
+member with the very same call. The repulsion is computed for the members of one law,
+parameters and detection count at once, as the vectorised followers' is: the laws compute
+every row with a one-vessel call's operations. Each member's leader gives the numbers of a
+``LeaderController`` alone, bit for bit (the batch tests check it for every law and escape).
 """
 
 import math
@@ -17,8 +18,9 @@ import numpy as np
 from pydrake.common.value import AbstractValue, Value
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from usv_drake.model import ESCAPES, goal_attraction, ieee_math, repulsion, should_escape
-from usv_drake.model.neighbours import Detections
+from usv_drake.model import ESCAPES, goal_attraction, ieee_math, should_escape
+from usv_drake.model.neighbours import Detections, count_groups
+from usv_drake.model.repulsion import LAWS
 from usv_drake.systems.leader import LeaderParams
 from usv_drake.systems.plant import STATE_SIZE
 
@@ -72,6 +74,15 @@ class FleetLeaders(LeafSystem):
         self._goal_gains = np.array([[p.goal_gain] for p in params], dtype=float)
         self._saturation_lengths = np.array([[p.saturation_length] for p in params], dtype=float)
         self._rows = np.asarray(rows, dtype=np.intp)
+        self._repulsion_weights = np.array([[p.repulsion_weight] for p in params], dtype=float)
+        # The members by law and parameters (their repr: -0.0 and 0.0 give other zeros).
+        groups: dict[tuple[str, str], list[int]] = {}
+        for b, p in enumerate(params):
+            groups.setdefault((p.law, repr(p.repulsion)), []).append(b)
+        self._law_groups = [
+            (LAWS[params[b[0]].law].force, params[b[0]].repulsion, np.array(b, dtype=np.intp))
+            for b in groups.values()
+        ]
         members = len(params)
         self._members = members
         self._escape = escape = ESCAPES[first.escape]
@@ -134,16 +145,14 @@ class FleetLeaders(LeafSystem):
         detections: Detections = self.detections_port.Eval(context)
         push = np.zeros((self._members, 2))
         counts = detections.counts[self._rows]
-        for b in np.flatnonzero(counts):  # as the controller: one vessel's force at a time
-            row = self._rows[b]
-            member = self._member_params[b]
-            push[b] = member.repulsion_weight * repulsion(
-                member.law,
-                positions[b],
-                detections.rows[row, : counts[b]],
-                self._goals[b],
-                member.repulsion,
-            )
+        for force, params, group in self._law_groups:
+            # Members that detected nothing have no push (exactly +0, as the controller).
+            for count, members in count_groups(counts[group]):
+                b = group[members]
+                rows = detections.rows[self._rows[b], :count]
+                push[b] = self._repulsion_weights[b] * force(
+                    positions[b], rows, self._goals[b], params
+                )
         commands = attraction + push
         escaped = np.zeros(self._members, dtype=bool)
         if self._escape_index is not None:  # the tangent rule

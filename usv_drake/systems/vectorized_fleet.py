@@ -28,7 +28,7 @@ from usv_drake.model import (
 )
 from usv_drake.model.consensus import edge_weight, slot_errors, weighted_sum
 from usv_drake.model.moving_obstacles import ObstacleTracks, obstacle_rows_at
-from usv_drake.model.neighbours import Detections, NeighbourSearch
+from usv_drake.model.neighbours import Detections, NeighbourSearch, count_groups
 from usv_drake.systems.plant import STATE_SIZE
 
 
@@ -478,7 +478,7 @@ class FleetFollowerController(LeafSystem):
         s = np.zeros((len(f), 2))  # a follower that heard no one has no consensus term
         errors = slot_errors(position, received[neighbour], relative_offsets)
         edge_weights = edge_weight(errors)  # elementwise: one call for every group
-        for count, rows in _groups(arrived.sum(axis=1)):
+        for count, rows in count_groups(arrived.sum(axis=1)):
             s[rows] = weighted_sum(
                 errors[rows, :count], weights[rows, :count], edge_weights[rows, :count]
             )
@@ -490,7 +490,7 @@ class FleetFollowerController(LeafSystem):
         push = np.zeros((len(f), 2))  # nothing detected: no push (exactly +0, as per vessel)
         counts = detections.counts[f]
         for force, repulsion, members in self._repulsion_groups:
-            for count, rows in _groups(counts[members]):
+            for count, rows in count_groups(counts[members]):
                 rows = members[rows]
                 vessels = f[rows]
                 push[rows] = force(
@@ -602,15 +602,3 @@ def _repulsion_groups(
         (LAWS[name].force, params, np.array(rows, dtype=np.intp))
         for (name, _), (params, rows) in groups.items()
     ]
-
-
-def _groups(counts: np.ndarray):
-    """``(count, rows)`` for every non-zero count: the rows that have that many items.
-
-    Vessels are processed in groups of equal neighbour or detection count, with no padding:
-    a sum over padded rows rounds differently from the per-vessel sum over the real ones,
-    and the two fleet modes are meant to give the same numbers, not nearly the same.
-    """
-    for count in np.unique(counts):
-        if count > 0:
-            yield int(count), np.flatnonzero(counts == count)
