@@ -11,8 +11,9 @@ def ordered_sum(terms: np.ndarray, axis: int = -1) -> np.ndarray:
     sums differently; this order is the same for every shape.
     """
     terms = np.asarray(terms)
-    moved = np.moveaxis(terms, axis, 0)
-    total = np.zeros(moved.shape[1:], dtype=terms.dtype)
-    for term in moved:
-        total = total + term
+    axis = axis % terms.ndim if terms.ndim else 0
+    before = (slice(None),) * axis
+    total = np.zeros(terms.shape[:axis] + terms.shape[axis + 1 :], dtype=terms.dtype)
+    for k in range(terms.shape[axis]):
+        total = total + terms[before + (k,)]
     return total
