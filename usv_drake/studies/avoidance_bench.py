@@ -6,6 +6,7 @@ the same for every combination. A run succeeds when the whole fleet is in its sl
 the goal within the base scenario's step limit, with no collision.
 """
 
+import copy
 import csv
 import dataclasses
 import io
@@ -121,6 +122,36 @@ def bench_scenario(base: Scenario, family: str, seed: int, combination: Combinat
     return with_combination(scenario_with_field(base, seed, family), combination)
 
 
+def bench_scenarios(
+    jobs: Sequence[tuple[Scenario, str, int, Combination]], to_read: bool = False
+) -> list[Scenario]:
+    """:func:`bench_scenario` of every job, each field drawn and checked once.
+
+    The combinations of one field share its scenario's drawing (a copy each, since
+    :func:`with_combination` changes a scenario in place).
+
+    Args:
+        jobs: As :func:`run_one`'s.
+        to_read: The scenarios are only read (:func:`batch_key`): each copies only the
+            sections a combination sets and shares the rest with its field's.
+    """
+    fields: dict[tuple[int, str, int], Scenario] = {}
+    scenarios = []
+    for base, family, seed, combination in jobs:
+        key = (id(base), family, seed)
+        if key not in fields:
+            fields[key] = scenario_with_field(base, seed, family)
+        field = fields[key]
+        if to_read:
+            scenario = copy.copy(field)
+            for section in ("avoidance", "escape", "safety", "guidance"):
+                setattr(scenario, section, copy.copy(getattr(field, section)))
+        else:
+            scenario = copy.deepcopy(field)
+        scenarios.append(with_combination(scenario, combination))
+    return scenarios
+
+
 def with_combination(scenario: Scenario, combination: Combination) -> Scenario:
     """``scenario`` (changed in place) with the combination's law, escape, filter and guidance.
 
@@ -165,12 +196,18 @@ def run_batch(jobs: list[tuple[Scenario, str, int, Combination]]) -> list[dict]:
     Returns:
         Their rows, in order.
     """
-    scenarios = [bench_scenario(*job) for job in jobs]
+    scenarios = bench_scenarios(jobs)
     results = simulate_batch(scenarios, until_fleet_arrives=True)
-    return [_row(*run) for run in zip(scenarios, jobs, results, strict=True)]
+    shortest: dict[tuple[str, int], float | None] = {}  # one plan per field
+    return [_row(*run, shortest) for run in zip(scenarios, jobs, results, strict=True)]
 
 
-def _row(scenario: Scenario, job: tuple, result: SimulationResult) -> dict:
+def _row(
+    scenario: Scenario,
+    job: tuple,
+    result: SimulationResult,
+    shortest: dict[tuple[str, int], float | None] | None = None,
+) -> dict:
     _, family, seed, combination = job
     m = result.metrics
     leader_start = scenario.initial_poses[scenario.leader_index, :2]
@@ -185,18 +222,39 @@ def _row(scenario: Scenario, job: tuple, result: SimulationResult) -> dict:
         "goal_distance": float(ieee_math.hypot_array(*(np.asarray(scenario.goal) - leader_start))),
         "success": m.fleet_arrived and m.collisions == 0,
         **{column.name: column.read(m) for column in columns(BENCH_METRICS)},
-        "shortest_path_ratio": shortest_path_ratio(scenario, result),
+        "shortest_path_ratio": shortest_path_ratio(scenario, result, shortest, (family, seed)),
         "plans": m["guidance"]["plans"] if "guidance" in m else None,
         "deadlocks": len((m.filter_events or {}).get(DEADLOCK_STAGE, [])),
     }
 
 
-def shortest_path_ratio(scenario: Scenario, result: SimulationResult) -> float | None:
+def shortest_path_ratio(
+    scenario: Scenario,
+    result: SimulationResult,
+    lengths: dict | None = None,
+    field: tuple[str, int] | None = None,
+) -> float | None:
     """The leader's path over the chart planner's shortest path for a hull (None: no path).
 
     The shortest path keeps a hull's radius and 0.1 m from every fixed obstacle (moving
-    ones are left out: around them, waiting may be the shortest way).
+    ones are left out: around them, waiting may be the shortest way). With ``lengths``,
+    the shortest path's length is kept there under ``field`` and read back for the other
+    runs of that field.
     """
+    if lengths is not None and field in lengths:
+        shortest = lengths[field]
+    else:
+        shortest = _shortest_length(scenario)
+        if lengths is not None:
+            lengths[field] = shortest
+    if shortest is None:
+        return None
+    sailed = result.metrics.path_length[result.names[result.leader]]
+    return float(sailed / shortest)
+
+
+def _shortest_length(scenario: Scenario) -> float | None:
+    """The length of :func:`shortest_path_ratio`'s path (None: no path, or of length 0)."""
     fixed = ~np.array([o.velocity is not None or bool(o.waypoints) for o in scenario.obstacles])
     discs = scenario.obstacle_array[fixed] if len(scenario.obstacles) else np.zeros((0, 3))
     start = scenario.initial_poses[scenario.leader_index, :2]
@@ -205,8 +263,7 @@ def shortest_path_ratio(scenario: Scenario, result: SimulationResult) -> float |
     )
     if path is None or path.length == 0.0:
         return None
-    sailed = result.metrics.path_length[result.names[result.leader]]
-    return float(sailed / path.length)
+    return path.length
 
 
 def run_benchmark(
@@ -239,7 +296,9 @@ def run_benchmark(
     chosen = combinations() if chosen is None else list(chosen)
     jobs = [(base, family, seed + k, c) for family in families for k in range(runs) for c in chosen]
     workers = workers or min(4, os.cpu_count() or 1)
-    keys = [batch_key(bench_scenario(*job)) if batch else None for job in jobs]
+    keys = (
+        [batch_key(s) for s in bench_scenarios(jobs, to_read=True)] if batch else [None] * len(jobs)
+    )
     alone = [job for job, key in zip(jobs, keys, strict=True) if key is None]
     batchable = [(job, key) for job, key in zip(jobs, keys, strict=True) if key is not None]
     size = batch_size(len(batchable), workers)

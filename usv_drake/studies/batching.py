@@ -10,7 +10,7 @@ from collections.abc import Hashable, Sequence
 
 #: Members per batch at most: large enough that a step's fixed cost is shared, small
 #: enough that two workers get several batches each and a batch's logs stay small.
-BATCH_SIZE = 50
+BATCH_SIZE = 100
 
 #: Vessel-steps a batch logs at most (members × vessels × the longest member's steps + 1):
 #: with the escape state logged too, about 0.6 GiB. A run above it alone runs alone.
