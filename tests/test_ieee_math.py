@@ -176,10 +176,9 @@ FUSED = re.compile(r"\b(v?f(n)?m(add|sub)\w*|fml[as]\w*)\b", re.IGNORECASE)
 @pytest.mark.parametrize("name", ONE_ARGUMENT + TWO_ARGUMENTS + ["sincos"])
 def test_the_compiled_float_forms_have_no_fused_multiply_add(name):
     kernel = getattr(ieee_math, name)
-    (signature,) = kernel.signatures
     # Numba reads no machine code back from its cache: compile the same source, same options.
-    fresh = numba.njit(signature, **{**compiled.OPTIONS, "cache": False})(kernel.py_func)
-    assembly = fresh.inspect_asm(signature)
+    fresh = numba.njit(kernel.signature, **{**compiled.OPTIONS, "cache": False})(kernel.source)
+    assembly = fresh.inspect_asm(fresh.signatures[0])
     assert "ret" in assembly and "mulsd" in assembly  # the machine code is there to read
     assert not FUSED.search(assembly), FUSED.search(assembly).group(0)
 

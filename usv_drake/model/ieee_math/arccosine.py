@@ -66,7 +66,4 @@ def acos(x: float) -> float:
     return NAN  # |x| > 1 or NaN
 
 
-@array_kernel("float64(float64)")
-def acos_array(x):
-    """:func:`acos` of every element (broadcast, as float64)."""
-    return acos(x)
+acos_array = array_kernel(acos, "float64(float64)")

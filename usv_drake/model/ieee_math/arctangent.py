@@ -220,13 +220,7 @@ def atan2(y: float, x: float) -> float:
     return r if y > 0.0 else -r
 
 
-@array_kernel("float64(float64)")
-def atan_array(x):
-    """:func:`atan` of every element (broadcast, as float64)."""
-    return atan(x)
+atan_array = array_kernel(atan, "float64(float64)")
 
 
-@array_kernel("float64(float64, float64)")
-def atan2_array(y, x):
-    """:func:`atan2` of every pair (broadcast, as float64)."""
-    return atan2(y, x)
+atan2_array = array_kernel(atan2, "float64(float64, float64)")

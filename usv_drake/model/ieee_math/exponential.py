@@ -116,13 +116,7 @@ def expm1(x: float) -> float:
     return x + x
 
 
-@array_kernel("float64(float64)")
-def exp_array(x):
-    """:func:`exp` of every element (broadcast, as float64)."""
-    return exp(x)
+exp_array = array_kernel(exp, "float64(float64)")
 
 
-@array_kernel("float64(float64)")
-def expm1_array(x):
-    """:func:`expm1` of every element (broadcast, as float64)."""
-    return expm1(x)
+expm1_array = array_kernel(expm1, "float64(float64)")

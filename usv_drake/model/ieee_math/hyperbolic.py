@@ -63,7 +63,4 @@ def tanh(x: float) -> float:
     return 1.0 if x > 0.0 else -1.0
 
 
-@array_kernel("float64(float64)")
-def tanh_array(x):
-    """:func:`tanh` of every element (broadcast, as float64)."""
-    return tanh(x)
+tanh_array = array_kernel(tanh, "float64(float64)")

@@ -76,10 +76,7 @@ def hypot(x: float, y: float) -> float:
     return _corrected(a * SCALE_UP, b * SCALE_UP) * SCALE_DOWN
 
 
-@array_kernel("float64(float64, float64)")
-def hypot_array(x, y):
-    """:func:`hypot` of every pair (broadcast, as float64)."""
-    return hypot(x, y)
+hypot_array = array_kernel(hypot, "float64(float64, float64)")
 
 
 def norm_array(v: np.ndarray) -> np.ndarray:

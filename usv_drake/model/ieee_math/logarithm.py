@@ -53,7 +53,4 @@ def log(x: float) -> float:
     return x + x  # inf or NaN
 
 
-@array_kernel("float64(float64)")
-def log_array(x):
-    """:func:`log` of every element (broadcast, as float64)."""
-    return log(x)
+log_array = array_kernel(log, "float64(float64)")

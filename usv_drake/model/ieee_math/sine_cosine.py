@@ -180,16 +180,10 @@ def sincos(x: float) -> tuple[float, float]:
     return (-s, -c) if n & 2 else (s, c)
 
 
-@array_kernel("float64(float64)")
-def sin_array(x):
-    """:func:`sin` of every element (broadcast, as float64)."""
-    return sin(x)
+sin_array = array_kernel(sin, "float64(float64)")
 
 
-@array_kernel("float64(float64)")
-def cos_array(x):
-    """:func:`cos` of every element (broadcast, as float64)."""
-    return cos(x)
+cos_array = array_kernel(cos, "float64(float64)")
 
 
 def sincos_array(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
