@@ -13,7 +13,8 @@ SCENARIO ?= scenarios/paper.yaml
 # Every package comes from requirements.lock, exact versions with their hashes, so a clone
 # next year installs today's environment; usv_drake itself is installed last, editable and
 # without build isolation (its build tools are in the lock too), and so is the installable
-# example law, which the tests run through every command as a user's plug-in.
+# example law, which the tests run through every command as a user's plug-in. Then the
+# portable kernels are compiled into Numba's cache, so that no run waits for it.
 $(STAMP): pyproject.toml requirements.lock examples/custom_law/pyproject.toml \
 		examples/custom_law/usv_custom_law/__init__.py
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -25,6 +26,7 @@ $(STAMP): pyproject.toml requirements.lock examples/custom_law/pyproject.toml \
 		--no-build-isolation -e .
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps \
 		--no-build-isolation ./examples/custom_law
+	$(BIN)/python -c 'from usv_drake.model import ieee_math; ieee_math.compile_kernels()'
 	@touch $(STAMP)
 
 run: $(STAMP)

@@ -150,7 +150,7 @@ neighbour_rows = st.tuples(
 @example(
     position=(0.0, 0.0), rows=[((math.inf, 1.0), (0.0, 0.0), 1.0), ((1.0, 1.0), (0.0, 0.0), 1.0)]
 )
-@settings(max_examples=400)
+@settings(max_examples=400, deadline=None)
 def test_consensus_over_several_neighbours_is_the_consensus_term(position, rows):
     neighbours = [row[0] for row in rows]
     offsets = [row[1] for row in rows]
@@ -182,7 +182,7 @@ def test_saturate_on_floats_is_saturate_on_arrays(x, y, max_length):
 @example(position=(12.0, 12.0), goal=(12.0, 12.0), gain=0.2, max_length=2.0)
 @example(position=(0.0, -0.0), goal=(-0.0, 0.0), gain=0.2, max_length=2.0)
 @example(position=(10.0, 12.0), goal=(12.0, 12.0), gain=0.2, max_length=2.0)
-@settings(max_examples=300)
+@settings(max_examples=300, deadline=None)
 def test_goal_attraction_on_floats_is_goal_attraction_on_arrays(position, goal, gain, max_length):
     as_floats = goal_attraction_xy(position, goal, gain, max_length)
     as_array = goal_attraction(np.array(position), np.array(goal), gain, max_length)
@@ -228,7 +228,7 @@ def assert_traditional_float_form_exact(position, rows, gain, influence_range):
 @example(  # one in range, one beyond: the one beyond adds 0.0 * direction
     position=(0.0, 0.0), rows=[(-2.0, -0.0, 0.0), (0.5, 0.25, 0.0)], gain=1.0, influence_range=1.0
 )
-@settings(max_examples=500)
+@settings(max_examples=500, deadline=None)
 def test_traditional_repulsion_on_floats_is_the_array_form(position, rows, gain, influence_range):
     assert_traditional_float_form_exact(position, rows, gain, influence_range)
 
@@ -253,7 +253,7 @@ def test_traditional_repulsion_on_floats_is_exact_or_declines_on_any_input(
     rows=st.lists(obstacle_rows, min_size=1, max_size=4),
     goal=st.tuples(near, near),
 )
-@settings(max_examples=150)
+@settings(max_examples=150, deadline=None)
 def test_every_law_with_a_float_form_gives_its_array_force(name, position, rows, goal):
     """A law's ``force_xy``, where it has one, is its ``force`` to the last bit."""
     law = LAWS[name]

@@ -7,29 +7,47 @@ libm, as FreeBSD and musl carry it), with exact argument reduction, so that they
 same bits on every CPU whatever NumPy's SIMD dispatch or the C library's variants. Each is
 written once, as a Python function of floats, and compiled by Numba without fast-math
 (:mod:`.compiled`): the float form (``sin``) for the per-vessel laws, and the array form
-(``sin_array``), a NumPy ufunc of the same compiled function, for the vectorised fleets. The
-two give the same bits for the same input by construction, including the sign of zero and
-NaN-ness. Each is within one ulp of the correctly rounded value: ``usv-drake bench kernels``
-measures it against mpmath.
+(``sin_array``, :mod:`.elements`), the same function in a loop over an array's elements, for
+the vectorised fleets. The two give the same bits for the same input by construction,
+including the sign of zero and NaN-ness. Each is within one ulp of the correctly rounded
+value: ``usv-drake bench kernels`` measures it against mpmath.
 """
 
-from usv_drake.model.ieee_math.arccosine import acos, acos_array
-from usv_drake.model.ieee_math.arctangent import atan, atan2, atan2_array, atan_array
-from usv_drake.model.ieee_math.exponential import exp, exp_array, expm1, expm1_array
-from usv_drake.model.ieee_math.hyperbolic import tanh, tanh_array
-from usv_drake.model.ieee_math.hypotenuse import hypot, hypot_array, norm_array
-from usv_drake.model.ieee_math.logarithm import log, log_array
+from usv_drake.model.ieee_math.arccosine import acos
+from usv_drake.model.ieee_math.arctangent import atan, atan2
+from usv_drake.model.ieee_math.elements import (
+    acos_array,
+    atan2_array,
+    atan_array,
+    cos_array,
+    exp_array,
+    expm1_array,
+    hypot_array,
+    log_array,
+    norm_array,
+    sin_array,
+    sincos_array,
+    tanh_array,
+)
+from usv_drake.model.ieee_math.exponential import exp, expm1
+from usv_drake.model.ieee_math.hyperbolic import tanh
+from usv_drake.model.ieee_math.hypotenuse import hypot
+from usv_drake.model.ieee_math.logarithm import log
 from usv_drake.model.ieee_math.ordering import maximum, minimum
 from usv_drake.model.ieee_math.powers import power, power_array
-from usv_drake.model.ieee_math.sine_cosine import (
-    cos,
-    cos_array,
-    sin,
-    sin_array,
-    sincos,
-    sincos_array,
-)
+from usv_drake.model.ieee_math.sine_cosine import cos, sin, sincos
 from usv_drake.model.ieee_math.summation import ordered_sum
+
+
+def compile_kernels() -> None:
+    """Compiles every kernel now, into the cache: the set-up does it, so no run waits for it."""
+    for kernel in (sin, cos, sincos, atan, exp, expm1, log, tanh, acos):
+        kernel(0.5)
+    for kernel in (atan2, hypot):
+        kernel(0.5, 0.5)
+    sincos_array([0.5])
+    atan2_array([0.5], [0.5])
+
 
 __all__ = [
     "acos",
@@ -38,6 +56,7 @@ __all__ = [
     "atan2",
     "atan2_array",
     "atan_array",
+    "compile_kernels",
     "cos",
     "cos_array",
     "exp",

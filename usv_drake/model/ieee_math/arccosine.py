@@ -9,7 +9,7 @@ the subtraction from ``π`` is rounded once (a two-sum), where fdlibm rounds twi
 
 import math
 
-from usv_drake.model.ieee_math.compiled import array_kernel, float_kernel
+from usv_drake.model.ieee_math.compiled import float_kernel
 
 PI = 3.14159265358979311600e00  # 0x400921FB 54442D18
 PIO2_HI = 1.57079632679489655800e00  # 0x3FF921FB 54442D18
@@ -64,6 +64,3 @@ def acos(x: float) -> float:
     if x == -1.0:
         return ACOS_MINUS_ONE
     return NAN  # |x| > 1 or NaN
-
-
-acos_array = array_kernel(acos, "float64(float64)")

@@ -8,7 +8,7 @@ values are C99's (Annex F): the signs of zero, the infinities and NaN.
 
 import math
 
-from usv_drake.model.ieee_math.compiled import array_kernel, float_kernel, helper
+from usv_drake.model.ieee_math.compiled import float_kernel, helper
 
 ATAN_HI = (
     4.63647609000806093515e-01,  # atan(0.5): 0x3FDDAC67 0561BB4F
@@ -218,9 +218,3 @@ def atan2(y: float, x: float) -> float:
     r = PI - z  # (π + π_lo) - (z + zl), rounded once
     r = r + (((PI - r) - z) + (PI_LO - zl))
     return r if y > 0.0 else -r
-
-
-atan_array = array_kernel(atan, "float64(float64)")
-
-
-atan2_array = array_kernel(atan2, "float64(float64, float64)")

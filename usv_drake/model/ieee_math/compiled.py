@@ -1,10 +1,10 @@
 """The kernels compiled to machine code by Numba, with IEEE 754's operations only.
 
 Each kernel is written once, as a Python function of floats. :func:`float_kernel` compiles it
-(the float form, which the per-vessel laws call), and :func:`array_kernel` compiles the same
-function as a NumPy ufunc, element by element (the array form): one pass over an array where
-a kernel written in NumPy operations made one pass per line of its algorithm, and the two forms
-agree to the bit by construction.
+(the float form, which the per-vessel laws call), and :mod:`.elements` compiles the same
+function into a loop over an array's elements (the array form): one pass over an array where
+a kernel written in NumPy operations made one pass per line of its algorithm, and the two
+forms agree to the bit by construction.
 
 Numba compiles without fast-math, so LLVM neither fuses a product and a sum into one
 rounding (no FMA) nor reorders the operations: every operation rounds as CPython rounds it,
@@ -24,7 +24,6 @@ import functools
 from collections.abc import Callable
 
 import numba
-import numpy as np
 
 #: Numba's options for every kernel.
 OPTIONS = {"cache": True, "error_model": "numpy", "fastmath": False}
@@ -66,39 +65,3 @@ def float_kernel(signature: str) -> Callable[[Callable], FloatKernel]:
 def helper(function: Callable) -> Callable:
     """Compiles a kernel's helper with the float form that calls it (types inferred)."""
     return numba.njit(**OPTIONS)(function)
-
-
-def array_kernel(float_form: FloatKernel, signature: str) -> Callable[..., np.ndarray]:
-    """The array form of ``float_form``: the same source, as a ufunc of every element.
-
-    The array form broadcasts its arguments, converts them to float64, and returns a NumPy
-    scalar for scalar arguments, as NumPy's own functions do; it is compiled when first
-    called. It raises no floating-point warning: a kernel's branch may overflow on the way
-    to a finite result (``atan2`` of a huge ratio is ``±π/2``) or compare a NaN, and NumPy
-    would report the flags it leaves.
-
-    Args:
-        float_form: The kernel.
-        signature: The ufunc's signature (float64 arguments and result).
-    """
-    ufuncs: list[Callable] = []
-
-    def array_form(*args: np.ndarray | float) -> np.ndarray:
-        if not ufuncs:
-            ufuncs.append(_ufunc(float_form.source, signature))
-        with np.errstate(all="ignore"):
-            return ufuncs[0](*args)
-
-    name = float_form.__name__ + "_array"
-    array_form.__name__ = array_form.__qualname__ = name
-    array_form.__module__ = float_form.__module__
-    array_form.__doc__ = f":func:`{float_form.__name__}` of every element (broadcast, as float64)."
-    return array_form
-
-
-def _ufunc(source: Callable, signature: str) -> Callable:
-    """``source`` compiled as a NumPy ufunc (a vectorised ``source`` without the JIT)."""
-    if numba.config.DISABLE_JIT:  # the Python source, interpreted (the tests compare)
-        return np.vectorize(source, otypes=[np.float64])
-    # A ufunc takes no error model: its division by zero gives IEEE 754's values already.
-    return numba.vectorize([signature], cache=True, fastmath=False)(source).ufunc

@@ -7,7 +7,7 @@ exactly (:mod:`.powers_of_two`). ``k`` is ``x/ln2`` rounded to the nearest integ
 which the same formulas already cover with ``k = 0`` and ``k = ±1``).
 """
 
-from usv_drake.model.ieee_math.compiled import array_kernel, float_kernel, helper
+from usv_drake.model.ieee_math.compiled import float_kernel, helper
 from usv_drake.model.ieee_math.powers_of_two import LOWEST, POWERS, scale
 
 LN2_HI = 6.93147180369123816490e-01  # 0x3FE62E42 FEE00000: 32 bits, so k·LN2_HI is exact
@@ -114,9 +114,3 @@ def expm1(x: float) -> float:
     if x <= -EXPM1_FLOOR:
         return -1.0
     return x + x
-
-
-exp_array = array_kernel(exp, "float64(float64)")
-
-
-expm1_array = array_kernel(expm1, "float64(float64)")

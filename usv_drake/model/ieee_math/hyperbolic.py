@@ -8,7 +8,7 @@ result, the quotient ``2/(E + 1)`` is corrected once with an exact product (Dekk
 both parts carry about 106 bits.
 """
 
-from usv_drake.model.ieee_math.compiled import array_kernel, float_kernel, helper
+from usv_drake.model.ieee_math.compiled import float_kernel, helper
 from usv_drake.model.ieee_math.exponential import expm1_reduction
 from usv_drake.model.ieee_math.powers_of_two import LOWEST, POWERS
 
@@ -61,6 +61,3 @@ def tanh(x: float) -> float:
     if x != x:
         return x + x
     return 1.0 if x > 0.0 else -1.0
-
-
-tanh_array = array_kernel(tanh, "float64(float64)")

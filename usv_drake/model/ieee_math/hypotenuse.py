@@ -9,9 +9,7 @@ corrected once by ``(x² + y² - h²)/(2h)`` with ``h²`` exact too. Arguments b
 
 import math
 
-import numpy as np
-
-from usv_drake.model.ieee_math.compiled import array_kernel, float_kernel, helper
+from usv_drake.model.ieee_math.compiled import float_kernel, helper
 
 #: Veltkamp's splitter for 53-bit floats, ``2**27 + 1``.
 SPLITTER = 134217729.0
@@ -74,12 +72,3 @@ def hypot(x: float, y: float) -> float:
     if a >= BIG:
         return _corrected(a * SCALE_DOWN, b * SCALE_DOWN) * SCALE_UP
     return _corrected(a * SCALE_UP, b * SCALE_UP) * SCALE_DOWN
-
-
-hypot_array = array_kernel(hypot, "float64(float64, float64)")
-
-
-def norm_array(v: np.ndarray) -> np.ndarray:
-    """The length of every 2-vector along the last axis: ``hypot_array(v[..., 0], v[..., 1])``."""
-    v = np.asarray(v, dtype=np.float64)
-    return hypot_array(v[..., 0], v[..., 1])

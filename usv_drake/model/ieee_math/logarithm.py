@@ -9,7 +9,7 @@ one rule for both forms.
 
 import math
 
-from usv_drake.model.ieee_math.compiled import array_kernel, float_kernel
+from usv_drake.model.ieee_math.compiled import float_kernel
 
 LN2_HI = 6.93147180369123816490e-01  # 0x3FE62E42 FEE00000
 LN2_LO = 1.90821492927058770002e-10  # 0x3DEA39EF 35793C76
@@ -51,6 +51,3 @@ def log(x: float) -> float:
     if x < 0.0:
         return NAN
     return x + x  # inf or NaN
-
-
-log_array = array_kernel(log, "float64(float64)")

@@ -4,8 +4,9 @@ import math
 
 import numpy as np
 
-from usv_drake.model.ieee_math.exponential import exp, exp_array
-from usv_drake.model.ieee_math.logarithm import log, log_array
+from usv_drake.model.ieee_math.elements import exp_array, log_array
+from usv_drake.model.ieee_math.exponential import exp
+from usv_drake.model.ieee_math.logarithm import log
 
 
 def _integer_exponent(exponent: float) -> int | None:

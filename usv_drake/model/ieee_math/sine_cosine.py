@@ -7,9 +7,7 @@ first order. Where ``|x| <= π/4`` the kernels skip the multiplications by a zer
 which changes no bit (the terms dropped are exact zeros added to non-zero values).
 """
 
-import numpy as np
-
-from usv_drake.model.ieee_math.compiled import array_kernel, float_kernel, helper
+from usv_drake.model.ieee_math.compiled import float_kernel, helper
 from usv_drake.model.ieee_math.pi_reduction import (
     INVPIO2,
     MEDIUM,
@@ -178,14 +176,3 @@ def sincos(x: float) -> tuple[float, float]:
     if n & 1:
         s, c = c, -s
     return (-s, -c) if n & 2 else (s, c)
-
-
-sin_array = array_kernel(sin, "float64(float64)")
-
-
-cos_array = array_kernel(cos, "float64(float64)")
-
-
-def sincos_array(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`sincos` of every element: ``(sin_array(x), cos_array(x))``, the same bits."""
-    return sin_array(x), cos_array(x)
