@@ -4,7 +4,8 @@ NumPy picks its SIMD kernels from the CPU at import time, and OpenBLAS its own; 
 that leans on either is a result of the machine. Here every shipped scenario's first
 ``PREFIX_STEPS`` steps run in fresh processes with NumPy's dispatch switched down (no
 AVX-512, then no AVX2 either) and with OpenBLAS told it runs on an older core, and each must
-write the committed bytes. The subprocess reports the dispatch it ran under, so a setting
+write the committed bytes; so must the portable kernels compiled for the architecture's
+generic CPU instead of this one. The subprocess reports the dispatch it ran under, so a setting
 that did not take effect fails the test instead of passing it vacuously.
 """
 
@@ -30,6 +31,12 @@ SETTINGS = {
         "OPENBLAS_CORETYPE": "Sandybridge",
     },
     "openblas-haswell": {"OPENBLAS_CORETYPE": "Haswell"},
+    # The kernels compiled for the generic CPU of this architecture (x86-64: SSE2, no AVX,
+    # no FMA) instead of this one, and NumPy without AVX2: the machine of least features.
+    "generic-cpu": {
+        "NPY_DISABLE_CPU_FEATURES": " ".join(AVX2_AND_ABOVE),
+        "NUMBA_CPU_NAME": "generic",
+    },
 }
 
 
@@ -55,6 +62,7 @@ def test_every_scenario_writes_the_committed_bytes_under_other_cpu_dispatch(sett
     disabled = SETTINGS[setting].get("NPY_DISABLE_CPU_FEATURES", "").split()
     assert not set(disabled) & set(report["dispatch"]), report["dispatch"]
     assert report["openblas"] == SETTINGS[setting].get("OPENBLAS_CORETYPE")
+    assert report["kernels_cpu"] == SETTINGS[setting].get("NUMBA_CPU_NAME", "host")
     differing = {
         name: digest for name, digest in report["digests"].items() if digest != _committed(name)
     }
