@@ -9,8 +9,6 @@ from usv_drake.model.limits import confine_xy
 #: The state of every vessel plant: ``[x, y, θ, vx, vy]``.
 STATE_SIZE = 5
 
-_atan2 = ieee_math.atan2  # a global, not an attribute lookup, in the update run every step
-
 
 class UsvPlant(LeafSystem):
     """Kinematic vessel with a periodic discrete update.
@@ -70,7 +68,7 @@ class UsvPlant(LeafSystem):
         out = discrete_state.get_mutable_vector()
         out.SetAtIndex(0, state[0] + dt * vx)
         out.SetAtIndex(1, state[1] + dt * vy)
-        out.SetAtIndex(2, _atan2(vy, vx))
+        out.SetAtIndex(2, ieee_math.atan2(vy, vx))
         out.SetAtIndex(3, vx)
         out.SetAtIndex(4, vy)
 
@@ -85,6 +83,6 @@ class UsvPlant(LeafSystem):
         out = discrete_state.get_mutable_vector()
         out.SetAtIndex(0, state[0] + dt * (vx + drift_x))
         out.SetAtIndex(1, state[1] + dt * (vy + drift_y))
-        out.SetAtIndex(2, _atan2(vy, vx))
+        out.SetAtIndex(2, ieee_math.atan2(vy, vx))
         out.SetAtIndex(3, vx)
         out.SetAtIndex(4, vy)

@@ -15,8 +15,6 @@ DETECTION_SIZE = 3
 #: one NumPy expression over all of them costs less than the loop.
 FLOAT_LOOP_CANDIDATES = 24
 
-_hypot = ieee_math.hypot  # a global, not an attribute lookup, in the loop run every step
-
 
 def _reach(distance: float) -> float:
     """A bound above ``distance`` by far more than the rounding of a hypot and a subtraction."""
@@ -181,7 +179,7 @@ class ObstacleSensor(LeafSystem):
                 dy = other_y - y
                 if dx * dx + dy * dy > vessel_reach_squared:
                     continue
-                if _hypot(dx, dy) <= detection_range:
+                if ieee_math.hypot(dx, dy) <= detection_range:
                     found += (other_x, other_y, 0.0)
         for obstacle_x, obstacle_y, radius, reach, reach_squared in obstacle_rows:
             dx = obstacle_x - x
@@ -190,7 +188,7 @@ class ObstacleSensor(LeafSystem):
             dy = obstacle_y - y
             if dx * dx + dy * dy > reach_squared:
                 continue
-            if _hypot(dx, dy) - radius <= detection_range:
+            if ieee_math.hypot(dx, dy) - radius <= detection_range:
                 found += (obstacle_x, obstacle_y, radius)
         output.SetZero()
         if not found:

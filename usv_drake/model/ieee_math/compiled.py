@@ -21,9 +21,13 @@ same functions run as plain Python.
 """
 
 import functools
+import sys
 from collections.abc import Callable
 
 import numba
+
+#: The package whose namespace re-exports the float forms.
+PACKAGE = "usv_drake.model.ieee_math"
 
 #: Numba's options for every kernel.
 OPTIONS = {"cache": True, "error_model": "numpy", "fastmath": False}
@@ -47,9 +51,20 @@ class FloatKernel:
         self._compiled = None
 
     def compiled(self) -> Callable:
-        """The compiled function (Numba's dispatcher; the source itself without the JIT)."""
+        """The compiled function (Numba's dispatcher; the source itself without the JIT).
+
+        It takes this placeholder's place in its module and in :mod:`usv_drake.model.ieee_math`,
+        so that a caller's ``ieee_math.atan2(y, x)`` calls it without the placeholder's own
+        Python call (about 200 ns of each call's 480). It keeps ``source`` and ``signature``.
+        """
         if self._compiled is None:
-            self._compiled = numba.njit(self.signature, **OPTIONS)(self.source)
+            kernel = numba.njit(self.signature, **OPTIONS)(self.source)
+            if kernel is not self.source:  # with the JIT disabled, njit gives the source back
+                kernel.source, kernel.signature = self.source, self.signature
+            for module in (sys.modules.get(self.source.__module__), sys.modules.get(PACKAGE)):
+                if module is not None and getattr(module, self.__name__, None) is self:
+                    setattr(module, self.__name__, kernel)
+            self._compiled = kernel
         return self._compiled
 
     def __call__(self, *args: float) -> float | tuple[float, ...]:
