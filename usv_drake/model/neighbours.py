@@ -5,6 +5,12 @@ looking at all ``N²`` pairs. The trees' own distance test only proposes candida
 small margin); the decision is the per-vessel sensor's own test, ``hypot(Δx, Δy) - radius
 ≤ range``, evaluated on the same numbers, so both fleet modes detect exactly the same
 things, in the same order: the other vessels in fleet order, then the obstacles in order.
+
+The candidates are kept from step to step (a Verlet list): they are the pairs within the
+range plus a skin, listed where the vessels were when the list was made, and they hold
+every pair within the range for as long as no vessel has moved half the skin from there.
+A step then costs the exact test on the candidates; the trees are built again only when
+a vessel has moved that far, or when the obstacles move.
 """
 
 from collections.abc import Iterator
@@ -17,6 +23,9 @@ from usv_drake.model import ieee_math
 
 #: Relative and absolute margin on the trees' search radius; candidates are re-tested exactly.
 SEARCH_MARGIN = 1e-9
+
+#: How far beyond the detection range a pair is kept on the candidate list (m).
+SKIN = 1.0
 
 #: Distance between batch members along the trees' third axis (m): far beyond twice the
 #: sane bound plus any detection range, so no search radius reaches another member.
@@ -77,8 +86,10 @@ class NeighbourSearch:
             cKDTree(self._obstacle_points(self._obstacles)) if obstacles_present else None
         )
         largest = float(self._obstacles[:, 2].max()) if len(self._obstacles) else 0.0
-        self._obstacle_radius = self._padded(self._range + largest)
-        self._vessel_radius = self._padded(self._range)
+        self._obstacle_radius = self._padded(self._range + largest + SKIN)
+        self._vessel_radius = self._padded(self._range + SKIN)
+        self._listed_at: np.ndarray | None = None  # the positions the candidates were listed at
+        self._candidates: tuple[np.ndarray, np.ndarray] | None = None
 
     def _obstacle_points(self, obstacles: np.ndarray) -> np.ndarray:
         """The obstacles' tree coordinates: their centres, and their member's axis."""
@@ -102,58 +113,32 @@ class NeighbourSearch:
             The detections, ordered per vessel as the per-vessel sensor orders them.
         """
         size = self._size
-        holders, codes, rows = [], [], []
-        points = (
-            positions if self._member_axis is None else np.hstack([positions, self._member_axis])
-        )
-        tree = cKDTree(points)
-        obstacle_tree, all_obstacles = self._obstacle_tree, self._obstacles
-        if obstacles is not None and obstacle_tree is not None:
+        all_obstacles = self._obstacles
+        if obstacles is not None and len(all_obstacles):
             all_obstacles = np.asarray(obstacles, dtype=float).reshape(-1, 3)
-            obstacle_tree = cKDTree(self._obstacle_points(all_obstacles))
-        if self._sees_vessels.any() and size > 1:
-            pairs = tree.query_pairs(self._vessel_radius, output_type="ndarray")
-            i = np.concatenate([pairs[:, 0], pairs[:, 1]])
-            j = np.concatenate([pairs[:, 1], pairs[:, 0]])
-            keep = self._sees_vessels[i]
-            i, j = i[keep], j[keep]
-            # The sensor's own test: the candidate's position minus the vessel's.
-            gap = ieee_math.hypot_array(
-                positions[j, 0] - positions[i, 0], positions[j, 1] - positions[i, 1]
-            )
-            keep = gap <= self._range
-            i, j = i[keep], j[keep]
-            holders.append(i)
-            codes.append(j)
-            rows.append(np.column_stack([positions[j], np.zeros(len(j))]))
-        if obstacle_tree is not None:
-            near = tree.sparse_distance_matrix(
-                obstacle_tree, self._obstacle_radius, output_type="ndarray"
-            )
-            i = near["i"].astype(np.intp)
-            m = near["j"].astype(np.intp)
-            keep = self._active[i]
-            i, m = i[keep], m[keep]
-            obstacle = all_obstacles[m]
-            surface = (
-                ieee_math.hypot_array(
-                    obstacle[:, 0] - positions[i, 0], obstacle[:, 1] - positions[i, 1]
-                )
-                - obstacle[:, 2]
-            )
-            keep = surface <= self._range
-            holders.append(i[keep])
-            codes.append(size + m[keep])
-            rows.append(obstacle[keep])
-        if not holders:
-            return _empty(size)
-        holder = np.concatenate(holders)
-        code = np.concatenate(codes)
-        row = np.concatenate(rows) if rows else np.zeros((0, 3))
+        if obstacles is not None or not self._still_listed(positions):
+            self._candidates = self._list_candidates(positions, all_obstacles)
+            self._listed_at = None if obstacles is not None else positions.copy()
+        holder, code = self._candidates
+        vessel = code < size
+        other = np.where(vessel, code, 0)
+        obstacle = all_obstacles[np.where(vessel, 0, code - size)] if len(all_obstacles) else None
+        # The sensor's own tests: the candidate's position minus the vessel's, less its radius.
+        if obstacle is None:
+            target_x, target_y, radius = positions[other, 0], positions[other, 1], 0.0
+        else:
+            target_x = np.where(vessel, positions[other, 0], obstacle[:, 0])
+            target_y = np.where(vessel, positions[other, 1], obstacle[:, 1])
+            radius = np.where(vessel, 0.0, obstacle[:, 2])
+        gap = ieee_math.hypot_array(
+            target_x - positions[holder, 0], target_y - positions[holder, 1]
+        )
+        surface = np.where(vessel, gap, gap - radius)
+        keep = surface <= self._range
+        holder = holder[keep]
         if len(holder) == 0:
             return _empty(size)
-        order = np.lexsort((code, holder))
-        holder, row = holder[order], row[order]
+        row = np.column_stack([target_x[keep], target_y[keep], np.where(vessel, 0.0, radius)[keep]])
         counts = np.bincount(holder, minlength=size)
         starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
         slot = np.arange(len(holder)) - starts[holder]
@@ -161,6 +146,58 @@ class NeighbourSearch:
         padded = np.zeros((size, width, 3))
         padded[holder, slot] = row
         return Detections(rows=padded, counts=counts)
+
+    def _still_listed(self, positions: np.ndarray) -> bool:
+        """Whether no vessel has moved half the skin since the candidates were listed.
+
+        Per axis: a move of at most ``SKIN / (2√2)`` along each is at most ``SKIN / 2``.
+        """
+        if self._listed_at is None or self._listed_at.shape != positions.shape:
+            return False
+        moved = np.abs(positions - self._listed_at).max(initial=0.0)
+        return bool(moved <= 0.35 * SKIN)  # 0.35 < 1/(2√2) = 0.3536
+
+    def _list_candidates(
+        self, positions: np.ndarray, obstacles: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Every (vessel, thing) pair within the range and the skin: ``(holders, codes)``.
+
+        A code below ``N`` is another vessel, ``N + m`` obstacle ``m``; sorted by holder,
+        then code, the order the detections take.
+        """
+        size = self._size
+        holders, codes = [], []
+        points = (
+            positions if self._member_axis is None else np.hstack([positions, self._member_axis])
+        )
+        tree = cKDTree(points)
+        if self._sees_vessels.any() and size > 1:
+            pairs = tree.query_pairs(self._vessel_radius, output_type="ndarray")
+            i = np.concatenate([pairs[:, 0], pairs[:, 1]])
+            j = np.concatenate([pairs[:, 1], pairs[:, 0]])
+            keep = self._sees_vessels[i]
+            holders.append(i[keep])
+            codes.append(j[keep])
+        if len(obstacles):
+            obstacle_tree = (
+                self._obstacle_tree
+                if obstacles is self._obstacles
+                else cKDTree(self._obstacle_points(obstacles))
+            )
+            near = tree.sparse_distance_matrix(
+                obstacle_tree, self._obstacle_radius, output_type="ndarray"
+            )
+            i = near["i"].astype(np.intp)
+            m = near["j"].astype(np.intp)
+            keep = self._active[i]
+            holders.append(i[keep])
+            codes.append(size + m[keep])
+        if not holders:
+            return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+        holder = np.concatenate(holders).astype(np.intp)
+        code = np.concatenate(codes).astype(np.intp)
+        order = np.lexsort((code, holder))
+        return holder[order], code[order]
 
 
 def _empty(size: int) -> Detections:
