@@ -175,7 +175,7 @@ FUSED = re.compile(r"\b(v?f(n)?m(add|sub)\w*|fml[as]\w*)\b", re.IGNORECASE)
 
 @pytest.mark.parametrize("name", ONE_ARGUMENT + TWO_ARGUMENTS + ["sincos"])
 def test_the_compiled_float_forms_have_no_fused_multiply_add(name):
-    kernel = getattr(ieee_math, name)
+    kernel = compiled.FLOAT_FORMS[name]
     # Numba reads no machine code back from its cache: compile the same source, same options.
     fresh = numba.njit(kernel.signature, **{**compiled.OPTIONS, "cache": False})(kernel.source)
     assembly = fresh.inspect_asm(fresh.signatures[0])

@@ -29,6 +29,9 @@ import numba
 #: The package whose namespace re-exports the float forms.
 PACKAGE = "usv_drake.model.ieee_math"
 
+#: Every float form's placeholder, by name (its source and signature, once compiled too).
+FLOAT_FORMS: dict[str, "FloatKernel"] = {}
+
 #: Numba's options for every kernel.
 OPTIONS = {"cache": True, "error_model": "numpy", "fastmath": False}
 
@@ -49,21 +52,25 @@ class FloatKernel:
         self.source = source
         self.signature = signature
         self._compiled = None
+        FLOAT_FORMS[source.__name__] = self
 
     def compiled(self) -> Callable:
-        """The compiled function (Numba's dispatcher; the source itself without the JIT).
+        """The compiled function: its CPython entry point (the source without the JIT).
 
-        It takes this placeholder's place in its module and in :mod:`usv_drake.model.ieee_math`,
-        so that a caller's ``ieee_math.atan2(y, x)`` calls it without the placeholder's own
-        Python call (about 200 ns of each call's 480). It keeps ``source`` and ``signature``.
+        The entry point takes this placeholder's place in :mod:`usv_drake.model.ieee_math`,
+        so that a caller's ``ieee_math.atan2(y, x)`` calls the machine code directly: neither
+        the placeholder's Python call nor the dispatcher's resolution of the argument types,
+        which a fixed signature does not need (about 0.3 µs of each call's 0.55; the entry
+        point converts the arguments to the signature's floats itself). The placeholder
+        stays in its own module (the array forms compile its ``source``).
         """
         if self._compiled is None:
             kernel = numba.njit(self.signature, **OPTIONS)(self.source)
             if kernel is not self.source:  # with the JIT disabled, njit gives the source back
-                kernel.source, kernel.signature = self.source, self.signature
-            for module in (sys.modules.get(self.source.__module__), sys.modules.get(PACKAGE)):
-                if module is not None and getattr(module, self.__name__, None) is self:
-                    setattr(module, self.__name__, kernel)
+                kernel = kernel.overloads[kernel.signatures[0]].entry_point
+            package = sys.modules.get(PACKAGE)
+            if package is not None and getattr(package, self.__name__, None) is self:
+                setattr(package, self.__name__, kernel)
             self._compiled = kernel
         return self._compiled
 
