@@ -377,3 +377,21 @@ def test_sincos_gives_the_bits_of_sin_and_cos_in_both_forms():
     sine, cosine = ieee_math.sincos_array(long)
     assert sine.shape == cosine.shape == (3, 9000)
     assert _bits_equal(cosine.ravel(), ieee_math.cos_array(long.ravel()))
+
+
+def test_a_kernel_compiles_for_the_process_alone_where_numba_finds_no_cache_folder(monkeypatch):
+    real = numba.njit
+
+    def no_cache_folder(*args, **options):
+        if options.get("cache"):
+            raise RuntimeError("cannot cache function 'f': no locator available for file 'f.py'")
+        return real(*args, **options)
+
+    monkeypatch.setattr(numba, "njit", no_cache_folder)
+    source = compiled.FLOAT_FORMS["hypot"].source
+    kernel = compiled.jit(source, "float64(float64, float64)")
+    assert kernel(3.0, 4.0) == 5.0
+    assert kernel(1e300, 1e300) == source(1e300, 1e300)
+    monkeypatch.setattr(numba, "njit", lambda *a, **o: (_ for _ in ()).throw(RuntimeError("x")))
+    with pytest.raises(RuntimeError, match="x"):  # other errors are not swallowed
+        compiled.jit(source)

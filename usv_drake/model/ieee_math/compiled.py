@@ -15,8 +15,9 @@ operations; the golden files hold whole simulations to them. Division by zero gi
 never divide by zero on the paths they take.
 
 A kernel is compiled when first called. The machine code is cached beside the sources
-(``cache=True``; Numba takes its own cache folder where that is read-only), keyed by the
-CPU, so only the first process on a machine compiles. With ``NUMBA_DISABLE_JIT=1`` the
+(``cache=True``; Numba takes its own cache folder where that is read-only, and with no
+folder to write at all each process compiles for itself), keyed by the CPU, so only the
+first process on a machine compiles. With ``NUMBA_DISABLE_JIT=1`` the
 same functions run as plain Python.
 """
 
@@ -65,7 +66,7 @@ class FloatKernel:
         stays in its own module (the array forms compile its ``source``).
         """
         if self._compiled is None:
-            kernel = numba.njit(self.signature, **OPTIONS)(self.source)
+            kernel = jit(self.source, self.signature)
             if kernel is not self.source:  # with the JIT disabled, njit gives the source back
                 kernel = kernel.overloads[kernel.signatures[0]].entry_point
             package = sys.modules.get(PACKAGE)
@@ -86,4 +87,19 @@ def float_kernel(signature: str) -> Callable[[Callable], FloatKernel]:
 
 def helper(function: Callable) -> Callable:
     """Compiles a kernel's helper with the float form that calls it (types inferred)."""
-    return numba.njit(**OPTIONS)(function)
+    return jit(function)
+
+
+def jit(function: Callable, signature: str | None = None) -> Callable:
+    """Numba's ``njit`` of ``function`` with :data:`OPTIONS` (for ``signature``, now).
+
+    Where Numba finds no folder to cache in (the sources read-only and no writable user
+    cache), the machine code is compiled for this process alone instead.
+    """
+    arguments = () if signature is None else (signature,)
+    try:
+        return numba.njit(*arguments, **OPTIONS)(function)
+    except RuntimeError as error:
+        if "cannot cache" not in str(error):
+            raise
+        return numba.njit(*arguments, **{**OPTIONS, "cache": False})(function)
