@@ -1,7 +1,7 @@
 """Obstacle repulsion laws and their potentials (paper Eq. 16-17, 20-21 and 22)."""
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -498,3 +498,35 @@ def repulsion(
     if len(obstacles) == 0:  # the usual case: nothing in range, skip the arithmetic
         return np.zeros(2)
     return LAWS[law].force(position, obstacles, goal, params)
+
+
+def repulsion_groups(
+    law: str | Sequence[str],
+    repulsion: RepulsionParams | Sequence[RepulsionParams],
+    rows: np.ndarray,
+) -> list[tuple[Callable, RepulsionParams, np.ndarray]]:
+    """Vessels by repulsion law and parameters: ``(force, params, positions in rows)``.
+
+    One group for a single fleet; a batch whose members differ in their law has one group
+    per law (and parameters), each computed on its own rows.
+
+    Args:
+        law: The law's name for all, or per vessel index.
+        repulsion: The parameters for all, or per vessel index.
+        rows: The vessel indices to group (a fleet's followers, a batch's leaders).
+    """
+    count = len(rows)
+    laws = [law] * count if isinstance(law, str) else [law[i] for i in rows]
+    if isinstance(repulsion, RepulsionParams):
+        repulsions = [repulsion] * count
+    else:
+        repulsions = [repulsion[i] for i in rows]
+    # Grouped by the parameters' repr, not by equality: -0.0 == 0.0, but a gain of -0.0
+    # gives forces of the other sign of zero, and a member must compute what it does alone.
+    groups: dict[tuple[str, str], tuple[RepulsionParams, list[int]]] = {}
+    for position, (name, params) in enumerate(zip(laws, repulsions, strict=True)):
+        groups.setdefault((name, repr(params)), (params, []))[1].append(position)
+    return [
+        (LAWS[name].force, params, np.array(members, dtype=np.intp))
+        for (name, _), (params, members) in groups.items()
+    ]

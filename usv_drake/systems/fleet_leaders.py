@@ -20,7 +20,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from usv_drake.model import ESCAPES, goal_attraction, ieee_math, should_escape
 from usv_drake.model.neighbours import Detections, count_groups
-from usv_drake.model.repulsion import LAWS
+from usv_drake.model.repulsion import repulsion_groups
 from usv_drake.systems.leader import LeaderParams
 from usv_drake.systems.plant import STATE_SIZE
 
@@ -75,14 +75,9 @@ class FleetLeaders(LeafSystem):
         self._saturation_lengths = np.array([[p.saturation_length] for p in params], dtype=float)
         self._rows = np.asarray(rows, dtype=np.intp)
         self._repulsion_weights = np.array([[p.repulsion_weight] for p in params], dtype=float)
-        # The members by law and parameters (their repr: -0.0 and 0.0 give other zeros).
-        groups: dict[tuple[str, str], list[int]] = {}
-        for b, p in enumerate(params):
-            groups.setdefault((p.law, repr(p.repulsion)), []).append(b)
-        self._law_groups = [
-            (LAWS[params[b[0]].law].force, params[b[0]].repulsion, np.array(b, dtype=np.intp))
-            for b in groups.values()
-        ]
+        self._law_groups = repulsion_groups(
+            [p.law for p in params], [p.repulsion for p in params], np.arange(len(params))
+        )
         members = len(params)
         self._members = members
         self._escape = escape = ESCAPES[first.escape]

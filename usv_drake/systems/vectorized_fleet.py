@@ -11,7 +11,7 @@ Shapes: states are ``(N, 5)`` rows ``[x, y, θ, vx, vy]`` flattened to ``5N``; c
 ordered by receiver then sender, as :meth:`usv_drake.model.topology.Topology.edges` lists them.
 """
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,7 +20,6 @@ from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from usv_drake.model import (
     ESCAPES,
-    LAWS,
     RepulsionParams,
     confine,
     ieee_math,
@@ -29,6 +28,7 @@ from usv_drake.model import (
 from usv_drake.model.consensus import edge_weight, slot_errors, weighted_sum
 from usv_drake.model.moving_obstacles import ObstacleTracks, obstacle_rows_at
 from usv_drake.model.neighbours import Detections, NeighbourSearch, count_groups
+from usv_drake.model.repulsion import repulsion_groups
 from usv_drake.systems.plant import STATE_SIZE
 
 
@@ -362,7 +362,7 @@ class FleetFollowerController(LeafSystem):
         self._leader_feedforward = _per_follower(params.leader_feedforward, followers)
         self._saturation_length = _per_follower(params.saturation_length, followers)
         self._repulsion_weight = _per_follower(params.repulsion_weight, followers)
-        self._repulsion_groups = _repulsion_groups(params.law, params.repulsion, followers)
+        self._repulsion_groups = repulsion_groups(params.law, params.repulsion, followers)
         self.fleet_state_port = self.DeclareVectorInputPort("fleet_state", STATE_SIZE * size)
         self.positions_port = self.DeclareVectorInputPort("positions", 2 * size)
         self.delivered_port = self.DeclareVectorInputPort("delivered", len(receivers))
@@ -575,30 +575,3 @@ def _per_follower(value: float | np.ndarray, followers: np.ndarray) -> float | n
     """
     array = np.asarray(value, dtype=float)
     return float(array) if array.ndim == 0 else array[followers][:, None]
-
-
-def _repulsion_groups(
-    law: str | Sequence[str],
-    repulsion: RepulsionParams | Sequence[RepulsionParams],
-    followers: np.ndarray,
-) -> list[tuple[Callable, RepulsionParams, np.ndarray]]:
-    """The followers by repulsion law and parameters: ``(force, params, positions in F)``.
-
-    One group for a single fleet; a batch whose members differ in their law has one group
-    per law (and parameters), each computed on its own rows.
-    """
-    count = len(followers)
-    laws = [law] * count if isinstance(law, str) else [law[i] for i in followers]
-    if isinstance(repulsion, RepulsionParams):
-        repulsions = [repulsion] * count
-    else:
-        repulsions = [repulsion[i] for i in followers]
-    # Grouped by the parameters' repr, not by equality: -0.0 == 0.0, but a gain of -0.0
-    # gives forces of the other sign of zero, and a member must compute what it does alone.
-    groups: dict[tuple[str, str], tuple[RepulsionParams, list[int]]] = {}
-    for position, (name, params) in enumerate(zip(laws, repulsions, strict=True)):
-        groups.setdefault((name, repr(params)), (params, []))[1].append(position)
-    return [
-        (LAWS[name].force, params, np.array(rows, dtype=np.intp))
-        for (name, _), (params, rows) in groups.items()
-    ]

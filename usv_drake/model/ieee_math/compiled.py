@@ -17,8 +17,8 @@ never divide by zero on the paths they take.
 A kernel is compiled when first called. The machine code is cached beside the sources
 (``cache=True``; Numba takes its own cache folder where that is read-only, and with no
 folder to write at all each process compiles for itself), keyed by the CPU, so only the
-first process on a machine compiles. With ``NUMBA_DISABLE_JIT=1`` the
-same functions run as plain Python.
+first process on a machine compiles. With ``NUMBA_DISABLE_JIT=1`` the same functions run
+as plain Python.
 """
 
 import functools
